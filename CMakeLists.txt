@@ -66,7 +66,9 @@ add_subdirectory(modeling)
 keelson_module(keelson_linearize linearize keelson_modeling Ceres::ceres PkgConfig::IPOPT)
 keelson_module(keelson_synthesis synthesis keelson_linearize NLopt::nlopt_cxx PkgConfig::IPOPT
                keelson_cholmod)
+keelson_module(keelson_export export keelson_synthesis)
 keelson_module(keelson_identification identification keelson_modeling Ceres::ceres)
+keelson_module(keelson_verification verification keelson_synthesis keelson_modeling)
 add_subdirectory(cli)
 
 if(KEELSON_BUILD_TESTS)

@@ -4,6 +4,7 @@
 
 #include "keelson/linearize/linearization.hpp"
 #include "keelson/linearize/trim.hpp"
+#include "support/derivative_oracles.hpp"
 
 namespace {
 
@@ -29,21 +30,8 @@ BENCHMARK(BM_JacobianAutomaticDifferentiation)->Unit(benchmark::kMicrosecond);
 
 void BM_JacobianCentralDifferences(benchmark::State& state) {
   const Point p;
-  const int n = p.model.num_states(), m = p.model.num_inputs();
-  Eigen::MatrixXd J(n, n + m);
   for (auto _ : state) {
-    for (int k = 0; k < n + m; ++k) {
-      Eigen::VectorXd xp = p.trim.x, xm = p.trim.x, up = p.trim.u, um = p.trim.u;
-      const double h = 1e-6 * (k < n ? 1.0 : std::max(1.0, std::fabs(p.trim.u[k - n])));
-      if (k < n) {
-        xp[k] += h;
-        xm[k] -= h;
-      } else {
-        up[k - n] += h;
-        um[k - n] -= h;
-      }
-      J.col(k) = (p.model.derivative(xp, up) - p.model.derivative(xm, um)) / (2 * h);
-    }
+    const Eigen::MatrixXd J = testing::central_difference_jacobian(p.model, p.trim.x, p.trim.u);
     benchmark::DoNotOptimize(J.data());
   }
 }

@@ -1,12 +1,16 @@
 // Timing of the synthesis kernels: CARE / DARE at n = 12, 50, 100 (m = n/4 inputs, seeded random
-// data) and H-infinity mixed-sensitivity synthesis (gamma bisection to 1e-4 + verification) on
-// random stable SISO plants, augmented order 8 and 20.
+// data) and H-infinity mixed-sensitivity synthesis (gamma bisection to the default relative
+// tolerance 1e-3 + verification): the REMUS 100 diving subsystem at 1.5 m/s (delta_s -> z, four
+// states) with second-order W_S and W_T and a constant W_U (augmented order 8), and a random
+// stable SISO plant of order 20 (augmented order 21).
 //
 //   cmake --build build --target synthesis_bench && ./build/benchmarks/synthesis_bench
 #include <random>
 
 #include <benchmark/benchmark.h>
 
+#include "keelson/linearize/linearization.hpp"
+#include "keelson/modeling/model.hpp"
 #include "keelson/synthesis/hinf.hpp"
 #include "keelson/synthesis/riccati.hpp"
 
@@ -55,14 +59,44 @@ keelson::StateSpace random_plant(int n) {
   return g;
 }
 
-void BM_Mixsyn(benchmark::State& state) {
-  const int order = static_cast<int>(state.range(0));  // augmented order: plant + W_S
-  const keelson::StateSpace G = random_plant(order - 1);
+void BM_MixsynRandom(benchmark::State& state) {
+  const keelson::StateSpace G = random_plant(static_cast<int>(state.range(0)));
   const keelson::StateSpace Ws = keelson::synthesis::performance_weight(2.0, 0.1, 1e-3);
   const keelson::StateSpace Wu = keelson::StateSpace::gain(MatrixXd::Constant(1, 1, 0.1));
   for (auto _ : state) benchmark::DoNotOptimize(keelson::synthesis::mixsyn(G, &Ws, &Wu, nullptr));
+  state.counters["augmented_order"] = static_cast<double>(G.num_states() + Ws.num_states());
 }
-BENCHMARK(BM_Mixsyn)->Arg(8)->Arg(20)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MixsynRandom)->Arg(20)->Unit(benchmark::kMillisecond);
+
+// REMUS 100 diving, delta_s -> z, trimmed and linearised at 1.5 m/s, 10 m (outside the timing).
+keelson::StateSpace remus_depth_plant() {
+  const keelson::modeling::Model model = keelson::modeling::load_model("remus100");
+  keelson::linearize::OperatingPoint op;
+  op.speed = 1.5;
+  op.depth = 10.0;
+  const keelson::StateSpace full =
+      keelson::linearize::linearize(model, keelson::linearize::trim(model, op));
+  keelson::StateSpace g = keelson::linearize::subsystem(full, "diving");
+  g.C = MatrixXd::Zero(1, 4);
+  g.C(0, 3) = 1.0;  // z
+  g.D = MatrixXd::Zero(1, 1);
+  g.outputs = {"z"};
+  return g;
+}
+
+void BM_MixsynRemusDiving(benchmark::State& state) {
+  namespace syn = keelson::synthesis;
+  const keelson::StateSpace G = remus_depth_plant();
+  const keelson::StateSpace Ws = syn::performance_weight(2.0, 0.2, 1e-4, 2);
+  const keelson::StateSpace Wt = syn::complementary_weight(2.0, 5.0, 1e-2, 2);
+  const keelson::StateSpace Wu = syn::effort_weight(10.0);
+  syn::HinfOptions options;
+  options.plant_pole_shift = 1e-4;  // z is an integrator (assumption A4, hinf.hpp)
+  for (auto _ : state) benchmark::DoNotOptimize(syn::mixsyn(G, &Ws, &Wu, &Wt, options));
+  state.counters["augmented_order"] =
+      static_cast<double>(G.num_states() + Ws.num_states() + Wt.num_states());
+}
+BENCHMARK(BM_MixsynRemusDiving)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

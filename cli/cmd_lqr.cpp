@@ -2,9 +2,10 @@
 //
 //   keelson lqr --plant P.json --Q Q.json --R R.json [--N N.json] [--out K.json] --json
 //     -> {"K":[[..]],"X":[[..]],"closed_loop_poles":[[re, im],..],"relative_residual":..}
-// Continuous or discrete by the plant's Ts. A weight file holds a matrix (list of rows), a list
-// of numbers (the diagonal) or a number (times the identity). --out writes the controller
-// u = -K x as state-space JSON (a static gain from the states to the inputs).
+// Continuous or discrete by the plant's Ts. A weight (a file, or inline JSON) holds a matrix (list
+// of rows), a list of numbers (the diagonal) or a number (times the identity). --out writes the
+// controller u = -K x as state-space JSON (a static gain from the states to the inputs).
+#include <cctype>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -25,8 +26,20 @@ struct Options {
   bool json = false;
 };
 
+// A JSON file, or the JSON text itself when no such file exists and the text is a number or a
+// list (so `--Q 1` and `--R [10]` work without a file).
 json read_json(const std::string& path) {
   std::ifstream in(path);
+  if (!in && !path.empty() &&
+      (std::isdigit(static_cast<unsigned char>(path[0])) || path[0] == '[' || path[0] == '-' ||
+       path[0] == '.')) {
+    try {
+      return json::parse(path);
+    } catch (const json::parse_error& e) {
+      throw keelson::InputError(path + ": neither a file nor a JSON number/list (" +
+                                std::string(e.what()) + ")");
+    }
+  }
   if (!in) throw keelson::InputError(path + ": cannot open the file");
   try {
     return json::parse(in);

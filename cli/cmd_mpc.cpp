@@ -2,7 +2,8 @@
 // evaluate it in closed loop on the (linear) plant, and write the controller JSON (mpc.hpp).
 //
 // SPEC.yaml (every key but `plant` optional; unknown keys are an error):
-//   plant: diving.json        # SS/TF JSON file (relative to the spec) or an inline SS mapping
+//   plant: diving.json        # SS/TF JSON file (relative to the spec), an inline SS mapping, or
+//                             # {vehicle: remus100, speed: 1.5, subsystem: diving} (plant_spec.hpp)
 //   Ts: 0.1                   # sample time; a continuous plant is discretised (zero-order hold)
 //   horizon: 20
 //   control_horizon: 5        # or move_blocks: [1, 1, 3, 15]
@@ -17,10 +18,8 @@
 //   evaluate: {x0: [..], reference: [..], steps: 100}   # closed loop on the plant
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <limits>
 #include <memory>
-#include <set>
 #include <string>
 
 #include <yaml-cpp/yaml.h>
@@ -31,10 +30,11 @@
 #include "keelson/linearize/lti.hpp"
 #include "keelson/linearize/lti_json.hpp"
 #include "keelson/synthesis/mpc.hpp"
+#include "plant_spec.hpp"
 
 namespace {
 
-using keelson::InputError;
+using keelson::cli::SpecFile;
 using nlohmann::json;
 namespace syn = keelson::synthesis;
 
@@ -44,152 +44,117 @@ struct Options {
   bool json = false;
 };
 
-// YAML -> JSON for the inline plant (numbers, null, strings, sequences, maps).
-json to_json(const YAML::Node& node) {
-  if (node.IsSequence()) {
-    json out = json::array();
-    for (const auto& item : node) out.push_back(to_json(item));
-    return out;
-  }
-  if (node.IsMap()) {
-    json out = json::object();
-    for (const auto& kv : node) out[kv.first.as<std::string>()] = to_json(kv.second);
-    return out;
-  }
-  if (node.IsNull()) return nullptr;
-  const std::string text = node.as<std::string>();
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (!text.empty() && *end == '\0') return v;
-  return text;
-}
-
 // A list of numbers where null (or a missing key) means "unbounded": `unbounded` is used.
-Eigen::VectorXd vector_of(const YAML::Node& node, const std::string& field, double unbounded) {
+Eigen::VectorXd vector_of(const SpecFile& spec, const YAML::Node& node, const std::string& field,
+                          double unbounded) {
   if (!node) return {};
-  if (!node.IsSequence()) throw InputError(field + ": expected a list of numbers, e.g. [0.1, 0.2]");
+  if (!node.IsSequence())
+    throw spec.error(node, field, "expected a list of numbers, e.g. [0.1, 0.2]");
   Eigen::VectorXd v(node.size());
-  for (size_t i = 0; i < node.size(); ++i) {
-    if (node[i].IsNull()) {
-      v[i] = unbounded;
-      continue;
-    }
-    try {
-      v[i] = node[i].as<double>();
-    } catch (const YAML::Exception&) {
-      throw InputError(field + "[" + std::to_string(i) + "]: '" + node[i].as<std::string>() +
-                       "' is not a number");
-    }
-  }
+  for (size_t i = 0; i < node.size(); ++i)
+    v[i] =
+        node[i].IsNull() ? unbounded : spec.number(node[i], field + "[" + std::to_string(i) + "]");
   return v;
 }
 
-void check_keys(const YAML::Node& node, const std::set<std::string>& allowed,
-                const std::string& where) {
-  for (const auto& kv : node) {
-    const std::string key = kv.first.as<std::string>();
-    if (!allowed.count(key)) {
-      std::string list;
-      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      throw InputError(where + ": unknown key '" + key + "' (allowed: " + list + ")");
-    }
-  }
-}
-
 template <typename Enum>
-Enum choice(const YAML::Node& node, const std::string& field,
+Enum choice(const SpecFile& spec, const YAML::Node& node, const std::string& field,
             const std::vector<std::pair<std::string, Enum>>& options, Enum fallback) {
   if (!node) return fallback;
-  const std::string value = node.as<std::string>();
+  const std::string value = spec.text(node, field);
   std::string names;
   for (const auto& [name, e] : options) {
     if (name == value) return e;
     names += (names.empty() ? "" : ", ") + name;
   }
-  throw InputError(field + ": unknown value '" + value + "' (use " + names + ")");
+  throw spec.error(node, field, "unknown value '" + value + "' (use " + names + ")");
 }
 
-keelson::StateSpace load_plant(const YAML::Node& node, const std::filesystem::path& base,
-                               double Ts) {
-  if (!node) throw InputError("plant: missing; give an SS/TF JSON file or an inline model");
-  keelson::StateSpace plant;
-  if (node.IsScalar()) {
-    std::filesystem::path path = node.as<std::string>();
-    if (path.is_relative()) path = base / path;
-    plant = keelson::lti::load_lti_file(path.string());
-  } else {
-    plant = keelson::lti::lti_from_json(to_json(node), "plant");
-  }
-  if (!plant.is_discrete()) {
-    if (!(Ts > 0.0))
-      throw InputError("Ts: the plant is continuous; give the sample time Ts (e.g. Ts: 0.1)");
-    plant = keelson::lti::c2d(plant, Ts, keelson::lti::Discretization::Zoh);
-  }
-  return plant;
+// The shared plant reader (plant_spec.hpp); a continuous plant is discretised at Ts.
+keelson::StateSpace load_plant(const SpecFile& spec) {
+  keelson::StateSpace plant = keelson::cli::read_plant(spec, spec.root()["plant"]).model;
+  if (plant.is_discrete()) return plant;
+  const YAML::Node ts = spec.root()["Ts"];
+  const double Ts = ts ? spec.number(ts, "Ts") : 0.0;
+  if (!(Ts > 0.0))
+    throw spec.error(ts, "Ts", "the plant is continuous; give the sample time Ts (e.g. Ts: 0.1)");
+  return keelson::lti::c2d(plant, Ts, keelson::lti::Discretization::Zoh);
 }
 
-syn::MpcSpec parse_spec(const YAML::Node& root, const std::filesystem::path& base) {
-  check_keys(root,
-             {"plant", "Ts", "horizon", "control_horizon", "move_blocks", "weights", "bounds",
-              "soft_penalty", "terminal", "disturbance", "form", "max_iterations", "evaluate"},
-             "spec");
+std::vector<int> integers(const SpecFile& spec, const YAML::Node& node, const std::string& field) {
+  if (!node.IsSequence()) throw spec.error(node, field, "expected a list of integers");
+  std::vector<int> out;
+  for (size_t i = 0; i < node.size(); ++i)
+    out.push_back(spec.integer(node[i], field + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+syn::MpcSpec parse_spec(const SpecFile& spec) {
+  const YAML::Node& root = spec.root();
+  spec.check_keys(root,
+                  {"plant", "Ts", "horizon", "control_horizon", "move_blocks", "weights", "bounds",
+                   "soft_penalty", "terminal", "disturbance", "form", "max_iterations", "evaluate"},
+                  "");
   constexpr double inf = std::numeric_limits<double>::infinity();
   syn::MpcSpec s;
-  s.plant = load_plant(root["plant"], base, root["Ts"] ? root["Ts"].as<double>() : 0.0);
-  if (root["horizon"]) s.horizon = root["horizon"].as<int>();
-  if (root["control_horizon"]) s.control_horizon = root["control_horizon"].as<int>();
-  if (root["move_blocks"]) s.move_blocks = root["move_blocks"].as<std::vector<int>>();
+  s.plant = load_plant(spec);
+  if (root["horizon"]) s.horizon = spec.integer(root["horizon"], "horizon");
+  if (root["control_horizon"])
+    s.control_horizon = spec.integer(root["control_horizon"], "control_horizon");
+  if (root["move_blocks"]) s.move_blocks = integers(spec, root["move_blocks"], "move_blocks");
   if (const YAML::Node w = root["weights"]) {
-    check_keys(w, {"output", "input", "input_rate"}, "weights");
-    s.output_weight = vector_of(w["output"], "weights.output", 0.0);
-    s.input_weight = vector_of(w["input"], "weights.input", 0.0);
-    s.input_rate_weight = vector_of(w["input_rate"], "weights.input_rate", 0.0);
+    spec.check_keys(w, {"output", "input", "input_rate"}, "weights");
+    s.output_weight = vector_of(spec, w["output"], "weights.output", 0.0);
+    s.input_weight = vector_of(spec, w["input"], "weights.input", 0.0);
+    s.input_rate_weight = vector_of(spec, w["input_rate"], "weights.input_rate", 0.0);
   }
   if (const YAML::Node b = root["bounds"]) {
-    check_keys(b, {"u_min", "u_max", "du_min", "du_max", "y_min", "y_max"}, "bounds");
-    s.u_min = vector_of(b["u_min"], "bounds.u_min", -inf);
-    s.u_max = vector_of(b["u_max"], "bounds.u_max", inf);
-    s.du_min = vector_of(b["du_min"], "bounds.du_min", -inf);
-    s.du_max = vector_of(b["du_max"], "bounds.du_max", inf);
-    s.y_min = vector_of(b["y_min"], "bounds.y_min", -inf);
-    s.y_max = vector_of(b["y_max"], "bounds.y_max", inf);
+    spec.check_keys(b, {"u_min", "u_max", "du_min", "du_max", "y_min", "y_max"}, "bounds");
+    s.u_min = vector_of(spec, b["u_min"], "bounds.u_min", -inf);
+    s.u_max = vector_of(spec, b["u_max"], "bounds.u_max", inf);
+    s.du_min = vector_of(spec, b["du_min"], "bounds.du_min", -inf);
+    s.du_max = vector_of(spec, b["du_max"], "bounds.du_max", inf);
+    s.y_min = vector_of(spec, b["y_min"], "bounds.y_min", -inf);
+    s.y_max = vector_of(spec, b["y_max"], "bounds.y_max", inf);
   }
   if (const YAML::Node p = root["soft_penalty"]) {
-    const Eigen::VectorXd rho = vector_of(p, "soft_penalty", 0.0);
-    if (rho.size() != 2) throw InputError("soft_penalty: expected [rho1, rho2]");
+    const Eigen::VectorXd rho = vector_of(spec, p, "soft_penalty", 0.0);
+    if (rho.size() != 2) throw spec.error(p, "soft_penalty", "expected [rho1, rho2]");
     s.soft_penalty_linear = rho[0];
     s.soft_penalty_quadratic = rho[1];
   }
   s.terminal = choice<syn::TerminalCost>(
-      root["terminal"], "terminal",
+      spec, root["terminal"], "terminal",
       {{"dare", syn::TerminalCost::Dare}, {"none", syn::TerminalCost::None}},
       syn::TerminalCost::Dare);
-  s.disturbance = choice<syn::DisturbanceModel>(root["disturbance"], "disturbance",
+  s.disturbance = choice<syn::DisturbanceModel>(spec, root["disturbance"], "disturbance",
                                                 {{"none", syn::DisturbanceModel::None},
                                                  {"input", syn::DisturbanceModel::Input},
                                                  {"output", syn::DisturbanceModel::Output}},
                                                 syn::DisturbanceModel::None);
   s.form =
-      choice<syn::QpForm>(root["form"], "form",
+      choice<syn::QpForm>(spec, root["form"], "form",
                           {{"condensed", syn::QpForm::Condensed}, {"sparse", syn::QpForm::Sparse}},
                           syn::QpForm::Condensed);
-  if (root["max_iterations"]) s.max_iterations = root["max_iterations"].as<int>();
+  if (root["max_iterations"])
+    s.max_iterations = spec.integer(root["max_iterations"], "max_iterations");
   return s;
 }
 
 // Closed loop on the discrete plant itself: tracking error, effort, bound violations, QP work.
-json evaluate(syn::MpcController& mpc, const YAML::Node& node) {
-  check_keys(node, {"x0", "reference", "steps"}, "evaluate");
+json evaluate(const SpecFile& spec, syn::MpcController& mpc, const YAML::Node& node) {
+  spec.check_keys(node, {"x0", "reference", "steps"}, "evaluate");
   const keelson::StateSpace& p = mpc.spec().plant;
-  Eigen::VectorXd x = vector_of(node["x0"], "evaluate.x0", 0.0);
+  Eigen::VectorXd x = vector_of(spec, node["x0"], "evaluate.x0", 0.0);
   if (x.size() == 0) x = Eigen::VectorXd::Zero(p.num_states());
   if (x.size() != p.num_states())
-    throw InputError("evaluate.x0: " + std::to_string(x.size()) + " values for " +
-                     std::to_string(p.num_states()) + " states");
-  Eigen::VectorXd r = vector_of(node["reference"], "evaluate.reference", 0.0);
+    throw spec.error(
+        node["x0"], "evaluate.x0",
+        std::to_string(x.size()) + " values for " + std::to_string(p.num_states()) + " states");
+  Eigen::VectorXd r = vector_of(spec, node["reference"], "evaluate.reference", 0.0);
   if (r.size() == 0) r = Eigen::VectorXd::Zero(p.num_outputs());
-  const int steps = node["steps"] ? node["steps"].as<int>() : 100;
-  if (steps < 1) throw InputError("evaluate.steps must be >= 1");
+  const int steps = node["steps"] ? spec.integer(node["steps"], "evaluate.steps") : 100;
+  if (steps < 1) throw spec.error(node["steps"], "evaluate.steps", "must be >= 1");
   Eigen::VectorXd u = Eigen::VectorXd::Zero(p.num_inputs());
   double sq_error = 0.0, effort = 0.0, violation = 0.0;
   int max_iterations = 0, not_optimal = 0;
@@ -216,32 +181,19 @@ json evaluate(syn::MpcController& mpc, const YAML::Node& node) {
 }
 
 void run(const Options& o) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(o.spec);
-  } catch (const YAML::BadFile&) {
-    throw InputError(o.spec + ": cannot read the file");
-  } catch (const YAML::Exception& e) {
-    throw InputError(o.spec + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-  if (!root.IsMap()) throw InputError(o.spec + ": expected a mapping of spec keys");
-  syn::MpcController mpc = [&] {
-    try {
-      return syn::MpcController::design(
-          parse_spec(root, std::filesystem::path(o.spec).parent_path()));
-    } catch (const YAML::Exception& e) {
-      throw InputError(o.spec + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-    } catch (const InputError& e) {
-      throw InputError(o.spec + ": " + e.what());
-    }
-  }();
+  const SpecFile spec(o.spec);
+  // Errors of the MPC design itself (dimensions, bounds) name the spec but no single field.
+  syn::MpcController mpc = spec.with_context(
+      YAML::Node(), "", [&] { return syn::MpcController::design(parse_spec(spec)); });
   json result = {{"type", "mpc"},
                  {"horizon", mpc.spec().horizon},
                  {"move_blocks", mpc.num_blocks()},
                  {"qp_variables", mpc.num_variables()},
                  {"qp_rows", mpc.num_rows()},
                  {"Ts", mpc.spec().plant.Ts}};
-  if (root["evaluate"]) result["evaluation"] = evaluate(mpc, root["evaluate"]);
+  if (const YAML::Node e = spec.root()["evaluate"]) {
+    result["evaluation"] = spec.with_context(e, "evaluate", [&] { return evaluate(spec, mpc, e); });
+  }
   if (!o.out.empty()) {
     keelson::write_file_atomically(o.out, mpc.to_json().dump(1) + "\n");
     result["out"] = o.out;

@@ -1,14 +1,20 @@
 // keelson simulate VEHICLE [--manoeuvre none|turn|zigzag|spiral] ...: open-loop runs and the
-// ITTC manoeuvres, a CSV of the trajectory and a summary with the manoeuvre metrics.
+// ITTC manoeuvres, a CSV of the trajectory and a summary with the manoeuvre metrics; in wind, in
+// a seaway (the seed-000 RAO superposition or the seed-004 design disturbance), and with the
+// seed-000 navigation sensor streams (docs/sensors-format.md).
 #include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "keelson/common/atomic_file.hpp"
 #include "keelson/common/format.hpp"
 #include "keelson/modeling/manoeuvres.hpp"
+#include "keelson/modeling/navigation.hpp"
+#include "keelson/modeling/rao.hpp"
 
 namespace keelson::cli {
 namespace {
@@ -22,7 +28,153 @@ struct SimulateOptions {
   double rtol = 1e-8, atol = 1e-10;
   int executes = 4;
   bool json = false, summary = false;
+  // Sea (first-order wave motion by RAO, seed 000). Empty: not given.
+  std::optional<double> hs, period, gamma;
+  std::optional<int> sea_state;
+  double wave_direction_deg = 180.0;
+  std::string spectrum, rao;
+  int wave_components = 100;
+  long long seed = 1;
+  // Seed-004 design disturbance in heave and pitch.
+  bool g4 = false;
+  double g4_hs = 3.0;
+  std::string g4_coefficients, wind;
+  // Navigation sensors (seed 000).
+  std::string sensors, sensors_format = "csv", sensor_config;
 };
+
+// Runs `f`, prefixing the message of an InputError with the option it came from.
+template <typename F>
+auto for_option(const std::string& option, F f) {
+  try {
+    return f();
+  } catch (const InputError& e) {
+    throw InputError(option + ": " + e.what());
+  }
+}
+
+// "a,b,..." -> exactly n finite numbers.
+std::vector<double> parse_numbers(const std::string& text, size_t n, const std::string& option,
+                                  const std::string& form) {
+  std::vector<double> v;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(x))
+      throw InputError(option + ": '" + item + "' is not a finite number (expected " + form + ")");
+    v.push_back(x);
+  }
+  if (v.size() != n || text.back() == ',')
+    throw InputError(option + ": expected " + form + ", got '" + text + "'");
+  return v;
+}
+
+// The sea of --hs / --sea-state and its shape options; nullopt without either, and for H_s = 0
+// (calm: the wave columns are then zero).
+struct Sea {
+  waves::WaveSpectrum spectrum;
+  waves::SeaOptions options;
+  std::string spectrum_name;
+  double significant_height;
+};
+
+// The parameters each spectrum takes, and no others (checked for any height, zero included).
+void check_spectrum_parameters(const SimulateOptions& o, const std::string& name) {
+  if (name != "jonswap" && o.gamma)
+    throw InputError("--gamma: only the jonswap spectrum has a peak enhancement factor");
+  if (name == "pierson-moskowitz" && o.period)
+    throw InputError(
+        "--period: the Pierson-Moskowitz spectrum is fixed by H_s alone; use --spectrum ittc "
+        "or jonswap to set a period");
+  if (name != "pierson-moskowitz" && !o.period)
+    throw InputError("--period: the " + name + " spectrum needs a period (" +
+                     (name == "ittc" ? "mean period T1" : "peak period T_p") + " [s])");
+}
+
+waves::WaveSpectrum spectrum_of(const SimulateOptions& o, const std::string& name, double hs) {
+  if (name == "pierson-moskowitz") return waves::WaveSpectrum::pierson_moskowitz(hs);
+  if (name == "ittc")
+    return for_option("--period",
+                      [&] { return waves::WaveSpectrum::ittc_mean_period(hs, *o.period); });
+  return for_option("--period/--gamma", [&] {
+    return waves::WaveSpectrum::jonswap(hs, *o.period, o.gamma.value_or(3.3));
+  });
+}
+
+bool sea_given(const SimulateOptions& o) {
+  return o.hs || o.sea_state;
+}
+
+std::optional<Sea> sea_of(const SimulateOptions& o) {
+  const bool shaped = !o.spectrum.empty() || o.period || o.gamma || !o.rao.empty() ||
+                      o.wave_components != 100 || o.wave_direction_deg != 180.0;
+  if (!sea_given(o)) {
+    if (shaped)
+      throw InputError(
+          "--spectrum, --period, --gamma, --rao, --wave-components and --wave-direction-deg "
+          "shape a sea: give its height with --hs or --sea-state");
+    return std::nullopt;
+  }
+  if (o.hs && o.sea_state)
+    throw InputError("--hs and --sea-state both give the wave height: use one");
+  const double hs =
+      o.sea_state ? for_option("--sea-state",
+                               [&] { return waves::sea_state_significant_height(*o.sea_state); })
+                  : *o.hs;
+  if (!(hs >= 0.0) || !std::isfinite(hs))
+    throw InputError("--hs: the significant wave height must be a finite number >= 0 [m], got " +
+                     format_double(hs));
+  const std::string name =
+      o.spectrum.empty() || o.spectrum == "pm" ? "pierson-moskowitz" : o.spectrum;
+  if (name != "pierson-moskowitz" && name != "ittc" && name != "jonswap")
+    throw InputError("--spectrum: expected pm, ittc or jonswap, got '" + o.spectrum + "'");
+  check_spectrum_parameters(o, name);
+  if (o.wave_components < 1)
+    throw InputError("--wave-components: needs at least 1 component, got " +
+                     std::to_string(o.wave_components));
+  if (!std::isfinite(o.wave_direction_deg))
+    throw InputError("--wave-direction-deg: must be a finite angle [deg]");
+  if (hs == 0.0) return std::nullopt;  // calm: nothing to realise
+  waves::SeaOptions options;
+  options.components = o.wave_components;
+  options.direction = o.wave_direction_deg * M_PI / 180.0;
+  options.seed = static_cast<std::uint64_t>(o.seed);
+  return Sea{spectrum_of(o, name, hs), options, name, hs};
+}
+
+// The environment every step sees: current and wind, and the seed-004 disturbance with --g4.
+EnvironmentLaw environment_of(const Model& model, const SimulateOptions& o) {
+  modeling::Environment env;
+  env.current_n = parse_vector3(o.current, "--current");
+  if (!o.wind.empty()) {
+    if (!model.vehicle().wind)
+      throw InputError("--wind: " + model.vehicle().name +
+                       " has no wind coefficients (a `wind` section in its vehicle file)");
+    const std::vector<double> w = parse_numbers(o.wind, 2, "--wind", "SPEED,FROM_DEG");
+    if (w[0] < 0.0) throw InputError("--wind: the wind speed must not be negative [m/s]");
+    env.wind_n = wind_from_direction(w[0], w[1] * M_PI / 180.0);
+  }
+  EnvironmentLaw law = [env](double, const Eigen::VectorXd&) { return env; };
+  if (!o.g4) {
+    if (!o.g4_coefficients.empty() || o.g4_hs != 3.0)
+      throw InputError("--g4-hs and --g4-coefficients set the seed-004 disturbance: add --g4");
+    return law;
+  }
+  waves::PiersonMoskowitzFilter f;
+  if (!(o.g4_hs > 0.0) || !std::isfinite(o.g4_hs))
+    throw InputError("--g4-hs: must be a positive significant wave height h13 [m], got " +
+                     format_double(o.g4_hs));
+  f.significant_height = o.g4_hs;
+  if (!o.g4_coefficients.empty()) {
+    const std::vector<double> c =
+        parse_numbers(o.g4_coefficients, 4, "--g4-coefficients", "a,b,c,d");
+    f.a = c[0], f.b = c[1], f.c = c[2], f.d = c[3];
+  }
+  return for_option("--g4", [&] {
+    return with_wave_disturbance(model, law, f, o.dt, static_cast<std::uint64_t>(o.seed));
+  });
+}
 
 double deg(double rad) {
   return rad * 180.0 / M_PI;
@@ -40,6 +192,7 @@ std::string fmt(double v, int precision = 4) {
 }
 
 ManoeuvreSetup setup_from(const Model& model, const SimulateOptions& o) {
+  if (o.seed < 0) throw InputError("--seed: must be a non-negative integer");
   ManoeuvreSetup s;
   s.initial_state = model.state_vector(named_values(o.state, "--state"));
   s.base_inputs = model.input_vector(named_values(o.input, "--input"));
@@ -47,10 +200,45 @@ ManoeuvreSetup setup_from(const Model& model, const SimulateOptions& o) {
   s.heading_state = o.heading_state;
   s.dt = o.dt;
   s.integrator = o.integrator == "dopri5" ? Integrator::kDormandPrince : Integrator::kRk4;
-  modeling::Environment env;
-  env.current_n = parse_vector3(o.current, "--current");
-  s.environment = [env](double, const Eigen::VectorXd&) { return env; };
+  s.environment = environment_of(model, o);
   return s;
+}
+
+// The wave columns of the CSV: the elevation at the vehicle, then eta_w and nu_w (rao.hpp).
+std::vector<Trajectory::Column> wave_columns(const Trajectory& traj,
+                                             const std::vector<waves::WaveMotion>& motion,
+                                             const std::optional<waves::LongCrestedSea>& sea,
+                                             const Model& model) {
+  static const std::array<const char*, 6> velocity = {"u_w", "v_w", "w_w", "p_w", "q_w", "r_w"};
+  std::vector<Trajectory::Column> cols(13);
+  cols[0].name = "zeta";
+  for (int j = 0; j < 6; ++j) {
+    cols[1 + j].name = std::string(waves::kDofNames[j]) + "_w";
+    cols[7 + j].name = velocity[j];
+  }
+  const int ix = model.state_index("x"), iy = model.state_index("y");
+  for (size_t k = 0; k < traj.size(); ++k) {
+    const double x = ix < 0 ? 0.0 : traj.x[k][ix], y = iy < 0 ? 0.0 : traj.x[k][iy];
+    cols[0].values.push_back(sea ? sea->elevation(traj.t[k], x, y) : 0.0);
+    for (int j = 0; j < 6; ++j) {
+      cols[1 + j].values.push_back(motion.empty() ? 0.0 : motion[k].eta[j]);
+      cols[7 + j].values.push_back(motion.empty() ? 0.0 : motion[k].nu[j]);
+    }
+  }
+  return cols;
+}
+
+// The seed-004 Z and M at every sample, re-generated from the same seed (the series is
+// deterministic on its grid).
+std::vector<Trajectory::Column> disturbance_columns(const Trajectory& traj,
+                                                    const EnvironmentLaw& law) {
+  std::vector<Trajectory::Column> cols{{"Z_w", {}}, {"M_w", {}}};
+  for (size_t k = 0; k < traj.size(); ++k) {
+    const modeling::Environment env = law(traj.t[k], traj.x[k]);
+    cols[0].values.push_back(env.tau_external[kHeave]);
+    cols[1].values.push_back(env.tau_external[kPitch]);
+  }
+  return cols;
 }
 
 void final_state(const Model& model, const Trajectory& tr, nlohmann::json& out,
@@ -66,12 +254,68 @@ void final_state(const Model& model, const Trajectory& tr, nlohmann::json& out,
   out["final_state"] = fs;
 }
 
+std::optional<navigation::SensorConfig> sensor_config_of(const SimulateOptions& o) {
+  if (o.sensors.empty()) {
+    if (!o.sensor_config.empty() || o.sensors_format != "csv")
+      throw InputError(
+          "--sensor-config and --sensors-format describe the sensor file: add "
+          "--sensors FILE");
+    return std::nullopt;
+  }
+  if (o.sensors_format != "csv" && o.sensors_format != "binary")
+    throw InputError("--sensors-format: expected csv or binary, got '" + o.sensors_format + "'");
+  return for_option("--sensor-config", [&] {
+    return navigation::load_sensor_config(o.sensor_config.empty() ? navigation::kDefaultSensorSuite
+                                                                  : o.sensor_config);
+  });
+}
+
+navigation::SensorLog sensor_log(const navigation::SensorConfig& config,
+                                 const std::vector<navigation::LocalNedSample>& samples) {
+  navigation::SensorSuite suite(config.sensors, config.seed);
+  navigation::SensorLog log;
+  log.names = suite.channel_names();
+  for (const navigation::LocalNedSample& s : samples)
+    log.append(suite.measure(navigation::truth_from_local(s, config.origin)));
+  return log;
+}
+
+nlohmann::json sea_summary(const std::optional<Sea>& sea, const waves::RaoTable& rao,
+                           std::ostringstream& human) {
+  if (!sea) {
+    human << "calm sea (H_s = 0): wave columns are zero\n";
+    return {{"significant_height_m", 0.0}, {"rao", rao.name}};
+  }
+  human << "sea: " << sea->spectrum_name << ", H_s " << fmt(sea->significant_height, 3)
+        << " m, peak " << fmt(sea->spectrum.peak_frequency(), 4) << " rad/s, "
+        << sea->options.components << " components (seed " << sea->options.seed
+        << "), travelling towards " << fmt(deg(sea->options.direction), 1) << " deg; RAO "
+        << rao.name << "\n";
+  return {{"spectrum", sea->spectrum_name},
+          {"significant_height_m", sea->significant_height},
+          {"variance_m2", sea->spectrum.variance()},
+          {"peak_frequency_rad_s", sea->spectrum.peak_frequency()},
+          {"components", sea->options.components},
+          {"direction_deg", deg(sea->options.direction)},
+          {"seed", sea->options.seed},
+          {"rao", rao.name}};
+}
+
 void run(const SimulateOptions& o) {
   if (!(o.dt > 0.0) || !(o.t_final > 0.0)) throw InputError("--dt and --t-final must be positive");
   if (o.integrator != "rk4" && o.integrator != "dopri5")
     throw InputError("--integrator: expected rk4 or dopri5, got '" + o.integrator + "'");
   const Model model = load_model(o.vehicle);
   const ManoeuvreSetup setup = setup_from(model, o);
+  // Everything that can be refused is read before the run.
+  const std::optional<Sea> sea = sea_of(o);
+  const std::optional<waves::RaoTable> rao =
+      sea_given(o)
+          ? std::optional(for_option(
+                "--rao",
+                [&] { return waves::load_rao_table(o.rao.empty() ? "slender-body-airy" : o.rao); }))
+          : std::nullopt;
+  const std::optional<navigation::SensorConfig> sensors = sensor_config_of(o);
   nlohmann::json out{{"vehicle", model.vehicle().name}, {"manoeuvre", o.manoeuvre}};
   std::ostringstream human;
   human << model.vehicle().name << ": ";
@@ -142,15 +386,46 @@ void run(const SimulateOptions& o) {
     throw InputError("--manoeuvre: expected none, turn, zigzag or spiral, got '" + o.manoeuvre +
                      "'");
   }
+  std::vector<Trajectory::Column> extra;
+  std::vector<waves::WaveMotion> wave_motion;
+  if (rao) {
+    std::optional<waves::LongCrestedSea> realised;
+    if (sea) {
+      realised.emplace(sea->spectrum, sea->options);
+      wave_motion = wave_motion_along(model, traj, *realised, *rao);
+    }
+    extra = wave_columns(traj, wave_motion, realised, model);
+    out["sea"] = sea_summary(sea, *rao, human);
+  }
+  if (o.g4) {
+    for (Trajectory::Column& c : disturbance_columns(traj, setup.environment))
+      extra.push_back(std::move(c));
+  }
+  // Both outputs are complete in memory before either file is written.
+  const std::string csv = traj.to_csv(extra);
+  if (sensors) {
+    const navigation::SensorLog log =
+        sensor_log(*sensors, navigation_samples(model, traj, setup.environment, wave_motion));
+    if (o.sensors_format == "binary")
+      navigation::write_binary(log, o.sensors);
+    else
+      navigation::write_csv(log, o.sensors);
+    out["sensors"] = {{"file", o.sensors},
+                      {"format", o.sensors_format},
+                      {"channels", log.names},
+                      {"samples", log.rows.size()}};
+    human << "sensor streams (" << log.names.size() - 1 << " channels, " << o.sensors_format
+          << ") written to " << o.sensors << "\n";
+  }
   if (!o.out.empty()) {
-    traj.write_csv(o.out);
+    write_file_atomically(o.out, csv);
     out["csv"] = o.out;
     human << "trajectory written to " << o.out << " (" << traj.size() << " samples)\n";
   }
   out["samples"] = traj.size();
   final_state(model, traj, out, human);
   if (!o.json && !o.summary && o.out.empty()) {
-    std::cout << traj.to_csv();  // no summary requested and no file: the CSV is the result
+    std::cout << csv;  // no summary requested and no file: the CSV is the result
     return;
   }
   print_result(out, human.str(), o.json);
@@ -177,6 +452,38 @@ const bool registered = register_command(
        app.add_option("--atol", o->atol, "dopri5 absolute tolerance");
        app.add_option("--out", o->out, "write the trajectory CSV here");
        app.add_flag("--summary", o->summary, "print the summary instead of the CSV");
+       app.add_option("--hs", o->hs,
+                      "sea: significant wave height H_s [m]; adds the first-order wave motion "
+                      "(seed-000 RAO superposition) as CSV columns zeta, <dof>_w, u_w..r_w");
+       app.add_option("--sea-state", o->sea_state, "sea: WMO sea state code 0-8 instead of --hs");
+       app.add_option("--spectrum", o->spectrum, "sea spectrum: pm (default) | ittc | jonswap");
+       app.add_option("--period", o->period,
+                      "spectrum period [s]: ittc mean period T1, jonswap peak period T_p");
+       app.add_option("--gamma", o->gamma, "jonswap peak enhancement, 1-7 (default 3.3)");
+       app.add_option("--wave-direction-deg", o->wave_direction_deg,
+                      "direction the waves travel towards, from north [deg] (default 180: a "
+                      "head sea for psi = 0)");
+       app.add_option("--wave-components", o->wave_components,
+                      "regular components of the sea (default 100)");
+       app.add_option("--seed", o->seed, "seed of the wave phases and of --g4 (default 1)");
+       app.add_option("--rao", o->rao,
+                      "RAO set: built-in name (keelson rao) or YAML path (default "
+                      "slender-body-airy)");
+       app.add_flag("--g4", o->g4,
+                    "seed-004 design disturbance Z = a v + b, M = c v + d in heave and pitch "
+                    "(CSV columns Z_w, M_w)");
+       app.add_option("--g4-hs", o->g4_hs, "--g4: significant wave height h13 [m] (default 3)");
+       app.add_option("--g4-coefficients", o->g4_coefficients,
+                      "--g4: a,b,c,d (default 0.2,-0.5,2e3,2e3 as printed in seed 004)");
+       app.add_option("--wind", o->wind,
+                      "wind SPEED [m/s],FROM_DEG [deg, compass direction it comes from]; for "
+                      "vehicles with wind coefficients");
+       app.add_option("--sensors", o->sensors,
+                      "write the seed-000 navigation sensor streams here (docs/sensors-format.md)");
+       app.add_option("--sensors-format", o->sensors_format, "csv (default) | binary");
+       app.add_option("--sensor-config", o->sensor_config,
+                      "sensor suite: built-in name (keelson sensors) or YAML path (default "
+                      "seed000-suite)");
        add_json_flag(app, o->json);
        app.callback([o] { run(*o); });
      }});

@@ -1,9 +1,11 @@
 // keelson trim VEHICLE --speed U ... | keelson linearize VEHICLE --speed U [--subsystem NAME]
+// [--out P.json]
 #include <iomanip>
 #include <sstream>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "keelson/common/atomic_file.hpp"
 #include "keelson/common/format.hpp"
 #include "keelson/linearize/linearization.hpp"
 #include "keelson/linearize/lti.hpp"
@@ -15,7 +17,7 @@ namespace {
 using namespace keelson::linearize;
 
 struct TrimCliOptions {
-  std::string vehicle, fixed, current, subsystem, outputs;
+  std::string vehicle, fixed, current, subsystem, outputs, out;
   double speed = NAN, depth = NAN, depth_rate = 0.0, heading_deg = 0.0, turn_rate_deg = 0.0;
   double gamma_deg = NAN;
   bool json = false;
@@ -129,6 +131,8 @@ void run_linearize(const TrimCliOptions& o) {
   human << "\n";
   out["state_space"] = lti::to_json(sys);
   out["eigenvalues"] = eig;
+  // --out: the bare state-space JSON, the plant file every design command reads.
+  if (!o.out.empty()) write_file_atomically(o.out, lti::to_json(sys).dump(2) + "\n");
   if (!o.json) human << lti::to_json(sys).dump(1) << "\n";
   print_result(out, human.str(), o.json);
 }
@@ -146,6 +150,7 @@ const bool registered_linearize = register_command(
        add_trim_options(app, *o);
        app.add_option("--subsystem", o->subsystem, "speed | steering | diving");
        app.add_option("--outputs", o->outputs, "output states, e.g. z,theta (default: all)");
+       app.add_option("--out", o->out, "write the state-space JSON (the plant file) here");
        app.callback([o] { run_linearize(*o); });
      }});
 

@@ -1,16 +1,25 @@
-# modeling/: the nonlinear vehicle model, vehicle files, simulation and manoeuvres.
-# Built-in vehicle files are embedded in the library as string constants.
-file(GLOB vehicle_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vehicles/*.yaml)
-set(embedded ${CMAKE_CURRENT_BINARY_DIR}/builtin_vehicles.cpp)
-# The file list goes through the command line as one argument: its semicolons must not split it.
-string(REPLACE ";" "$<SEMICOLON>" vehicle_list "${vehicle_files}")
-add_custom_command(
-  OUTPUT ${embedded}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${embedded} "-DFILES=${vehicle_list}"
-          -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
-  DEPENDS ${vehicle_files} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
-  COMMENT "Embedding built-in vehicle files"
-  VERBATIM)
+# modeling/: the nonlinear vehicle model, vehicle files, simulation and manoeuvres, waves,
+# guidance and navigation sensors. Built-in data files (vehicles, scenarios, RAO sets, sensor
+# suites) are embedded in the library as string constants, one generated source per folder.
+set(embedded "")
+function(keelson_embed folder function)
+  file(GLOB files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.yaml)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/${function}.cpp)
+  # The file list goes through the command line as one argument: its semicolons must not split it.
+  string(REPLACE ";" "$<SEMICOLON>" list "${files}")
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} -DOUT=${out} "-DFILES=${list}" -DFUNCTION=${function}
+            -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+    DEPENDS ${files} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+    COMMENT "Embedding built-in ${folder} files"
+    VERBATIM)
+  set(embedded ${embedded} ${out} PARENT_SCOPE)
+endfunction()
+keelson_embed(vehicles builtin_vehicle_files)
+keelson_embed(scenarios builtin_scenario_files)
+keelson_embed(rao builtin_rao_files)
+keelson_embed(sensors builtin_sensor_files)
 
 file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(keelson_modeling STATIC ${srcs} ${embedded})

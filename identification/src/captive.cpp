@@ -25,6 +25,12 @@ Vector6d measured_sum(const Model& model, const Eigen::VectorXd& x, const Eigen:
   return f;
 }
 
+std::string join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
 std::vector<size_t> free_indices(const Vehicle& v, const std::vector<std::string>& free) {
   std::vector<size_t> out;
   for (const auto& name : free) {
@@ -86,15 +92,22 @@ CaptiveFit fit_captive(const Model& model, const std::vector<CaptiveSample>& sam
     for (int j = 0; j < p; ++j)
       if (vehicle.coefficients[free[j]].equation() == dof) cols.push_back(j);
     if (cols.empty()) continue;
-    const int m = static_cast<int>(samples.size());
-    Eigen::MatrixXd A(m, cols.size());
-    Eigen::VectorXd b(m);
+    std::vector<const CaptiveSample*> rows;
+    for (const CaptiveSample& sample : samples)
+      if (std::isfinite(sample.force[dof])) rows.push_back(&sample);
     std::vector<std::string> names;
     for (int j : cols) names.push_back(options.free[j]);
+    if (rows.empty())
+      throw InputError("captive fit: free coefficient" + std::string(cols.size() > 1 ? "s " : " ") +
+                       join(names) + " of the " + modeling::kForceNames[dof] +
+                       " equation, but no data file gives the force " + modeling::kForceNames[dof]);
+    const int m = static_cast<int>(rows.size());
+    Eigen::MatrixXd A(m, cols.size());
+    Eigen::VectorXd b(m);
     for (int i = 0; i < m; ++i) {
-      b[i] = samples[i].force[dof] - measured_sum(known, samples[i].x, samples[i].u)[dof];
+      b[i] = rows[i]->force[dof] - measured_sum(known, rows[i]->x, rows[i]->u)[dof];
       for (size_t j = 0; j < cols.size(); ++j)
-        A(i, j) = unit[cols[j]].force_breakdown(samples[i].x, samples[i].u)["coefficients"][dof];
+        A(i, j) = unit[cols[j]].force_breakdown(rows[i]->x, rows[i]->u)["coefficients"][dof];
     }
     // The robust loss scale is relative to the least-squares residual level of this DOF, so one
     // option serves forces in N and moments in N m alike.

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -309,15 +308,19 @@ Scenario parse_scenario(const std::string& text, const std::string& origin) {
   return s;
 }
 
-Scenario load_scenario(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) {
-    throw InputError("cannot read scenario file '" + path.string() +
-                     "'; check the path (built-in scenarios: modeling/scenarios/*.yaml)");
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_scenario(text.str(), path.string());
+Scenario load_scenario(const std::string& name_or_path) {
+  const auto source = modeling::detail::read_builtin_or_file(
+      modeling::detail::builtin_scenario_files(), name_or_path, "scenario");
+  return parse_scenario(source.text, source.origin);
+}
+
+std::vector<std::string> builtin_scenario_names() {
+  return modeling::detail::builtin_names(modeling::detail::builtin_scenario_files());
+}
+
+const std::string& builtin_scenario_text(const std::string& name) {
+  return modeling::detail::builtin_text(modeling::detail::builtin_scenario_files(), name,
+                                        "scenario");
 }
 
 }  // namespace keelson::guidance

@@ -72,10 +72,16 @@ Model::Model(Vehicle vehicle) : vehicle_(std::move(vehicle)) {
     motor_propeller_.push_back(driven);
   }
 
-  for (const NormalForceSurface& r : v.rudders)
+  for (const NormalForceSurface& r : v.rudders) {
     rudder_propeller_.push_back(v.find_propeller(r.propeller));
-  for (const NormalForceSurface& t : v.trim_tabs)
+    rudder_input_.push_back(input_index(r.input));
+  }
+  for (const NormalForceSurface& t : v.trim_tabs) {
     trim_tab_propeller_.push_back(v.find_propeller(t.propeller));
+    trim_tab_input_.push_back(input_index(t.input));
+  }
+  for (const Fin& fin : v.fins) fin_input_.push_back(input_index(fin.input));
+  for (const Motor& m : v.motors) motor_input_.push_back(input_index(m.input));
 
   M_RB_ = rigid_body_mass(v.m, v.inertia, v.r_G);
   M_A_ = v.M_A;

@@ -4,8 +4,6 @@
 #include <bit>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 
 #include <Eigen/Geometry>
 
@@ -413,12 +411,19 @@ SensorConfig parse_sensor_config(const std::string& text, const std::string& ori
   return config;
 }
 
-SensorConfig load_sensor_config(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot read sensors file '" + path.string() + "'; check the path");
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_sensor_config(text.str(), path.string());
+SensorConfig load_sensor_config(const std::string& name_or_path) {
+  const auto source = modeling::detail::read_builtin_or_file(
+      modeling::detail::builtin_sensor_files(), name_or_path, "sensor suite");
+  return parse_sensor_config(source.text, source.origin);
+}
+
+std::vector<std::string> builtin_sensor_config_names() {
+  return modeling::detail::builtin_names(modeling::detail::builtin_sensor_files());
+}
+
+const std::string& builtin_sensor_config_text(const std::string& name) {
+  return modeling::detail::builtin_text(modeling::detail::builtin_sensor_files(), name,
+                                        "sensor suite");
 }
 
 }  // namespace keelson::navigation

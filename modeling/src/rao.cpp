@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <iomanip>
 #include <numbers>
 #include <sstream>
@@ -180,15 +179,18 @@ RaoTable parse_rao_table(const std::string& yaml_text, const std::string& origin
   return t;
 }
 
-RaoTable load_rao_table(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) {
-    throw InputError("cannot read RAO file '" + path.string() +
-                     "'; check the path (built-in: modeling/rao/slender-body-airy.yaml)");
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_rao_table(text.str(), path.string());
+RaoTable load_rao_table(const std::string& name_or_path) {
+  const auto source = modeling::detail::read_builtin_or_file(modeling::detail::builtin_rao_files(),
+                                                             name_or_path, "RAO set");
+  return parse_rao_table(source.text, source.origin);
+}
+
+std::vector<std::string> builtin_rao_names() {
+  return modeling::detail::builtin_names(modeling::detail::builtin_rao_files());
+}
+
+const std::string& builtin_rao_text(const std::string& name) {
+  return modeling::detail::builtin_text(modeling::detail::builtin_rao_files(), name, "RAO set");
 }
 
 std::string to_yaml(const RaoTable& t) {

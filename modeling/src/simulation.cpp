@@ -1,11 +1,14 @@
 #include "keelson/modeling/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/common/format.hpp"
+#include "keelson/modeling/kinematics.hpp"
 
 namespace keelson::modeling {
 
@@ -80,23 +83,30 @@ std::vector<double> Trajectory::column(const std::string& name) const {
   throw InputError("trajectory has no signal '" + name + "'");
 }
 
-std::string Trajectory::to_csv() const {
+std::string Trajectory::to_csv(const std::vector<Column>& extra) const {
+  for (const Column& c : extra)
+    if (c.values.size() != t.size())
+      throw InputError("trajectory CSV: column '" + c.name + "' has " +
+                       std::to_string(c.values.size()) + " values for " + std::to_string(t.size()) +
+                       " samples");
   std::ostringstream out;
   out << "t";
   for (const auto& n : state_names) out << "," << n;
   for (const auto& n : input_names) out << ",cmd_" << n;
+  for (const Column& c : extra) out << "," << c.name;
   out << "\n";
   for (size_t k = 0; k < t.size(); ++k) {
     out << format_double(t[k]);
     for (Eigen::Index i = 0; i < x[k].size(); ++i) out << "," << format_double(x[k][i]);
     for (Eigen::Index j = 0; j < u[k].size(); ++j) out << "," << format_double(u[k][j]);
+    for (const Column& c : extra) out << "," << format_double(c.values[k]);
     out << "\n";
   }
   return out.str();
 }
 
-void Trajectory::write_csv(const std::string& path) const {
-  write_file_atomically(path, to_csv());
+void Trajectory::write_csv(const std::string& path, const std::vector<Column>& extra) const {
+  write_file_atomically(path, to_csv(extra));
 }
 
 Trajectory simulate(const Model& model, const Eigen::VectorXd& x0, const InputLaw& law,
@@ -135,6 +145,112 @@ Trajectory simulate(const Model& model, const Eigen::VectorXd& x0, const InputLa
                              " is not finite at t = " + format_double(t + options.dt) + " s");
   }
   return traj;
+}
+
+namespace {
+
+// The rigid-body motion of one sample, unmodelled states at rest.
+struct BodyMotion {
+  Eigen::Vector3d p_n = Eigen::Vector3d::Zero(), Theta = Eigen::Vector3d::Zero();
+  Vector6d nu = Vector6d::Zero();
+};
+
+double state_or_zero(const Model& model, const Eigen::VectorXd& x, const char* name) {
+  const int i = model.state_index(name);
+  return i < 0 ? 0.0 : x[i];
+}
+
+BodyMotion body_motion(const Model& model, const Eigen::VectorXd& x) {
+  BodyMotion m;
+  m.p_n << state_or_zero(model, x, "x"), state_or_zero(model, x, "y"), state_or_zero(model, x, "z");
+  if (model.uses_quaternion()) {
+    m.Theta = euler_from_quaternion(x.segment<4>(model.state_index("e0")));
+  } else {
+    m.Theta << state_or_zero(model, x, "phi"), state_or_zero(model, x, "theta"),
+        state_or_zero(model, x, "psi");
+  }
+  for (int dof = 0; dof < 6; ++dof)
+    if (model.velocity_index(dof) >= 0) m.nu[dof] = x[model.velocity_index(dof)];
+  return m;
+}
+
+}  // namespace
+
+std::vector<waves::WaveMotion> wave_motion_along(const Model& model, const Trajectory& trajectory,
+                                                 const waves::LongCrestedSea& sea,
+                                                 const waves::RaoTable& rao) {
+  std::vector<waves::WaveMotion> out;
+  out.reserve(trajectory.size());
+  for (size_t k = 0; k < trajectory.size(); ++k) {
+    const BodyMotion m = body_motion(model, trajectory.x[k]);
+    out.push_back(waves::wave_induced_motion(sea, rao, trajectory.t[k], m.p_n[0], m.p_n[1],
+                                             m.p_n[2], m.nu[kSurge], m.Theta[2]));
+  }
+  return out;
+}
+
+std::vector<navigation::LocalNedSample> navigation_samples(
+    const Model& model, const Trajectory& trajectory, const EnvironmentLaw& environment,
+    const std::vector<waves::WaveMotion>& wave) {
+  if (!wave.empty() && wave.size() != trajectory.size())
+    throw InputError("navigation samples: " + std::to_string(wave.size()) + " wave motions for " +
+                     std::to_string(trajectory.size()) + " samples");
+  std::vector<navigation::LocalNedSample> out;
+  out.reserve(trajectory.size());
+  for (size_t k = 0; k < trajectory.size(); ++k) {
+    const Eigen::VectorXd& x = trajectory.x[k];
+    const Environment env = environment ? environment(trajectory.t[k], x) : Environment{};
+    const Eigen::VectorXd xdot = model.derivative(x, trajectory.u[k], env);
+    BodyMotion m = body_motion(model, x);
+    Vector6d nu_dot = Vector6d::Zero();
+    for (int dof = 0; dof < 6; ++dof)
+      if (model.velocity_index(dof) >= 0) nu_dot[dof] = xdot[model.velocity_index(dof)];
+    if (!wave.empty()) {
+      const waves::WaveMotion& w = wave[k];
+      m.p_n += rotation_from_euler(m.Theta[0], m.Theta[1], m.Theta[2]) * w.eta.head<3>();
+      m.Theta += w.eta.tail<3>();
+      m.nu += w.nu;
+      nu_dot += w.nu_dot;
+    }
+    navigation::LocalNedSample s;
+    s.t = trajectory.t[k];
+    s.p_n = m.p_n;
+    s.Theta = m.Theta;
+    s.v_b = m.nu.head<3>();
+    s.omega_b = m.nu.tail<3>();
+    s.v_b_dot = nu_dot.head<3>();
+    s.omega_dot_b = nu_dot.tail<3>();
+    s.current_n = env.current_n;
+    out.push_back(s);
+  }
+  return out;
+}
+
+WaveDisturbanceSeries::WaveDisturbanceSeries(const waves::PiersonMoskowitzFilter& filter, double dt,
+                                             std::uint64_t seed)
+    : generator_(filter, dt, seed), dt_(dt), samples_{{0.0, 0.0, filter.b, filter.d}} {}
+
+const waves::WaveDisturbanceSample& WaveDisturbanceSeries::at(double t) {
+  const auto k = static_cast<size_t>(std::max(0L, std::lround(t / dt_)));
+  while (samples_.size() <= k) samples_.push_back(generator_.step());
+  return samples_[k];
+}
+
+EnvironmentLaw with_wave_disturbance(const Model& model, EnvironmentLaw base,
+                                     const waves::PiersonMoskowitzFilter& filter, double dt,
+                                     std::uint64_t seed) {
+  if (!model.vehicle().models(kHeave) || !model.vehicle().models(kPitch))
+    throw InputError("the seed-004 wave disturbance acts in heave and pitch, which " +
+                     model.vehicle().name + " does not model");
+  // Shared so that the copies std::function makes of the law read one series.
+  auto series = std::make_shared<WaveDisturbanceSeries>(filter, dt, seed);
+  return [series, base = std::move(base)](double t, const Eigen::VectorXd& x) {
+    Environment env = base ? base(t, x) : Environment{};
+    const waves::WaveDisturbanceSample& s = series->at(t);
+    env.tau_external[kHeave] += s.Z;
+    env.tau_external[kPitch] += s.M;
+    return env;
+  };
 }
 
 }  // namespace keelson::modeling

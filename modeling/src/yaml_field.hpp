@@ -1,10 +1,14 @@
 // yaml_field.hpp (private): read YAML fields with errors that name file, line and field.
 //
-// Used by the RAO and scenario loaders. Every failure is a keelson::InputError of the form
+// Used by the RAO, scenario and sensor-suite loaders, with the lookup of their built-in files.
+// Every field failure is a keelson::InputError of the form
 //   "<file>:<line>: field '<path>': <what is wrong>; <how to fix>".
 #pragma once
 
 #include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -81,5 +85,56 @@ inline Field parse_root(const std::string& text, const std::string& origin) {
                      ": YAML syntax error: " + e.msg);
   }
 }
+
+// "a, b, c": the names of the built-ins, sorted.
+inline std::string joined_names(const std::map<std::string, std::string>& builtins) {
+  std::string list;
+  for (const auto& entry : builtins) list += (list.empty() ? "" : ", ") + entry.first;
+  return list;
+}
+
+// The text of a data file given as a built-in name (a key of `builtins`) or a path, and the
+// origin to name in messages ("<name> (built-in)" or the path). A name that is neither lists the
+// built-ins: "'x' is neither a built-in <kind> (a, b) nor a readable file".
+struct SourceText {
+  std::string text, origin;
+};
+inline SourceText read_builtin_or_file(const std::map<std::string, std::string>& builtins,
+                                       const std::string& name_or_path, const std::string& kind) {
+  if (const auto it = builtins.find(name_or_path); it != builtins.end())
+    return {it->second, name_or_path + " (built-in)"};
+  std::ifstream in(name_or_path, std::ios::binary);
+  if (!in) {
+    throw InputError("'" + name_or_path + "' is neither a built-in " + kind + " (" +
+                     joined_names(builtins) + ") nor a readable file");
+  }
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return {buffer.str(), name_or_path};
+}
+
+// Names of the built-ins, sorted.
+inline std::vector<std::string> builtin_names(const std::map<std::string, std::string>& builtins) {
+  std::vector<std::string> names;
+  for (const auto& entry : builtins) names.push_back(entry.first);
+  return names;
+}
+
+// The built-in file's text; an unknown name lists the built-ins.
+inline const std::string& builtin_text(const std::map<std::string, std::string>& builtins,
+                                       const std::string& name, const std::string& kind) {
+  const auto it = builtins.find(name);
+  if (it == builtins.end()) {
+    throw InputError("'" + name + "' is not a built-in " + kind + " (" + joined_names(builtins) +
+                     ")");
+  }
+  return it->second;
+}
+
+// Generated at build time from modeling/scenarios, modeling/rao and modeling/sensors
+// (modeling/CMakeLists.txt, cmake/embed_files.cmake).
+const std::map<std::string, std::string>& builtin_scenario_files();
+const std::map<std::string, std::string>& builtin_rao_files();
+const std::map<std::string, std::string>& builtin_sensor_files();
 
 }  // namespace keelson::modeling::detail

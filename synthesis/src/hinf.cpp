@@ -141,6 +141,10 @@ std::optional<Level> solve_level(const Blocks& b, double gamma) {
     return Level{x.X, y.X, -x.K, -y.K.transpose()};
   } catch (const NumericalError&) {
     return std::nullopt;
+  } catch (const InputError&) {
+    // The only bad input care can see here is R = D'D - gamma^2 [I 0; 0 0] numerically singular
+    // (at gamma^2 >> 1 while bracketing, or at a singular value of D11): not a feasible level.
+    return std::nullopt;
   }
 }
 
@@ -229,7 +233,8 @@ void check_assumptions(const Blocks& b) {
         format_complex(*z) +
         " (in mixed sensitivity: a pole of G on the axis, e.g. an integrator, which the "
         "output disturbance input cannot excite stably: shift it slightly, 1/s -> "
-        "1/(s + 1e-4), or a W_S pole on the axis: use a small A_S)");
+        "1/(s + 1e-4), with HinfOptions::plant_pole_shift = 1e-4 (spec: pole_shift), or a W_S "
+        "pole on the axis: use a small A_S)");
 }
 
 struct Verified {

@@ -65,6 +65,17 @@ StateSpace tf_power(double b1, double b0, double a1, double a0, int order) {
   return out;
 }
 
+// `design`, made for another plant (shifted poles, a reduced controller), closed around the
+// generalised plant P: stability and the H-infinity norm recomputed.
+HinfDesign on_true_plant(const StateSpace& P, int nmeas, int ncon, HinfDesign design,
+                         const std::string& unstable_message) {
+  design.closed_loop = lti::lft(P, design.controller, nmeas, ncon);
+  design.closed_loop_poles = lti::poles(design.closed_loop);
+  if (!lti::is_stable(design.closed_loop)) throw NumericalError(unstable_message);
+  design.gamma = lti::hinf_norm(design.closed_loop, 1e-9).value;
+  return design;
+}
+
 void require_spec(bool ok, const std::string& message) {
   if (!ok) throw InputError(message);
 }
@@ -127,6 +138,8 @@ HinfDesign mixsyn(const StateSpace& G, const StateSpace* Ws, const StateSpace* W
   G.validate("mixsyn: plant G");
   if (G.is_discrete()) throw InputError("mixsyn: the plant G must be continuous (Ts = 0)");
   if (!Ws) throw InputError("mixsyn: the performance weight W_S is required");
+  if (!(options.plant_pole_shift >= 0.0 && std::isfinite(options.plant_pole_shift)))
+    throw InputError("mixsyn: plant_pole_shift must be >= 0 [rad/s]");
   check_weight(*Ws, "W_S",
                "use a small A_S (W_S = (s/M_S + w_BS)/(s + w_BS A_S), e.g. A_S = 1e-4)");
   if (Wu) check_weight(*Wu, "W_U", "use a constant or a stable high-pass W_U");
@@ -139,7 +152,14 @@ HinfDesign mixsyn(const StateSpace& G, const StateSpace* Ws, const StateSpace* W
         "mixsyn: D12 = [-W_S(inf) D_G; W_U(inf); W_T(inf) D_G] lacks full column rank: G is "
         "strictly proper, so the control effort must be weighted at high frequency; give W_U a "
         "nonzero high-frequency gain (e.g. a constant W_U = 1e-3 for a 60 dB effort bound)");
-  return hinfsyn(P, p, m, options);
+  if (options.plant_pole_shift == 0.0) return hinfsyn(P, p, m, options);
+  StateSpace shifted = G;
+  shifted.A.diagonal().array() -= options.plant_pole_shift;
+  HinfDesign d = hinfsyn(mixed_sensitivity_plant(shifted, Ws, Wu, Wt), p, m, options);
+  return on_true_plant(P, p, m, d,
+                       "mixsyn: the controller designed with plant_pole_shift = " +
+                           std::to_string(options.plant_pole_shift) +
+                           " destabilises the true plant; use a smaller shift");
 }
 
 StateSpace performance_weight(double M_S, double w_BS, double A_S, int order) {
@@ -172,22 +192,23 @@ StateSpace effort_weight(double max_gain) {
 }
 
 WeightSelection select_bandwidth(const StateSpace& G, double M_S, double A_S, const StateSpace* Wu,
-                                 const StateSpace* Wt, double w_min, double w_max) {
+                                 const StateSpace* Wt, double w_min, double w_max, int order,
+                                 const HinfOptions& options) {
   require_spec(w_min > 0.0 && w_max > w_min, "select_bandwidth: need 0 < w_min < w_max");
   struct Search {
     const StateSpace& G;
     double M_S, A_S;
+    int order;
+    const HinfOptions& options;
     const StateSpace *Wu, *Wt;
     int evaluations = 0;
     double best_w = 0.0;
     HinfDesign best;
     double gamma(double w) {
       ++evaluations;
-      const StateSpace Ws = performance_weight(M_S, w, A_S);
+      const StateSpace Ws = performance_weight(M_S, w, A_S, order);
       try {
-        HinfOptions o;
-        o.relative_tolerance = 1e-3;
-        HinfDesign d = mixsyn(G, &Ws, Wu, Wt, o);
+        HinfDesign d = mixsyn(G, &Ws, Wu, Wt, options);
         if (d.gamma <= 1.0 && w > best_w) {
           best_w = w;
           best = d;
@@ -197,7 +218,7 @@ WeightSelection select_bandwidth(const StateSpace& G, double M_S, double A_S, co
         return 1e3;  // no controller at this bandwidth: far from feasible
       }
     }
-  } search{G, M_S, A_S, Wu, Wt, 0, 0.0, HinfDesign{}};
+  } search{G, M_S, A_S, order, options, Wu, Wt, 0, 0.0, HinfDesign{}};
   if (search.gamma(w_min) > 1.0)
     throw NumericalError("select_bandwidth: even w_BS = " + std::to_string(w_min) +
                          " rad/s needs gamma > 1; relax M_S, A_S or the other weights");
@@ -235,13 +256,9 @@ HinfDesign reduce_controller(const StateSpace& P, int nmeas, int ncon, const Hin
         "stable controller");
   HinfDesign out = design;
   out.controller = lti::balred(design.controller, order).reduced;
-  out.closed_loop = lti::lft(P, out.controller, nmeas, ncon);
-  out.closed_loop_poles = lti::poles(out.closed_loop);
-  if (!lti::is_stable(out.closed_loop))
-    throw NumericalError("reduce_controller: the order-" + std::to_string(order) +
-                         " controller destabilises the closed loop; keep more states");
-  out.gamma = lti::hinf_norm(out.closed_loop, 1e-9).value;
-  return out;
+  return on_true_plant(P, nmeas, ncon, out,
+                       "reduce_controller: the order-" + std::to_string(order) +
+                           " controller destabilises the closed loop; keep more states");
 }
 
 }  // namespace keelson::synthesis

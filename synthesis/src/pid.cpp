@@ -15,6 +15,8 @@ namespace keelson::synthesis {
 
 namespace {
 
+constexpr double kHuge = std::numeric_limits<double>::infinity();
+
 void require(bool ok, const std::string& message) {
   if (!ok) throw InputError(message);
 }
@@ -141,6 +143,67 @@ StateSpace realize(const ProcessModel& p, int pade_order) {
   if (p.delay > 0.0) g = lti::series(pade(p.delay, pade_order), g);
   assign_default_names(g);
   return g;
+}
+
+ProcessModel process_model_from_state_space(const StateSpace& G, double delay) {
+  require(G.num_inputs() == 1 && G.num_outputs() == 1 && !G.is_discrete(),
+          "process_model_from_state_space: the plant must be SISO and continuous, is " +
+              std::to_string(G.num_outputs()) + "x" + std::to_string(G.num_inputs()));
+  require(delay >= 0.0, "process_model_from_state_space: delay must be >= 0 [s]");
+  const StateSpace m = lti::minreal(G);
+  const Eigen::VectorXcd poles = lti::poles(m), zeros = lti::transmission_zeros(m);
+  double scale = 1.0;
+  for (auto p : poles) scale = std::max(scale, std::abs(p));
+  const double tol = 1e-8 * scale;
+  ProcessModel out{.delay = delay};
+  int integrators = 0;
+  bool unstable = false;
+  double slowest = kHuge;
+  for (auto p : poles) {
+    if (std::abs(p) <= tol) {
+      ++integrators;
+      continue;
+    }
+    unstable = unstable || p.real() > 0.0;
+    out.time_constants.push_back(1.0 / std::abs(p));
+    slowest = std::min(slowest, std::abs(p));
+  }
+  require(integrators <= 1,
+          "process_model_from_state_space: the plant has " + std::to_string(integrators) +
+              " integrators; a PID needs at most one (close an inner loop first: a cascade)");
+  out.integrating = integrators == 1;
+  for (auto z : zeros) {
+    if (z.real() > 0.0) {
+      out.inverse_response_time_constants.push_back(1.0 / std::abs(z));
+      continue;
+    }
+    const double T0 = 1.0 / std::max(std::abs(z), tol);
+    auto nearest = std::min_element(
+        out.time_constants.begin(), out.time_constants.end(), [T0](double a, double b) {
+          return std::abs(std::log(a / T0)) < std::abs(std::log(b / T0));
+        });
+    if (nearest != out.time_constants.end()) out.time_constants.erase(nearest);
+  }
+  // k = lim s^integrators G(s), evaluated far below the slowest nonzero pole.
+  const double w0 = 1e-5 * std::min(slowest, 1.0);
+  std::complex<double> g = lti::freqresp(m, w0)(0, 0);
+  if (out.integrating) g *= std::complex<double>(0.0, w0);
+  out.gain = g.real();
+  // With unstable poles the low-frequency gain can have the opposite sign of the high-frequency
+  // one, and a stabilising loop needs the latter (the Nyquist plot must encircle -1 the right
+  // way): take the sign of the first nonzero Markov parameter C A^k B.
+  if (unstable) {
+    Eigen::MatrixXd AkB = m.B;
+    double markov = m.D(0, 0);
+    for (int k = 0; markov == 0.0 && k < m.num_states(); ++k, AkB = m.A * AkB)
+      markov = (m.C * AkB)(0, 0);
+    if (markov * out.gain < 0.0) out.gain = -out.gain;
+  }
+  require(std::isfinite(out.gain) && out.gain != 0.0,
+          "process_model_from_state_space: the plant has zero (or no finite) low-frequency "
+          "gain; a PID with integral action cannot control it");
+  if (out.time_constants.empty() && !out.integrating) out.time_constants.push_back(tol);
+  return out;
 }
 
 namespace {

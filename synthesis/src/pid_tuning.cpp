@@ -10,6 +10,7 @@
 
 #include "keelson/common/error.hpp"
 #include "keelson/linearize/lti.hpp"
+#include "keelson/linearize/matrix_equations.hpp"
 #include "keelson/synthesis/pid.hpp"
 #include "keelson/synthesis/robustness.hpp"
 
@@ -27,40 +28,38 @@ double plant_time_scale(const ProcessModel& p) {
   return std::max(t, 1e-3);
 }
 
-// Closed loop of the 2-DOF controller around G: inputs {r, d} (d a load at the plant input),
-// output y. Built as the lower LFT of P = [r, d, u] -> [y; r; y] with the controller (r, y) -> u.
-StateSpace closed_loop(const StateSpace& G, const Pid& pid) {
-  const int n = G.num_states();
-  StateSpace P;
-  P.A = G.A;
-  P.B = Eigen::MatrixXd::Zero(n, 3);
-  P.B.col(1) = G.B.col(0);
-  P.B.col(2) = G.B.col(0);
-  P.C = Eigen::MatrixXd::Zero(3, n);
-  P.C.row(0) = G.C.row(0);
-  P.C.row(2) = G.C.row(0);
-  P.D = Eigen::MatrixXd::Zero(3, 3);
-  P.D(0, 1) = P.D(0, 2) = P.D(2, 1) = P.D(2, 2) = G.D(0, 0);
-  P.D(1, 0) = 1.0;
-  assign_default_names(P);
-  return lti::lft(P, pid_state_space(pid), 2, 1);
-}
-
-double trapezoid_abs(const std::vector<double>& t, const std::vector<double>& e) {
+// Trapezoid integral of t^power |e(t)| over the samples (power 0: IAE, 1: ITAE).
+double trapezoid_abs(const std::vector<double>& t, const std::vector<double>& e, int power) {
+  auto f = [&](size_t k) { return (power == 1 ? t[k] : 1.0) * std::abs(e[k]); };
   double s = 0.0;
-  for (size_t k = 1; k < t.size(); ++k)
-    s += 0.5 * (t[k] - t[k - 1]) * (std::abs(e[k]) + std::abs(e[k - 1]));
+  for (size_t k = 1; k < t.size(); ++k) s += 0.5 * (t[k] - t[k - 1]) * (f(k) + f(k - 1));
   return s;
 }
 
-// The part of an evaluation the optimiser needs: everything but the refined M_S.
+// The part of an evaluation the optimiser needs: everything but the refined peaks.
 struct FastEvaluation {
-  double iae = kInf, load_iae = kInf, setpoint_iae = kInf, slowest = kInf;
+  double objective = kInf, iae = kInf, itae = kInf, ise = kInf, slowest = kInf;
+  double load_iae = kInf, setpoint_iae = kInf, load_ise = kInf, setpoint_ise = kInf;
 };
+
+// ISE of the unit setpoint and load steps of the stable closed loop cl (inputs r, d; output y),
+// exactly: the step response is y(t) = y(inf) + C e^{At} A^-1 B, y(inf) = D - C A^-1 B, so with
+// zero final error ISE = x0' W_o x0 with x0 = A^-1 b and A' W_o + W_o A + C' C = 0, the
+// observability-gramian identity of the H2 norm (Zhou, Doyle & Glover 1996, Robust and Optimal
+// Control, sec. 4.4). A final error (no integral action) makes the ISE infinite.
+void exact_ise(const StateSpace& cl, double& setpoint, double& load) {
+  const Eigen::MatrixXd Wo = lti::lyap(cl.A.transpose(), cl.C.transpose() * cl.C);
+  const Eigen::MatrixXd X0 = cl.A.partialPivLu().solve(cl.B);
+  const Eigen::RowVectorXd final_value = cl.D.row(0) - cl.C.row(0) * X0;
+  const double final_error[2] = {1.0 - final_value(0), final_value(1)};
+  double* out[2] = {&setpoint, &load};
+  for (int j = 0; j < 2; ++j)
+    *out[j] = std::abs(final_error[j]) > 1e-9 ? kInf : X0.col(j).dot(Wo * X0.col(j));
+}
 
 FastEvaluation fast_evaluate(const StateSpace& G, const Pid& pid, const PidTuningOptions& o) {
   FastEvaluation f;
-  const StateSpace cl = closed_loop(G, pid);
+  const StateSpace cl = pid_closed_loop(G, pid);
   const Eigen::VectorXcd p = lti::poles(cl);
   f.slowest = p.size() ? p.real().maxCoeff() : -kInf;
   if (f.slowest >= 0.0) return f;
@@ -72,25 +71,42 @@ FastEvaluation fast_evaluate(const StateSpace& G, const Pid& pid, const PidTunin
     e_r[k] = 1.0 - r.y[k](0, 0);
     e_d[k] = r.y[k](0, 1);
   }
-  f.setpoint_iae = trapezoid_abs(r.t, e_r);
-  f.load_iae = trapezoid_abs(r.t, e_d);
-  f.iae = o.load_weight * f.load_iae + o.setpoint_weight * f.setpoint_iae;
+  auto weighted = [&](double load, double setpoint) {
+    return o.load_weight * load + o.setpoint_weight * setpoint;
+  };
+  f.setpoint_iae = trapezoid_abs(r.t, e_r, 0);
+  f.load_iae = trapezoid_abs(r.t, e_d, 0);
+  f.iae = weighted(f.load_iae, f.setpoint_iae);
+  f.itae = weighted(trapezoid_abs(r.t, e_d, 1), trapezoid_abs(r.t, e_r, 1));
+  exact_ise(cl, f.setpoint_ise, f.load_ise);
+  f.ise = weighted(f.load_ise, f.setpoint_ise);
+  f.objective = o.objective == PidObjective::IAE    ? f.iae
+                : o.objective == PidObjective::ITAE ? f.itae
+                                                    : f.ise;
   return f;
 }
 
-// Peak of |S(jw)| = 1/|1 + G C| on a fixed grid, with G(jw) precomputed and C(jw) in closed
-// form: cheap enough for every optimiser step. The final answer is re-checked by loop_margins.
+// Peaks of |S|, |T| and |C S| (S = 1/(1 + G C), T = G C S) on a fixed grid, with G(jw)
+// precomputed and C(jw) in closed form: cheap enough for every optimiser step. The final answer
+// is re-checked by loop_margins (M_S, M_T) and a denser grid (C S).
+struct Peaks {
+  double S = 0.0, T = 0.0, CS = 0.0;
+};
+
 class GridSensitivity {
  public:
   GridSensitivity(const StateSpace& G, const std::vector<double>& w) : w_(w) {
     for (double x : w) g_.push_back(lti::freqresp(G, x)(0, 0));
   }
-  double peak(const Pid& pid) const {
-    double m = 0.0;
+  Peaks peaks(const Pid& pid) const {
+    Peaks m;
     for (size_t k = 0; k < w_.size(); ++k) {
       const std::complex<double> s(0.0, w_[k]);
       const std::complex<double> c = pid.Kp + pid.Ki / s + pid.Kd * s / (pid.Tf * s + 1.0);
-      m = std::max(m, 1.0 / std::abs(1.0 + g_[k] * c));
+      const std::complex<double> S = 1.0 / (1.0 + g_[k] * c);
+      m.S = std::max(m.S, std::abs(S));
+      m.T = std::max(m.T, std::abs(g_[k] * c * S));
+      m.CS = std::max(m.CS, std::abs(c * S));
     }
     return m;
   }
@@ -166,13 +182,20 @@ class Problem {
   double objective(const std::vector<double>& x) {
     ++evaluations;
     const FastEvaluation f = fast_evaluate(G_, s_.pid(x), o_);
-    return std::isfinite(f.iae) ? f.iae : 1e6;  // unstable: rejected by the decay constraint
+    return std::isfinite(f.objective) ? f.objective : 1e6;  // unstable: see decay constraint
   }
+  // All peak bounds as one constraint: the worst ratio of peak to (backed-off) bound.
   double peak_constraint(const std::vector<double>& x) const {
-    return grid_.peak(s_.pid(x)) / (o_.max_peak_sensitivity * (1.0 - backoff)) - 1.0;
+    const Peaks p = grid_.peaks(s_.pid(x));
+    const double scale = 1.0 - backoff;
+    double c = p.S / (o_.max_peak_sensitivity * scale) - 1.0;
+    if (o_.max_peak_complementary_sensitivity > 0.0)
+      c = std::max(c, p.T / (o_.max_peak_complementary_sensitivity * scale) - 1.0);
+    if (o_.max_control_effort > 0.0) c = std::max(c, p.CS / (o_.max_control_effort * scale) - 1.0);
+    return c;
   }
   double decay_constraint(const std::vector<double>& x) const {
-    const Eigen::VectorXcd p = lti::poles(closed_loop(G_, s_.pid(x)));
+    const Eigen::VectorXcd p = lti::poles(pid_closed_loop(G_, s_.pid(x)));
     return (p.real().maxCoeff() + o_.decay_margin) * time_scale_;
   }
 
@@ -226,6 +249,13 @@ std::vector<std::string> active_constraints(const PidEvaluation& e, const std::v
   if (e.peak_sensitivity >= o.max_peak_sensitivity * (1.0 - 1e-2))
     active.push_back("M_S <= " + format(o.max_peak_sensitivity) +
                      " (M_S = " + format(e.peak_sensitivity) + ")");
+  if (o.max_peak_complementary_sensitivity > 0.0 &&
+      e.peak_complementary_sensitivity >= o.max_peak_complementary_sensitivity * (1.0 - 1e-2))
+    active.push_back("M_T <= " + format(o.max_peak_complementary_sensitivity) +
+                     " (M_T = " + format(e.peak_complementary_sensitivity) + ")");
+  if (o.max_control_effort > 0.0 && e.control_effort >= o.max_control_effort * (1.0 - 1e-2))
+    active.push_back("||C S||_inf <= " + format(o.max_control_effort) +
+                     " (= " + format(e.control_effort) + ")");
   if (e.slowest_pole_real >= -o.decay_margin * (1.0 - 1e-2))
     active.push_back("decay margin: Re(pole) <= -" + format(o.decay_margin) + " 1/s");
   const char* names[3] = {"Kp", "Ki", "Kd"};
@@ -239,12 +269,36 @@ std::vector<std::string> active_constraints(const PidEvaluation& e, const std::v
 
 }  // namespace
 
+// Built as the lower LFT of P = [r, d, u] -> [y; r; y] with the controller (r, y) -> u.
+StateSpace pid_closed_loop(const StateSpace& G, const Pid& pid) {
+  const int n = G.num_states();
+  StateSpace P;
+  P.A = G.A;
+  P.B = Eigen::MatrixXd::Zero(n, 3);
+  P.B.col(1) = G.B.col(0);
+  P.B.col(2) = G.B.col(0);
+  P.C = Eigen::MatrixXd::Zero(3, n);
+  P.C.row(0) = G.C.row(0);
+  P.C.row(2) = G.C.row(0);
+  P.D = Eigen::MatrixXd::Zero(3, 3);
+  P.D(0, 1) = P.D(0, 2) = P.D(2, 1) = P.D(2, 2) = G.D(0, 0);
+  P.D(1, 0) = 1.0;
+  assign_default_names(P);
+  return lti::lft(P, pid_state_space(pid), 2, 1);
+}
+
 PidTuningOptions resolved_options(const PidTuningOptions& in, const ProcessModel& p) {
   PidTuningOptions o = in;
+  // Infeasible rather than malformed (issue 6: exit 1): no controller can meet the bound.
   if (!(o.max_peak_sensitivity > 1.0))
-    throw InputError("tune_pid: max_peak_sensitivity M_S,max = " + format(o.max_peak_sensitivity) +
-                     " is infeasible: M_S = ||1/(1 + L)||_inf >= 1 for every strictly proper "
-                     "loop (S -> 1 at high frequency); use M_S,max > 1, typically 1.2-2");
+    throw NumericalError(
+        "tune_pid: max_peak_sensitivity M_S,max = " + format(o.max_peak_sensitivity) +
+        " is infeasible: M_S = ||1/(1 + L)||_inf >= 1 for every strictly proper "
+        "loop (S -> 1 at high frequency); use M_S,max > 1, typically 1.2-2");
+  if (o.max_peak_complementary_sensitivity > 0.0 && o.max_peak_complementary_sensitivity < 1.0)
+    throw NumericalError("tune_pid: max_peak_complementary_sensitivity M_T,max = " +
+                         format(o.max_peak_complementary_sensitivity) +
+                         " is infeasible: with integral action T(0) = 1, so M_T >= 1");
   if (o.load_weight < 0.0 || o.setpoint_weight < 0.0 || o.load_weight + o.setpoint_weight == 0.0)
     throw InputError(
         "tune_pid: IAE weights must be >= 0 and not both zero (load_weight, "
@@ -265,20 +319,39 @@ PidEvaluation evaluate_pid(const StateSpace& G, const Pid& pid, const PidTuningO
     throw InputError("tune_pid: the plant must be SISO and continuous (Ts = 0), is " +
                      std::to_string(G.num_outputs()) + "x" + std::to_string(G.num_inputs()));
   const FastEvaluation f = fast_evaluate(G, pid, o);
-  PidEvaluation e{.iae = f.iae,
+  PidEvaluation e{.objective = f.objective,
+                  .iae = f.iae,
+                  .itae = f.itae,
+                  .ise = f.ise,
                   .load_iae = f.load_iae,
                   .setpoint_iae = f.setpoint_iae,
+                  .load_ise = f.load_ise,
+                  .setpoint_ise = f.setpoint_ise,
                   .peak_sensitivity = kInf,
+                  .peak_complementary_sensitivity = kInf,
+                  .control_effort = kInf,
                   .slowest_pole_real = f.slowest};
   if (f.slowest >= 0.0) return e;
-  e.peak_sensitivity = loop_margins(lti::series(pid_loop_controller(pid), G)).peak_sensitivity;
-  e.feasible = f.slowest < -o.decay_margin && e.peak_sensitivity <= o.max_peak_sensitivity;
+  const LoopMargins m = loop_margins(lti::series(pid_loop_controller(pid), G));
+  e.peak_sensitivity = m.peak_sensitivity;
+  e.peak_complementary_sensitivity = m.peak_complementary_sensitivity;
+  // ||C S|| on a dense grid over the horizon's frequencies (its peak is broad: C S -> the
+  // high-frequency controller gain Kp + Kd/Tf where |G| has rolled off).
+  const double w0 = 2.0 * M_PI / o.t_final;
+  e.control_effort = GridSensitivity(G, log_frequencies(1e-2 * w0, 1e5 * w0, 4000)).peaks(pid).CS;
+  auto within = [](double value, double bound) { return bound <= 0.0 || value <= bound; };
+  e.feasible = f.slowest < -o.decay_margin && e.peak_sensitivity <= o.max_peak_sensitivity &&
+               within(e.peak_complementary_sensitivity, o.max_peak_complementary_sensitivity) &&
+               within(e.control_effort, o.max_control_effort * (1.0 + 1e-3));
   return e;
 }
 
-PidTuningResult tune_pid(const StateSpace& G, const ProcessModel& p,
-                         const PidTuningOptions& options) {
-  G.validate("tune_pid: plant");
+namespace {
+
+// tune_pid for a plant of positive gain (the decision variables are the gains over positive
+// rule-gain references, bounded below by 0).
+PidTuningResult tune_positive_gain(const StateSpace& G, const ProcessModel& p,
+                                   const PidTuningOptions& options) {
   const PidTuningOptions o = resolved_options(options, p);
   PidTuningResult result;
   result.baselines = rule_baselines(G, p, o);
@@ -297,10 +370,10 @@ PidTuningResult tune_pid(const StateSpace& G, const ProcessModel& p,
   // Candidates: every rule baseline as it is, and a local solve from each start. The best one
   // that passes the refined check (loop_margins) wins, so a feasible rule is never beaten by a
   // worse "optimum". If a local optimum fails the refined M_S check, the grid backoff grows.
-  result.evaluation.iae = kInf;
+  result.evaluation.objective = kInf;
   result.message = "no candidate met the constraints";
   for (const auto& b : result.baselines)
-    if (b.evaluation.feasible && b.evaluation.iae < result.evaluation.iae) {
+    if (b.evaluation.feasible && b.evaluation.objective < result.evaluation.objective) {
       result.pid = b.pid;
       result.evaluation = b.evaluation;
       result.message = "rule baseline " + b.rule + " (no local optimum improved on it)";
@@ -312,7 +385,7 @@ PidTuningResult tune_pid(const StateSpace& G, const ProcessModel& p,
       const Pid pid = scaling.pid(x);
       const PidEvaluation e = evaluate_pid(G, pid, o);
       if (e.feasible) {
-        if (e.iae >= result.evaluation.iae) return false;
+        if (e.objective >= result.evaluation.objective) return false;
         result.pid = pid;
         result.evaluation = e;
         result.message = "GN_ISRES + LN_COBYLA optimum";
@@ -329,19 +402,45 @@ PidTuningResult tune_pid(const StateSpace& G, const ProcessModel& p,
   // COBYLA's trust region only shrinks, so it can stop short on this non-smooth objective;
   // restarting from the best point (a fresh, larger trust region) polishes it.
   for (int restart = 0; restart < 5; ++restart) {
-    const double before = result.evaluation.iae;
+    const double before = result.evaluation.objective;
     if (!std::isfinite(before) || !local(scaling.decision(result.pid)) ||
-        result.evaluation.iae > before * (1.0 - 1e-6))
+        result.evaluation.objective > before * (1.0 - 1e-6))
       break;
   }
   result.evaluations = problem.evaluations;
-  if (!std::isfinite(result.evaluation.iae))
+  if (!std::isfinite(result.evaluation.objective))
     throw NumericalError("tune_pid: no gains found with M_S <= " + format(o.max_peak_sensitivity) +
                          " and closed-loop poles left of -" + format(o.decay_margin) +
                          " 1/s; relax max_peak_sensitivity or decay_margin, or check the plant");
   result.active_constraints =
       active_constraints(result.evaluation, scaling.decision(result.pid), scaling, o);
   return result;
+}
+
+Pid negated(Pid pid) {
+  pid.Kp = -pid.Kp;
+  pid.Ki = -pid.Ki;
+  pid.Kd = -pid.Kd;
+  return pid;
+}
+
+}  // namespace
+
+PidTuningResult tune_pid(const StateSpace& G, const ProcessModel& p,
+                         const PidTuningOptions& options) {
+  G.validate("tune_pid: plant");
+  if (p.gain > 0.0) return tune_positive_gain(G, p, options);
+  // A negative-gain plant (e.g. depth z against stern plane delta_s) is tuned as -G with
+  // negated gains: the loop -G (-C) = G C is the same, so are every evaluation and constraint.
+  StateSpace minus_G = G;
+  minus_G.C = -G.C;
+  minus_G.D = -G.D;
+  ProcessModel minus_p = p;
+  minus_p.gain = -p.gain;
+  PidTuningResult r = tune_positive_gain(minus_G, minus_p, options);
+  r.pid = negated(r.pid);
+  for (auto& b : r.baselines) b.pid = negated(b.pid);
+  return r;
 }
 
 }  // namespace keelson::synthesis

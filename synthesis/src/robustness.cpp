@@ -20,7 +20,10 @@ Complex response(const StateSpace& L, double w) {
   return lti::freqresp(L, w)(0, 0);
 }
 
-// Grid bounds: two decades beyond the smallest and largest nonzero pole/zero magnitude.
+// Grid bounds: three decades beyond the smallest and largest nonzero pole/zero magnitude, but
+// not below 1e-9 ||A||: there jw I - A is numerically singular for a loop with an integrator
+// (lti::freqresp refuses it), and a crossover nine decades below the loop's fastest dynamics
+// cannot be resolved anyway.
 std::pair<double, double> frequency_range(const StateSpace& L) {
   double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
   auto visit = [&](const Eigen::VectorXcd& roots) {
@@ -32,7 +35,7 @@ std::pair<double, double> frequency_range(const StateSpace& L) {
   visit(lti::poles(L));
   visit(lti::transmission_zeros(L));
   if (hi == 0.0) return {1e-3, 1e3};
-  return {lo * 1e-3, hi * 1e3};
+  return {std::min(std::max(lo * 1e-3, 1e-9 * L.A.norm()), hi), hi * 1e3};
 }
 
 // Roots of f on the grid (sign changes, accepted by `accept` at the refined point), refined

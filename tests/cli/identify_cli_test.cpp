@@ -1,36 +1,22 @@
 // keelson identify: a synthetic captive data set written here (REMUS 100 sway forces from the
 // seed-002 equations, transcribed independently), fitted through the command line; bad specs exit
 // 2 and unidentifiable sets exit 1, both naming the cause.
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <memory>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
+#include "cli/cli_runner.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
-
-struct CliOutput {
-  int code;
-  std::string out;
-};
-
-CliOutput run(const std::string& args) {
-  const std::string command = std::string(KEELSON_CLI) + " " + args + " 2>&1";
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(command.c_str(), "r"), pclose);
-  std::string out;
-  std::array<char, 4096> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe.get())) out += buffer.data();
-  const int status = pclose(pipe.release());
-  return {WEXITSTATUS(status), out};
-}
+using keelson::testing::CliResult;
+using keelson::testing::run_cli;
 
 class IdentifyCli : public ::testing::Test {
  protected:
@@ -70,8 +56,8 @@ class IdentifyCli : public ::testing::Test {
 };
 
 TEST_F(IdentifyCli, FitsPrintsJsonAndWritesTheVehicle) {
-  const CliOutput r = run("identify " + spec("Yvv, Yuv, Yur") + " --json");
-  ASSERT_EQ(r.code, 0) << r.out;
+  const CliResult r = run_cli("identify " + spec("Yvv, Yuv, Yur") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   const std::map<std::string, double> truth = {{"Yvv", -1310}, {"Yuv", -28.6}, {"Yur", 5.22}};
   ASSERT_EQ(j["coefficients"].size(), 3u);
@@ -83,38 +69,38 @@ TEST_F(IdentifyCli, FitsPrintsJsonAndWritesTheVehicle) {
   // The identified vehicle is a vehicle file every other command accepts.
   const fs::path out = dir_ / "out" / "remus-fitted.yaml";
   ASSERT_TRUE(fs::exists(out));
-  const CliOutput show = run("show " + out.string());
-  EXPECT_EQ(show.code, 0) << show.out;
+  const CliResult show = run_cli("show " + out.string());
+  EXPECT_EQ(show.exit_code, 0) << show.err;
   EXPECT_NE(show.out.find("standard_error"), std::string::npos);
   // Human output lists the coefficients.
-  const CliOutput text = run("identify " + spec("Yvv, Yuv, Yur"));
-  EXPECT_EQ(text.code, 0);
+  const CliResult text = run_cli("identify " + spec("Yvv, Yuv, Yur"));
+  EXPECT_EQ(text.exit_code, 0);
   EXPECT_NE(text.out.find("Yuv"), std::string::npos) << text.out;
 }
 
 TEST_F(IdentifyCli, UnidentifiableSetExitsOneNamingIt) {
   // Ywp multiplies w*p, zero on these data: never a silent value, no file written.
-  const CliOutput r = run("identify " + spec("Yvv, Yuv, Ywp"));
-  EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_NE(r.out.find("unidentifiable coefficients: Ywp"), std::string::npos) << r.out;
+  const CliResult r = run_cli("identify " + spec("Yvv, Yuv, Ywp"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("unidentifiable coefficients: Ywp"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "out" / "remus-fitted.yaml"));
   // With fix_unidentifiable the set is reduced and the fit goes through.
-  const CliOutput fixed =
-      run("identify " + spec("Yvv, Yuv, Yur, Ywp", "fix_unidentifiable: true\n"));
-  EXPECT_EQ(fixed.code, 0) << fixed.out;
+  const CliResult fixed =
+      run_cli("identify " + spec("Yvv, Yuv, Yur, Ywp", "fix_unidentifiable: true\n"));
+  EXPECT_EQ(fixed.exit_code, 0) << fixed.err;
 }
 
 TEST_F(IdentifyCli, BadSpecExitsTwoNamingTheKey) {
-  CliOutput r = run("identify " + spec("Yvv", "methd: captive\n"));
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find("methd: unknown key"), std::string::npos) << r.out;
-  r = run("identify " + (dir_ / "missing.yaml").string());
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find("cannot read spec file"), std::string::npos) << r.out;
-  r = run("identify " + spec("Yxx"));
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find("free coefficient 'Yxx' is not in vehicle remus100"), std::string::npos)
-      << r.out;
+  CliResult r = run_cli("identify " + spec("Yvv", "methd: captive\n"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("methd: unknown key"), std::string::npos) << r.err;
+  r = run_cli("identify " + (dir_ / "missing.yaml").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("cannot read spec file"), std::string::npos) << r.err;
+  r = run_cli("identify " + spec("Yxx"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("free coefficient 'Yxx' is not in vehicle remus100"), std::string::npos)
+      << r.err;
 }
 
 }  // namespace

@@ -1,12 +1,9 @@
 // The LTI commands of the keelson executable: c2d, tf, ss, zeros, reduce, norm. Each runs the
 // binary (KEELSON_CLI) and checks the JSON on stdout against closed forms, and the exit codes
 // and messages of bad input (2) and numerical failure (1).
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -14,51 +11,23 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli/cli_runner.hpp"
+
 namespace {
 
+using keelson::testing::CliResult;
+using keelson::testing::run_cli;
+using keelson::testing::run_json;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-struct CliResult {
-  int exit_code;
-  std::string out;  // stdout and stderr together
-};
-
-CliResult run_cli(const std::string& args) {
-  const std::string command = std::string(KEELSON_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return {-1, ""};
-  std::string out;
-  std::array<char, 4096> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe)) out += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-json run_json(const std::string& args) {
-  const CliResult r = run_cli(args + " --json");
-  EXPECT_EQ(r.exit_code, 0) << r.out;
-  return json::parse(r.out);
-}
-
-class LtiCli : public ::testing::Test {
+class LtiCli : public keelson::testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("keelson_lti_cli_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& content) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << content;
-    return p.string();
-  }
   // 3 / (s + 2): x' = -2 x + u, y = 3 x.
   std::string lag() {
     return write("lag.json", R"({"A":[[-2]],"B":[[1]],"C":[[3]],"D":[[0]],"Ts":0,"states":["r"],)"
                              R"("inputs":["delta_r"],"outputs":["r"]})");
   }
-  fs::path dir_;
 };
 
 TEST_F(LtiCli, C2dZohOfFirstOrderLag) {
@@ -125,19 +94,19 @@ TEST_F(LtiCli, BadInputExitsTwoNamingFileAndField) {
       write("bad.json", R"({"A":[[1,0],[0,1]],"B":[[1,0],[1,0,2]],"C":[[1,0]],"D":[[0,0]]})");
   const CliResult r = run_cli("c2d " + bad + " --ts 0.1 --json");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.out.find(bad + ": B row 2 has 3 entries, expected 2"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find(bad + ": B row 2 has 3 entries, expected 2"), std::string::npos) << r.err;
   const CliResult m = run_cli("c2d " + lag() + " --ts 0.1 --method euler --json");
   EXPECT_EQ(m.exit_code, 2);
-  EXPECT_NE(m.out.find("unknown method 'euler'"), std::string::npos) << m.out;
+  EXPECT_NE(m.err.find("unknown method 'euler'"), std::string::npos) << m.err;
   const CliResult missing = run_cli("tf " + (dir_ / "none.json").string() + " --json");
   EXPECT_EQ(missing.exit_code, 2);
-  EXPECT_NE(missing.out.find("none.json: cannot open"), std::string::npos) << missing.out;
+  EXPECT_NE(missing.err.find("none.json: cannot open"), std::string::npos) << missing.err;
 }
 
 TEST_F(LtiCli, UnstablePlantNormExitsOne) {
   const CliResult r = run_cli("norm " + write("u.json", R"({"num":[1],"den":[1,-1]})") + " --json");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.out.find("not stable"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("not stable"), std::string::npos) << r.err;
 }
 
 }  // namespace

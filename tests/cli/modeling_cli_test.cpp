@@ -77,6 +77,18 @@ TEST(ModelingCli, TrimAndLinearize) {
   EXPECT_EQ(l["state_space"]["inputs"], nlohmann::json({"delta_s"}));
   EXPECT_EQ(l["eigenvalues"].size(), 4u);
   EXPECT_GT(l["coupling"]["relative_error"].get<double>(), 0.0);
+  // --out writes the bare state-space JSON, which a design command reads as its plant: an LQR on
+  // it stabilises the diving model (closed-loop poles in the left half plane).
+  const std::string plant = (std::filesystem::temp_directory_path() /
+                             ("keelson_diving_" + std::to_string(::getpid()) + ".json"))
+                                .string();
+  const nlohmann::json again =
+      run_json("linearize remus100 --speed 1.5 --subsystem diving --out " + plant);
+  EXPECT_EQ(again["state_space"], l["state_space"]);
+  const nlohmann::json k = run_json("lqr --plant " + plant + " --Q 1 --R 10");
+  std::filesystem::remove(plant);
+  ASSERT_EQ(k["closed_loop_poles"].size(), 4u);
+  for (const auto& p : k["closed_loop_poles"]) EXPECT_LT(p[0].get<double>(), 0.0);
 }
 
 TEST(ModelingCli, ExitCodesAndMessages) {

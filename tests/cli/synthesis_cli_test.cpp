@@ -1,12 +1,9 @@
 // The synthesis commands of the keelson executable: lqr, hinf, margins. Each runs the binary
 // (KEELSON_CLI) and checks the JSON on stdout against closed forms / published values, and the
 // exit codes and messages of bad input (2) and numerical failure (1).
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -14,46 +11,17 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli/cli_runner.hpp"
+
 namespace {
 
+using keelson::testing::CliResult;
+using keelson::testing::run_cli;
+using keelson::testing::run_json;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-struct CliResult {
-  int exit_code;
-  std::string out;  // stdout and stderr together
-};
-
-CliResult run_cli(const std::string& args) {
-  const std::string command = std::string(KEELSON_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return {-1, ""};
-  std::string out;
-  std::array<char, 4096> buffer;
-  while (fgets(buffer.data(), buffer.size(), pipe)) out += buffer.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-class SynthesisCli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("keelson_syn_cli_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& content) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << content;
-    return p.string();
-  }
-  json run_json(const std::string& args) {
-    const CliResult r = run_cli(args + " --json");
-    EXPECT_EQ(r.exit_code, 0) << r.out;
-    return json::parse(r.out);
-  }
-  fs::path dir_;
-};
+class SynthesisCli : public keelson::testing::ScratchDirTest {};
 
 TEST_F(SynthesisCli, LqrScalarClosedForm) {
   // x' = x + 2u, Q = 3, R = 4: X = 3, K = 1.5, closed-loop pole -2 (riccati_test closed form).
@@ -74,12 +42,19 @@ TEST_F(SynthesisCli, LqrFailuresHaveExitCodes) {
       write("p.json", R"({"A":[[1,0],[0,-1]],"B":[[0],[1]],"C":[[1,0]],"D":[[0]]})");
   const CliResult bad = run_cli("lqr --plant " + plant + " --Q " + write("q.json", "[1,2,3]") +
                                 " --R " + write("r.json", "1"));
-  EXPECT_EQ(bad.exit_code, 2) << bad.out;
-  EXPECT_NE(bad.out.find("expected a number, a list of 2 numbers"), std::string::npos) << bad.out;
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("expected a number, a list of 2 numbers"), std::string::npos) << bad.err;
   const CliResult num = run_cli("lqr --plant " + plant + " --Q " + write("q2.json", "1") + " --R " +
                                 write("r2.json", "1"));
-  EXPECT_EQ(num.exit_code, 1) << num.out;
-  EXPECT_NE(num.out.find("not stabilisable: the mode at s = 1"), std::string::npos) << num.out;
+  EXPECT_EQ(num.exit_code, 1) << num.err;
+  EXPECT_NE(num.err.find("not stabilisable: the mode at s = 1"), std::string::npos) << num.err;
+  // Inline weights: the same as files, and malformed inline JSON is named.
+  const CliResult inline_num = run_cli("lqr --plant " + plant + " --Q 1 --R 1");
+  EXPECT_EQ(inline_num.exit_code, 1) << inline_num.err;
+  const CliResult inline_bad = run_cli("lqr --plant " + plant + " --Q '[1,' --R 1");
+  EXPECT_EQ(inline_bad.exit_code, 2) << inline_bad.err;
+  EXPECT_NE(inline_bad.err.find("[1,: neither a file nor a JSON number/list"), std::string::npos)
+      << inline_bad.err;
 }
 
 TEST_F(SynthesisCli, MarginsOfThirdOrderLoop) {
@@ -108,8 +83,8 @@ TEST_F(SynthesisCli, HinfNamesTheFailedAssumption) {
   const std::string ws0 = write("ws0.json", R"({"num":[0.6667,10],"den":[1,0]})");
   const CliResult r =
       run_cli("hinf --plant " + g + " --ws " + ws0 + " --wu " + write("wu.json", "1"));
-  EXPECT_EQ(r.exit_code, 2) << r.out;
-  EXPECT_NE(r.out.find("W_S has a pole at s = 0: use a small A_S"), std::string::npos) << r.out;
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("W_S has a pole at s = 0: use a small A_S"), std::string::npos) << r.err;
 }
 
 }  // namespace

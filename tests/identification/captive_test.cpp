@@ -2,6 +2,7 @@
 // of seed 002 (corrected variant) transcribed independently below generate the "measured" forces;
 // the fit must return the seed's coefficients.
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -190,6 +191,35 @@ TEST(Captive, BadInputIsNamed) {
     EXPECT_NE(std::string(e.what()).find("needs more than 2 observations"), std::string::npos)
         << e.what();
   }
+}
+
+// A DOF that no data row measures is refused by name (never fitted to an assumed zero force);
+// rows that measure only some DOFs still serve those DOFs.
+TEST(Captive, UnmeasuredForceIsRefusedAndPartialRowsServeTheirDofs) {
+  const Model model = perturbed_remus();
+  std::vector<CaptiveSample> y_only = samples(model, 1, 0.0, 1);
+  for (auto& s : y_only) s.force[5] = std::numeric_limits<double>::quiet_NaN();
+  CaptiveOptions opt;
+  opt.free = {"Yuv", "Nuv", "Nur"};
+  try {
+    fit_captive(model, y_only, opt);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find(
+            "free coefficients Nuv, Nur of the N equation, but no data file gives the force N"),
+        std::string::npos)
+        << e.what();
+  }
+  // Y from one file, N from another: each DOF regresses on its own rows, exactly.
+  std::vector<CaptiveSample> n_only = samples(model, 1, 0.0, 1);
+  for (auto& s : n_only) s.force[1] = std::numeric_limits<double>::quiet_NaN();
+  std::vector<CaptiveSample> both = y_only;
+  both.insert(both.end(), n_only.begin(), n_only.end());
+  opt.free = kFree;
+  const CaptiveFit fit = fit_captive(model, both, opt);
+  for (size_t j = 0; j < kFree.size(); ++j)
+    EXPECT_NEAR(fit.estimate.values[j], kTruth[j], 1e-8 * std::fabs(kTruth[j])) << kFree[j];
 }
 
 }  // namespace

@@ -1,7 +1,6 @@
 // Trim and exact linearisation of REMUS 100: residuals, limits, AD against two numerical oracles,
 // and the seed-004 steering/diving matrices derived by hand from the coefficients.
 #include <cmath>
-#include <complex>
 #include <map>
 
 #include <gtest/gtest.h>
@@ -9,6 +8,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/linearize/linearization.hpp"
 #include "keelson/linearize/trim.hpp"
+#include "support/derivative_oracles.hpp"
 
 namespace keelson::linearize {
 namespace {
@@ -95,34 +95,16 @@ TEST(Linearize, AutomaticDifferentiationAgreesWithCentralDifferencesAndComplexSt
            {"v", 0.05}, {"p", 0.02}, {"q", 0.01}, {"r", 0.03}, {"w", 0.02}})
     t.x[model.state_index(s)] += dv;
   const Jacobians J = jacobians(model, t.x, t.u);
-  const int n = model.num_states(), m = model.num_inputs();
-  for (int k = 0; k < n + m; ++k) {
-    Eigen::VectorXd xp = t.x, xm = t.x, up = t.u, um = t.u;
-    const double scale = k < n ? 1.0 : std::max(1.0, std::fabs(t.u[k - n]));
-    const double h = 1e-6 * scale;
-    if (k < n) {
-      xp[k] += h;
-      xm[k] -= h;
-    } else {
-      up[k - n] += h;
-      um[k - n] -= h;
-    }
-    const Eigen::VectorXd fd = (model.derivative(xp, up) - model.derivative(xm, um)) / (2 * h);
-    std::vector<std::complex<double>> xc(t.x.data(), t.x.data() + n),
-        uc(t.u.data(), t.u.data() + m), fc(n);
-    const double hc = 1e-30;
-    if (k < n)
-      xc[k] += std::complex<double>(0, hc);
-    else
-      uc[k - n] += std::complex<double>(0, hc);
-    model.derivative<std::complex<double>>(xc.data(), uc.data(), fc.data());
+  const int n = model.num_states();
+  Eigen::MatrixXd ad(n, n + model.num_inputs());
+  ad << J.A, J.B;
+  const Eigen::MatrixXd fd = testing::central_difference_jacobian(model, t.x, t.u);
+  const Eigen::MatrixXd cs = testing::complex_step_jacobian(model, t.x, t.u);
+  for (int k = 0; k < ad.cols(); ++k)
     for (int i = 0; i < n; ++i) {
-      const double ad = k < n ? J.A(i, k) : J.B(i, k - n);
-      const double cs = fc[i].imag() / hc;
-      EXPECT_NEAR(ad, fd[i], 1e-6 * std::max(1.0, std::fabs(fd[i]))) << i << "," << k;
-      EXPECT_NEAR(ad, cs, 1e-12 * std::max(1.0, std::fabs(cs))) << i << "," << k;
+      EXPECT_NEAR(ad(i, k), fd(i, k), 1e-6 * std::max(1.0, std::fabs(fd(i, k)))) << i << "," << k;
+      EXPECT_NEAR(ad(i, k), cs(i, k), 1e-12 * std::max(1.0, std::fabs(cs(i, k)))) << i << "," << k;
     }
-  }
 }
 
 // The seed-004 decoupled subsystems written out by hand: partial derivatives of the REMUS force

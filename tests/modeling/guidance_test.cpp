@@ -2,8 +2,10 @@
 #include "keelson/modeling/guidance.hpp"
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
 #include <random>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -160,6 +162,31 @@ TEST(Scenario, BuiltInFilesLoadAndRespectTheirBounds) {
   EXPECT_NEAR(p.heading.value(300.0), 0.5 * kPi, 1e-12);
   const Scenario m = load_scenario(source_path("mariana-trench"));
   EXPECT_NEAR(m.depth.value(400.0), 80.0, 1e-12);
+}
+
+// The files are embedded at build time: a built-in name loads the same scenario as its source
+// file, and its text is the file's, byte for byte (so a printed copy edits and reloads).
+TEST(Scenario, BuiltInNamesResolveToTheEmbeddedFiles) {
+  EXPECT_EQ(builtin_scenario_names(), (std::vector<std::string>{"descent", "descent-obstacles",
+                                                                "mariana-trench", "poseidon"}));
+  for (const std::string& name : builtin_scenario_names()) {
+    std::ifstream in(source_path(name));
+    std::stringstream text;
+    text << in.rdbuf();
+    EXPECT_EQ(builtin_scenario_text(name), text.str()) << name;
+    const Scenario builtin = load_scenario(name), file = load_scenario(source_path(name));
+    EXPECT_EQ(builtin.description, file.description);
+    EXPECT_EQ(builtin.depth.value(123.0), file.depth.value(123.0));
+  }
+  try {
+    load_scenario("atlantis");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "'atlantis' is neither a built-in scenario (descent, descent-obstacles, "
+              "mariana-trench, poseidon) nor a readable file");
+  }
+  EXPECT_THROW(builtin_scenario_text("atlantis"), InputError);
 }
 
 std::string error_of(const std::string& text) {

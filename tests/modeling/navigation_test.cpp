@@ -299,5 +299,21 @@ TEST(SensorConfig, ParsesAFileAndNamesBadFields) {
             "sensors.yaml:1: field 'sensors': missing; list the sensors, e.g. - kind: ins");
 }
 
+// The built-in suite is the seed-000 sensor set with an error entry for every INS channel.
+TEST(SensorConfig, BuiltInSuiteLoadsByName) {
+  EXPECT_EQ(builtin_sensor_config_names(), std::vector<std::string>{kDefaultSensorSuite});
+  const SensorConfig c = load_sensor_config(kDefaultSensorSuite);
+  ASSERT_EQ(c.sensors.size(), 4u);
+  EXPECT_EQ(c.sensors[0].kind, SensorKind::ins);
+  EXPECT_EQ(c.sensors[0].errors.size(), 15u);
+  EXPECT_EQ(c.sensors[1].kind, SensorKind::dvl_water);
+  EXPECT_EQ(c.sensors[2].kind, SensorKind::em_log);
+  EXPECT_EQ(c.sensors[3].kind, SensorKind::depth_gauge);
+  EXPECT_NEAR(c.origin.latitude, deg(35.0), 1e-15);
+  EXPECT_NE(builtin_sensor_config_text(kDefaultSensorSuite).find("kind: em_log"),
+            std::string::npos);
+  EXPECT_THROW(load_sensor_config("nosuch"), InputError);
+}
+
 }  // namespace
 }  // namespace keelson::navigation

@@ -150,6 +150,11 @@ TEST(RaoTable, YamlRoundTripsAndTheBuiltInFileMatches) {
   }
   const RaoTable file = load_rao_table(KEELSON_SOURCE_DIR "/modeling/rao/slender-body-airy.yaml");
   const RaoTable builtin = airy_slender_body_rao();
+  // The embedded copy of the file is what a built-in name loads.
+  EXPECT_EQ(builtin_rao_names(), std::vector<std::string>{"slender-body-airy"});
+  EXPECT_EQ(load_rao_table("slender-body-airy").values, file.values);
+  EXPECT_EQ(builtin_rao_text("slender-body-airy").substr(0, 32),
+            "# Built-in RAO set (keelson): ge");
   EXPECT_EQ(file.name, builtin.name);
   EXPECT_EQ(file.source, builtin.source + "\n");
   for (int j = 0; j < 6; ++j) {
@@ -186,7 +191,14 @@ TEST(RaoTable, LoaderErrorsNameFileLineAndField) {
                 .find("0-180 deg"),
             std::string::npos);
   EXPECT_NE(error_of("name: [unclosed\n").find("bad.yaml:"), std::string::npos);
-  EXPECT_THROW(load_rao_table("/nonexistent/rao.yaml"), InputError);
+  try {
+    load_rao_table("/nonexistent/rao.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "'/nonexistent/rao.yaml' is neither a built-in RAO set (slender-body-airy) nor a "
+              "readable file");
+  }
 }
 
 }  // namespace

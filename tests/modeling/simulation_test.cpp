@@ -8,6 +8,7 @@
 
 #include "keelson/modeling/manoeuvres.hpp"
 #include "keelson/modeling/model_impl.hpp"
+#include "support/derivative_oracles.hpp"
 
 namespace keelson::modeling {
 namespace {
@@ -176,32 +177,14 @@ TEST(Model, JetComplexStepAndCentralDifferencesAgreeOnRemus) {
     for (int i = 0; i < n; ++i) xj[i] = Jet(x[i], i);
     for (int j = 0; j < nu; ++j) uj[j] = Jet(u[j], n + j);
     m.derivative<Jet>(xj.data(), uj.data(), fj.data());
-    for (int k = 0; k < n + nu; ++k) {
-      const double h = 1e-20;
-      std::vector<std::complex<double>> xc(x.data(), x.data() + n), uc(u.data(), u.data() + nu),
-          fc(n);
-      if (k < n)
-        xc[k] += std::complex<double>(0, h);
-      else
-        uc[k - n] += std::complex<double>(0, h);
-      m.derivative<std::complex<double>>(xc.data(), uc.data(), fc.data());
-      Eigen::VectorXd xp = x, xm = x, up = u, um = u;
-      const double scale = k < n ? 1.0 : (k == n + 2 ? 1000.0 : 0.1);
-      const double hd = 1e-6 * scale;
-      if (k < n) {
-        xp[k] += hd;
-        xm[k] -= hd;
-      } else {
-        up[k - n] += hd;
-        um[k - n] -= hd;
-      }
-      const Eigen::VectorXd fd = (m.derivative(xp, up) - m.derivative(xm, um)) / (2 * hd);
+    const Eigen::MatrixXd cs = testing::complex_step_jacobian(m, x, u, 1e-20);
+    const Eigen::MatrixXd fd = testing::central_difference_jacobian(m, x, u);
+    for (int k = 0; k < n + nu; ++k)
       for (int i = 0; i < n; ++i) {
-        const double ad = fj[i].v[k], cs = fc[i].imag() / h;
-        EXPECT_NEAR(ad, cs, 1e-12 * (1 + std::fabs(cs))) << "d f" << i << " / d v" << k;
-        EXPECT_NEAR(ad, fd[i], 1e-6 * (1 + std::fabs(fd[i]))) << "d f" << i << " / d v" << k;
+        const double ad = fj[i].v[k];
+        EXPECT_NEAR(ad, cs(i, k), 1e-12 * (1 + std::fabs(cs(i, k)))) << "d f" << i << " / d v" << k;
+        EXPECT_NEAR(ad, fd(i, k), 1e-6 * (1 + std::fabs(fd(i, k)))) << "d f" << i << " / d v" << k;
       }
-    }
   }
 }
 
@@ -253,6 +236,71 @@ TEST(Manoeuvres, SpiralIsSymmetricForASymmetricVehicle) {
   const SpiralResult s = spiral(m, remus_setup(m), {d, -d}, 60);
   ASSERT_EQ(s.points.size(), 2u);
   EXPECT_NEAR(s.points[0].yaw_rate, -s.points[1].yaw_rate, 0.02 * std::fabs(s.points[0].yaw_rate));
+}
+
+// The series is the generator's sequence on the grid, whatever order it is read in.
+TEST(WaveDisturbance, SeriesIsTheGeneratorSequenceInAnyReadingOrder) {
+  const waves::PiersonMoskowitzFilter f;
+  waves::WaveDisturbanceGenerator g(f, 0.1, 9);
+  WaveDisturbanceSeries forwards(f, 0.1, 9), backwards(f, 0.1, 9);
+  EXPECT_EQ(forwards.at(0.0).Z, f.b);  // the filter starts at rest: Z = b, M = d
+  EXPECT_EQ(forwards.at(0.0).M, f.d);
+  EXPECT_EQ(backwards.at(5.0).Z, forwards.at(5.0).Z);
+  for (int k = 1; k <= 50; ++k) {
+    const waves::WaveDisturbanceSample s = g.step();
+    EXPECT_EQ(backwards.at(5.0 - 0.1 * (50 - k)).M, s.M) << k;
+    EXPECT_EQ(forwards.at(0.1 * k + 0.01).Z, s.Z) << k;  // nearest grid point
+  }
+}
+
+TEST(WaveDisturbance, EntersTauExternalInHeaveAndPitchOnly) {
+  const Model m = load_model("remus100");
+  const waves::PiersonMoskowitzFilter f;
+  Environment base;
+  base.current_n = Eigen::Vector3d(0.1, 0.0, 0.0);
+  const EnvironmentLaw law = with_wave_disturbance(
+      m, [base](double, const Eigen::VectorXd&) { return base; }, f, 0.1, 3);
+  WaveDisturbanceSeries series(f, 0.1, 3);
+  const Environment env = law(2.0, m.rest_state());
+  EXPECT_EQ(env.current_n, base.current_n);
+  EXPECT_EQ(env.tau_external[kHeave], series.at(2.0).Z);
+  EXPECT_EQ(env.tau_external[kPitch], series.at(2.0).M);
+  for (int dof : {kSurge, kSway, kRoll, kYaw}) EXPECT_EQ(env.tau_external[dof], 0.0);
+  try {
+    with_wave_disturbance(load_model("arun-lifeboat"), {}, f, 0.1, 3);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("arun-lifeboat does not model"), std::string::npos);
+  }
+}
+
+// Superposition (seed 000): at rest the sensors' motion is the wave motion itself, with the
+// body-axis displacement rotated to NED by the heading.
+TEST(NavigationSamples, WaveMotionIsSuperposedOnTheManoeuvringMotion) {
+  const Model m = load_model("remus100");
+  SimulationOptions o;
+  o.t_final = 1.0;
+  o.dt = 0.5;
+  const Eigen::VectorXd x0 = m.state_vector({{"z", 3.0}, {"psi", M_PI / 2}});
+  const Trajectory tr = simulate(m, x0, constant(Eigen::VectorXd::Zero(m.num_inputs())), o);
+  waves::WaveMotion w;
+  w.eta << 0.1, 0.2, 0.3, 0.01, 0.02, 0.03;
+  w.nu << 1, 2, 3, 4, 5, 6;
+  w.nu_dot << -1, -2, -3, -4, -5, -6;
+  const std::vector<navigation::LocalNedSample> calm = navigation_samples(m, tr, {});
+  const std::vector<navigation::LocalNedSample> wavy =
+      navigation_samples(m, tr, {}, std::vector<waves::WaveMotion>(tr.size(), w));
+  ASSERT_EQ(wavy.size(), 3u);
+  for (size_t k = 0; k < 3; ++k) {
+    EXPECT_NEAR((calm[k].p_n - Eigen::Vector3d(0, 0, 3)).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((calm[k].v_b_dot).norm(), 0.0, 1e-12);  // at rest: an equilibrium
+    // Heading east: body x is east, body y is south.
+    EXPECT_NEAR((wavy[k].p_n - calm[k].p_n - Eigen::Vector3d(-0.2, 0.1, 0.3)).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((wavy[k].Theta - calm[k].Theta - w.eta.tail<3>()).norm(), 0.0, 1e-15);
+    EXPECT_EQ(wavy[k].v_b - calm[k].v_b, w.nu.head<3>());
+    EXPECT_EQ(wavy[k].omega_dot_b - calm[k].omega_dot_b, w.nu_dot.tail<3>());
+  }
+  EXPECT_THROW(navigation_samples(m, tr, {}, std::vector<waves::WaveMotion>(2, w)), InputError);
 }
 
 }  // namespace

@@ -10,9 +10,12 @@
 #include "keelson/common/error.hpp"
 #include "keelson/linearize/lti.hpp"
 #include "keelson/linearize/transfer_function.hpp"
+#include "synthesis/frequency_sweep.hpp"
 
 namespace keelson::synthesis {
 namespace {
+
+using testing::sweep_norm;
 
 using Eigen::MatrixXd;
 
@@ -27,26 +30,6 @@ StateSpace sp_plant() {
 
 StateSpace one() {
   return StateSpace::gain(MatrixXd::Ones(1, 1));
-}
-
-// sup_w sigma_max(T(jw)) on a dense grid refined around the best point (golden section): a
-// second method next to the Hamiltonian-based lti::hinf_norm used inside hinfsyn.
-double sweep_norm(const StateSpace& T) {
-  auto sig = [&](double w) {
-    return Eigen::JacobiSVD<Eigen::MatrixXcd>(lti::freqresp(T, w)).singularValues()(0);
-  };
-  double best = sig(0.0), wbest = 0.0;
-  const int N = 4000;
-  for (int k = 0; k < N; ++k) {
-    const double w = 1e-4 * std::pow(1e9, static_cast<double>(k) / (N - 1));
-    if (sig(w) > best) best = sig(w), wbest = w;
-  }
-  double a = wbest / 1.01, b = wbest * 1.01;
-  for (int i = 0; i < 100; ++i) {
-    const double c = b - 0.618 * (b - a), d = a + 0.618 * (b - a);
-    (sig(c) > sig(d) ? b : a) = sig(c) > sig(d) ? d : c;
-  }
-  return std::max(best, sig(0.5 * (a + b)));
 }
 
 TEST(Mixsyn, SkogestadPostlethwaiteExample211) {

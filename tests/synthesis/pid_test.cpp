@@ -299,8 +299,8 @@ TEST(PidTuning, MaxPeakSensitivityBelowOneIsInfeasible) {
   o.max_peak_sensitivity = 0.9;
   try {
     tune_pid(realize(p), p, o);
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
+    FAIL() << "expected NumericalError";
+  } catch (const NumericalError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("max_peak_sensitivity M_S,max = 0.9 is infeasible"), std::string::npos) << m;
     EXPECT_NE(m.find("use M_S,max > 1"), std::string::npos) << m;

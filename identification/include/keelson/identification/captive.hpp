@@ -23,6 +23,8 @@
 // Convert a primed table with DataDescription::normalisation before it reaches this function.
 #pragma once
 
+#include <limits>
+
 #include <string>
 #include <vector>
 
@@ -36,7 +38,9 @@ namespace keelson::identification {
 struct CaptiveSample {
   Eigen::VectorXd x;  // model state (velocities relative to the water; attitude; ...)
   Eigen::VectorXd u;  // model inputs
-  modeling::Vector6d force = modeling::Vector6d::Zero();  // measured X Y Z K M N [N, N m]
+  // Measured X Y Z K M N [N, N m]; NaN where a DOF was not measured (a data file without that
+  // column), so such rows are left out of that DOF's regression instead of read as zero force.
+  modeling::Vector6d force = modeling::Vector6d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 struct CaptiveOptions {

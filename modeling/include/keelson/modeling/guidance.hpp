@@ -12,7 +12,7 @@
 //
 // Example:
 //   using namespace keelson::guidance;
-//   const Scenario s = load_scenario("modeling/scenarios/poseidon.yaml");
+//   const Scenario s = load_scenario("poseidon");  // built-in, or a path to a copy
 //   for (double t = 0; t < s.duration; t += 0.1) {
 //     const double z_ref = s.depth.value(t), psi_ref = s.heading.value(t);
 //     ...
@@ -143,6 +143,11 @@ struct Scenario {
 // Parses a scenario file's text. Errors are InputError "<origin>:<line>: field '<path>': ...",
 // and a file whose own depth profile breaks its depth bounds is refused (at the time it does).
 Scenario parse_scenario(const std::string& yaml_text, const std::string& origin = "<text>");
-Scenario load_scenario(const std::filesystem::path& path);
+// A built-in scenario name (modeling/scenarios/*.yaml, embedded in the library) or a file path.
+Scenario load_scenario(const std::string& name_or_path);
+// The built-in scenarios, sorted, and the text of one (to copy and edit); an unknown name is an
+// InputError listing them.
+std::vector<std::string> builtin_scenario_names();
+const std::string& builtin_scenario_text(const std::string& name);
 
 }  // namespace keelson::guidance

@@ -141,6 +141,9 @@ class Model {
   std::vector<double> propeller_speed_scale_;  // n in the symbol's unit -> rps (kt_table)
   std::vector<int> motor_propeller_;           // per motor: the propeller it drives, or -1
   std::vector<int> rudder_propeller_, trim_tab_propeller_;  // slipstream source, or -1
+  // Input index of each fin, rudder, trim tab and motor, resolved once here so the force
+  // evaluation (the simulation hot path) never searches a name.
+  std::vector<int> fin_input_, rudder_input_, trim_tab_input_, motor_input_;
   Matrix6d M_RB_, M_A_, M_;
   Eigen::MatrixXd Minv_;  // inverse of M on the modelled DOFs
   std::vector<CompiledCoefficient> coefficients_;

@@ -218,10 +218,9 @@ Eigen::Matrix<T, 6, 1> Model::total_force(const T* x, const T* u, const T* coeff
   }
   if (!vehicle_.fins.empty()) {
     Vec6 f = Vec6::Zero();
-    for (const Fin& fin : vehicle_.fins) {
-      const int j = input_index(fin.input);
-      f += model_detail::fin_force<T>(fin, vehicle_.rho, nu_r, s[first_input + j]);
-    }
+    for (size_t i = 0; i < vehicle_.fins.size(); ++i)
+      f += model_detail::fin_force<T>(vehicle_.fins[i], vehicle_.rho, nu_r,
+                                      s[first_input + fin_input_[i]]);
     accumulate(breakdown, "fins", f);
     tau += f;
   }
@@ -241,7 +240,7 @@ Eigen::Matrix<T, 6, 1> Model::total_force(const T* x, const T* u, const T* coeff
   }
   // Rudders and trim tabs (seed 003), each washed by its propeller's slipstream where it has one.
   auto surfaces = [&](const std::vector<NormalForceSurface>& list, const std::vector<int>& prop,
-                      const Eigen::Vector3d& e_n, const char* name) {
+                      const std::vector<int>& input, const Eigen::Vector3d& e_n, const char* name) {
     if (list.empty()) return;
     Vec6 f = Vec6::Zero();
     for (size_t i = 0; i < list.size(); ++i) {
@@ -255,14 +254,15 @@ Eigen::Matrix<T, 6, 1> Model::total_force(const T* x, const T* u, const T* coeff
         V_A = T(1.0 - p.wake_fraction) * nu_r[0];
         diameter = p.diameter;
       }
-      const T delta = s[first_input + input_index(list[i].input)];
+      const T delta = s[first_input + input[i]];
       f += normal_surface_force<T>(list[i], e_n, vehicle_.rho, nu_r, delta, thrust, V_A, diameter);
     }
     accumulate(breakdown, name, f);
     tau += f;
   };
-  surfaces(vehicle_.rudders, rudder_propeller_, Eigen::Vector3d::UnitY(), "rudders");
-  surfaces(vehicle_.trim_tabs, trim_tab_propeller_, -Eigen::Vector3d::UnitZ(), "trim_tabs");
+  surfaces(vehicle_.rudders, rudder_propeller_, rudder_input_, Eigen::Vector3d::UnitY(), "rudders");
+  surfaces(vehicle_.trim_tabs, trim_tab_propeller_, trim_tab_input_, -Eigen::Vector3d::UnitZ(),
+           "trim_tabs");
   if (vehicle_.wind) {
     const Vec6 f = wind_force<T>(*vehicle_.wind, R, nu, env.wind_n);
     accumulate(breakdown, "wind", f);
@@ -341,7 +341,7 @@ void Model::derivative_with_coefficients(const T* x, const T* u, const T* coeffi
     const Motor& m = vehicle_.motors[k2];
     const T i_a = x[motor_current_index_[k2]];
     const T n = x[motor_speed_index_[k2]];
-    const T u_a = u[input_index(m.input)];
+    const T u_a = u[motor_input_[k2]];
     T Q(0.0);
     if (motor_propeller_[k2] >= 0) {
       const Propeller& p = vehicle_.propellers[static_cast<size_t>(motor_propeller_[k2])];

@@ -160,7 +160,13 @@ struct SensorConfig {
 // Errors are InputError "<origin>:<line>: field '<path>': ...".
 SensorConfig parse_sensor_config(const std::string& yaml_text,
                                  const std::string& origin = "<text>");
-SensorConfig load_sensor_config(const std::filesystem::path& path);
+// A built-in sensor suite name (modeling/sensors/*.yaml, embedded in the library; the default
+// suite is kDefaultSensorSuite) or a file path.
+SensorConfig load_sensor_config(const std::string& name_or_path);
+inline constexpr const char* kDefaultSensorSuite = "seed000-suite";
+// The built-in sensor suites, sorted, and the text of one; an unknown name lists them.
+std::vector<std::string> builtin_sensor_config_names();
+const std::string& builtin_sensor_config_text(const std::string& name);
 
 // Rows of named channels, written as CSV (header of names, %.17g) or binary:
 //   offset 0: magic "KNAV" (4 bytes); 4: uint32 version = 1; 8: uint32 channel count C;

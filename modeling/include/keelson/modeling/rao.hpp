@@ -66,7 +66,11 @@ struct RaoTable {
 
 // Parses an RAO file's text; errors name `origin`, the line and the field.
 RaoTable parse_rao_table(const std::string& yaml_text, const std::string& origin = "<text>");
-RaoTable load_rao_table(const std::filesystem::path& path);
+// A built-in RAO set name (modeling/rao/*.yaml, embedded in the library) or a file path.
+RaoTable load_rao_table(const std::string& name_or_path);
+// The built-in RAO sets, sorted, and the text of one; an unknown name lists them.
+std::vector<std::string> builtin_rao_names();
+const std::string& builtin_rao_text(const std::string& name);
 // The file form of a table (round-trips through parse_rao_table to 1e-15).
 std::string to_yaml(const RaoTable& table);
 

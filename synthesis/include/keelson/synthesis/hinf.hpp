@@ -37,6 +37,13 @@ struct HinfOptions {
   double relative_tolerance = 1e-3;
   int max_iterations = 80;  // bisection + bracketing steps in total
   double gamma_max = 1e8;   // give up above this level
+  // mixsyn only. A plant pole on the imaginary axis (an integrator: z, psi of a vehicle) is an
+  // invariant zero of P21 there, violating assumption A4 (the reference input cannot excite it).
+  // With a shift eps > 0 the controller is designed for G(s + eps) (A_G - eps I: every pole
+  // moved left by eps) and then verified on the TRUE G: the returned closed loop, its poles and
+  // gamma are those of the true plant. Keep eps well below the plant's and weights' corner
+  // frequencies (e.g. 1e-4 rad/s).
+  double plant_pole_shift = 0.0;
 };
 
 struct HinfDesign {
@@ -75,7 +82,7 @@ StateSpace complementary_weight(double M_T, double w_BT, double A_T, int order =
 StateSpace effort_weight(double max_gain);
 
 // The "weighting problem": the largest w_BS in [w_min, w_max] for which mixsyn with
-// performance_weight(M_S, w_BS, A_S) (plus the fixed Wu, Wt) reaches gamma <= 1, by NLopt
+// performance_weight(M_S, w_BS, A_S, order) (plus the fixed Wu, Wt) reaches gamma <= 1, by NLopt
 // (derivative-free, on log w_BS). NumericalError if even w_min fails.
 struct WeightSelection {
   double w_BS;
@@ -83,7 +90,8 @@ struct WeightSelection {
   int evaluations;
 };
 WeightSelection select_bandwidth(const StateSpace& G, double M_S, double A_S, const StateSpace* Wu,
-                                 const StateSpace* Wt, double w_min, double w_max);
+                                 const StateSpace* Wt, double w_min, double w_max, int order = 1,
+                                 const HinfOptions& options = {});
 
 // Balanced truncation of a stable controller to `order` states; the closed loop is recomputed
 // (stability and norm) on the same generalised plant. NumericalError if the reduced controller

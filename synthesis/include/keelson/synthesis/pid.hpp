@@ -13,11 +13,12 @@
 //
 // The rules are baselines (and starting points): Ziegler-Nichols from the ultimate gain and
 // period, SIMC (Skogestad 2003) and AMIGO (Astrom & Hagglund 2004) from first/second-order plus
-// dead time approximations obtained by Skogestad's half rule. tune_pid minimises the IAE of unit
-// steps on the LINEAR closed loop, with M_S <= M_S,max and a closed-loop decay margin, by a
-// global NLopt stage (GN_ISRES) followed by a local one (LN_COBYLA) started from the best of the
-// global result and every rule baseline, so the result is never worse than a rule that meets the
-// same constraints.
+// dead time approximations obtained by Skogestad's half rule. tune_pid minimises the IAE, ITAE
+// or ISE of unit steps on the LINEAR closed loop, with M_S <= M_S,max (and optionally M_T and
+// ||C S||_inf bounds) and a closed-loop decay margin, by a global NLopt stage (GN_ISRES)
+// followed by a local one (LN_COBYLA) started from the best of the global result and every rule
+// baseline, so the result is never worse than a rule that meets the same constraints. The
+// constraints within 1% of their bound at the optimum are listed in active_constraints.
 //
 // WARNING: the rules need the plant as a ProcessModel (gain, real lags, delay): the half rule is
 // defined on time constants, not on a state-space model. A delay enters the state-space model
@@ -58,6 +59,22 @@ struct ProcessModel {
   bool integrating = false;
 };
 
+// A ProcessModel read off a SISO, continuous, open-loop stable (integrators allowed) state-space
+// model, for the tuning rules and defaults when the plant came as a model (e.g. a vehicle
+// subsystem): after minreal, poles at 0 are integrators; every other pole -p gives a lag
+// 1/|p| (a complex pair two lags of 1/|p|, the overdamped equivalent with the same DC gain and
+// bandwidth; an unstable pole likewise, by its mirror image, and the gain then takes the sign
+// of the high-frequency gain: the rules give only a starting scale, the optimiser's closed-loop
+// stability constraint decides); a right half-plane
+// zero z gives an inverse response time 1/|z|; a left
+// half-plane zero is cancelled against the lag nearest its time constant (Skogestad 2003,
+// sec. 3.1, approximates (T0 s + 1)/(tau0 s + 1) by 1 for T0 ~ tau0). `delay` is added as is
+// (e.g. Ts/2 for a sampled controller). InputError for a non-SISO model or more than one
+// integrator.
+// WARNING: a crude description: good enough for the rules' starting points, never a
+// replacement for G in the optimisation.
+ProcessModel process_model_from_state_space(const StateSpace& G, double delay = 0.0);
+
 // Pade approximation of e^{-delay s} of the given order (1 <= order <= 10), all-pass.
 StateSpace pade(double delay, int order);
 // The ProcessModel as a StateSpace, its delay replaced by pade(delay, pade_order).
@@ -93,31 +110,48 @@ Pid simc(const DeadTimeModel& m, double Tf, double tau_c = 0.0);
 // Process Control 14) from a first-order plus dead time model.
 Pid amigo(const DeadTimeModel& fopdt, PidStructure s, double Tf);
 
+// The 2-DOF controller around the SISO plant G with negative feedback: inputs {"r", "d"} (d a
+// load at the plant input), output {"y"}.
+StateSpace pid_closed_loop(const StateSpace& G, const Pid& pid);
+
+// What the tuning minimises: the integral of |e|, t |e| or e^2 over unit steps of the load and
+// of the setpoint, weighted (load_weight, setpoint_weight). ISE is exact (Lyapunov: e(t) =
+// c' e^{A t} x0 so ISE = x0' W_o x0, A' W_o + W_o A + c c' = 0); IAE and ITAE are trapezoid
+// integrals of the exact ZOH samples.
+enum class PidObjective { IAE, ITAE, ISE };
+
 struct PidTuningOptions {
   PidStructure structure = PidStructure::PID;
-  double Tf = 0.0;                    // [s] derivative filter; <= 0: 0.05 T_sum (*)
-  double max_peak_sensitivity = 1.4;  // M_S,max > 1
-  double decay_margin = 0.0;          // [1/s] closed-loop poles Re < -margin; <= 0: 5/t_final
-  double load_weight = 1.0;           // IAE weights: unit step of a load at the plant input
-  double setpoint_weight = 0.0;       //   and of the setpoint
-  double t_final = 0.0;               // [s] simulation horizon; <= 0: 25 T_sum, x2 if integrating
-  int samples = 2000;                 // ZOH samples on [0, t_final]
-  int frequencies = 600;              // optimiser's log grid for M_S
-  int global_evaluations = 1500;      // GN_ISRES budget; 0 skips the global stage
-  int local_evaluations = 400;        // LN_COBYLA budget per start
-  unsigned seed = 1;
-  // (*) T_sum = sum of the ProcessModel's time constants, inverse response times and delay. //
-  // NLopt's random seed (reproducible runs)
+  PidObjective objective = PidObjective::IAE;
+  double Tf = 0.0;                                  // [s] derivative filter; <= 0: 0.05 T_sum (*)
+  double max_peak_sensitivity = 1.4;                // M_S,max > 1
+  double max_peak_complementary_sensitivity = 0.0;  // M_T,max >= 1; <= 0: no bound
+  double max_control_effort = 0.0;  // bound on ||C S||_inf [u/y] (noise to input); <= 0: none
+  double decay_margin = 0.0;        // [1/s] closed-loop poles Re < -margin; <= 0: 5/t_final
+  double load_weight = 1.0;         // objective weights: unit step of a load at the plant
+  double setpoint_weight = 0.0;     //   input and of the setpoint
+  double t_final = 0.0;             // [s] simulation horizon; <= 0: 25 T_sum, x2 if integrating
+  int samples = 2000;               // ZOH samples on [0, t_final]
+  int frequencies = 600;            // optimiser's log grid for M_S, M_T, ||C S||
+  int global_evaluations = 1500;    // GN_ISRES budget; 0 skips the global stage
+  int local_evaluations = 400;      // LN_COBYLA budget per start
+  unsigned seed = 1;                // NLopt's random seed (reproducible runs)
+  // (*) T_sum = sum of the ProcessModel's time constants, inverse response times and delay.
 };
 
 // The tuning problem evaluated at one controller (exposed to evaluate the rule gains the same
 // way as the optimum).
 struct PidEvaluation {
-  double iae = 0.0;  // weighted IAE (+inf if the loop is unstable)
+  double objective = 0.0;  // the weighted options.objective (+inf if the loop is unstable)
+  double iae = 0.0;        // weighted IAE, ITAE, ISE (ISE +inf without integral action)
+  double itae = 0.0, ise = 0.0;
   double load_iae = 0.0, setpoint_iae = 0.0;
-  double peak_sensitivity = 0.0;   // M_S refined by loop_margins (robustness.hpp)
-  double slowest_pole_real = 0.0;  // max Re of the closed-loop poles [1/s]
-  bool feasible = false;           // stable with the decay margin and M_S <= M_S,max
+  double load_ise = 0.0, setpoint_ise = 0.0;
+  double peak_sensitivity = 0.0;                // M_S refined by loop_margins (robustness.hpp)
+  double peak_complementary_sensitivity = 0.0;  // M_T, likewise
+  double control_effort = 0.0;                  // ||C S||_inf on a dense grid
+  double slowest_pole_real = 0.0;               // max Re of the closed-loop poles [1/s]
+  bool feasible = false;  // stable with the decay margin, M_S, M_T, effort within bounds
 };
 
 struct PidBaseline {
@@ -135,8 +169,9 @@ struct PidTuningResult {
   std::string message;                          // where the optimum came from
 };
 
-// Completes defaulted options (Tf, t_final, decay_margin) from the plant description; InputError
-// for M_S,max <= 1, negative weights, or too few samples/frequencies.
+// Completes defaulted options (Tf, t_final, decay_margin) from the plant description;
+// NumericalError (infeasible) for M_S,max <= 1, InputError for negative weights or too few
+// samples/frequencies.
 PidTuningOptions resolved_options(const PidTuningOptions& o, const ProcessModel& p);
 // IAE etc. of `pid` on the SISO plant G with the RESOLVED options.
 PidEvaluation evaluate_pid(const StateSpace& G, const Pid& pid, const PidTuningOptions& o);

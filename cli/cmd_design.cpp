@@ -1,0 +1,531 @@
+// keelson design [SPEC.yaml] [--out DIR] [--json]: the whole pipeline on a design spec (issue 10):
+// trim -> exact linearisation -> the seed-004 decoupled loops -> design each controller kind per
+// loop -> close every design around the NONLINEAR model in every scenario (seed-004 wave loads,
+// current) -> the comparison table seed 004 lacked. With no SPEC, the built-in REMUS 100 depth /
+// heading / speed autopilot study below (kDefaultSpec), which users copy from DIR/spec.yaml.
+//
+// Spec keys (unknown keys are an error naming the key and line):
+//   vehicle: remus100                  # built-in name or vehicle file (relative to the spec)
+//   operating_point: {speed: 1.5, depth: 10}
+//   sample_time: 0.05                  # controller Ts [s]; dt: 0.01 is the RK4 step
+//   controllers: [lqr, mpc]            # designed and compared; others are listed as missing
+//   loops:                             # one per decoupled subsystem (linearize/subsystem)
+//     - name: depth
+//       subsystem: diving              # speed | steering | diving
+//       track: z                       # the state whose reference the scenario gives
+//       lqr: {Q: [..], R: [..], integral: 0.01}   # diagonals; integral: weight of int(e)
+//       mpc: {horizon: 20, output_weight: 10, input_weight: 1, input_rate_weight: 0}
+//   scenarios: [descent, poseidon]     # built-in names (keelson scenarios) or files
+//   waves: {significant_height: 3, seed: 1, a: .., b: .., c: .., d: ..}   # omit: calm
+//   current: [0.1, 0, 0]               # NED [m/s]
+//
+// Outputs, in DIR (default keelson-out/), replaced as a whole only when everything succeeded:
+// spec.yaml, trim.json, linear/<loop>.json (SS JSON), controllers/<kind>-<loop>.json,
+// runs/<kind>-<scenario>.csv (trajectory at the controller samples), table.md and summary.json (the
+// comparison).
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "keelson/common/atomic_file.hpp"
+#include "keelson/common/format.hpp"
+#include "keelson/linearize/linearization.hpp"
+#include "keelson/linearize/lti.hpp"
+#include "keelson/linearize/lti_json.hpp"
+#include "keelson/modeling/guidance.hpp"
+#include "keelson/synthesis/lqr.hpp"
+#include "keelson/synthesis/mpc.hpp"
+#include "keelson/verification/controllers.hpp"
+#include "plant_spec.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using keelson::InputError;
+using keelson::StateSpace;
+using keelson::cli::SpecFile;
+using nlohmann::json;
+namespace ver = keelson::verification;
+namespace syn = keelson::synthesis;
+
+// The built-in study. Weights by Bryson's rule (1 / max acceptable value^2): w, q 0.3, theta 0.3
+// rad, z 1 m; v 0.3, r 0.3, psi 0.3 rad; fins 0.237 rad; u 0.3 m/s, n 500 rpm.
+// Wave loads: seed 004's G4 filter at h13 = 3 m with its heave channel a = 0.2, b = -0.5 N; the
+// seed's pitch channel (c = d = 2e3 N m) is 340 times REMUS 100's largest righting moment
+// (W BG = 5.9 N m) and is not REMUS-scaled, so the default takes M = Z * 0.4 m (the heave load a
+// quarter length from the centre: keelson's assumption, to be replaced by a RAO-based load).
+constexpr const char* kDefaultSpec =
+    R"yaml(# keelson design: REMUS 100 depth, heading and speed autopilots (built-in default)
+vehicle: remus100
+operating_point: {speed: 1.5, depth: 10}
+sample_time: 0.05
+dt: 0.01
+controllers: [lqr, mpc, pid, hinf, nmpc]
+loops:
+  - name: depth
+    subsystem: diving
+    track: z
+    lqr: {Q: [11, 11, 11, 1], R: [17.8], integral: 0.05}
+    mpc: {horizon: 40, output_weight: 1, input_weight: 17.8, input_rate_weight: 10}
+  - name: heading
+    subsystem: steering
+    track: psi
+    lqr: {Q: [11, 11, 11], R: [17.8], integral: 0.5}
+    mpc: {horizon: 40, output_weight: 11, input_weight: 17.8, input_rate_weight: 10}
+  - name: speed
+    subsystem: speed
+    track: u
+    lqr: {Q: [11], R: [4e-6], integral: 5}
+    mpc: {horizon: 20, output_weight: 11, input_weight: 4e-6, input_rate_weight: 1e-6}
+scenarios: [descent, descent-obstacles, poseidon, mariana-trench]
+waves: {significant_height: 3, seed: 1, a: 0.2, b: -0.5, c: 0.08, d: -0.2}
+current: [0, 0, 0]
+)yaml";
+
+const std::vector<std::string> kImplemented = {"lqr", "mpc"};
+const std::map<std::string, std::string> kMissing = {
+    {"pid", "PID + decoupler tuning is not wired into keelson design yet (keelson tune-pid)"},
+    {"hinf", "H-infinity is not wired into keelson design yet (keelson hinf)"},
+    {"nmpc", "nonlinear MPC is not wired into keelson design yet (library: synthesis/nmpc.hpp)"}};
+
+struct Loop {
+  std::string name, subsystem, track;
+  Eigen::VectorXd Q, R;
+  double integral = 0.0;  // LQR weight of the integrated tracking error; 0: no integrator
+  int horizon = 20;
+  double output_weight = 1.0, input_weight = 1.0, input_rate_weight = 0.0;
+  StateSpace plant;  // the continuous subsystem
+};
+
+struct Study {
+  std::string vehicle = "remus100";
+  keelson::linearize::OperatingPoint op;
+  double Ts = 0.05, dt = 0.01;
+  std::vector<std::string> controllers, missing;
+  std::vector<Loop> loops;
+  std::vector<std::string> scenarios;
+  std::optional<keelson::waves::PiersonMoskowitzFilter> sea;
+  std::uint64_t seed = 1;
+  Eigen::Vector3d current = Eigen::Vector3d::Zero();
+};
+
+Eigen::VectorXd numbers(const SpecFile& s, const YAML::Node& node, const std::string& field,
+                        int size) {
+  if (!node.IsSequence() || static_cast<int>(node.size()) != size)
+    throw s.error(node, field, "expected a list of " + std::to_string(size) + " numbers");
+  Eigen::VectorXd v(size);
+  for (int i = 0; i < size; ++i) v[i] = s.number(node[i], field + "[" + std::to_string(i) + "]");
+  return v;
+}
+
+// A diagonal weight: non-negative numbers.
+Eigen::VectorXd diagonal(const SpecFile& s, const YAML::Node& node, const std::string& field,
+                         int size) {
+  const Eigen::VectorXd v = numbers(s, node, field, size);
+  if (!(v.array() >= 0.0).all()) throw s.error(node, field, "weights must be >= 0");
+  return v;
+}
+
+Loop read_loop(const SpecFile& s, const YAML::Node& node, const std::string& field,
+               const StateSpace& full) {
+  s.check_keys(node, {"name", "subsystem", "track", "lqr", "mpc"}, field);
+  for (const char* key : {"name", "subsystem", "track"})
+    if (!node[key]) throw s.error(node, field + "." + key, "missing");
+  Loop l;
+  l.name = s.text(node["name"], field + ".name");
+  l.subsystem = s.text(node["subsystem"], field + ".subsystem");
+  l.track = s.text(node["track"], field + ".track");
+  l.plant = s.with_context(node["subsystem"], field + ".subsystem",
+                           [&] { return keelson::linearize::subsystem(full, l.subsystem); });
+  if (std::find(l.plant.states.begin(), l.plant.states.end(), l.track) == l.plant.states.end())
+    throw s.error(node["track"], field + ".track",
+                  "'" + l.track + "' is not a state of subsystem " + l.subsystem);
+  const int n = l.plant.num_states(), m = l.plant.num_inputs();
+  l.Q = Eigen::VectorXd::Ones(n);
+  l.R = Eigen::VectorXd::Ones(m);
+  if (const YAML::Node q = node["lqr"]) {
+    s.check_keys(q, {"Q", "R", "integral"}, field + ".lqr");
+    if (q["Q"]) l.Q = diagonal(s, q["Q"], field + ".lqr.Q", n);
+    if (q["R"]) l.R = diagonal(s, q["R"], field + ".lqr.R", m);
+    if (q["integral"]) l.integral = s.number(q["integral"], field + ".lqr.integral");
+  }
+  if (const YAML::Node p = node["mpc"]) {
+    s.check_keys(p, {"horizon", "output_weight", "input_weight", "input_rate_weight"},
+                 field + ".mpc");
+    if (p["horizon"]) l.horizon = s.integer(p["horizon"], field + ".mpc.horizon");
+    if (p["output_weight"])
+      l.output_weight = s.number(p["output_weight"], field + ".mpc.output_weight");
+    if (p["input_weight"])
+      l.input_weight = s.number(p["input_weight"], field + ".mpc.input_weight");
+    if (p["input_rate_weight"])
+      l.input_rate_weight = s.number(p["input_rate_weight"], field + ".mpc.input_rate_weight");
+  }
+  return l;
+}
+
+std::optional<keelson::waves::PiersonMoskowitzFilter> read_waves(const SpecFile& s,
+                                                                 const YAML::Node& node,
+                                                                 std::uint64_t& seed) {
+  if (!node) return std::nullopt;
+  s.check_keys(node, {"significant_height", "gain", "a", "b", "c", "d", "seed"}, "waves");
+  keelson::waves::PiersonMoskowitzFilter f;
+  auto set = [&](const char* key, double& value) {
+    if (node[key]) value = s.number(node[key], std::string("waves.") + key);
+  };
+  set("significant_height", f.significant_height);
+  set("gain", f.gain);
+  set("a", f.a);
+  set("b", f.b);
+  set("c", f.c);
+  set("d", f.d);
+  if (!(f.significant_height > 0.0))
+    throw s.error(node["significant_height"], "waves.significant_height", "must be positive");
+  if (node["seed"]) seed = static_cast<std::uint64_t>(s.integer(node["seed"], "waves.seed"));
+  return f;
+}
+
+Study read_study(const SpecFile& s, const keelson::modeling::Model*& model_out,
+                 std::unique_ptr<keelson::modeling::Model>& model) {
+  const YAML::Node& root = s.root();
+  s.check_keys(root,
+               {"vehicle", "operating_point", "sample_time", "dt", "controllers", "loops",
+                "scenarios", "waves", "current"},
+               "");
+  Study st;
+  if (root["vehicle"]) {
+    st.vehicle = s.text(root["vehicle"], "vehicle");
+    const fs::path p = s.resolve(st.vehicle);
+    if (fs::exists(p)) st.vehicle = p.string();
+  }
+  model = s.with_context(root["vehicle"], "vehicle", [&] {
+    return std::make_unique<keelson::modeling::Model>(keelson::modeling::load_model(st.vehicle));
+  });
+  model_out = model.get();
+  const YAML::Node op = root["operating_point"];
+  if (!op || !op["speed"]) throw s.error(op, "operating_point.speed", "missing");
+  s.check_keys(op, {"speed", "depth"}, "operating_point");
+  st.op.speed = s.number(op["speed"], "operating_point.speed");
+  if (op["depth"]) st.op.depth = s.number(op["depth"], "operating_point.depth");
+  if (root["sample_time"]) st.Ts = s.number(root["sample_time"], "sample_time");
+  if (root["dt"]) st.dt = s.number(root["dt"], "dt");
+  if (!(st.Ts > 0.0) || !(st.dt > 0.0))
+    throw s.error(root["sample_time"], "sample_time", "sample_time and dt must be positive");
+  const std::vector<std::string> kinds =
+      root["controllers"] ? s.names(root["controllers"], "controllers") : kImplemented;
+  for (const auto& k : kinds) {
+    if (std::find(kImplemented.begin(), kImplemented.end(), k) != kImplemented.end())
+      st.controllers.push_back(k);
+    else if (kMissing.count(k))
+      st.missing.push_back(k + ": " + kMissing.at(k));
+    else
+      throw s.error(root["controllers"], "controllers",
+                    "unknown controller kind '" + k + "' (known: lqr, mpc, pid, hinf, nmpc)");
+  }
+  if (!root["loops"] || !root["loops"].IsSequence() || root["loops"].size() == 0)
+    throw s.error(root["loops"], "loops", "expected a list of loops");
+  if (root["scenarios"]) st.scenarios = s.names(root["scenarios"], "scenarios");
+  if (st.scenarios.empty()) throw s.error(root["scenarios"], "scenarios", "expected a list");
+  st.sea = read_waves(s, root["waves"], st.seed);
+  if (root["current"]) {
+    st.current = numbers(s, root["current"], "current", 3);
+  }
+  return st;
+}
+
+// One controller kind for one loop, as the closed loop sees it.
+std::unique_ptr<ver::SampledController> make_part(const std::string& kind, const Loop& l,
+                                                  const ver::ClosedLoopSetup& part, double Ts,
+                                                  const keelson::modeling::Model& model,
+                                                  const Eigen::VectorXd& u_trim, json& record) {
+  const StateSpace& G = l.plant;
+  const int track =
+      static_cast<int>(std::find(G.states.begin(), G.states.end(), l.track) - G.states.begin());
+  if (kind == "lqr") {
+    const bool integral = l.integral > 0.0;
+    const StateSpace plant = integral ? syn::with_integrators(G, {track}) : G;
+    Eigen::VectorXd q(plant.num_states());
+    q << l.Q, Eigen::VectorXd::Constant(integral ? 1 : 0, l.integral);
+    const syn::LqrDesign d = syn::lqr(plant, q.asDiagonal(), l.R.asDiagonal());
+    StateSpace gain = StateSpace::gain(-d.K, Ts);
+    gain.inputs = plant.states;
+    gain.outputs = plant.inputs;
+    record = keelson::lti::to_json(gain);
+    return std::make_unique<ver::StateFeedback>(
+        d.K, Ts, part, integral ? std::vector<std::string>{l.track} : std::vector<std::string>{});
+  }
+  // mpc: the ZOH-discretised subsystem with the tracked state as its one output.
+  syn::MpcSpec spec;
+  spec.plant = keelson::lti::c2d(G, Ts, keelson::lti::Discretization::Zoh);
+  spec.plant.C = G.C.row(track);
+  spec.plant.D = Eigen::MatrixXd::Zero(1, G.num_inputs());
+  spec.plant.outputs = {l.track};
+  spec.horizon = l.horizon;
+  spec.output_weight = Eigen::VectorXd::Constant(1, l.output_weight);
+  spec.input_weight = Eigen::VectorXd::Constant(G.num_inputs(), l.input_weight);
+  spec.input_rate_weight = Eigen::VectorXd::Constant(G.num_inputs(), l.input_rate_weight);
+  spec.u_min.resize(G.num_inputs());
+  spec.u_max.resize(G.num_inputs());
+  for (int j = 0; j < G.num_inputs(); ++j) {
+    const int k = model.input_index(G.inputs[j]);
+    spec.u_min[j] = model.input_lower()[k] - u_trim[k];
+    spec.u_max[j] = model.input_upper()[k] - u_trim[k];
+  }
+  syn::MpcController mpc = syn::MpcController::design(spec);
+  record = mpc.to_json();
+  return std::make_unique<ver::ModelPredictive>(std::move(mpc), part);
+}
+
+struct Outputs {
+  std::map<std::string, std::string> files;  // relative path -> content
+  void add(const std::string& path, const std::string& content) { files[path] = content; }
+};
+
+// Writes every file into DIR.tmp, then replaces DIR: a failed run leaves the old DIR untouched.
+void write_outputs(const Outputs& out, const fs::path& dir) {
+  const fs::path tmp = dir.string() + ".tmp-" + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  try {
+    for (const auto& [rel, content] : out.files) {
+      fs::create_directories((tmp / rel).parent_path());
+      std::ofstream f(tmp / rel, std::ios::binary);
+      f << content;
+      if (!f) throw InputError("cannot write " + (tmp / rel).string());
+    }
+    fs::remove_all(dir);
+    fs::rename(tmp, dir);
+  } catch (const fs::filesystem_error& e) {
+    fs::remove_all(tmp);
+    throw InputError("--out " + dir.string() + ": " + e.what());
+  } catch (...) {
+    fs::remove_all(tmp);
+    throw;
+  }
+}
+
+// The trajectory at the controller samples only (what the metrics are computed on).
+keelson::modeling::Trajectory at_samples(const keelson::modeling::Trajectory& tr, double Ts,
+                                         double dt) {
+  const size_t hold = static_cast<size_t>(std::lround(Ts / dt));
+  keelson::modeling::Trajectory out;
+  out.state_names = tr.state_names;
+  out.input_names = tr.input_names;
+  for (size_t k = 0; k < tr.size(); k += hold) {
+    out.t.push_back(tr.t[k]);
+    out.x.push_back(tr.x[k]);
+    out.u.push_back(tr.u[k]);
+  }
+  return out;
+}
+
+// Table cells: four significant digits (summary.json keeps every digit).
+std::string cell(double v) {
+  std::ostringstream s;
+  s << std::setprecision(4) << v;
+  return s.str();
+}
+
+json tracking_json(const ver::TrackingMetrics& m) {
+  return {{"signal", m.signal},
+          {"iae", m.iae},
+          {"max_abs_error", m.max_abs_error},
+          {"overshoot", m.overshoot},
+          {"settling_time", std::isfinite(m.settling_time) ? json(m.settling_time) : json()}};
+}
+
+// Depth below / above the scenario's obstacle bounds (seed 004 "descent avoiding obstacles").
+std::pair<double, double> bound_violation(const keelson::guidance::Scenario& sc,
+                                          const keelson::modeling::Trajectory& tr, int iz) {
+  double time = 0.0, worst = 0.0;
+  for (size_t k = 0; k + 1 < tr.size(); ++k) {
+    const double t = tr.t[k], z = tr.x[k][iz];
+    double v = 0.0;
+    for (const auto& b : sc.depth_bounds)
+      if (t >= b.t_start && t <= b.t_end) v = std::max({v, z - b.max_depth, b.min_depth - z});
+    if (v > 0.0) time += tr.t[k + 1] - t;
+    worst = std::max(worst, v);
+  }
+  return {time, worst};
+}
+
+void run(const std::string& spec_arg, const std::string& out_dir, bool as_json) {
+  const bool progress = ::isatty(2) && !as_json;
+  auto say = [&](const std::string& m) {
+    if (progress) std::cerr << "keelson design: " << m << "\n";
+  };
+  // The spec used is part of the outputs; the default is written out so it can be copied.
+  const fs::path staging =
+      fs::temp_directory_path() / ("keelson-design-" + std::to_string(::getpid()));
+  std::string spec_path = spec_arg, spec_text;
+  if (spec_arg.empty()) {
+    fs::create_directories(staging);
+    spec_path = (staging / "spec.yaml").string();
+    keelson::write_file_atomically(spec_path, kDefaultSpec);
+  }
+  const SpecFile spec(spec_path);
+  {
+    std::ifstream in(spec_path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    spec_text = ss.str();
+  }
+  if (spec_arg.empty()) fs::remove_all(staging);
+
+  std::unique_ptr<keelson::modeling::Model> owned;
+  const keelson::modeling::Model* model = nullptr;
+  Study st = read_study(spec, model, owned);
+  say("trim at " + keelson::format_double(st.op.speed) + " m/s");
+  const keelson::linearize::TrimResult trim = keelson::linearize::trim(*model, st.op);
+  const StateSpace full = keelson::linearize::linearize(*model, trim);
+  const YAML::Node loops = spec.root()["loops"];
+  for (size_t i = 0; i < loops.size(); ++i)
+    st.loops.push_back(read_loop(spec, loops[i], "loops[" + std::to_string(i) + "]", full));
+
+  Outputs out;
+  out.add("spec.yaml", spec_text);
+  json trim_json = {{"method", trim.method}, {"residual_norm", trim.residual_norm}};
+  for (int k = 0; k < model->num_states(); ++k)
+    trim_json["state"][model->state_names()[k]] = trim.x[k];
+  for (int k = 0; k < model->num_inputs(); ++k)
+    trim_json["input"][model->input_names()[k]] = trim.u[k];
+  out.add("trim.json", trim_json.dump(2) + "\n");
+  for (const Loop& l : st.loops)
+    out.add("linear/" + l.name + ".json", keelson::lti::to_json(l.plant).dump(2) + "\n");
+
+  ver::ClosedLoopSetup whole;
+  whole.model = model;
+  whole.x_trim = trim.x;
+  whole.u_trim = trim.u;
+  whole.dt = st.dt;
+  for (const Loop& l : st.loops) {
+    whole.measured.insert(whole.measured.end(), l.plant.states.begin(), l.plant.states.end());
+    whole.tracked.push_back(l.track);
+    whole.commanded.insert(whole.commanded.end(), l.plant.inputs.begin(), l.plant.inputs.end());
+  }
+
+  json rows = json::array();
+  std::ostringstream table;
+  table << "| controller | scenario |";
+  for (const Loop& l : st.loops) table << " IAE " << l.track << " | max |e| " << l.track << " |";
+  for (const auto& u : whole.commanded) table << " sat " << u << " [s] |";
+  table << " bound violation [s] | step time median/max [us] |\n|---|---|";
+  for (size_t i = 0; i < 2 * st.loops.size() + whole.commanded.size() + 2; ++i) table << "---|";
+  table << "\n";
+
+  for (const std::string& scenario_name : st.scenarios) {
+    const keelson::guidance::Scenario sc =
+        spec.with_context(spec.root()["scenarios"], "scenarios",
+                          [&] { return keelson::guidance::load_scenario(scenario_name); });
+    ver::ClosedLoopSetup setup = whole;
+    setup.t_final = sc.duration;
+    setup.x0 = trim.x;
+    const int iz = model->state_index("z"), ipsi = model->state_index("psi");
+    if (iz >= 0) setup.x0[iz] = sc.depth.value(0.0);
+    if (ipsi >= 0) setup.x0[ipsi] = sc.heading.value(0.0);
+    setup.reference = [&sc, &setup](double t) {
+      Eigen::VectorXd r(setup.tracked.size());
+      for (size_t i = 0; i < setup.tracked.size(); ++i) {
+        const std::string& s = setup.tracked[i];
+        r[static_cast<Eigen::Index>(i)] = s == "z"     ? sc.depth.value(t)
+                                          : s == "psi" ? sc.heading.value(t)
+                                          : s == "u"   ? sc.speed
+                                                       : 0.0;
+      }
+      return r;
+    };
+    for (const auto& s : setup.tracked)
+      if (s != "z" && s != "psi" && s != "u")
+        throw InputError(spec.path() + ": a scenario gives references for z, psi and u; loop " +
+                         "tracks '" + s + "'");
+    if (st.sea)
+      setup.environment =
+          ver::wave_load_environment(*st.sea, st.dt, sc.duration, st.seed, st.current);
+    else if (st.current.squaredNorm() > 0.0)
+      setup.environment = [c = st.current](double, const Eigen::VectorXd&) {
+        keelson::modeling::Environment e;
+        e.current_n = c;
+        return e;
+      };
+
+    for (const std::string& kind : st.controllers) {
+      say(kind + " in " + scenario_name);
+      std::vector<ver::Decentralised::Part> parts;
+      for (const Loop& l : st.loops) {
+        ver::ClosedLoopSetup part = setup;
+        part.measured = l.plant.states;
+        part.tracked = {l.track};
+        part.commanded = l.plant.inputs;
+        json record;
+        auto c = make_part(kind, l, part, st.Ts, *model, trim.u, record);
+        out.add("controllers/" + kind + "-" + l.name + ".json", record.dump(2) + "\n");
+        parts.push_back({std::move(c), part.measured, part.tracked, part.commanded});
+      }
+      ver::Decentralised controller(std::move(parts), setup);
+      const ver::ClosedLoopRun run = ver::run_closed_loop(setup, controller);
+      out.add("runs/" + kind + "-" + scenario_name + ".csv",
+              at_samples(run.trajectory, st.Ts, st.dt).to_csv());
+      const auto [bound_time, bound_worst] = bound_violation(sc, run.trajectory, iz);
+      json row = {{"controller", kind},
+                  {"scenario", scenario_name},
+                  {"tracking", json::array()},
+                  {"inputs", json::array()},
+                  {"bound_violation_time", bound_time},
+                  {"bound_violation_max", bound_worst},
+                  {"step_time_median", run.median_step_time},
+                  {"step_time_max", run.max_step_time}};
+      table << "| " << kind << " | " << scenario_name << " |";
+      for (const auto& m : run.tracking) {
+        row["tracking"].push_back(tracking_json(m));
+        table << " " << cell(m.iae) << " | " << cell(m.max_abs_error) << " |";
+      }
+      for (const auto& m : run.inputs) {
+        row["inputs"].push_back({{"input", m.input},
+                                 {"rms", m.rms},
+                                 {"max_abs", m.max_abs},
+                                 {"saturation_time", m.saturation_time}});
+        table << " " << cell(m.saturation_time) << " |";
+      }
+      table << " " << cell(bound_time) << " | " << cell(run.median_step_time * 1e6) << " / "
+            << cell(run.max_step_time * 1e6) << " |\n";
+      rows.push_back(row);
+    }
+  }
+  std::string missing_text;
+  for (const auto& m : st.missing) missing_text += "- " + m + "\n";
+  const std::string report = "# keelson design: " + model->vehicle().name + " at " +
+                             keelson::format_double(st.op.speed) + " m/s\n\n" + table.str() +
+                             (missing_text.empty() ? "" : "\nNot in this run:\n" + missing_text);
+  const json summary = {{"vehicle", model->vehicle().name},
+                        {"out", out_dir},
+                        {"trim", trim_json},
+                        {"runs", rows},
+                        {"missing", st.missing}};
+  out.add("table.md", report);
+  out.add("summary.json", summary.dump(2) + "\n");
+  write_outputs(out, out_dir);
+  keelson::cli::print_result(summary, report + "\nwritten to " + out_dir + "/\n", as_json);
+}
+
+struct Options {
+  std::string spec, out = "keelson-out";
+  bool json = false;
+};
+
+const bool registered = keelson::cli::register_command(
+    {"design", "the whole pipeline on a design spec (no spec: the built-in REMUS 100 study)",
+     [](CLI::App& app) {
+       auto o = std::make_shared<Options>();
+       app.add_option("spec", o->spec, "design spec (YAML); omit for the built-in default");
+       app.add_option("--out", o->out, "output folder (replaced when the run succeeds)");
+       keelson::cli::add_json_flag(app, o->json);
+       app.callback([o] { run(o->spec, o->out, o->json); });
+     }});
+
+}  // namespace

@@ -1,0 +1,79 @@
+// keelson export: a designed controller as dependency-free C++17 (issue 9, docs/export.md).
+//
+//   keelson export K.json --out DIR [--namespace NAME] [--scalar float|double] [--Ts T]
+//       [--discretisation tustin|zoh] [--prewarp W] [--anti-windup auto|hanus|observer|none]
+//       [--u-min a=-0.2,...] [--u-max a=0.2,...] --json
+//     -> writes DIR/NAME.hpp, DIR/NAME_selftest.cpp, DIR/NAME_export.json; prints the report.
+// Continuous controllers need --Ts; Tustin is prewarped at --prewarp, else at the file's
+// "crossover_rad_s", else plain. Nothing is written unless the whole export succeeded.
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "keelson/common/error.hpp"
+#include "keelson/export/export.hpp"
+
+namespace {
+
+namespace ex = keelson::exporting;
+namespace fs = std::filesystem;
+
+struct Options {
+  std::string controller, out, name_space = "keelson_controller", scalar = "double";
+  std::string discretisation = "tustin", anti_windup = "auto", u_min, u_max;
+  double Ts = 0.0, prewarp = -1.0;
+  bool json = false;
+};
+
+ex::AntiWindup anti_windup(const std::string& name) {
+  for (auto a : {ex::AntiWindup::Auto, ex::AntiWindup::Hanus, ex::AntiWindup::Observer,
+                 ex::AntiWindup::None})
+    if (name == ex::to_string(a)) return a;
+  throw keelson::InputError("--anti-windup must be auto, hanus, observer or none, got '" + name +
+                            "'");
+}
+
+void run(const Options& o) {
+  ex::ExportOptions options;
+  options.name_space = o.name_space;
+  options.scalar = o.scalar;
+  options.discretisation.Ts = o.Ts;
+  options.discretisation.prewarp_rad_s = o.prewarp;
+  if (o.discretisation == "zoh")
+    options.discretisation.method = keelson::lti::Discretization::Zoh;
+  else if (o.discretisation != "tustin")
+    throw keelson::InputError("--discretisation must be tustin or zoh, got '" + o.discretisation +
+                              "'");
+  options.anti_windup = anti_windup(o.anti_windup);
+  if (!o.u_min.empty()) options.u_min = keelson::cli::named_values(o.u_min, "--u-min");
+  if (!o.u_max.empty()) options.u_max = keelson::cli::named_values(o.u_max, "--u-max");
+  const ex::ExportResult result = ex::export_controller_file(o.controller, options);
+  ex::write_export(result, o.out);
+  std::ostringstream text;
+  text << "exported " << o.controller << " (" << result.report["kind"].get<std::string>() << ", "
+       << result.report["discretisation"]["method"].get<std::string>() << ") to:\n";
+  for (const auto& f : result.files) text << "  " << (fs::path(o.out) / f.name).string() << "\n";
+  keelson::cli::print_result(result.report, text.str(), o.json);
+}
+
+const bool registered = keelson::cli::register_command(
+    {"export", "generate dependency-free C++ for a controller file", [](CLI::App& app) {
+       auto opts = std::make_shared<Options>();
+       app.add_option("controller", opts->controller, "controller JSON")->required();
+       app.add_option("--out", opts->out, "output folder")->required();
+       app.add_option("--namespace", opts->name_space, "C++ namespace and file-name stem");
+       app.add_option("--scalar", opts->scalar, "default scalar type: float or double");
+       app.add_option("--Ts", opts->Ts, "sample time for a continuous controller [s]");
+       app.add_option("--discretisation", opts->discretisation, "tustin (default) or zoh");
+       app.add_option("--prewarp", opts->prewarp, "Tustin prewarp frequency [rad/s]; 0: none");
+       app.add_option("--anti-windup", opts->anti_windup, "auto, hanus, observer or none");
+       app.add_option("--u-min", opts->u_min, "lower output limits, e.g. delta_s=-0.24");
+       app.add_option("--u-max", opts->u_max, "upper output limits, e.g. delta_s=0.24");
+       keelson::cli::add_json_flag(app, opts->json);
+       app.callback([opts] { run(*opts); });
+     }});
+
+}  // namespace

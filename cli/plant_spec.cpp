@@ -1,0 +1,279 @@
+// Design specs and their plants (plant_spec.hpp).
+#include "plant_spec.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include "keelson/linearize/linearization.hpp"
+#include "keelson/linearize/lti_json.hpp"
+#include "keelson/modeling/model.hpp"
+#include "keelson/modeling/vehicle.hpp"
+
+namespace keelson::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : ", ") + item;
+  return out;
+}
+
+}  // namespace
+
+SpecFile::SpecFile(const std::string& path) : path_(path) {
+  try {
+    root_ = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw SpecError(path + ": cannot read the file");
+  } catch (const YAML::Exception& e) {
+    throw SpecError(path + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  if (!root_.IsMap()) throw SpecError(path + ": expected a mapping of spec keys");
+}
+
+std::string SpecFile::resolve(const std::string& relative) const {
+  const fs::path p(relative);
+  return p.is_relative() ? (fs::path(path_).parent_path() / p).string() : relative;
+}
+
+std::string SpecFile::where(const YAML::Node& node, const std::string& field) const {
+  std::string out = path_ + ": ";
+  // A missing key (an invalid or undefined node) has no position in the file.
+  if (node.IsDefined() && node.Mark().line >= 0)
+    out += "line " + std::to_string(node.Mark().line + 1) + ": ";
+  if (!field.empty()) out += field + ": ";
+  return out;
+}
+
+SpecError SpecFile::error(const YAML::Node& node, const std::string& field,
+                          const std::string& message) const {
+  return SpecError(where(node, field) + message);
+}
+
+void SpecFile::check_keys(const YAML::Node& map, const std::set<std::string>& allowed,
+                          const std::string& field) const {
+  if (!map.IsMap()) throw error(map, field, "expected a mapping");
+  for (const auto& kv : map) {
+    const std::string key = kv.first.as<std::string>();
+    if (!allowed.count(key))
+      throw error(kv.first, field.empty() ? key : field + "." + key,
+                  "unknown key '" + key + "' (allowed: " +
+                      join(std::vector<std::string>(allowed.begin(), allowed.end())) + ")");
+  }
+}
+
+double SpecFile::number(const YAML::Node& node, const std::string& field) const {
+  if (!node.IsScalar()) throw error(node, field, "expected a number");
+  const std::string value = node.Scalar();
+  char* end = nullptr;
+  const double v = std::strtod(value.c_str(), &end);
+  if (value.empty() || *end != '\0' || !std::isfinite(v))
+    throw error(node, field, "'" + value + "' is not a finite number");
+  return v;
+}
+
+int SpecFile::integer(const YAML::Node& node, const std::string& field) const {
+  const double v = number(node, field);
+  if (v != std::floor(v) || std::abs(v) > 1e9)
+    throw error(node, field, "expected an integer, got " + node.Scalar());
+  return static_cast<int>(v);
+}
+
+std::string SpecFile::text(const YAML::Node& node, const std::string& field) const {
+  if (!node.IsScalar()) throw error(node, field, "expected a name");
+  return node.Scalar();
+}
+
+std::vector<std::string> SpecFile::names(const YAML::Node& node, const std::string& field) const {
+  if (!node.IsSequence() || node.size() == 0)
+    throw error(node, field, "expected a list of names, e.g. [z, theta]");
+  std::vector<std::string> out;
+  for (size_t i = 0; i < node.size(); ++i)
+    out.push_back(text(node[i], field + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+nlohmann::json yaml_to_json(const YAML::Node& node) {
+  if (node.IsSequence()) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& item : node) out.push_back(yaml_to_json(item));
+    return out;
+  }
+  if (node.IsMap()) {
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& kv : node) out[kv.first.as<std::string>()] = yaml_to_json(kv.second);
+    return out;
+  }
+  if (node.IsNull()) return nullptr;
+  const std::string text = node.Scalar();
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (!text.empty() && *end == '\0') return v;
+  return text;
+}
+
+StateSpace read_lti(const SpecFile& spec, const YAML::Node& node, const std::string& field,
+                    int channels) {
+  if (!node) throw spec.error(node, field, "missing");
+  return spec.with_context(node, field, [&] {
+    if (node.IsScalar() && yaml_to_json(node).is_string())
+      return lti::load_lti_file(spec.resolve(node.Scalar()), channels);
+    return lti::lti_from_json(yaml_to_json(node), "inline model", channels);
+  });
+}
+
+namespace {
+
+// C rows of `sys` (whose outputs are its states) for the named states only.
+StateSpace select_outputs(const StateSpace& sys, const std::vector<std::string>& outputs) {
+  StateSpace out = sys;
+  out.C = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(outputs.size()), sys.num_states());
+  out.D = Eigen::MatrixXd::Zero(out.C.rows(), sys.num_inputs());
+  for (size_t k = 0; k < outputs.size(); ++k) {
+    const auto it = std::find(sys.states.begin(), sys.states.end(), outputs[k]);
+    if (it == sys.states.end())
+      throw InputError("'" + outputs[k] +
+                       "' is not a state of the plant (states: " + join(sys.states) + ")");
+    out.C(static_cast<Eigen::Index>(k), it - sys.states.begin()) = 1.0;
+  }
+  out.outputs = outputs;
+  return out;
+}
+
+Plant vehicle_plant(const SpecFile& spec, const YAML::Node& node) {
+  spec.check_keys(node, {"vehicle", "speed", "depth", "subsystem", "inputs", "outputs"}, "plant");
+  const std::string name = spec.text(node["vehicle"], "plant.vehicle");
+  const auto builtin = modeling::builtin_vehicle_names();
+  const bool is_builtin = std::find(builtin.begin(), builtin.end(), name) != builtin.end();
+  const modeling::Model model = spec.with_context(node["vehicle"], "plant.vehicle", [&] {
+    return modeling::load_model(is_builtin ? name : spec.resolve(name));
+  });
+  if (!node["speed"])
+    throw spec.error(node, "plant.speed", "missing: the operating speed U [m/s] to trim at");
+  linearize::OperatingPoint op;
+  op.speed = spec.number(node["speed"], "plant.speed");
+  if (!(op.speed > 0.0))
+    throw spec.error(node["speed"], "plant.speed",
+                     "must be > 0 (at rest the fin forces vanish and the plant is not steerable)");
+  if (node["depth"]) op.depth = spec.number(node["depth"], "plant.depth");
+
+  Plant p;
+  p.vehicle = model.vehicle().name;
+  p.trim_state_names = model.state_names();
+  p.trim_input_names = model.input_names();
+  p.trim = spec.with_context(node, "plant", [&] { return linearize::trim(model, op); });
+  StateSpace sys =
+      spec.with_context(node, "plant", [&] { return linearize::linearize(model, *p.trim); });
+  p.description = p.vehicle + " at " + node["speed"].Scalar() + " m/s";
+  if (const YAML::Node sub = node["subsystem"]) {
+    const YAML::Node inputs = node["inputs"];
+    sys = spec.with_context(sub, "plant.subsystem", [&] {
+      if (sub.IsSequence())
+        return linearize::subsystem(
+            sys, spec.names(sub, "plant.subsystem"),
+            inputs ? spec.names(inputs, "plant.inputs") : model.input_names());
+      if (inputs)
+        throw spec.error(inputs, "plant.inputs",
+                         "only for a custom subsystem (a list of state names)");
+      return linearize::subsystem(sys, spec.text(sub, "plant.subsystem"));
+    });
+    p.description +=
+        ", subsystem " + (sub.IsSequence() ? "[" + join(sys.states) + "]" : sub.Scalar());
+  } else if (node["inputs"]) {
+    throw spec.error(node["inputs"], "plant.inputs",
+                     "only for a custom subsystem (a list of state names)");
+  }
+  if (const YAML::Node outputs = node["outputs"]) {
+    sys = spec.with_context(outputs, "plant.outputs", [&] {
+      return select_outputs(sys, spec.names(outputs, "plant.outputs"));
+    });
+    p.description += ", outputs [" + join(sys.outputs) + "]";
+  }
+  p.model = sys;
+  return p;
+}
+
+}  // namespace
+
+Plant read_plant(const SpecFile& spec, const YAML::Node& node) {
+  if (!node)
+    throw spec.error(node, "plant",
+                     "missing; give an SS/TF JSON file, an inline model, or {vehicle, speed, "
+                     "subsystem}");
+  if (node.IsMap() && node["vehicle"]) return vehicle_plant(spec, node);
+  Plant p;
+  if (node.IsScalar() && !yaml_to_json(node).is_string())
+    throw spec.error(node, "plant", "expected a model file, an inline model or a vehicle");
+  p.model = read_lti(spec, node, "plant");
+  p.description = node.IsScalar() ? node.Scalar() : "inline model";
+  assign_default_names(p.model);
+  return p;
+}
+
+nlohmann::json plant_json(const Plant& plant) {
+  nlohmann::json out{{"description", plant.description}};
+  if (!plant.trim) return out;
+  nlohmann::json state, input;
+  for (size_t i = 0; i < plant.trim_state_names.size(); ++i)
+    state[plant.trim_state_names[i]] = plant.trim->x[static_cast<Eigen::Index>(i)];
+  for (size_t j = 0; j < plant.trim_input_names.size(); ++j)
+    input[plant.trim_input_names[j]] = plant.trim->u[static_cast<Eigen::Index>(j)];
+  out["vehicle"] = plant.vehicle;
+  out["trim"] = {{"state", state}, {"input", input}, {"residual_norm", plant.trim->residual_norm}};
+  return out;
+}
+
+namespace {
+
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+double deg(double rad) {
+  return rad * 180.0 / M_PI;
+}
+
+}  // namespace
+
+nlohmann::json poles_json(const Eigen::VectorXcd& poles) {
+  nlohmann::json out = nlohmann::json::array();
+  for (auto p : poles) out.push_back({p.real(), p.imag()});
+  return out;
+}
+
+nlohmann::json margins_json(const synthesis::LoopMargins& m) {
+  return {{"gain_margin", finite_or_null(m.gain_margin)},
+          {"gain_margin_db", finite_or_null(20.0 * std::log10(m.gain_margin))},
+          {"phase_crossover_frequency", finite_or_null(m.gain_crossover_phase_frequency)},
+          {"phase_margin_deg", finite_or_null(deg(m.phase_margin))},
+          {"gain_crossover_frequency", finite_or_null(m.phase_margin_frequency)},
+          {"delay_margin", finite_or_null(m.delay_margin)},
+          {"disk_margin", m.disk_margin},
+          {"disk_gain_margin",
+           {finite_or_null(m.disk_gain_margin_low), finite_or_null(m.disk_gain_margin_high)}},
+          {"disk_phase_margin_deg", deg(m.disk_phase_margin)},
+          {"M_S", finite_or_null(m.peak_sensitivity)},
+          {"M_T", finite_or_null(m.peak_complementary_sensitivity)},
+          {"closed_loop_stable", m.closed_loop_stable},
+          {"closed_loop_poles", poles_json(m.closed_loop_poles)}};
+}
+
+std::string margins_text(const synthesis::LoopMargins& m) {
+  std::ostringstream text;
+  text << "gain margin " << m.gain_margin << " (" << 20.0 * std::log10(m.gain_margin) << " dB) at "
+       << m.gain_crossover_phase_frequency << " rad/s\n"
+       << "phase margin " << deg(m.phase_margin) << " deg at " << m.phase_margin_frequency
+       << " rad/s\ndelay margin " << m.delay_margin << " s\ndisk margin " << m.disk_margin
+       << " (gain " << m.disk_gain_margin_low << " .. " << m.disk_gain_margin_high << ", phase "
+       << deg(m.disk_phase_margin) << " deg)\nM_S " << m.peak_sensitivity << ", M_T "
+       << m.peak_complementary_sensitivity << "\nclosed loop "
+       << (m.closed_loop_stable ? "stable" : "UNSTABLE") << "\n";
+  return text.str();
+}
+
+}  // namespace keelson::cli

@@ -1,0 +1,90 @@
+// keelson/export/controller.hpp: the discrete state-space controller that `keelson export` turns
+// into dependency-free C++, here as the in-library reference the generated code must reproduce.
+//
+//   keelson::exporting::DiscreteController c = keelson::exporting::prepare(K, options);
+//   keelson::exporting::StateSpaceController ref(c);
+//   Eigen::VectorXd u = ref.step(e);       // ref.status(): kStatusSaturated, ...
+//
+// One sample: v = C x + D e, u = sat(v), x+ = A x + B e + L (u - v). The anti-windup gain L keeps
+// the controller state consistent with the input the actuator really receives:
+//  - Hanus: L = B D^-1, the "conditioned" controller of Hanus, Kinnaert & Henrotte (1987,
+//    Automatica 23(6), 729-739): it behaves as if driven by the realisable error
+//    e_r = e + D^-1 (u - v), for which C x + D e_r = u. Needs D square and invertible and
+//    the controller minimum phase (x+ = (A - B D^-1 C) x + B D^-1 u must be stable).
+//  - Observer: L the steady-state Kalman predictor gain of (A, C) (unit process noise,
+//    measurement noise 1/100 of the mean square entry of C), so that A - L C is stable: the
+//    observer form of anti-windup (Astrom & Wittenmark, Computer-Controlled Systems, 3rd ed.,
+//    sec. 9.4; Hanus is the case L = B D^-1). For strictly proper controllers, e.g. H-infinity and
+//    LQG.
+//  - Given: L from the controller file ("anti_windup_gain"), e.g. the plant's B for an LQG
+//    controller, which then feeds the applied input to its estimator.
+//  - None: L = 0 (plain saturation).
+// A sample whose measurement (or computed output) is not finite holds the last output, leaves the
+// state unchanged and sets kStatusNonFiniteInput (kStatusNonFiniteOutput).
+#pragma once
+
+#include <string>
+
+#include <Eigen/Dense>
+
+#include "keelson/linearize/lti.hpp"
+#include "keelson/linearize/state_space.hpp"
+
+namespace keelson::exporting {
+
+enum class AntiWindup { Auto, Hanus, Observer, Given, None };
+const char* to_string(AntiWindup a);
+
+// Status bits of one sample (also those of the generated code).
+inline constexpr unsigned kStatusSaturated = 1u;        // an output was clipped to its limit
+inline constexpr unsigned kStatusNonFiniteInput = 2u;   // a measurement was NaN/inf: output held
+inline constexpr unsigned kStatusNonFiniteOutput = 4u;  // C x + D e overflowed: output held
+
+struct DiscretisationOptions {
+  double Ts = 0.0;  // sample time for a continuous controller [s]
+  lti::Discretization method = lti::Discretization::Tustin;
+  double prewarp_rad_s = -1.0;  // Tustin prewarp [rad/s]: < 0 the crossover if recorded, 0 none
+};
+
+// What was done to the controller file's model, for the header comment and the report.
+struct DiscretisationRecord {
+  bool was_continuous = false;
+  std::string method;  // "none (discrete)", "tustin", "tustin prewarped", "zoh"
+  double prewarp_rad_s = 0.0;
+};
+
+struct DiscreteController {
+  StateSpace sys;                // discrete, inputs e (measurements), outputs u
+  Eigen::VectorXd u_min, u_max;  // per output; +-infinity = unbounded
+  Eigen::MatrixXd anti_windup;   // L, states x outputs
+  AntiWindup anti_windup_kind = AntiWindup::None;
+  DiscretisationRecord discretisation;
+};
+
+// Discretises a continuous model (Tustin, prewarped at `crossover_rad_s` if > 0 and the
+// options ask for it, or ZOH), checks the limits and chooses the anti-windup gain. Auto: Hanus
+// if D is square, invertible and the conditioned controller stable, else Observer (n > 0), else
+// None. InputError for an inconsistent request (naming it), NumericalError if no stable
+// observer gain exists.
+DiscreteController prepare(const StateSpace& controller, const Eigen::VectorXd& u_min,
+                           const Eigen::VectorXd& u_max, AntiWindup anti_windup,
+                           const Eigen::MatrixXd& given_gain, const DiscretisationOptions& options,
+                           double crossover_rad_s, const std::string& context);
+
+// The reference implementation of one sample (see the top of this file).
+class StateSpaceController {
+ public:
+  explicit StateSpaceController(DiscreteController c);
+  Eigen::VectorXd step(const Eigen::VectorXd& e);
+  void reset();
+  unsigned status() const { return status_; }
+  const Eigen::VectorXd& state() const { return x_; }
+  const DiscreteController& controller() const { return c_; }
+
+ private:
+  DiscreteController c_;
+  Eigen::VectorXd x_, u_;
+  unsigned status_ = 0;
+};
+
+}  // namespace keelson::exporting

@@ -1,0 +1,97 @@
+// keelson/export/export.hpp: designed controllers as dependency-free C++17 (issue 9).
+//
+//   keelson::exporting::ExportOptions options;
+//   options.name_space = "depth_ctrl";
+//   auto result = keelson::exporting::export_controller_file("K.json", options);
+//   keelson::exporting::write_export(result, "out/");   // depth_ctrl.hpp, depth_ctrl_selftest.cpp,
+//                                                       // depth_ctrl_export.json
+//
+// Every export writes one header (the controller: header-only, no heap, no exceptions, no RTTI,
+// the scalar a template parameter, fixed-size std::array storage, a data-independent number of
+// operations per sample; see docs/export.md), a self-test that replays input/output sequences
+// recorded here from the library controller (controller.hpp) in double and float, with an
+// operator new / malloc that aborts, and a JSON report of what was done (discretisation,
+// anti-windup, limits). Output is reproducible: no timestamps, numbers printed to round-trip.
+//
+// Controller files:
+//  - the state-space JSON of DESIGN.md ("type" absent or "state_space"), as written by
+//    `keelson hinf --out` and `keelson lqr --out` (a static gain is the n = 0 case), with optional
+//    "u_min"/"u_max" (one number or null per output), "anti_windup_gain" (states x outputs) and
+//    "crossover_rad_s" (the default Tustin prewarp frequency of a continuous design);
+//  - PID loops with decoupler, "type":"pid" (synthesis/pid_controller.hpp documents the file).
+// "type":"mpc" is not exported yet (InputError).
+//
+// WARNING: the generated code tests measurements with std::isfinite; do not compile it with
+// -ffast-math (which lets the compiler assume there is no NaN).
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "keelson/export/controller.hpp"
+#include "keelson/synthesis/pid_controller.hpp"
+
+namespace keelson::exporting {
+
+struct ExportOptions {
+  std::string name_space = "keelson_controller";  // C++ namespace; also the file-name stem
+  std::string scalar = "double";                  // default template argument: float | double
+  DiscretisationOptions discretisation;
+  AntiWindup anti_windup = AntiWindup::Auto;
+  std::map<std::string, double> u_min, u_max;  // limits by output name, override the file's
+  int selftest_samples = 200;                  // length of the recorded sequence
+};
+
+struct GeneratedFile {
+  std::string name;  // file name inside the output folder
+  std::string content;
+};
+
+struct ExportResult {
+  std::vector<GeneratedFile> files;  // header, self-test, report (in that order)
+  nlohmann::json report;
+};
+
+// The controller file `j` (its path or another label in `context`, which prefixes every error
+// message). InputError naming the field for bad input; NumericalError from the preparation.
+ExportResult export_controller(const nlohmann::json& j, const std::string& context,
+                               const ExportOptions& options);
+ExportResult export_controller_file(const std::string& path, const ExportOptions& options);
+
+// Writes every file into `dir` (created if missing), each atomically: a failure leaves no
+// partial file behind.
+void write_export(const ExportResult& result, const std::filesystem::path& dir);
+
+// The steps of export_controller, for tests: the controller the code is generated from, and the
+// generated header and self-test of a prepared controller.
+DiscreteController read_state_space_controller(const nlohmann::json& j, const std::string& context,
+                                               const ExportOptions& options);
+std::string state_space_header(const DiscreteController& c, const ExportOptions& options);
+std::string state_space_selftest(const DiscreteController& c, const ExportOptions& options);
+
+// PID loops ("type":"pid", synthesis/pid_controller.hpp): the reference is PidController with the
+// exported code's rule for a non-finite reference or measurement (hold the last output, state
+// unchanged, kStatusNonFiniteInput) and the status bits of the generated code.
+class PidReference {
+ public:
+  explicit PidReference(synthesis::PidControllerConfig config);
+  Eigen::VectorXd step(const Eigen::VectorXd& r, const Eigen::VectorXd& y);
+  void reset();
+  void transfer(const Eigen::VectorXd& r, const Eigen::VectorXd& y, const Eigen::VectorXd& u);
+  unsigned status() const { return status_; }
+  const synthesis::PidController& pid() const { return pid_; }
+
+ private:
+  synthesis::PidController pid_;
+  Eigen::VectorXd u_;
+  unsigned status_ = 0;
+};
+std::string pid_header(const synthesis::PidControllerConfig& config, const ExportOptions& options);
+std::string pid_selftest(const synthesis::PidControllerConfig& config,
+                         const ExportOptions& options);
+
+}  // namespace keelson::exporting

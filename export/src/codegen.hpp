@@ -1,0 +1,52 @@
+// Pieces shared by the code generators of every controller kind (export/src/*.cpp).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace keelson::exporting::detail {
+
+// "delta_s" -> "delta_s", "e-z 1" -> "e_z_1": a C++ identifier fragment from a signal name.
+std::string identifier(const std::string& name);
+
+// Throws InputError unless `ns` is a plain C++ identifier (it is also the file-name stem).
+void check_namespace(const std::string& ns);
+
+// A round-trip double literal wrapped for the generated scalar: "Scalar(0.25)".
+std::string scalar_literal(double value);
+
+// "static constexpr std::array<Scalar, N> kName{{...}};" with the entries of M row-major.
+std::string constexpr_array(const std::string& name, const Eigen::MatrixXd& M,
+                            const std::string& indent);
+
+// A double literal for the recorded sequences; NaN and infinities as kNaN / kInf.
+std::string data_literal(double value);
+
+// The opening comment of every generated file: what it is, the generator, the options.
+std::string banner(const std::string& what, const std::vector<std::string>& lines);
+
+// The self-test's heap guard: replacement operator new (all forms) and, with glibc, malloc,
+// calloc, realloc and free, which abort while `keelson_heap_forbidden` is true. With
+// -DKEELSON_SELFTEST_HEAP_PROBE the self-test allocates once while forbidden (it must abort:
+// the check that the guard works).
+std::string heap_guard();
+
+// Recorded sequences for a self-test: rows of `columns` inputs and `outputs` outputs (C++
+// initialiser rows "{..},\n"), statuses "s0, s1, ..".
+struct Recording {
+  int columns, outputs;
+  std::string inputs_table, outputs_table, statuses;
+  int samples;
+};
+
+// The self-test source of `ns`.hpp: replays the recording through ns::Controller<double> and
+// <float>. `apply` is the body of `template <class C, class Scalar> auto apply(C& k, const
+// double* row)`, which feeds one recorded row to the controller and returns step()'s output.
+std::string selftest(const std::string& ns, const Recording& r, const std::string& apply);
+
+// "namespace ns {" ... "}  // namespace ns" around `body`.
+std::string in_namespace(const std::string& ns, const std::string& body);
+
+}  // namespace keelson::exporting::detail

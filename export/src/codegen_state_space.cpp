@@ -1,0 +1,234 @@
+// The generated discrete state-space controller and its self-test (export.hpp).
+//
+// The generated step() is the sample of controller.hpp written with fixed-size loops over
+// constexpr arrays; bounds appear only on the limited outputs, state code only if n > 0.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <sstream>
+
+#include "codegen.hpp"
+#include "keelson/common/format.hpp"
+#include "keelson/export/export.hpp"
+
+namespace keelson::exporting {
+
+namespace {
+
+using Eigen::MatrixXd;
+
+std::vector<std::string> header_facts(const DiscreteController& c) {
+  const StateSpace& s = c.sys;
+  std::vector<std::string> lines = {
+      "Discrete state-space controller, Ts = " + format_double(s.Ts) + " s: " +
+          std::to_string(s.num_inputs()) + " measurements -> " + std::to_string(s.num_outputs()) +
+          " actuator commands, " + std::to_string(s.num_states()) + " states.",
+      "  v = C x + D e,  u = sat(v),  x+ = A x + B e + L (u - v)",
+      "Discretisation: " + c.discretisation.method +
+          (c.discretisation.prewarp_rad_s > 0.0
+               ? " at " + format_double(c.discretisation.prewarp_rad_s) + " rad/s"
+               : std::string()) +
+          ".",
+      std::string("Anti-windup: ") + to_string(c.anti_windup_kind) +
+          (c.anti_windup_kind == AntiWindup::Hanus
+               ? " (L = B D^-1: Hanus, Kinnaert & Henrotte 1987, Automatica 23(6) 729-739)"
+           : c.anti_windup_kind == AntiWindup::Observer
+               ? " (L: Kalman predictor gain of (A, C), A - L C stable; observer form,"
+                 " Astrom & Wittenmark, Computer-Controlled Systems, sec. 9.4)"
+           : c.anti_windup_kind == AntiWindup::Given ? " (L from the controller file)"
+                                                     : " (plain saturation)") +
+          ".",
+      "A non-finite measurement or output holds the last output and sets a status bit."};
+  return lines;
+}
+
+std::string signal_constants(const std::string& prefix, const std::vector<std::string>& names) {
+  std::ostringstream s;
+  for (size_t i = 0; i < names.size(); ++i)
+    s << "  static constexpr int " << prefix << detail::identifier(names[i]) << " = " << i
+      << ";  // " << names[i] << "\n";
+  s << "  static constexpr std::array<const char*, " << names.size() << "> " << prefix << "names{{";
+  for (size_t i = 0; i < names.size(); ++i) s << (i ? ", " : "") << '"' << names[i] << '"';
+  s << "}};\n";
+  return s.str();
+}
+
+// Body of step(): the sample of controller.hpp.
+std::string step_body(const DiscreteController& c) {
+  const StateSpace& s = c.sys;
+  const bool has_states = s.num_states() > 0;
+  std::ostringstream b;
+  b << "    for (int i = 0; i < kNumInputs; ++i) {\n"
+       "      if (!std::isfinite(e[i])) {\n"
+       "        status_ = kStatusNonFiniteInput;\n"
+       "        return u_;\n"
+       "      }\n"
+       "    }\n"
+       "    Output v{};\n"
+       "    for (int i = 0; i < kNumOutputs; ++i) {\n"
+       "      Scalar sum = Scalar(0);\n";
+  if (has_states)
+    b << "      for (int k = 0; k < kNumStates; ++k) sum += kC[i * kNumStates + k] * x_[k];\n";
+  b << "      for (int k = 0; k < kNumInputs; ++k) sum += kD[i * kNumInputs + k] * e[k];\n"
+       "      if (!std::isfinite(sum)) {\n"
+       "        status_ = kStatusNonFiniteOutput;\n"
+       "        return u_;\n"
+       "      }\n"
+       "      v[i] = sum;\n"
+       "    }\n"
+       "    unsigned status = 0u;\n"
+       "    u_ = v;\n";
+  for (int i = 0; i < s.num_outputs(); ++i) {
+    if (std::isfinite(c.u_min[i]))
+      b << "    if (u_[" << i << "] < " << detail::scalar_literal(c.u_min[i]) << ") {\n      u_["
+        << i << "] = " << detail::scalar_literal(c.u_min[i])
+        << ";\n      status = kStatusSaturated;\n    }\n";
+    if (std::isfinite(c.u_max[i]))
+      b << "    if (u_[" << i << "] > " << detail::scalar_literal(c.u_max[i]) << ") {\n      u_["
+        << i << "] = " << detail::scalar_literal(c.u_max[i])
+        << ";\n      status = kStatusSaturated;\n    }\n";
+  }
+  if (has_states) {
+    b << "    State next{};\n"
+         "    for (int i = 0; i < kNumStates; ++i) {\n"
+         "      Scalar sum = Scalar(0);\n"
+         "      for (int k = 0; k < kNumStates; ++k) sum += kA[i * kNumStates + k] * x_[k];\n"
+         "      for (int k = 0; k < kNumInputs; ++k) sum += kB[i * kNumInputs + k] * e[k];\n";
+    if (c.anti_windup.cwiseAbs().maxCoeff() > 0.0)
+      b << "      for (int k = 0; k < kNumOutputs; ++k)\n"
+           "        sum += kL[i * kNumOutputs + k] * (u_[k] - v[k]);\n";
+    b << "      next[i] = sum;\n"
+         "    }\n"
+         "    x_ = next;\n";
+  }
+  b << "    status_ = status;\n"
+       "    return u_;\n";
+  return b.str();
+}
+
+std::string initial_output(const DiscreteController& c) {
+  std::string s;
+  for (int i = 0; i < c.sys.num_outputs(); ++i) {
+    const double u0 = std::min(std::max(0.0, c.u_min[i]), c.u_max[i]);
+    s += (i ? ", " : "") + detail::scalar_literal(u0);
+  }
+  return s;
+}
+
+}  // namespace
+
+std::string state_space_header(const DiscreteController& c, const ExportOptions& options) {
+  const StateSpace& s = c.sys;
+  const bool has_states = s.num_states() > 0;
+  std::ostringstream body;
+  body << "inline constexpr unsigned kStatusSaturated = 1u;        // an output was clipped\n"
+          "inline constexpr unsigned kStatusNonFiniteInput = 2u;   // NaN/inf measurement: held\n"
+          "inline constexpr unsigned kStatusNonFiniteOutput = 4u;  // output overflow: held\n\n"
+          "template <typename Scalar = "
+       << options.scalar
+       << ">\n"
+          "class Controller {\n"
+          " public:\n"
+       << "  static constexpr int kNumInputs = " << s.num_inputs() << ";   // measurements e\n"
+       << "  static constexpr int kNumOutputs = " << s.num_outputs() << ";  // commands u\n"
+       << "  static constexpr int kNumStates = " << s.num_states() << ";\n"
+       << "  static constexpr double kSampleTime = " << format_double(s.Ts) << ";  // [s]\n"
+       << signal_constants("kInput_", s.inputs) << signal_constants("kOutput_", s.outputs)
+       << "  using Input = std::array<Scalar, kNumInputs>;\n"
+          "  using Output = std::array<Scalar, kNumOutputs>;\n"
+          "  using State = std::array<Scalar, kNumStates>;\n\n"
+          "  // One sample: measurements in, actuator commands out (limited). Call every\n"
+          "  // kSampleTime seconds; status() tells what happened.\n"
+          "  const Output& step(const Input& e) noexcept {\n"
+       << step_body(c)
+       << "  }\n\n"
+          "  // Zero state and output (the output clipped into its limits), status 0.\n"
+          "  void reset() noexcept {\n"
+          "    x_ = State{};\n"
+          "    u_ = Output{{"
+       << initial_output(c)
+       << "}};\n"
+          "    status_ = 0u;\n"
+          "  }\n"
+          "  unsigned status() const noexcept { return status_; }\n"
+          "  const Output& output() const noexcept { return u_; }\n"
+          "  const State& state() const noexcept { return x_; }\n\n"
+          " private:\n";
+  if (has_states) {
+    body << detail::constexpr_array("kA", s.A, "  ") << detail::constexpr_array("kB", s.B, "  ")
+         << detail::constexpr_array("kC", s.C, "  ");
+    if (c.anti_windup.cwiseAbs().maxCoeff() > 0.0)
+      body << detail::constexpr_array("kL", c.anti_windup, "  ");
+  }
+  body << detail::constexpr_array("kD", s.D, "  ")
+       << "  State x_{};\n"
+          "  Output u_{{"
+       << initial_output(c)
+       << "}};\n"
+          "  unsigned status_ = 0u;\n"
+          "};\n";
+  std::string out =
+      detail::banner(options.name_space + ".hpp: controller exported by keelson.", header_facts(c));
+  out +=
+      "//\n// Header-only C++17: no heap, no exceptions, no RTTI, only the standard library.\n"
+      "// Usage: " +
+      options.name_space +
+      "::Controller<float> k;  auto u = k.step({...});  if (k.status()) ...\n"
+      "#pragma once\n\n#include <array>\n#include <cmath>\n\n";
+  out += detail::in_namespace(options.name_space, body.str());
+  return out;
+}
+
+std::string state_space_selftest(const DiscreteController& c, const ExportOptions& options) {
+  const StateSpace& s = c.sys;
+  const int m = s.num_inputs(), p = s.num_outputs(), N = options.selftest_samples;
+  // Inputs: random levels held for 8 samples, scaled so that limited outputs reach about twice
+  // their limit (the saturation path is exercised), with a NaN and an infinity in the middle.
+  std::mt19937 rng(20260913u);
+  std::uniform_real_distribution<double> level(-1.0, 1.0);
+  std::vector<Eigen::VectorXd> e(static_cast<size_t>(N), Eigen::VectorXd::Zero(m));
+  for (int k = 0; k < N; ++k) {
+    if (k % 8 == 0)
+      for (int i = 0; i < m; ++i) e[k][i] = level(rng);
+    else
+      e[k] = e[k - 1];
+  }
+  DiscreteController unlimited = c;
+  unlimited.u_min.setConstant(-std::numeric_limits<double>::infinity());
+  unlimited.u_max.setConstant(std::numeric_limits<double>::infinity());
+  StateSpaceController probe(unlimited);
+  double ratio = 0.0;
+  for (int k = 0; k < N; ++k) {
+    const Eigen::VectorXd v = probe.step(e[k]);
+    for (int i = 0; i < p; ++i) {
+      const double limit = std::min(std::abs(c.u_min[i]), std::abs(c.u_max[i]));
+      if (std::isfinite(limit) && limit > 0.0) ratio = std::max(ratio, std::abs(v[i]) / limit);
+    }
+  }
+  const double scale = ratio > 0.0 ? 2.0 / ratio : 1.0;
+  for (auto& ek : e) ek *= scale;
+  if (m > 0 && N > 4) {
+    e[N / 2][0] = std::numeric_limits<double>::quiet_NaN();
+    e[N / 2 + 1][m - 1] = std::numeric_limits<double>::infinity();
+  }
+  StateSpaceController ref(c);
+  std::ostringstream in, out, st;
+  for (int k = 0; k < N; ++k) {
+    const Eigen::VectorXd u = ref.step(e[k]);
+    in << "    {";
+    for (int i = 0; i < m; ++i) in << (i ? ", " : "") << detail::data_literal(e[k][i]);
+    in << "},\n";
+    out << "    {";
+    for (int i = 0; i < p; ++i) out << (i ? ", " : "") << detail::data_literal(u[i]);
+    out << "},\n";
+    st << ref.status() << (k + 1 < N ? ", " : "");
+  }
+  return detail::selftest(options.name_space, {m, p, in.str(), out.str(), st.str(), N},
+                          R"(    typename C::Input e{};
+    for (int i = 0; i < C::kNumInputs; ++i) e[i] = static_cast<Scalar>(row[i]);
+    return k.step(e);
+)");
+}
+
+}  // namespace keelson::exporting

@@ -1,0 +1,183 @@
+// The reference discrete controller and its preparation for export (controller.hpp).
+#include "keelson/export/controller.hpp"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "keelson/common/error.hpp"
+#include "keelson/synthesis/lqr.hpp"
+
+namespace keelson::exporting {
+
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+DiscretisationRecord discretise(StateSpace& sys, const DiscretisationOptions& o,
+                                double crossover_rad_s, const std::string& context) {
+  DiscretisationRecord rec;
+  if (sys.is_discrete()) {
+    if (o.Ts > 0.0 && std::abs(o.Ts - sys.Ts) > 1e-12 * sys.Ts)
+      throw InputError(context + ": the controller is discrete with Ts = " +
+                       std::to_string(sys.Ts) + " s; --Ts " + std::to_string(o.Ts) +
+                       " would need resampling (design at the target sample time instead)");
+    rec.method = "none (discrete)";
+    return rec;
+  }
+  rec.was_continuous = true;
+  if (!(o.Ts > 0.0))
+    throw InputError(context +
+                     ": the controller is continuous (Ts = 0); give the sample time "
+                     "(--Ts) to discretise it");
+  if (o.method == lti::Discretization::Foh)
+    throw InputError(context + ": export discretises by tustin or zoh only");
+  double prewarp = 0.0;
+  if (o.method == lti::Discretization::Tustin)
+    prewarp = o.prewarp_rad_s >= 0.0 ? o.prewarp_rad_s : std::max(crossover_rad_s, 0.0);
+  sys = lti::c2d(sys, o.Ts, o.method, prewarp);
+  rec.method = o.method == lti::Discretization::Zoh ? "zoh"
+               : prewarp > 0.0                      ? "tustin prewarped"
+                                                    : "tustin";
+  rec.prewarp_rad_s = prewarp;
+  return rec;
+}
+
+bool schur_stable(const MatrixXd& A) {
+  if (A.rows() == 0) return true;
+  return Eigen::EigenSolver<MatrixXd>(A, false).eigenvalues().cwiseAbs().maxCoeff() < 1.0;
+}
+
+// Hanus gain B D^-1 when D is square, well conditioned and A - B D^-1 C stable; empty otherwise.
+MatrixXd hanus_gain(const StateSpace& sys) {
+  if (sys.D.rows() != sys.D.cols() || sys.D.size() == 0) return {};
+  const Eigen::FullPivLU<MatrixXd> lu(sys.D);
+  if (!lu.isInvertible() || lu.rcond() < 1e-10) return {};
+  const MatrixXd L = sys.B * lu.inverse();
+  if (!schur_stable(sys.A - L * sys.C)) return {};
+  return L;
+}
+
+// Steady-state Kalman predictor gain of (A, C): A - L C stable. Unit process noise, measurement
+// noise 1/100 of the mean square entry of C: a fast conditioning whatever the output scaling.
+MatrixXd observer_gain(const StateSpace& sys, const std::string& context) {
+  const int n = sys.num_states(), p = sys.num_outputs();
+  const double r = 1e-2 * sys.C.squaredNorm() / static_cast<double>(p * n);
+  try {
+    return synthesis::lqe(sys, MatrixXd::Identity(n, n), MatrixXd::Identity(n, n),
+                          r * MatrixXd::Identity(p, p))
+        .L;
+  } catch (const NumericalError& e) {
+    throw NumericalError(context + ": no stable observer anti-windup gain (" +
+                         std::string(e.what()) +
+                         "); use --anti-windup none or give "
+                         "\"anti_windup_gain\"");
+  }
+}
+
+void choose_anti_windup(DiscreteController& c, AntiWindup kind, const MatrixXd& given,
+                        const std::string& context) {
+  const StateSpace& s = c.sys;
+  const int n = s.num_states(), m = s.num_outputs();
+  if (n == 0) kind = AntiWindup::None;  // a static gain has no state to keep consistent
+  if (kind == AntiWindup::Auto)
+    kind = given.size() != 0      ? AntiWindup::Given
+           : hanus_gain(s).size() ? AntiWindup::Hanus
+                                  : AntiWindup::Observer;
+  c.anti_windup_kind = kind;
+  switch (kind) {
+    case AntiWindup::None:
+    case AntiWindup::Auto:
+      c.anti_windup = MatrixXd::Zero(n, m);
+      c.anti_windup_kind = AntiWindup::None;
+      return;
+    case AntiWindup::Hanus:
+      c.anti_windup = hanus_gain(s);
+      if (c.anti_windup.size() == 0)
+        throw InputError(context +
+                         ": Hanus anti-windup needs D square and invertible with "
+                         "A - B D^-1 C stable; use --anti-windup observer");
+      return;
+    case AntiWindup::Observer:
+      c.anti_windup = observer_gain(s, context);
+      return;
+    case AntiWindup::Given:
+      if (given.rows() != n || given.cols() != m)
+        throw InputError(context + ": anti_windup_gain must be " + std::to_string(n) + "x" +
+                         std::to_string(m) + " (states x outputs), is " +
+                         std::to_string(given.rows()) + "x" + std::to_string(given.cols()));
+      c.anti_windup = given;
+      return;
+  }
+}
+
+}  // namespace
+
+const char* to_string(AntiWindup a) {
+  switch (a) {
+    case AntiWindup::Auto:
+      return "auto";
+    case AntiWindup::Hanus:
+      return "hanus";
+    case AntiWindup::Observer:
+      return "observer";
+    case AntiWindup::Given:
+      return "given";
+    case AntiWindup::None:
+      return "none";
+  }
+  return "unknown";
+}
+
+DiscreteController prepare(const StateSpace& controller, const VectorXd& u_min,
+                           const VectorXd& u_max, AntiWindup anti_windup,
+                           const MatrixXd& given_gain, const DiscretisationOptions& options,
+                           double crossover_rad_s, const std::string& context) {
+  controller.validate(context);
+  DiscreteController c;
+  c.sys = controller;
+  assign_default_names(c.sys);
+  c.discretisation = discretise(c.sys, options, crossover_rad_s, context);
+  const int m = c.sys.num_outputs();
+  const double inf = std::numeric_limits<double>::infinity();
+  c.u_min = u_min.size() ? u_min : VectorXd::Constant(m, -inf);
+  c.u_max = u_max.size() ? u_max : VectorXd::Constant(m, inf);
+  if (c.u_min.size() != m || c.u_max.size() != m)
+    throw InputError(context + ": u_min and u_max need one entry per controller output (" +
+                     std::to_string(m) + ")");
+  for (int i = 0; i < m; ++i)
+    if (std::isnan(c.u_min[i]) || std::isnan(c.u_max[i]) || !(c.u_min[i] < c.u_max[i]))
+      throw InputError(context + ": limits of output '" + c.sys.outputs[i] +
+                       "' must satisfy u_min < u_max");
+  choose_anti_windup(c, anti_windup, given_gain, context);
+  return c;
+}
+
+StateSpaceController::StateSpaceController(DiscreteController c) : c_(std::move(c)) {
+  reset();
+}
+
+void StateSpaceController::reset() {
+  x_ = VectorXd::Zero(c_.sys.num_states());
+  u_ = VectorXd::Zero(c_.sys.num_outputs()).cwiseMax(c_.u_min).cwiseMin(c_.u_max);
+  status_ = 0;
+}
+
+VectorXd StateSpaceController::step(const VectorXd& e) {
+  if (!e.allFinite()) {
+    status_ = kStatusNonFiniteInput;
+    return u_;
+  }
+  const VectorXd v = c_.sys.C * x_ + c_.sys.D * e;
+  if (!v.allFinite()) {
+    status_ = kStatusNonFiniteOutput;
+    return u_;
+  }
+  u_ = v.cwiseMax(c_.u_min).cwiseMin(c_.u_max);
+  status_ = (u_.array() != v.array()).any() ? kStatusSaturated : 0u;
+  x_ = c_.sys.A * x_ + c_.sys.B * e + c_.anti_windup * (u_ - v);
+  return u_;
+}
+
+}  // namespace keelson::exporting

@@ -1,0 +1,423 @@
+// The runtime discrete PID controller and its JSON (pid_controller.hpp documents the arithmetic
+// and the file format; this file follows it line by line).
+#include "keelson/synthesis/pid_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+
+#include "keelson/common/error.hpp"
+
+namespace keelson::synthesis {
+
+namespace {
+
+using nlohmann::json;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+[[noreturn]] void fail(const std::string& field, const std::string& message) {
+  throw InputError(field + ": " + message);
+}
+
+// ---- JSON reading: every accessor names the field it reads -------------------------------
+
+void reject_unknown_keys(const json& j, const std::string& where,
+                         const std::set<std::string>& known) {
+  for (const auto& [key, value] : j.items()) {
+    if (!known.count(key)) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      fail(where + "." + key, "unknown key (expected one of: " + list + ")");
+    }
+  }
+}
+
+const json& member(const json& j, const std::string& where, const std::string& key) {
+  if (!j.contains(key)) fail(where + "." + key, "missing");
+  return j.at(key);
+}
+
+double number(const json& j, const std::string& field) {
+  if (!j.is_number()) fail(field, "must be a number, got " + j.dump());
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) fail(field, "must be finite");
+  return v;
+}
+
+double number_or(const json& j, const std::string& where, const std::string& key, double dflt) {
+  return j.contains(key) ? number(j.at(key), where + "." + key) : dflt;
+}
+
+// A limit: a number, or null / absent for "unbounded on this side".
+double limit(const json& j, const std::string& field, double unbounded) {
+  return j.is_null() ? unbounded : number(j, field);
+}
+
+std::string text(const json& j, const std::string& field) {
+  if (!j.is_string() || j.get<std::string>().empty()) fail(field, "must be a non-empty string");
+  return j.get<std::string>();
+}
+
+AntiWindup anti_windup_from(const std::string& s, const std::string& field) {
+  if (s == "back_calculation") return AntiWindup::back_calculation;
+  if (s == "clamping") return AntiWindup::clamping;
+  if (s == "none") return AntiWindup::none;
+  fail(field, "'" + s + "' is not one of back_calculation, clamping, none");
+}
+
+std::string name_of(AntiWindup a) {
+  switch (a) {
+    case AntiWindup::back_calculation:
+      return "back_calculation";
+    case AntiWindup::clamping:
+      return "clamping";
+    case AntiWindup::none:
+      return "none";
+  }
+  return "";
+}
+
+Discretisation discretisation_from(const std::string& s, const std::string& field) {
+  if (s == "tustin") return Discretisation::tustin;
+  if (s == "backward_euler") return Discretisation::backward_euler;
+  fail(field, "'" + s + "' is not one of tustin, backward_euler");
+}
+
+std::string name_of(Discretisation d) {
+  return d == Discretisation::tustin ? "tustin" : "backward_euler";
+}
+
+PidLoop loop_from_json(const json& j, const std::string& where) {
+  if (!j.is_object()) fail(where, "must be an object");
+  reject_unknown_keys(j, where,
+                      {"name", "measurement", "reference", "output", "Kp", "Ki", "Kd", "Tf", "b",
+                       "c", "u_min", "u_max", "anti_windup", "Tt"});
+  PidLoop loop;
+  loop.name = text(member(j, where, "name"), where + ".name");
+  loop.measurement = text(member(j, where, "measurement"), where + ".measurement");
+  loop.reference = text(member(j, where, "reference"), where + ".reference");
+  loop.output = text(member(j, where, "output"), where + ".output");
+  loop.pid.Kp = number(member(j, where, "Kp"), where + ".Kp");
+  loop.pid.Ki = number(member(j, where, "Ki"), where + ".Ki");
+  loop.pid.Kd = number(member(j, where, "Kd"), where + ".Kd");
+  loop.pid.Tf = number(member(j, where, "Tf"), where + ".Tf");
+  loop.pid.b = number_or(j, where, "b", 1.0);
+  loop.pid.c = number_or(j, where, "c", 0.0);
+  loop.u_min = j.contains("u_min") ? limit(j.at("u_min"), where + ".u_min", -kInf) : -kInf;
+  loop.u_max = j.contains("u_max") ? limit(j.at("u_max"), where + ".u_max", kInf) : kInf;
+  loop.anti_windup = anti_windup_from(text(member(j, where, "anti_windup"), where + ".anti_windup"),
+                                      where + ".anti_windup");
+  if (loop.anti_windup == AntiWindup::back_calculation)
+    loop.Tt = number(member(j, where, "Tt"), where + ".Tt");
+  else if (j.contains("Tt") && !j.at("Tt").is_null())
+    loop.Tt = number(j.at("Tt"), where + ".Tt");
+  return loop;
+}
+
+std::vector<std::string> names_from_json(const json& j, const std::string& field) {
+  if (!j.is_array() || j.empty()) fail(field, "must be a non-empty list of names");
+  std::vector<std::string> names;
+  for (size_t i = 0; i < j.size(); ++i)
+    names.push_back(text(j[i], field + "[" + std::to_string(i) + "]"));
+  return names;
+}
+
+Eigen::MatrixXd matrix_from_json(const json& j, const std::string& field) {
+  if (!j.is_array() || j.empty() || !j[0].is_array() || j[0].empty())
+    fail(field, "must be a non-empty list of rows");
+  Eigen::MatrixXd m(j.size(), j[0].size());
+  for (size_t r = 0; r < j.size(); ++r) {
+    const std::string row = field + "[" + std::to_string(r) + "]";
+    if (!j[r].is_array() || j[r].size() != j[0].size())
+      fail(row, "must be a list of " + std::to_string(j[0].size()) + " numbers (like row 0)");
+    for (size_t c = 0; c < j[r].size(); ++c)
+      m(r, c) = number(j[r][c], row + "[" + std::to_string(c) + "]");
+  }
+  return m;
+}
+
+std::vector<std::pair<double, double>> limits_from_json(const json& j, const std::string& field) {
+  if (!j.is_array()) fail(field, "must be a list of [min, max] pairs");
+  std::vector<std::pair<double, double>> limits;
+  for (size_t i = 0; i < j.size(); ++i) {
+    const std::string f = field + "[" + std::to_string(i) + "]";
+    if (!j[i].is_array() || j[i].size() != 2) fail(f, "must be [min, max] (null: unbounded)");
+    limits.emplace_back(limit(j[i][0], f + "[0]", -kInf), limit(j[i][1], f + "[1]", kInf));
+  }
+  return limits;
+}
+
+json limit_to_json(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
+
+// ---- validation --------------------------------------------------------------------------
+
+void validate_loop(const PidLoop& loop, double Ts, bool has_decoupler, const std::string& where) {
+  const Pid& p = loop.pid;
+  if (p.Kd != 0.0 && !(p.Tf > 0.0))
+    fail(where + ".Tf", "must be > 0 when Kd != 0 (an unfiltered derivative is improper)");
+  if (p.Tf < 0.0) fail(where + ".Tf", "must be >= 0");
+  if (has_decoupler && (std::isfinite(loop.u_min) || std::isfinite(loop.u_max)))
+    fail(where + ".u_min",
+         "with a decoupler the limits are per actuator: give them in actuator_limits and set "
+         "the loop's u_min/u_max to null");
+  if (!(loop.u_min < loop.u_max)) fail(where + ".u_min", "must be below u_max");
+  if (loop.anti_windup == AntiWindup::back_calculation && p.Ki != 0.0 && !(loop.Tt >= Ts))
+    fail(where + ".Tt",
+         "tracking time must be >= Ts = " + std::to_string(Ts) +
+             " (the tracking factor Ts/Tt must not exceed 1); A&H suggest Tt = sqrt(Ti Td)");
+  if (loop.Tt < 0.0) fail(where + ".Tt", "must be >= 0");
+}
+
+void require_unique(const std::vector<std::string>& names, const std::string& field) {
+  std::set<std::string> seen;
+  for (size_t i = 0; i < names.size(); ++i)
+    if (!seen.insert(names[i]).second)
+      fail(field + "[" + std::to_string(i) + "]", "'" + names[i] + "' appears twice");
+}
+
+void validate(const PidControllerConfig& c) {
+  if (!(c.Ts > 0.0) || !std::isfinite(c.Ts)) fail("Ts", "sample time must be > 0 [s]");
+  if (c.loops.empty()) fail("loops", "need at least one loop");
+  const bool has_d = c.decoupler.size() > 0;
+  std::vector<std::string> names;
+  for (size_t i = 0; i < c.loops.size(); ++i) {
+    validate_loop(c.loops[i], c.Ts, has_d, "loops[" + std::to_string(i) + "]");
+    names.push_back(c.loops[i].name);
+  }
+  require_unique(names, "loops[].name");
+  require_unique(c.actuators, "actuators");
+  const size_t n_act = has_d ? size_t(c.decoupler.rows()) : c.loops.size();
+  if (c.actuators.size() != n_act)
+    fail("actuators", "has " + std::to_string(c.actuators.size()) + " names, expected " +
+                          std::to_string(n_act) +
+                          (has_d ? " (one per decoupler row)" : " (one per loop)"));
+  if (!has_d) {
+    if (!c.actuator_limits.empty())
+      fail("actuator_limits", "only with a decoupler; otherwise use the loops' u_min/u_max");
+    return;
+  }
+  if (size_t(c.decoupler.cols()) != c.loops.size())
+    fail("decoupler", "has " + std::to_string(c.decoupler.cols()) +
+                          " columns, expected one per "
+                          "loop (" +
+                          std::to_string(c.loops.size()) + ")");
+  if (c.actuator_limits.size() != n_act)
+    fail("actuator_limits", "has " + std::to_string(c.actuator_limits.size()) +
+                                " pairs, expected one per actuator (" + std::to_string(n_act) +
+                                ")");
+  for (size_t i = 0; i < n_act; ++i)
+    if (!(c.actuator_limits[i].first < c.actuator_limits[i].second))
+      fail("actuator_limits[" + std::to_string(i) + "]", "min must be below max");
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(c.decoupler);
+  if (cod.rank() < c.decoupler.cols())
+    fail("decoupler", "must have full column rank (rank " + std::to_string(cod.rank()) + " < " +
+                          std::to_string(c.decoupler.cols()) +
+                          " loops): some loop combination would reach no actuator");
+}
+
+}  // namespace
+
+double tracking_time(const Pid& pid, double Ts) {
+  if (pid.Ki == 0.0) return 0.0;
+  // Ti = Kp/Ki, Td = Kd/Kp (ideal form); a pure I controller has no Ti, so track at Ts then.
+  const double Ti = pid.Kp != 0.0 ? std::abs(pid.Kp / pid.Ki) : Ts;
+  const double Td = pid.Kp != 0.0 ? std::abs(pid.Kd / pid.Kp) : 0.0;
+  return std::max(Ts, Td > 0.0 ? std::sqrt(Ti * Td) : Ti);
+}
+
+PidControllerConfig pid_controller_config_from_json(const json& j, const std::string& context) {
+  try {
+    if (!j.is_object()) fail("controller", "must be a JSON object");
+    reject_unknown_keys(
+        j, "controller",
+        {"type", "Ts", "discretisation", "loops", "decoupler", "actuators", "actuator_limits"});
+    if (text(member(j, "controller", "type"), "type") != "pid")
+      fail("type", "must be \"pid\", got " + j.at("type").dump());
+    PidControllerConfig c;
+    c.Ts = number(member(j, "controller", "Ts"), "Ts");
+    c.discretisation = discretisation_from(
+        text(member(j, "controller", "discretisation"), "discretisation"), "discretisation");
+    const json& loops = member(j, "controller", "loops");
+    if (!loops.is_array() || loops.empty()) fail("loops", "must be a non-empty list");
+    for (size_t i = 0; i < loops.size(); ++i)
+      c.loops.push_back(loop_from_json(loops[i], "loops[" + std::to_string(i) + "]"));
+    if (j.contains("decoupler") && !j.at("decoupler").is_null())
+      c.decoupler = matrix_from_json(j.at("decoupler"), "decoupler");
+    c.actuators = names_from_json(member(j, "controller", "actuators"), "actuators");
+    if (j.contains("actuator_limits") && !j.at("actuator_limits").is_null())
+      c.actuator_limits = limits_from_json(j.at("actuator_limits"), "actuator_limits");
+    validate(c);
+    return c;
+  } catch (const InputError& e) {
+    throw InputError(context + ": " + e.what());
+  }
+}
+
+json to_json(const PidControllerConfig& c) {
+  json loops = json::array();
+  for (const PidLoop& l : c.loops) {
+    loops.push_back({{"name", l.name},
+                     {"measurement", l.measurement},
+                     {"reference", l.reference},
+                     {"output", l.output},
+                     {"Kp", l.pid.Kp},
+                     {"Ki", l.pid.Ki},
+                     {"Kd", l.pid.Kd},
+                     {"Tf", l.pid.Tf},
+                     {"b", l.pid.b},
+                     {"c", l.pid.c},
+                     {"u_min", limit_to_json(l.u_min)},
+                     {"u_max", limit_to_json(l.u_max)},
+                     {"anti_windup", name_of(l.anti_windup)},
+                     {"Tt", l.anti_windup == AntiWindup::back_calculation ? l.Tt : 0.0}});
+  }
+  json decoupler = nullptr, limits = nullptr;
+  if (c.decoupler.size() > 0) {
+    decoupler = json::array();
+    for (Eigen::Index r = 0; r < c.decoupler.rows(); ++r) {
+      json row = json::array();
+      for (Eigen::Index k = 0; k < c.decoupler.cols(); ++k) row.push_back(c.decoupler(r, k));
+      decoupler.push_back(row);
+    }
+    limits = json::array();
+    for (const auto& [lo, hi] : c.actuator_limits)
+      limits.push_back({limit_to_json(lo), limit_to_json(hi)});
+  }
+  return {{"type", "pid"},
+          {"Ts", c.Ts},
+          {"discretisation", name_of(c.discretisation)},
+          {"loops", loops},
+          {"decoupler", decoupler},
+          {"actuators", c.actuators},
+          {"actuator_limits", limits}};
+}
+
+PidController::PidController(PidControllerConfig config) : config_(std::move(config)) {
+  validate(config_);
+  const int n = num_loops();
+  const double Ts = config_.Ts;
+  a_d_.resize(n);
+  b_d_.resize(n);
+  ki_ts_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const Pid& p = config_.loops[i].pid;
+    // Kd s/(Tf s + 1) with s = (1 - z^-1)/Ts (backward Euler) or s = 2/Ts (1 - z^-1)/(1 + z^-1)
+    // (Tustin), solved for D(k) (A&H 2006 ch. 13). Kd = 0 (and Tf = 0) gives a_d = b_d = 0.
+    const bool tustin = config_.discretisation == Discretisation::tustin;
+    const double den = tustin ? 2.0 * p.Tf + Ts : p.Tf + Ts;
+    a_d_(i) = p.Kd == 0.0 ? 0.0 : (tustin ? 2.0 * p.Tf - Ts : p.Tf) / den;
+    b_d_(i) = p.Kd == 0.0 ? 0.0 : (tustin ? 2.0 : 1.0) * p.Kd / den;
+    ki_ts_(i) = p.Ki * Ts;
+  }
+  if (config_.decoupler.size() > 0) {
+    decoupler_pinv_ = config_.decoupler.completeOrthogonalDecomposition().pseudoInverse();
+    lower_.resize(config_.decoupler.rows());
+    upper_.resize(config_.decoupler.rows());
+    for (Eigen::Index k = 0; k < lower_.size(); ++k)
+      std::tie(lower_(k), upper_(k)) = config_.actuator_limits[k];
+  } else {
+    lower_.resize(n);
+    upper_.resize(n);
+    for (int i = 0; i < n; ++i) {
+      lower_(i) = config_.loops[i].u_min;
+      upper_(i) = config_.loops[i].u_max;
+    }
+  }
+  reset();
+}
+
+void PidController::reset() {
+  const int n = num_loops();
+  integral_ = derivative_ = e_prev_ = e_d_prev_ = v_ = Eigen::VectorXd::Zero(n);
+  started_ = false;
+}
+
+void PidController::check_sizes(const Eigen::VectorXd& reference,
+                                const Eigen::VectorXd& measurement) const {
+  if (reference.size() != num_loops() || measurement.size() != num_loops())
+    throw InputError("PidController: got " + std::to_string(reference.size()) + " references and " +
+                     std::to_string(measurement.size()) +
+                     " measurements, expected one of each per loop (" +
+                     std::to_string(num_loops()) + ")");
+}
+
+Eigen::VectorXd PidController::actuate(const Eigen::VectorXd& v) const {
+  return config_.decoupler.size() > 0 ? Eigen::VectorXd(config_.decoupler * v) : v;
+}
+
+Eigen::VectorXd PidController::realised(const Eigen::VectorXd& u) const {
+  return config_.decoupler.size() > 0 ? Eigen::VectorXd(decoupler_pinv_ * u) : u;
+}
+
+Eigen::VectorXd PidController::saturate(const Eigen::VectorXd& u) const {
+  return u.cwiseMax(lower_).cwiseMin(upper_);
+}
+
+Eigen::VectorXd PidController::step(const Eigen::VectorXd& r, const Eigen::VectorXd& y) {
+  check_sizes(r, y);
+  const int n = num_loops();
+  const bool tustin = config_.discretisation == Discretisation::tustin;
+  Eigen::VectorXd e = r - y, e_d(n), integral_k(n);
+  for (int i = 0; i < n; ++i) {
+    const Pid& p = config_.loops[i].pid;
+    e_d(i) = p.c * r(i) - y(i);
+  }
+  if (!started_) {  // no kick on the first sample after reset()
+    e_prev_ = e;
+    e_d_prev_ = e_d;
+    started_ = true;
+  }
+  for (int i = 0; i < n; ++i) {
+    const Pid& p = config_.loops[i].pid;
+    derivative_(i) = a_d_(i) * derivative_(i) + b_d_(i) * (e_d(i) - e_d_prev_(i));
+    integral_k(i) =
+        integral_(i) + (tustin ? ki_ts_(i) * 0.5 * (e(i) + e_prev_(i)) : ki_ts_(i) * e(i));
+    v_(i) = p.Kp * (p.b * r(i) - y(i)) + integral_k(i) + derivative_(i);
+  }
+  const Eigen::VectorXd u = saturate(actuate(v_));
+  const Eigen::VectorXd v_sat = realised(u);
+  for (int i = 0; i < n; ++i) {
+    const PidLoop& loop = config_.loops[i];
+    const double excess = v_(i) - v_sat(i);
+    if (loop.pid.Ki == 0.0) continue;  // no integrator, nothing to wind up
+    switch (loop.anti_windup) {
+      case AntiWindup::back_calculation:
+        integral_(i) = integral_k(i) - config_.Ts / loop.Tt * excess;
+        break;
+      case AntiWindup::clamping:
+        if (excess * (integral_k(i) - integral_(i)) <= 0.0) integral_(i) = integral_k(i);
+        break;
+      case AntiWindup::none:
+        integral_(i) = integral_k(i);
+        break;
+    }
+  }
+  e_prev_ = e;
+  e_d_prev_ = e_d;
+  return u;
+}
+
+void PidController::transfer(const Eigen::VectorXd& r, const Eigen::VectorXd& y,
+                             const Eigen::VectorXd& actuator_output) {
+  check_sizes(r, y);
+  if (actuator_output.size() != num_actuators())
+    throw InputError("PidController::transfer: got " + std::to_string(actuator_output.size()) +
+                     " actuator values, expected " + std::to_string(num_actuators()));
+  // With e_prev = e and e_d_prev = e_d the next step() adds Ki Ts e to I (both methods) and
+  // has D = 0, so v = Kp (b r - y) + I + Ki Ts e: solve for I.
+  const Eigen::VectorXd v = realised(saturate(actuator_output));
+  e_prev_ = r - y;
+  derivative_.setZero();
+  for (int i = 0; i < num_loops(); ++i) {
+    const Pid& p = config_.loops[i].pid;
+    e_d_prev_(i) = p.c * r(i) - y(i);
+    integral_(i) = v(i) - p.Kp * (p.b * r(i) - y(i)) - ki_ts_(i) * e_prev_(i);
+  }
+  started_ = true;
+}
+
+}  // namespace keelson::synthesis

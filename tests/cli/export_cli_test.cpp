@@ -1,0 +1,83 @@
+// keelson export: the files it writes, the report it prints, and refusals (exit 2, nothing
+// written). The generated code itself is built and checked in tests/export/.
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/cli_runner.hpp"
+
+namespace {
+
+using keelson::testing::run_cli;
+using keelson::testing::run_json;
+namespace fs = std::filesystem;
+
+class ExportCli : public keelson::testing::ScratchDirTest {};
+
+// Continuous PI 0.5 + 2/s. Tustin at Ts = 0.1 (s = 20 (z - 1)/(z + 1)) gives
+// 0.5 + 0.1 (z + 1)/(z - 1) = 0.6 + 0.2/(z - 1): feedthrough 0.6, and C B = 2 * 0.1 = 0.2.
+const char* kPi =
+    R"({"A":[[0]],"B":[[1]],"C":[[2]],"D":[[0.5]],"Ts":0,"inputs":["e_z"],"outputs":["delta_s"]})";
+
+TEST_F(ExportCli, WritesHeaderSelfTestAndReport) {
+  const std::string k = write("pi.json", kPi);
+  const fs::path out = dir_ / "out";
+  const auto r = run_json("export " + k + " --out " + out.string() +
+                          " --namespace depth_pi --Ts 0.1 --u-max delta_s=0.2 --u-min "
+                          "delta_s=-0.2 --scalar float");
+  EXPECT_EQ(r["namespace"], "depth_pi");
+  EXPECT_EQ(r["scalar"], "float");
+  EXPECT_EQ(r["discretisation"]["method"], "tustin");
+  EXPECT_EQ(r["anti_windup"], "hanus");
+  EXPECT_DOUBLE_EQ(r["u_max"][0].get<double>(), 0.2);
+  for (const char* f : {"depth_pi.hpp", "depth_pi_selftest.cpp", "depth_pi_export.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  std::ifstream in(out / "depth_pi.hpp");
+  const std::string header((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(header.find("template <typename Scalar = float>"), std::string::npos);
+  EXPECT_NE(header.find("kD{{\n      Scalar(0.6)}}"), std::string::npos) << header;
+  EXPECT_NE(header.find("kB{{\n      Scalar(0.1)}}"), std::string::npos) << header;
+  EXPECT_NE(header.find("kC{{\n      Scalar(2)}}"), std::string::npos) << header;
+  const auto zoh = run_json("export " + k + " --out " + (dir_ / "zoh").string() +
+                            " --Ts 0.1 --discretisation zoh");
+  EXPECT_EQ(zoh["discretisation"]["method"], "zoh");
+}
+
+TEST_F(ExportCli, ExportsPidLoops) {
+  const std::string k = write("pid.json", R"({"type":"pid","Ts":0.1,"discretisation":"tustin",
+    "loops":[{"name":"depth","measurement":"z","reference":"z_ref","output":"delta_s","Kp":0.8,
+              "Ki":0.2,"Kd":0.5,"Tf":0.1,"u_min":-0.3,"u_max":0.3,"anti_windup":"clamping"}],
+    "decoupler":null,"actuators":["delta_s"]})");
+  const auto r = run_json("export " + k + " --out " + (dir_ / "pid").string() + " --namespace pid");
+  EXPECT_EQ(r["kind"], "pid");
+  EXPECT_TRUE(fs::exists(dir_ / "pid" / "pid.hpp"));
+}
+
+TEST_F(ExportCli, BadInputExitsTwoAndWritesNothing) {
+  const fs::path out = dir_ / "never";
+  auto refused = [&](const std::string& file, const std::string& options,
+                     const std::string& message) {
+    const auto r = run_cli("export " + file + " --out " + out.string() + " " + options);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << options;
+  };
+  refused(write("noB.json", R"({"A":[[0]],"C":[[1]],"D":[[1]],"Ts":0.1})"), "", "no \"B\"");
+  refused(write("dims.json", R"({"A":[[0]],"B":[[1, 2]],"C":[[1]],"D":[[1]],"Ts":0.1})"), "",
+          "D row 1 has 1 entries, expected 2");
+  refused(write("type.json", R"({"type":"fuzzy"})"), "", "unknown type 'fuzzy'");
+  refused(write("mpc.json", R"({"type":"mpc"})"), "", "'mpc' controllers cannot be exported yet");
+  refused(write("inf.json", R"({"A":[[1e999]],"B":[[1]],"C":[[1]],"D":[[1]],"Ts":0.1})"), "",
+          "not valid JSON");
+  refused(write("pi.json", kPi), "", "--Ts");
+  refused(write("pi2.json", kPi), "--Ts 0.1 --scalar long", "--scalar must be float or double");
+  refused(write("pi3.json", kPi), "--Ts 0.1 --u-max delta_r=1", "'delta_r'");
+  refused((dir_ / "missing.json").string(), "", "cannot open");
+}
+
+}  // namespace

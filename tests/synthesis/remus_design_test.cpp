@@ -1,0 +1,185 @@
+// REMUS 100 at 1.5 m/s and 10 m depth (issue 5): LQR and H-infinity designs for the diving
+// (w q theta z; delta_s) and steering (v r psi; delta_r) subsystems of the real trim and exact
+// linearisation. Oracles: closed-loop poles recomputed from the loop itself (not from the design's
+// own report), the H-infinity norm by an independent frequency sweep, Kalman's return-difference
+// inequality for LQR (|1 + L(jw)| >= 1, hence M_S <= 1 and a phase margin of at least 60 deg,
+// Anderson & Moore 1990, sec. 5.4), and the seed-004 weights.
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "keelson/common/error.hpp"
+#include "keelson/linearize/linearization.hpp"
+#include "keelson/linearize/lti.hpp"
+#include "keelson/linearize/transfer_function.hpp"
+#include "keelson/modeling/model.hpp"
+#include "keelson/synthesis/hinf.hpp"
+#include "keelson/synthesis/lqr.hpp"
+#include "keelson/synthesis/robustness.hpp"
+#include "synthesis/frequency_sweep.hpp"
+
+namespace keelson::synthesis {
+namespace {
+
+using Eigen::MatrixXd;
+using testing::sweep_norm;
+
+struct Remus {
+  StateSpace diving, steering;
+};
+
+// Trim and linearise once: the subsystems of seed 004 about u0 = 1.5 m/s (not about rest, where
+// the fin forces vanish; SEEDS.md 004).
+const Remus& remus() {
+  static const Remus r = [] {
+    const modeling::Model model = modeling::load_model("remus100");
+    linearize::OperatingPoint op;
+    op.speed = 1.5;
+    op.depth = 10.0;
+    const StateSpace full = linearize::linearize(model, linearize::trim(model, op));
+    return Remus{linearize::subsystem(full, "diving"), linearize::subsystem(full, "steering")};
+  }();
+  return r;
+}
+
+// The subsystem seen at one state (z for diving, psi for steering): the SISO plant of the loop.
+StateSpace output(const StateSpace& sub, const std::string& state) {
+  StateSpace g = sub;
+  const auto it = std::find(sub.states.begin(), sub.states.end(), state);
+  g.C = MatrixXd::Zero(1, sub.num_states());
+  g.C(0, it - sub.states.begin()) = 1.0;
+  g.D = MatrixXd::Zero(1, 1);
+  g.outputs = {state};
+  return g;
+}
+
+double max_real(const Eigen::VectorXcd& poles) {
+  return poles.real().maxCoeff();
+}
+
+// ---- LQR -------------------------------------------------------------------------------------
+
+// u = -K x on the full subsystem state; L(s) = K (sI - A)^-1 B is the loop broken at the fin.
+void check_lqr(const StateSpace& sys, const MatrixXd& Q, const MatrixXd& R) {
+  const LqrDesign d = lqr(sys, Q, R);
+  // Poles of A - B K, computed here, not taken from the design.
+  const Eigen::VectorXcd poles = (sys.A - sys.B * d.K).eigenvalues();
+  EXPECT_LT(max_real(poles), -1e-3);
+  // The Riccati residual, recomputed.
+  const MatrixXd res = sys.A.transpose() * d.X + d.X * sys.A -
+                       d.X * sys.B * R.inverse() * sys.B.transpose() * d.X + Q;
+  EXPECT_LT(res.norm() / (Q.norm() + 2 * (d.X * sys.A).norm()), 1e-10);
+  StateSpace L = sys;
+  L.C = d.K;
+  L.D = MatrixXd::Zero(1, 1);
+  L.outputs = {"K x"};
+  const LoopMargins m = loop_margins(L);
+  EXPECT_TRUE(m.closed_loop_stable);
+  // Kalman's inequality for a single-input LQR loop.
+  EXPECT_LE(m.peak_sensitivity, 1.0 + 1e-6);
+  EXPECT_GE(m.phase_margin, M_PI / 3 - 1e-6);
+  EXPECT_GE(m.disk_margin, 2.0 / 3.0 - 1e-6);  // alpha = 1 / ||S - 1/2||, |S| <= 1
+}
+
+TEST(RemusLqr, DivingStabilisesWithKalmanMargins) {
+  const StateSpace& g = remus().diving;  // w q theta z
+  // Bryson's rule: 1 / (acceptable excursion)^2 for w 0.1 m/s, q 0.1 rad/s, theta 0.1 rad,
+  // z 0.5 m and the fin limit 13.6 deg (SEEDS.md 002).
+  const Eigen::Vector4d dev(0.1, 0.1, 0.1, 0.5);
+  const MatrixXd Q = dev.cwiseInverse().cwiseAbs2().asDiagonal();
+  const MatrixXd R = MatrixXd::Constant(1, 1, 1.0 / std::pow(13.6 * M_PI / 180, 2));
+  check_lqr(g, Q, R);
+}
+
+TEST(RemusLqr, SteeringStabilisesWithKalmanMargins) {
+  const StateSpace& g = remus().steering;  // v r psi
+  const Eigen::Vector3d dev(0.1, 0.1, 0.1);
+  const MatrixXd Q = dev.cwiseInverse().cwiseAbs2().asDiagonal();
+  const MatrixXd R = MatrixXd::Constant(1, 1, 1.0 / std::pow(13.6 * M_PI / 180, 2));
+  check_lqr(g, Q, R);
+}
+
+// ---- H-infinity ------------------------------------------------------------------------------
+
+// Stability of G with K recomputed from the loop (robustness.hpp, not the generalised plant),
+// the reported gamma re-measured by frequency sweep, margins reported.
+LoopMargins check_hinf(const StateSpace& G, const HinfDesign& d) {
+  EXPECT_LT(max_real(closed_loop_poles(G, d.controller)), 0.0);
+  EXPECT_LT(max_real(d.closed_loop_poles), 0.0);
+  EXPECT_NEAR(sweep_norm(d.closed_loop), d.gamma, 1e-6 * d.gamma);
+  const LoopMargins m = loop_margins(lti::series(d.controller, G));
+  EXPECT_TRUE(m.closed_loop_stable);
+  EXPECT_TRUE(std::isfinite(m.phase_margin));
+  EXPECT_GT(m.disk_margin, 0.0);  // > 0 for every stable loop
+  return m;
+}
+
+HinfOptions shifted() {
+  HinfOptions o;
+  o.plant_pole_shift = 1e-4;  // z and psi are integrators: assumption A4 (hinf.hpp)
+  return o;
+}
+
+TEST(RemusHinf, DivingDepthLoopWithSmallAs) {
+  const StateSpace G = output(remus().diving, "z");
+  const StateSpace Ws = performance_weight(2.0, 0.2, 1e-4);
+  const StateSpace Wu = effort_weight(10.0);  // |K S| <= 10 rad per m of depth error
+  const HinfDesign d = mixsyn(G, &Ws, &Wu, nullptr, shifted());
+  EXPECT_GT(check_hinf(G, d).phase_margin, 0.0);
+  EXPECT_LT(d.gamma, 2.0);
+}
+
+TEST(RemusHinf, SteeringHeadingLoopWithSmallAs) {
+  const StateSpace G = output(remus().steering, "psi");
+  const StateSpace Ws = performance_weight(2.0, 0.3, 1e-4);
+  const StateSpace Wu = effort_weight(10.0);
+  const HinfDesign d = mixsyn(G, &Ws, &Wu, nullptr, shifted());
+  EXPECT_GT(check_hinf(G, d).phase_margin, 0.0);
+  EXPECT_LT(d.gamma, 2.0);
+}
+
+// The seed-004 W_S and W_U (SEEDS.md): M_S = 5, w_BS = 100 rad/s, A_S = 1e-4, W_U from a 60 dB
+// effort bound. A 100 rad/s depth bandwidth is far beyond what the stern planes of REMUS can give
+// at 1.5 m/s: the design stabilises but gamma is far above 1 (27.5 when this test was written).
+TEST(RemusHinf, DivingWithSeed004Weights) {
+  const StateSpace G = output(remus().diving, "z");
+  const StateSpace Ws = performance_weight(5.0, 100.0, 1e-4);
+  const StateSpace Wu = effort_weight(std::pow(10.0, 60.0 / 20.0));
+  EXPECT_DOUBLE_EQ(Wu.D(0, 0), 1e-3);
+  const HinfDesign d = mixsyn(G, &Ws, &Wu, nullptr, shifted());
+  check_hinf(G, d);  // a loop this aggressive crosses |L| = 1 more than once (PM < 0 at one)
+  EXPECT_GT(d.gamma, 10.0);
+}
+
+template <typename F>
+std::string input_error(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no InputError)";
+}
+
+TEST(RemusHinf, IntegratingPlantWithoutShiftFailsA4) {
+  const StateSpace G = output(remus().diving, "z");
+  const StateSpace Ws = performance_weight(2.0, 0.2, 1e-4);
+  const StateSpace Wu = effort_weight(10.0);
+  const std::string msg = input_error([&] { mixsyn(G, &Ws, &Wu, nullptr); });
+  EXPECT_NE(msg.find("assumption A4 fails"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("plant_pole_shift = 1e-4"), std::string::npos) << msg;
+}
+
+TEST(RemusHinf, PerformanceWeightWithPoleAtZeroFails) {
+  const StateSpace G = output(remus().diving, "z");
+  // W_S = (s/2 + 0.2) / s: A_S = 0.
+  const StateSpace Ws = lti::ss({Eigen::Vector2d(0.5, 0.2), Eigen::Vector2d(1.0, 0.0)});
+  const StateSpace Wu = effort_weight(10.0);
+  const std::string msg = input_error([&] { mixsyn(G, &Ws, &Wu, nullptr, shifted()); });
+  EXPECT_NE(msg.find("W_S has a pole at s = 0: use a small A_S"), std::string::npos) << msg;
+}
+
+}  // namespace
+}  // namespace keelson::synthesis

@@ -1,0 +1,92 @@
+// keelson/verification/controllers.hpp: the designed controllers as SampledControllers
+// (closed_loop.hpp), so every kind is evaluated by the same loop.
+//
+//   StateFeedback   u = -K (y - y_ref): LQR on measured states, optionally with integral action
+//                   (K designed on synthesis::with_integrators(plant, ...)).
+//   ErrorFeedback   a discrete LTI controller from e = r - y (tracked channels) to u: H-infinity,
+//                   LQG, or any SS controller of the error (continuous ones: lti::c2d first).
+//   ModelPredictive the linear MPC of synthesis/mpc.hpp on the measured state.
+//   Decentralised   several of the above, each on its own loop (e.g. depth, heading and speed
+//                   autopilots designed on the seed-004 decoupled subsystems), closed at once.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "keelson/linearize/state_space.hpp"
+#include "keelson/synthesis/mpc.hpp"
+#include "keelson/verification/closed_loop.hpp"
+
+namespace keelson::verification {
+
+class StateFeedback : public SampledController {
+ public:
+  // K: commanded x (measured + integrators). The reference of each tracked state is subtracted
+  // from its measurement; `integrated` lists tracked states whose error y - r is summed
+  // (forward Euler, xi[k+1] = xi[k] + Ts e[k], as with_integrators' discrete form) and fed back
+  // after the measured states, in that order.
+  StateFeedback(Eigen::MatrixXd K, double Ts, const ClosedLoopSetup& setup,
+                const std::vector<std::string>& integrated = {});
+  double sample_time() const override { return Ts_; }
+  Eigen::VectorXd step(const Eigen::VectorXd& r, const Eigen::VectorXd& y) override;
+
+ private:
+  Eigen::MatrixXd K_;
+  double Ts_;
+  std::vector<int> tracked_in_measured_;  // position of each tracked state in y
+  std::vector<int> integrated_;           // positions in r of the integrated channels
+  Eigen::VectorXd xi_;
+};
+
+class ErrorFeedback : public SampledController {
+ public:
+  // controller: discrete (Ts > 0), inputs = tracked channels (e = r - y), outputs = commanded.
+  ErrorFeedback(StateSpace controller, const ClosedLoopSetup& setup);
+  double sample_time() const override { return K_.Ts; }
+  Eigen::VectorXd step(const Eigen::VectorXd& r, const Eigen::VectorXd& y) override;
+
+ private:
+  StateSpace K_;
+  std::vector<int> tracked_in_measured_;
+  Eigen::VectorXd x_;
+};
+
+class ModelPredictive : public SampledController {
+ public:
+  // The MPC's plant states are the measured states and its outputs the tracked ones.
+  ModelPredictive(synthesis::MpcController mpc, const ClosedLoopSetup& setup);
+  double sample_time() const override { return mpc_.spec().plant.Ts; }
+  Eigen::VectorXd step(const Eigen::VectorXd& r, const Eigen::VectorXd& y) override;
+  int max_iterations_used() const { return max_iterations_used_; }
+
+ private:
+  synthesis::MpcController mpc_;
+  Eigen::VectorXd u_prev_;
+  int max_iterations_used_ = 0;
+};
+
+// The loops of one setup split among controllers. Each part names its own measured, tracked and
+// commanded signals (a subset of the whole setup's); the parts must not command the same input.
+// All parts share one sample time.
+class Decentralised : public SampledController {
+ public:
+  struct Part {
+    std::unique_ptr<SampledController> controller;
+    std::vector<std::string> measured, tracked, commanded;
+  };
+  Decentralised(std::vector<Part> parts, const ClosedLoopSetup& setup);
+  double sample_time() const override { return parts_.front().controller->sample_time(); }
+  Eigen::VectorXd step(const Eigen::VectorXd& r, const Eigen::VectorXd& y) override;
+
+ private:
+  struct Map {
+    std::vector<int> y, r, u;  // positions in the whole setup's vectors
+  };
+  std::vector<Part> parts_;
+  std::vector<Map> maps_;
+  int num_commanded_ = 0;
+};
+
+}  // namespace keelson::verification

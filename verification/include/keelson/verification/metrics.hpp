@@ -1,0 +1,50 @@
+// keelson/verification/metrics.hpp: the numbers of a controller comparison table, computed from
+// sampled time histories (seed 004 compared its controllers by eye; issue 10 asks for a table).
+//
+//   TrackingMetrics m = tracking_metrics(t, reference, response, /*is_angle=*/false);
+//   m.iae, m.max_abs_error, m.overshoot, m.settling_time
+//
+// Integrals use the trapezoidal rule on the samples. Step-response figures refer to the LAST
+// change of the reference: the step size is the reference's final value minus the response at the
+// time of that change; overshoot is the largest excursion beyond the final value in the step's
+// direction, as a fraction of the step; settling time is counted from the change until the
+// response enters the band |y - r_final| <= band * |step| for good. A record whose reference never
+// changes (regulation) has no step: overshoot 0 and settling time NaN.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace keelson::verification {
+
+struct TrackingMetrics {
+  std::string signal;
+  double iae = 0.0;            // integral |e| dt [unit s]
+  double ise = 0.0;            // integral e^2 dt [unit^2 s]
+  double max_abs_error = 0.0;  // [unit]
+  double overshoot = 0.0;      // fraction of the last step (0.1 = 10 %)
+  double settling_time = 0.0;  // [s] after the last reference change; NaN without a step
+};
+
+struct InputMetrics {
+  std::string input;
+  double rms = 0.0;              // of the applied input's deviation from trim [unit]
+  double max_abs = 0.0;          // largest |applied deviation| [unit]
+  double saturation_time = 0.0;  // time the command lay outside the actuator limits [s]
+};
+
+// e = response - reference; for angles wrapped to (-pi, pi] so that 359 deg vs 1 deg is 2 deg.
+TrackingMetrics tracking_metrics(const std::vector<double>& t, const std::vector<double>& reference,
+                                 const std::vector<double>& response, bool is_angle,
+                                 double band = 0.02);
+
+// `command` is what the controller asked for, `applied` what the actuator could give (clamped),
+// both absolute; `trim` the operating-point value. Each command sample is held until the next.
+InputMetrics input_metrics(const std::vector<double>& t, const std::vector<double>& command,
+                           const std::vector<double>& applied, double trim, double lower,
+                           double upper);
+
+// The angle wrapped to (-pi, pi].
+double wrap_angle(double angle);
+
+}  // namespace keelson::verification

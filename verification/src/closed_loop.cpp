@@ -1,0 +1,161 @@
+#include "keelson/verification/closed_loop.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "keelson/common/error.hpp"
+
+namespace keelson::verification {
+
+namespace {
+
+using modeling::Model;
+
+std::vector<int> indices(const std::vector<std::string>& names, const std::vector<std::string>& in,
+                         const char* what) {
+  std::vector<int> out;
+  for (const auto& name : names) {
+    const auto it = std::find(in.begin(), in.end(), name);
+    if (it == in.end()) {
+      std::string known;
+      for (const auto& n : in) known += (known.empty() ? "" : " ") + n;
+      throw InputError(std::string("closed loop: ") + what + " '" + name +
+                       "' is not one of: " + known);
+    }
+    out.push_back(static_cast<int>(it - in.begin()));
+  }
+  return out;
+}
+
+void validate(const ClosedLoopSetup& s, double Ts) {
+  if (!s.model) throw InputError("closed loop: no model");
+  const Model& m = *s.model;
+  if (s.x_trim.size() != m.num_states() || s.u_trim.size() != m.num_inputs())
+    throw InputError("closed loop: the trim has " + std::to_string(s.x_trim.size()) +
+                     " states and " + std::to_string(s.u_trim.size()) + " inputs, the model " +
+                     std::to_string(m.num_states()) + " and " + std::to_string(m.num_inputs()));
+  if (s.x0.size() != 0 && s.x0.size() != m.num_states())
+    throw InputError("closed loop: x0 has " + std::to_string(s.x0.size()) + " entries, expected " +
+                     std::to_string(m.num_states()));
+  if (!s.reference && !s.tracked.empty())
+    throw InputError("closed loop: tracked states but no reference");
+  indices(s.tracked, s.measured, "tracked state (must also be measured)");
+  if (!(s.dt > 0.0) || !(s.t_final > 0.0) || !(Ts > 0.0))
+    throw InputError("closed loop: dt, t_final and the controller's Ts must be positive");
+  const double ratio = Ts / s.dt;
+  if (std::fabs(ratio - std::round(ratio)) > 1e-9 * ratio || std::round(ratio) < 1.0)
+    throw InputError("closed loop: the controller's Ts = " + std::to_string(Ts) +
+                     " s is not a multiple of dt = " + std::to_string(s.dt) + " s");
+}
+
+bool is_angle(const std::string& state) {
+  return state == "phi" || state == "theta" || state == "psi";
+}
+
+}  // namespace
+
+ClosedLoopRun run_closed_loop(const ClosedLoopSetup& setup, SampledController& controller) {
+  const double Ts = controller.sample_time();
+  validate(setup, Ts);
+  const Model& model = *setup.model;
+  const std::vector<int> y_index = indices(setup.measured, model.state_names(), "measured state");
+  const std::vector<int> r_index = indices(setup.tracked, model.state_names(), "tracked state");
+  const std::vector<int> u_index = indices(setup.commanded, model.input_names(), "input");
+  const Eigen::VectorXd lower = model.input_lower(), upper = model.input_upper();
+  const int hold = static_cast<int>(std::round(Ts / setup.dt));
+
+  ClosedLoopRun run;
+  std::vector<double> step_times;
+  Eigen::VectorXd applied = setup.u_trim;
+  int samples = 0;
+  // The law is called at every RK4 step; the controller acts on every `hold`-th one.
+  const modeling::InputLaw law = [&](double t, const Eigen::VectorXd& x) {
+    if (samples++ % hold != 0) return applied;
+    Eigen::VectorXd y(y_index.size()), r(r_index.size());
+    for (size_t i = 0; i < y_index.size(); ++i) y[i] = x[y_index[i]] - setup.x_trim[y_index[i]];
+    const Eigen::VectorXd r_abs = setup.tracked.empty() ? Eigen::VectorXd() : setup.reference(t);
+    if (r_abs.size() != static_cast<Eigen::Index>(r_index.size()))
+      throw InputError("closed loop: the reference has " + std::to_string(r_abs.size()) +
+                       " values, expected one per tracked state (" +
+                       std::to_string(r_index.size()) + ")");
+    for (size_t i = 0; i < r_index.size(); ++i) r[i] = r_abs[i] - setup.x_trim[r_index[i]];
+    const auto start = std::chrono::steady_clock::now();
+    const Eigen::VectorXd du = controller.step(r, y);
+    step_times.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    if (du.size() != static_cast<Eigen::Index>(u_index.size()) || !du.allFinite())
+      throw NumericalError("closed loop: the controller returned " + std::to_string(du.size()) +
+                           " values (expected " + std::to_string(u_index.size()) +
+                           ", all finite) at t = " + std::to_string(t) + " s");
+    Eigen::VectorXd command = setup.u_trim;
+    for (size_t i = 0; i < u_index.size(); ++i) command[u_index[i]] += du[i];
+    applied = command.cwiseMax(lower).cwiseMin(upper);
+    run.sample_times.push_back(t);
+    run.commands.push_back(command);
+    run.references.push_back(r_abs);
+    return applied;
+  };
+  modeling::SimulationOptions options;
+  options.t_final = setup.t_final;
+  options.dt = setup.dt;
+  options.environment = setup.environment;
+  run.trajectory =
+      modeling::simulate(model, setup.x0.size() ? setup.x0 : setup.x_trim, law, options);
+
+  // Metrics on the controller samples (the states at t_k are those the controller saw).
+  const size_t K = run.sample_times.size();
+  for (size_t i = 0; i < r_index.size(); ++i) {
+    std::vector<double> ref(K), resp(K);
+    for (size_t k = 0; k < K; ++k) {
+      ref[k] = run.references[k][static_cast<Eigen::Index>(i)];
+      resp[k] = run.trajectory.x[k * static_cast<size_t>(hold)][r_index[i]];
+    }
+    run.tracking.push_back(tracking_metrics(run.sample_times, ref, resp, is_angle(setup.tracked[i]),
+                                            setup.settling_band));
+    run.tracking.back().signal = setup.tracked[i];
+  }
+  for (size_t i = 0; i < u_index.size(); ++i) {
+    const int j = u_index[i];
+    std::vector<double> cmd(K), app(K);
+    for (size_t k = 0; k < K; ++k) {
+      cmd[k] = run.commands[k][j];
+      app[k] = std::clamp(cmd[k], lower[j], upper[j]);
+    }
+    run.inputs.push_back(
+        input_metrics(run.sample_times, cmd, app, setup.u_trim[j], lower[j], upper[j]));
+    run.inputs.back().input = setup.commanded[i];
+  }
+  if (!step_times.empty()) {
+    std::sort(step_times.begin(), step_times.end());
+    run.median_step_time = step_times[step_times.size() / 2];
+    run.max_step_time = step_times.back();
+  }
+  return run;
+}
+
+modeling::EnvironmentLaw wave_load_environment(const waves::PiersonMoskowitzFilter& filter,
+                                               double dt, double t_final, std::uint64_t seed,
+                                               const Eigen::Vector3d& current_n,
+                                               waves::BiasModel bias) {
+  if (!(dt > 0.0) || !(t_final > 0.0))
+    throw InputError("wave load: dt and t_final must be positive");
+  waves::WaveDisturbanceGenerator generator(filter, dt, seed, bias);
+  const size_t n = static_cast<size_t>(std::ceil(t_final / dt)) + 2;
+  std::vector<double> Z(n), M(n);
+  for (size_t k = 0; k < n; ++k) {
+    const waves::WaveDisturbanceSample s = generator.step();
+    Z[k] = s.Z;
+    M[k] = s.M;
+  }
+  return [=](double t, const Eigen::VectorXd&) {
+    modeling::Environment env;
+    env.current_n = current_n;
+    const size_t k = std::min(n - 1, static_cast<size_t>(std::max(0.0, std::floor(t / dt + 1e-9))));
+    env.tau_external[2] = Z[k];
+    env.tau_external[4] = M[k];
+    return env;
+  };
+}
+
+}  // namespace keelson::verification
