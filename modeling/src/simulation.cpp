@@ -126,6 +126,7 @@ Trajectory simulate(const Model& model, const Eigen::VectorXd& x0, const InputLa
   traj.u.reserve(static_cast<size_t>(steps) + 1);
   DormandPrince54 adaptive(options.adaptive);
   Eigen::VectorXd x = x0;
+  const int theta = model.state_index("e0") >= 0 ? -1 : model.state_index("theta");
   for (long k = 0;; ++k) {
     const double t = static_cast<double>(k) * options.dt;
     const Eigen::VectorXd u = law(t, x);
@@ -143,6 +144,14 @@ Trajectory simulate(const Model& model, const Eigen::VectorXd& x0, const InputLa
       if (!std::isfinite(x[i]))
         throw NumericalError("simulation diverged: " + model.state_names()[static_cast<size_t>(i)] +
                              " is not finite at t = " + format_double(t + options.dt) + " s");
+    // zyx Euler angles hold only for |theta| < 90 deg; a step that passed the singularity lands
+    // beyond it, where the model's own check (|cos theta| < 1e-6) never fires. (Not in the model:
+    // optimisers may try such points and must get values back, not an exception.)
+    if (theta >= 0 && !(std::cos(x[theta]) > 0.0))
+      throw NumericalError(
+          "simulation passed theta = +-90 deg at t = " + format_double(t + options.dt) +
+          " s, where zyx Euler angles are singular: use `kinematics: quaternion` "
+          "in the vehicle file for motions that loop");
   }
   return traj;
 }

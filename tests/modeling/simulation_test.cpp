@@ -192,6 +192,20 @@ TEST(Model, EulerSingularityIsReported) {
   const Model m = load_model("remus100");
   const Eigen::VectorXd x = m.state_vector({{"theta", M_PI / 2}});
   EXPECT_THROW(m.derivative(x, Eigen::VectorXd::Zero(3)), NumericalError);
+  // A simulation whose step jumps over the singularity (here: starting at 89 deg and pitching
+  // up fast) is stopped with the time, not integrated on as if the angles were still zyx.
+  SimulationOptions o;
+  o.t_final = 10.0;
+  o.dt = 0.05;
+  const Eigen::VectorXd up = m.state_vector({{"theta", 89 * M_PI / 180}, {"q", 2.0}});
+  try {
+    simulate(m, up, constant(Eigen::VectorXd::Zero(3)), o);
+    FAIL() << "no error";
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("simulation passed theta = +-90 deg at t = 0.05 s"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 ManoeuvreSetup remus_setup(const Model& m) {

@@ -10,6 +10,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/linearize/lti.hpp"
 #include "keelson/linearize/transfer_function.hpp"
+#include "support/error_message.hpp"
 #include "synthesis/frequency_sweep.hpp"
 
 namespace keelson::synthesis {
@@ -67,15 +68,7 @@ TEST(Mixsyn, WithComplementaryWeightAndHigherOrderWeights) {
   EXPECT_EQ(d.closed_loop.num_outputs(), 3);
 }
 
-template <typename F>
-std::string input_error(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using keelson::testing::input_error;
 
 TEST(Mixsyn, AssumptionFailuresAreNamed) {
   const StateSpace Wu = one();

@@ -18,6 +18,7 @@
 #include "keelson/synthesis/hinf.hpp"
 #include "keelson/synthesis/lqr.hpp"
 #include "keelson/synthesis/robustness.hpp"
+#include "support/error_message.hpp"
 #include "synthesis/frequency_sweep.hpp"
 
 namespace keelson::synthesis {
@@ -153,15 +154,7 @@ TEST(RemusHinf, DivingWithSeed004Weights) {
   EXPECT_GT(d.gamma, 10.0);
 }
 
-template <typename F>
-std::string input_error(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
+using keelson::testing::input_error;
 
 TEST(RemusHinf, IntegratingPlantWithoutShiftFailsA4) {
   const StateSpace G = output(remus().diving, "z");

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "keelson/common/error.hpp"
+#include "support/error_message.hpp"
 #include "synthesis/octave_fixture.hpp"
 
 namespace keelson::synthesis {
@@ -158,14 +159,7 @@ TEST(Dare, FailuresAreNamed) {
 
 TEST(Riccati, BadInputIsInputError) {
   const Fixture f;
-  auto message = [](auto&& call) {
-    try {
-      call();
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no InputError)");
-  };
+  auto message = [](auto&& call) { return testing::input_error(call); };
   MatrixXd Qbad = f.Q;
   Qbad(0, 1) += 1.0;
   EXPECT_NE(message([&] { care(f.A, f.B, Qbad, f.R); }).find("care: Q is not symmetric"),

@@ -12,6 +12,7 @@
 #include "keelson/linearize/trim.hpp"
 #include "keelson/synthesis/lqr.hpp"
 #include "keelson/verification/controllers.hpp"
+#include "support/error_message.hpp"
 
 namespace keelson::verification {
 namespace {
@@ -213,14 +214,7 @@ TEST(ClosedLoop, DecentralisedAutopilotsReachEveryReference) {
 TEST(ClosedLoop, BadSetupsAreNamed) {
   const DivingLoop d;
   ClosedLoopSetup s = d.setup(1.0, 10.0);
-  auto message = [](const std::function<void()>& f) {
-    try {
-      f();
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  auto message = [](const std::function<void()>& f) { return testing::input_error(f); };
   ClosedLoopSetup bad = s;
   bad.measured = {"w", "q", "theta", "depth"};
   EXPECT_NE(message([&] { StateFeedback(d.K, d.Ts, bad); }).find("'z'"), std::string::npos);
