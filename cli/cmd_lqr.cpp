@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
+#include "keelson/common/json_file.hpp"
 #include "keelson/linearize/lti_json.hpp"
 #include "keelson/synthesis/lqr.hpp"
 
@@ -40,12 +41,7 @@ json read_json(const std::string& path) {
                                 std::string(e.what()) + ")");
     }
   }
-  if (!in) throw keelson::InputError(path + ": cannot open the file");
-  try {
-    return json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw keelson::InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
+  return keelson::read_json_file(path);
 }
 
 // A size x size weight from a matrix, a diagonal list or a scalar.

@@ -10,6 +10,7 @@
 #include "codegen.hpp"
 #include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
+#include "keelson/common/json_file.hpp"
 #include "keelson/linearize/lti_json.hpp"
 
 namespace keelson::exporting {
@@ -178,17 +179,7 @@ ExportResult export_controller(const json& j, const std::string& context,
 }
 
 ExportResult export_controller_file(const std::string& path, const ExportOptions& options) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the file (does it exist?)");
-  std::stringstream text;
-  text << in.rdbuf();
-  json j;
-  try {
-    j = json::parse(text.str());
-  } catch (const json::exception& e) {  // parse_error, or out_of_range for 1e999
-    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-  return export_controller(j, path, options);
+  return export_controller(read_json_file(path), path, options);
 }
 
 void write_export(const ExportResult& result, const std::filesystem::path& dir) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "keelson/common/json_file.hpp"
 #include "keelson/linearize/lti.hpp"
 #include "lti_internal.hpp"
 
@@ -240,17 +241,7 @@ StateSpace lti_from_json(const json& j, const std::string& context, int channels
 }
 
 StateSpace load_lti_file(const std::string& path, int channels) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the file (does it exist?)");
-  std::stringstream text;
-  text << in.rdbuf();
-  json j;
-  try {
-    j = json::parse(text.str());
-  } catch (const json::parse_error& e) {
-    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-  return lti_from_json(j, path, channels);
+  return lti_from_json(read_json_file(path), path, channels);
 }
 
 json to_json(const StateSpace& input) {
