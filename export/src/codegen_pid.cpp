@@ -153,6 +153,7 @@ std::string step_code(const PidControllerConfig& cfg, const VectorXd& lo, const 
        "    unsigned status = 0u;\n"
     << clamp_code("u", lo, hi, true) << "    Loops v_sat{};\n"
     << product("v_sat", "kDecouplerPinv", "u", dec, "kNumLoops", "kNumActuators")
+    << (dec ? "    if (status == 0u) v_sat = v;  // nothing clipped: v is realised exactly\n" : "")
     << anti_windup_code(cfg)
     << "    derivative_ = d;\n"
        "    e_prev_ = e;\n"

@@ -378,8 +378,11 @@ Eigen::VectorXd PidController::step(const Eigen::VectorXd& r, const Eigen::Vecto
         integral_(i) + (tustin ? ki_ts_(i) * 0.5 * (e(i) + e_prev_(i)) : ki_ts_(i) * e(i));
     v_(i) = p.Kp * (p.b * r(i) - y(i)) + integral_k(i) + derivative_(i);
   }
-  const Eigen::VectorXd u = saturate(actuate(v_));
-  const Eigen::VectorXd v_sat = realised(u);
+  const Eigen::VectorXd demand = actuate(v_);
+  const Eigen::VectorXd u = saturate(demand);
+  // Nothing clipped: the loops realise exactly their outputs. (D+ D v would differ from v by
+  // rounding, which the clamping rule's sign test reads as wind-up and freezes an integrator.)
+  const Eigen::VectorXd v_sat = (u.array() == demand.array()).all() ? v_ : realised(u);
   for (int i = 0; i < n; ++i) {
     const PidLoop& loop = config_.loops[i];
     const double excess = v_(i) - v_sat(i);

@@ -200,6 +200,26 @@ TEST(PidController, CoupledDecouplerTracksTheRealisedLoopOutputs) {
   EXPECT_NEAR((k.loop_outputs() - v_sat - excess).norm(), 0.0, 1e-9);
 }
 
+// With a decoupler and nothing clipped, clamping must leave the integrators alone: the run equals
+// the one without anti-windup exactly (D+ D v is v only up to rounding; that noise once froze
+// integrators at random).
+TEST(PidController, DecoupledClampingIsInactiveWhileNothingSaturates) {
+  Eigen::Matrix2d W;
+  W << 1.0, 0.5, -0.4, 1.0;
+  auto make = [&](AntiWindup a) {
+    PidControllerConfig c = two_loops(a);
+    for (auto& l : c.loops) l.Tt = 0.0;
+    c.decoupler = W;
+    c.actuator_limits = {{-100.0, 100.0}, {-100.0, 100.0}};
+    return PidController(c);
+  };
+  PidController clamped = make(AntiWindup::clamping), free = make(AntiWindup::none);
+  for (int i = 0; i < 500; ++i) {
+    const Eigen::Vector2d r(std::sin(0.01 * i), 0.3), y(0.1 * std::cos(0.02 * i), 0.01 * i);
+    ASSERT_EQ(clamped.step(r, y), free.step(r, y)) << "step " << i;
+  }
+}
+
 TEST(PidControllerJson, RoundTripPreservesEveryFieldAndTheOutputs) {
   PidControllerConfig c = two_loops(AntiWindup::back_calculation);
   c.loops[1].anti_windup = AntiWindup::clamping;
