@@ -288,6 +288,16 @@ struct Outputs {
   void add(const std::string& path, const std::string& content) { files[path] = content; }
 };
 
+// DIR is replaced as a whole, so it must be absent, empty, or an earlier output of this command
+// (it has a summary.json): `--out .` or `--out $HOME` is refused, never emptied.
+void check_out_dir(const fs::path& dir) {
+  if (!fs::exists(dir)) return;
+  if (fs::is_directory(dir) && (fs::is_empty(dir) || fs::exists(dir / "summary.json"))) return;
+  throw InputError("--out " + dir.string() +
+                   ": exists and is not an earlier keelson design output (no summary.json); "
+                   "choose a new folder");
+}
+
 // Writes every file into DIR.tmp, then replaces DIR: a failed run leaves the old DIR untouched.
 void write_outputs(const Outputs& out, const fs::path& dir) {
   const fs::path tmp = dir.string() + ".tmp-" + std::to_string(::getpid());
@@ -356,6 +366,7 @@ std::pair<double, double> bound_violation(const keelson::guidance::Scenario& sc,
 }
 
 void run(const std::string& spec_arg, const std::string& out_dir, bool as_json) {
+  check_out_dir(out_dir);  // before any work, so a bad folder costs nothing
   const bool progress = ::isatty(2) && !as_json;
   auto say = [&](const std::string& m) {
     if (progress) std::cerr << "keelson design: " << m << "\n";

@@ -125,6 +125,14 @@ TEST_F(DesignCli, BadSpecsNameLineAndFieldAndWriteNothing) {
       "operating_point: {speed: 1.5}\n"
       "loops:\n  - {name: depth, subsystem: diving, track: z}\n"
       "scenarios: [descent]\n";
+  // A folder that is not an earlier output is never replaced.
+  fs::create_directories(dir_ / "precious");
+  std::ofstream(dir_ / "precious" / "thesis.tex") << "years of work";
+  const CliResult keep = run_cli("design --out " + (dir_ / "precious").string());
+  EXPECT_EQ(keep.exit_code, 2);
+  EXPECT_NE(keep.err.find("is not an earlier keelson design output"), std::string::npos)
+      << keep.err;
+  EXPECT_TRUE(fs::exists(dir_ / "precious" / "thesis.tex"));
   refused("typo.yaml", base + "sampletime: 0.1\n", "line 5");
   refused("typo2.yaml", base + "sampletime: 0.1\n", "sampletime");
   refused("kind.yaml", base + "controllers: [lqr, fuzzy]\n", "unknown controller kind 'fuzzy'");
