@@ -182,8 +182,16 @@ Plant vehicle_plant(const SpecFile& spec, const YAML::Node& node) {
                          "only for a custom subsystem (a list of state names)");
       return linearize::subsystem(sys, spec.text(sub, "plant.subsystem"));
     });
-    p.description +=
-        ", subsystem " + (sub.IsSequence() ? "[" + join(sys.states) + "]" : sub.Scalar());
+    // Appended piece by piece: `"[" + string + "]"` trips GCC 12's false -Wrestrict
+    // (gcc.gnu.org/bugzilla/show_bug.cgi?id=105329) at -O3.
+    p.description += ", subsystem ";
+    if (sub.IsSequence()) {
+      p.description += '[';
+      p.description += join(sys.states);
+      p.description += ']';
+    } else {
+      p.description += sub.Scalar();
+    }
   } else if (node["inputs"]) {
     throw spec.error(node["inputs"], "plant.inputs",
                      "only for a custom subsystem (a list of state names)");
