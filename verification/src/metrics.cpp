@@ -78,8 +78,7 @@ TrackingMetrics tracking_metrics(const std::vector<double>& t, const std::vector
     settled = k;
   }
   // Counted from the first sample of the new reference (the change happened before it).
-  m.settling_time =
-      settled == n ? std::numeric_limits<double>::infinity() : t[settled] - t[change];
+  m.settling_time = settled == n ? std::numeric_limits<double>::infinity() : t[settled] - t[change];
   return m;
 }
 
