@@ -192,8 +192,7 @@ std::optional<keelson::waves::PiersonMoskowitzFilter> read_waves(const SpecFile&
   return f;
 }
 
-Study read_study(const SpecFile& s, const keelson::modeling::Model*& model_out,
-                 std::unique_ptr<keelson::modeling::Model>& model) {
+Study read_study(const SpecFile& s, std::unique_ptr<keelson::modeling::Model>& model) {
   const YAML::Node& root = s.root();
   s.check_keys(root,
                {"vehicle", "operating_point", "sample_time", "dt", "controllers", "loops",
@@ -208,7 +207,6 @@ Study read_study(const SpecFile& s, const keelson::modeling::Model*& model_out,
   model = s.with_context(root["vehicle"], "vehicle", [&] {
     return std::make_unique<keelson::modeling::Model>(keelson::modeling::load_model(st.vehicle));
   });
-  model_out = model.get();
   const YAML::Node op = root["operating_point"];
   if (!op || !op["speed"]) throw s.error(op, "operating_point.speed", "missing");
   s.check_keys(op, {"speed", "depth"}, "operating_point");
@@ -390,8 +388,8 @@ void run(const std::string& spec_arg, const std::string& out_dir, bool as_json) 
   if (spec_arg.empty()) fs::remove_all(staging);
 
   std::unique_ptr<keelson::modeling::Model> owned;
-  const keelson::modeling::Model* model = nullptr;
-  Study st = read_study(spec, model, owned);
+  Study st = read_study(spec, owned);
+  const keelson::modeling::Model* model = owned.get();
   say("trim at " + keelson::format_double(st.op.speed) + " m/s");
   const keelson::linearize::TrimResult trim = keelson::linearize::trim(*model, st.op);
   const StateSpace full = keelson::linearize::linearize(*model, trim);
