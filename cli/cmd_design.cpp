@@ -27,6 +27,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -238,11 +239,13 @@ Study read_study(const SpecFile& s, std::unique_ptr<keelson::modeling::Model>& m
   return st;
 }
 
-// One controller kind for one loop, as the closed loop sees it.
-std::unique_ptr<ver::SampledController> make_part(const std::string& kind, const Loop& l,
-                                                  const ver::ClosedLoopSetup& part, double Ts,
-                                                  const keelson::modeling::Model& model,
-                                                  const Eigen::VectorXd& u_trim, json& record) {
+// A designed controller: makes a fresh (reset) instance for each closed-loop run.
+using Factory = std::function<std::unique_ptr<ver::SampledController>()>;
+
+// One controller kind for one loop, designed once; `part` names its signals.
+Factory design_part(const std::string& kind, const Loop& l, const ver::ClosedLoopSetup& part,
+                    double Ts, const keelson::modeling::Model& model, const Eigen::VectorXd& u_trim,
+                    json& record) {
   const StateSpace& G = l.plant;
   const int track =
       static_cast<int>(std::find(G.states.begin(), G.states.end(), l.track) - G.states.begin());
@@ -256,8 +259,11 @@ std::unique_ptr<ver::SampledController> make_part(const std::string& kind, const
     gain.inputs = plant.states;
     gain.outputs = plant.inputs;
     record = keelson::lti::to_json(gain);
-    return std::make_unique<ver::StateFeedback>(
-        d.K, Ts, part, integral ? std::vector<std::string>{l.track} : std::vector<std::string>{});
+    const std::vector<std::string> integrated =
+        integral ? std::vector<std::string>{l.track} : std::vector<std::string>{};
+    return [K = d.K, Ts, part, integrated] {
+      return std::make_unique<ver::StateFeedback>(K, Ts, part, integrated);
+    };
   }
   // mpc: the ZOH-discretised subsystem with the tracked state as its one output.
   syn::MpcSpec spec;
@@ -278,7 +284,7 @@ std::unique_ptr<ver::SampledController> make_part(const std::string& kind, const
   }
   syn::MpcController mpc = syn::MpcController::design(spec);
   record = mpc.to_json();
-  return std::make_unique<ver::ModelPredictive>(std::move(mpc), part);
+  return [mpc, part] { return std::make_unique<ver::ModelPredictive>(mpc, part); };
 }
 
 struct Outputs {
@@ -419,6 +425,22 @@ void run(const std::string& spec_arg, const std::string& out_dir, bool as_json) 
     whole.commanded.insert(whole.commanded.end(), l.plant.inputs.begin(), l.plant.inputs.end());
   }
 
+  // Each kind designed once per loop (the design does not depend on the scenario).
+  std::map<std::string, std::vector<std::pair<ver::ClosedLoopSetup, Factory>>> designs;
+  for (const std::string& kind : st.controllers) {
+    say("design " + kind);
+    for (const Loop& l : st.loops) {
+      ver::ClosedLoopSetup part = whole;
+      part.measured = l.plant.states;
+      part.tracked = {l.track};
+      part.commanded = l.plant.inputs;
+      json record;
+      Factory make = design_part(kind, l, part, st.Ts, *model, trim.u, record);
+      out.add("controllers/" + kind + "-" + l.name + ".json", record.dump(2) + "\n");
+      designs[kind].emplace_back(std::move(part), std::move(make));
+    }
+  }
+
   json rows = json::array();
   std::ostringstream table;
   table << "| controller | scenario |";
@@ -466,16 +488,8 @@ void run(const std::string& spec_arg, const std::string& out_dir, bool as_json) 
     for (const std::string& kind : st.controllers) {
       say(kind + " in " + scenario_name);
       std::vector<ver::Decentralised::Part> parts;
-      for (const Loop& l : st.loops) {
-        ver::ClosedLoopSetup part = setup;
-        part.measured = l.plant.states;
-        part.tracked = {l.track};
-        part.commanded = l.plant.inputs;
-        json record;
-        auto c = make_part(kind, l, part, st.Ts, *model, trim.u, record);
-        out.add("controllers/" + kind + "-" + l.name + ".json", record.dump(2) + "\n");
-        parts.push_back({std::move(c), part.measured, part.tracked, part.commanded});
-      }
+      for (const auto& [loop, make] : designs.at(kind))
+        parts.push_back({make(), loop.measured, loop.tracked, loop.commanded});
       ver::Decentralised controller(std::move(parts), setup);
       const ver::ClosedLoopRun run = ver::run_closed_loop(setup, controller);
       out.add("runs/" + kind + "-" + scenario_name + ".csv",
