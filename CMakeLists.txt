@@ -15,6 +15,21 @@ endif()
 option(KEELSON_WERROR "Treat warnings in project code as errors" OFF)
 option(KEELSON_BUILD_TESTS "Build the test suite" ON)
 option(KEELSON_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+set(KEELSON_SANITIZE "" CACHE STRING
+    "Sanitizers for project code, e.g. address,undefined (scripts/sanitize.sh)")
+option(KEELSON_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+if(KEELSON_BUILD_FUZZERS)
+  # Every project target is instrumented (the parsers live in the module libraries); see fuzz/.
+  include(cmake/fuzzing.cmake)
+endif()
+
+# Third-party code comes as prebuilt libraries, so directory-wide flags reach project code only.
+# UBSan findings abort (no recover) so that ctest reports them as failures.
+if(KEELSON_SANITIZE)
+  add_compile_options(-fsanitize=${KEELSON_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=${KEELSON_SANITIZE})
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -37,9 +52,10 @@ target_link_libraries(keelson_cholmod INTERFACE ${CHOLMOD_LIBRARY})
 
 # Warnings for project targets only (third-party headers are included as SYSTEM).
 add_library(keelson_warnings INTERFACE)
-target_compile_options(keelson_warnings INTERFACE -Wall -Wextra)
+target_compile_options(keelson_warnings INTERFACE -Wall -Wextra -Wshadow)
 if(KEELSON_WERROR)
-  target_compile_options(keelson_warnings INTERFACE -Werror)
+  # -Wshadow is new (#11) and has not been seen clean on a full build yet: reported, not fatal.
+  target_compile_options(keelson_warnings INTERFACE -Werror -Wno-error=shadow)
 endif()
 
 # keelson_module(NAME DIR DEPS...): a static library from DIR/src/*.cpp with public headers in
@@ -77,4 +93,7 @@ if(KEELSON_BUILD_TESTS)
 endif()
 if(KEELSON_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(KEELSON_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

@@ -304,7 +304,7 @@ nlohmann::json sea_summary(const std::optional<Sea>& sea, const waves::RaoTable&
 void run(const SimulateOptions& o) {
   if (!(o.dt > 0.0) || !(o.t_final > 0.0) || !std::isfinite(o.t_final))
     throw InputError("--dt and --t-final must be positive and finite");
-  if (o.t_final / o.dt > 1e8)  // the trajectory is kept in memory: 1e8 samples of 12+ doubles
+  if (o.t_final / o.dt > 1e8)  // 1e8 samples of 12+ doubles: tens of GB in memory or on disk
     throw InputError("--t-final / --dt = " + keelson::format_double(o.t_final / o.dt) +
                      " steps: more than 1e8; shorten the run or lengthen --dt");
   if (o.integrator != "rk4" && o.integrator != "dopri5")
@@ -324,6 +324,10 @@ void run(const SimulateOptions& o) {
   std::ostringstream human;
   human << model.vehicle().name << ": ";
   Trajectory traj;
+  // A plain run into a file, with nothing computed along it afterwards, streams its rows: memory
+  // stays bounded however long the run (docs/reliability.md). Otherwise the trajectory is kept.
+  std::optional<AtomicFile> streamed;
+  size_t samples = 0;
   const double rudder = o.rudder_deg * M_PI / 180.0;
   if (o.manoeuvre == "none") {
     SimulationOptions so;
@@ -333,6 +337,16 @@ void run(const SimulateOptions& o) {
     so.adaptive.relative_tolerance = o.rtol;
     so.adaptive.absolute_tolerance = o.atol;
     so.environment = setup.environment;
+    if (!rao && !o.g4 && !sensors && !o.out.empty()) {
+      streamed.emplace(o.out);
+      Trajectory names{model.state_names(), model.input_names(), {}, {}, {}};
+      names.write_csv_header(streamed->stream());
+      so.keep_samples = false;
+      so.on_sample = [&](double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+        Trajectory::write_csv_row(streamed->stream(), t, x, u);
+        ++samples;
+      };
+    }
     const Eigen::VectorXd u = setup.base_inputs;
     traj = simulate(
         model, setup.initial_state, [u](double, const Eigen::VectorXd&) { return u; }, so);
@@ -405,8 +419,8 @@ void run(const SimulateOptions& o) {
     for (Trajectory::Column& c : disturbance_columns(traj, setup.environment))
       extra.push_back(std::move(c));
   }
-  // Both outputs are complete in memory before either file is written.
-  const std::string csv = traj.to_csv(extra);
+  // Both outputs are complete in memory (or streamed to a temporary) before either is written.
+  const std::string csv = streamed ? std::string() : traj.to_csv(extra);
   if (sensors) {
     const navigation::SensorLog log =
         sensor_log(*sensors, navigation_samples(model, traj, setup.environment, wave_motion));
@@ -421,12 +435,16 @@ void run(const SimulateOptions& o) {
     human << "sensor streams (" << log.names.size() - 1 << " channels, " << o.sensors_format
           << ") written to " << o.sensors << "\n";
   }
+  if (!streamed) samples = traj.size();
   if (!o.out.empty()) {
-    write_file_atomically(o.out, csv);
+    if (streamed)
+      streamed->commit();
+    else
+      write_file_atomically(o.out, csv);
     out["csv"] = o.out;
-    human << "trajectory written to " << o.out << " (" << traj.size() << " samples)\n";
+    human << "trajectory written to " << o.out << " (" << samples << " samples)\n";
   }
-  out["samples"] = traj.size();
+  out["samples"] = samples;
   final_state(model, traj, out, human);
   if (!o.json && !o.summary && o.out.empty()) {
     std::cout << csv;  // no summary requested and no file: the CSV is the result

@@ -10,7 +10,12 @@
 // approximation) in series, since the controller runs discretely at Ts (Astrom & Hagglund 2006,
 // ch. 13: a zero-order hold acts like a delay of half a sample). The controller works in
 // deviations from the operating point: y - y_trim in, u_trim + output out.
+// A `mimo:` section tunes the loops together on the square plant measurements <- actuators
+// with a decoupler u = W v (none | static | crossover | joint, synthesis/pid_decoupling.hpp)
+// under MIMO peak bounds; a loop with `inner:` is a cascade (synthesis::tune_pid_cascade) and
+// its controller JSON is the pid_cascade JSON of verification/pid_feedback.hpp.
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -26,6 +31,7 @@
 #include "keelson/modeling/vehicle.hpp"
 #include "keelson/synthesis/pid.hpp"
 #include "keelson/synthesis/pid_controller.hpp"
+#include "keelson/synthesis/pid_decoupling.hpp"
 #include "keelson/synthesis/robustness.hpp"
 #include "keelson/verification/closed_loop.hpp"
 #include "keelson/verification/metrics.hpp"
@@ -57,6 +63,23 @@ struct Loop {
   syn::PidTuningOptions options;
   double step = 1.0;                                               // nonlinear check amplitude
   double max_overshoot = std::numeric_limits<double>::infinity();  // spec for the check
+  // A cascade when `inner` names the inner measured output: G2 = {inner, measurement} <- u.
+  std::string inner;
+  syn::PidTuningOptions inner_options;
+  double inner_limit = std::numeric_limits<double>::infinity();  // |inner reference| limit
+  StateSpace G2;
+};
+
+enum class DecouplerKind { none, static_gain, crossover, joint };
+
+// The `mimo:` section: the loops tuned together on one square plant (synthesis::
+// tune_multiloop_pid); G's rows are the loops' measurements, its columns their actuators.
+struct Mimo {
+  DecouplerKind kind = DecouplerKind::none;
+  std::string kind_name = "none";
+  double w_c = 0.0;  // [rad/s] crossover kind
+  syn::MultiloopPidOptions options;
+  StateSpace G;
 };
 
 struct Spec {
@@ -64,6 +87,7 @@ struct Spec {
   syn::Discretisation discretisation = syn::Discretisation::tustin;
   syn::AntiWindup anti_windup = syn::AntiWindup::back_calculation;
   std::vector<Loop> loops;
+  std::optional<Mimo> mimo;
 };
 
 std::string field_of(size_t i, const std::string& key) {
@@ -94,11 +118,53 @@ StateSpace siso(const SpecFile& spec, const YAML::Node& node, const StateSpace& 
   return G;
 }
 
+// The rows of P named `names` (outputs), in that order.
+StateSpace rows_of(const SpecFile& spec, const YAML::Node& node, const StateSpace& P,
+                   const std::vector<std::string>& names, const std::string& field) {
+  StateSpace G = P;
+  G.C.resize(static_cast<Eigen::Index>(names.size()), P.num_states());
+  G.D.resize(static_cast<Eigen::Index>(names.size()), P.num_inputs());
+  G.outputs = names;
+  for (size_t k = 0; k < names.size(); ++k) {
+    const auto it = std::find(P.outputs.begin(), P.outputs.end(), names[k]);
+    if (it == P.outputs.end()) throw spec.error(node, field, "has no output '" + names[k] + "'");
+    G.C.row(static_cast<Eigen::Index>(k)) = P.C.row(it - P.outputs.begin());
+    G.D.row(static_cast<Eigen::Index>(k)) = P.D.row(it - P.outputs.begin());
+  }
+  return G;
+}
+
 syn::PidStructure structure_of(const SpecFile& spec, const YAML::Node& n, const std::string& f) {
   const std::string s = spec.text(n, f);
   if (s == "PID") return syn::PidStructure::PID;
   if (s == "PI") return syn::PidStructure::PI;
   throw spec.error(n, f, "'" + s + "' is not PI or PID");
+}
+
+// The cascade keys of loop i: `inner` (the inner measured output), its structure, M_S bound and
+// reference limit; the other settings apply to both loops.
+void read_cascade(const SpecFile& spec, const YAML::Node& n, size_t i, Loop& l) {
+  for (const char* key : {"inner_structure", "inner_max_peak_sensitivity", "inner_limit"})
+    if (n[key] && !n["inner"])
+      throw spec.error(n[key], field_of(i, key), "applies to a cascade only (give inner:)");
+  if (!n["inner"]) return;
+  l.inner = spec.text(n["inner"], field_of(i, "inner"));
+  if (l.inner == l.measurement)
+    throw spec.error(n["inner"], field_of(i, "inner"),
+                     "must differ from the measurement '" + l.measurement + "'");
+  l.G2 = rows_of(spec, n["inner"], l.plant.model, {l.inner, l.measurement}, field_of(i, "inner"));
+  l.inner_options = l.options;
+  if (n["inner_structure"])
+    l.inner_options.structure =
+        structure_of(spec, n["inner_structure"], field_of(i, "inner_structure"));
+  if (n["inner_max_peak_sensitivity"])
+    l.inner_options.max_peak_sensitivity =
+        spec.number(n["inner_max_peak_sensitivity"], field_of(i, "inner_max_peak_sensitivity"));
+  if (n["inner_limit"]) {
+    l.inner_limit = spec.number(n["inner_limit"], field_of(i, "inner_limit"));
+    if (!(l.inner_limit > 0.0))
+      throw spec.error(n["inner_limit"], field_of(i, "inner_limit"), "must be > 0");
+  }
 }
 
 Loop read_loop(const SpecFile& spec, const YAML::Node& n, const YAML::Node& default_plant,
@@ -124,7 +190,11 @@ Loop read_loop(const SpecFile& spec, const YAML::Node& n, const YAML::Node& defa
                    "max_peak_complementary_sensitivity",
                    "max_control_effort",
                    "min_gain_margin",
-                   "min_phase_margin"},
+                   "min_phase_margin",
+                   "inner",
+                   "inner_structure",
+                   "inner_max_peak_sensitivity",
+                   "inner_limit"},
                   "loops[" + std::to_string(i) + "]");
   Loop l;
   l.name = n["name"] ? spec.text(n["name"], field_of(i, "name")) : "loop" + std::to_string(i);
@@ -188,12 +258,119 @@ Loop read_loop(const SpecFile& spec, const YAML::Node& n, const YAML::Node& defa
   if (n["seed"])
     l.options.seed = static_cast<unsigned>(spec.integer(n["seed"], field_of(i, "seed")));
   if (l.step == 0.0) throw spec.error(n["step"], field_of(i, "step"), "must be nonzero");
+  read_cascade(spec, n, i, l);
   return l;
+}
+
+// Loop keys in a `mimo:` spec: the tuning settings are the section's, shared by all loops.
+Loop read_mimo_loop(const SpecFile& spec, const YAML::Node& n, const keelson::cli::Plant& plant,
+                    const std::string& vehicle_ref, size_t i) {
+  spec.check_keys(n, {"name", "measurement", "actuator", "Tf", "step", "max_overshoot"},
+                  "loops[" + std::to_string(i) + "] (with mimo:, the tuning settings are mimo's)");
+  Loop l;
+  l.plant = plant;
+  l.vehicle_ref = vehicle_ref;
+  l.name = n["name"] ? spec.text(n["name"], field_of(i, "name")) : "loop" + std::to_string(i);
+  for (const char* key : {"measurement", "actuator"})
+    if (!n[key]) throw spec.error(n, field_of(i, key), "missing: a mimo loop pairs one of each");
+  l.measurement = spec.text(n["measurement"], field_of(i, "measurement"));
+  l.actuator = spec.text(n["actuator"], field_of(i, "actuator"));
+  const auto& inputs = plant.model.inputs;
+  if (std::find(inputs.begin(), inputs.end(), l.actuator) == inputs.end())
+    throw spec.error(n["actuator"], field_of(i, "actuator"),
+                     "the plant has no input '" + l.actuator + "'");
+  if (n["Tf"]) l.options.Tf = spec.number(n["Tf"], field_of(i, "Tf"));
+  if (n["step"]) l.step = spec.number(n["step"], field_of(i, "step"));
+  if (n["max_overshoot"])
+    l.max_overshoot = spec.number(n["max_overshoot"], field_of(i, "max_overshoot"));
+  if (l.step == 0.0) throw spec.error(n["step"], field_of(i, "step"), "must be nonzero");
+  return l;
+}
+
+Mimo read_mimo(const SpecFile& spec, const YAML::Node& n, const std::vector<Loop>& loops) {
+  spec.check_keys(n,
+                  {"decoupler", "w_c", "structure", "objective", "max_peak_sensitivity",
+                   "max_peak_complementary_sensitivity", "load_weight", "setpoint_weight",
+                   "t_final", "decay_margin", "local_evaluations", "decoupler_bound", "seed"},
+                  "mimo");
+  Mimo m;
+  if (n["decoupler"]) m.kind_name = spec.text(n["decoupler"], "mimo.decoupler");
+  if (m.kind_name == "none")
+    m.kind = DecouplerKind::none;
+  else if (m.kind_name == "static")
+    m.kind = DecouplerKind::static_gain;
+  else if (m.kind_name == "crossover")
+    m.kind = DecouplerKind::crossover;
+  else if (m.kind_name == "joint")
+    m.kind = DecouplerKind::joint;
+  else
+    throw spec.error(n["decoupler"], "mimo.decoupler",
+                     "'" + m.kind_name + "' is not none, static, crossover or joint");
+  if (m.kind == DecouplerKind::crossover) {
+    if (!n["w_c"])
+      throw spec.error(n, "mimo.w_c", "missing: the crossover decoupler needs w_c [rad/s]");
+    m.w_c = spec.number(n["w_c"], "mimo.w_c");
+    if (!(m.w_c > 0.0)) throw spec.error(n["w_c"], "mimo.w_c", "must be > 0 [rad/s]");
+  } else if (n["w_c"]) {
+    throw spec.error(n["w_c"], "mimo.w_c", "applies to decoupler: crossover only");
+  }
+  syn::MultiloopPidOptions& o = m.options;
+  auto num = [&](const char* key, double& target) {
+    if (n[key]) target = spec.number(n[key], std::string("mimo.") + key);
+  };
+  if (n["structure"]) o.structure = structure_of(spec, n["structure"], "mimo.structure");
+  if (n["objective"]) {
+    const std::string obj = spec.text(n["objective"], "mimo.objective");
+    if (obj != "IAE" && obj != "ITAE")
+      throw spec.error(n["objective"], "mimo.objective", "'" + obj + "' is not IAE or ITAE");
+    o.objective = obj == "IAE" ? syn::PidObjective::IAE : syn::PidObjective::ITAE;
+  }
+  num("max_peak_sensitivity", o.max_peak_sensitivity);
+  num("max_peak_complementary_sensitivity", o.max_peak_complementary_sensitivity);
+  num("load_weight", o.load_weight);
+  num("setpoint_weight", o.setpoint_weight);
+  num("t_final", o.t_final);
+  num("decay_margin", o.decay_margin);
+  num("decoupler_bound", o.decoupler_bound);
+  if (n["local_evaluations"]) {
+    o.local_evaluations = spec.integer(n["local_evaluations"], "mimo.local_evaluations");
+    if (o.local_evaluations < 1)
+      throw spec.error(n["local_evaluations"], "mimo.local_evaluations", "must be >= 1");
+  }
+  if (n["seed"]) o.seed = static_cast<unsigned>(spec.integer(n["seed"], "mimo.seed"));
+  o.tune_decoupler = m.kind == DecouplerKind::joint;
+  std::vector<std::string> measurements, actuators;
+  for (const Loop& l : loops) {
+    measurements.push_back(l.measurement);
+    actuators.push_back(l.actuator);
+    o.Tf.push_back(l.options.Tf);
+  }
+  for (size_t i = 0; i < loops.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (measurements[i] == measurements[j] || actuators[i] == actuators[j])
+        throw spec.error(spec.root()["loops"][i], field_of(i, "measurement"),
+                         "loops " + std::to_string(j) + " and " + std::to_string(i) +
+                             " share a measurement or an actuator (one pairing per loop)");
+  const keelson::cli::Plant& plant = loops.front().plant;
+  if (plant.model.is_discrete())
+    throw spec.error(spec.root()["plant"], "plant", "must be continuous (Ts = 0)");
+  const StateSpace rows = rows_of(spec, spec.root()["plant"], plant.model, measurements, "plant");
+  m.G = rows;
+  m.G.B.resize(rows.num_states(), static_cast<Eigen::Index>(actuators.size()));
+  m.G.D.resize(rows.num_outputs(), static_cast<Eigen::Index>(actuators.size()));
+  for (size_t k = 0; k < actuators.size(); ++k) {
+    const auto c =
+        std::find(rows.inputs.begin(), rows.inputs.end(), actuators[k]) - rows.inputs.begin();
+    m.G.B.col(static_cast<Eigen::Index>(k)) = rows.B.col(c);
+    m.G.D.col(static_cast<Eigen::Index>(k)) = rows.D.col(c);
+  }
+  m.G.inputs = actuators;
+  return m;
 }
 
 Spec read_spec(const SpecFile& spec) {
   const YAML::Node& root = spec.root();
-  spec.check_keys(root, {"plant", "Ts", "discretisation", "anti_windup", "loops"}, "");
+  spec.check_keys(root, {"plant", "Ts", "discretisation", "anti_windup", "loops", "mimo"}, "");
   Spec s;
   if (root["Ts"]) s.Ts = spec.number(root["Ts"], "Ts");
   if (!(s.Ts > 0.0)) throw spec.error(root["Ts"], "Ts", "sample time must be > 0 [s]");
@@ -217,12 +394,47 @@ Spec read_spec(const SpecFile& spec) {
   const YAML::Node loops = root["loops"];
   if (!loops || !loops.IsSequence() || loops.size() == 0)
     throw spec.error(root, "loops", "missing or empty: list the loops to tune");
+  if (root["mimo"]) {
+    if (!root["plant"]) throw spec.error(root, "plant", "missing: mimo loops share one plant");
+    const keelson::cli::Plant plant = keelson::cli::read_plant(spec, root["plant"]);
+    std::string vehicle_ref;
+    if (root["plant"].IsMap() && root["plant"]["vehicle"]) {
+      const std::string v = spec.text(root["plant"]["vehicle"], "plant.vehicle");
+      const auto builtin = keelson::modeling::builtin_vehicle_names();
+      vehicle_ref =
+          std::find(builtin.begin(), builtin.end(), v) != builtin.end() ? v : spec.resolve(v);
+    }
+    for (size_t i = 0; i < loops.size(); ++i)
+      s.loops.push_back(read_mimo_loop(spec, loops[i], plant, vehicle_ref, i));
+    s.mimo = read_mimo(spec, root["mimo"], s.loops);
+    return s;
+  }
   for (size_t i = 0; i < loops.size(); ++i)
     s.loops.push_back(read_loop(spec, loops[i], root["plant"], i));
+  for (size_t i = 0; i < s.loops.size(); ++i)
+    if (!s.loops[i].inner.empty() && s.loops.size() > 1)
+      throw spec.error(loops[i]["inner"], field_of(i, "inner"),
+                       "a cascade must be the spec's only loop (its controller JSON, "
+                       "pid_cascade, holds one cascade)");
   return s;
 }
 
 // ---- tuning and the linear report -----------------------------------------------------------
+
+// The unit step response r_input -> y_output of the closed loop cl, as tracking metrics.
+ver::TrackingMetrics unit_step_metrics(const StateSpace& cl, int input, int output, double t_final,
+                                       int samples) {
+  const keelson::lti::Response r = keelson::lti::step(cl, t_final, samples);
+  // A sample at rest before the unit step, so the metrics see the reference change at t = 0.
+  const double h = r.t[1] - r.t[0];
+  std::vector<double> time{-h}, ref{0.0}, y{0.0};
+  for (size_t k = 0; k < r.t.size(); ++k) {
+    time.push_back(r.t[k]);
+    ref.push_back(1.0);
+    y.push_back(r.y[k](output, input));
+  }
+  return ver::tracking_metrics(time, ref, y, false);
+}
 
 struct Tuned {
   syn::PidTuningResult result;
@@ -240,17 +452,8 @@ Tuned tune(const Loop& l, double Ts) {
   t.margins =
       syn::loop_margins(keelson::lti::series(syn::pid_loop_controller(t.result.pid), t.G_sampled));
   t.options = syn::resolved_options(l.options, p);
-  const keelson::lti::Response r = keelson::lti::step(
-      syn::pid_closed_loop(t.G_sampled, t.result.pid), t.options.t_final, t.options.samples);
-  // A sample at rest before the unit step, so the metrics see the reference change at t = 0.
-  const double h = r.t[1] - r.t[0];
-  std::vector<double> time{-h}, ref{0.0}, y{0.0};
-  for (size_t k = 0; k < r.t.size(); ++k) {
-    time.push_back(r.t[k]);
-    ref.push_back(1.0);
-    y.push_back(r.y[k](0, 0));
-  }
-  t.linear = ver::tracking_metrics(time, ref, y, false);
+  t.linear = unit_step_metrics(syn::pid_closed_loop(t.G_sampled, t.result.pid), 0, 0,
+                               t.options.t_final, t.options.samples);
   return t;
 }
 
@@ -267,72 +470,26 @@ json metrics_json(const ver::TrackingMetrics& m) {
           {"max_abs_error", m.max_abs_error}};
 }
 
+json matrix_json(const Eigen::MatrixXd& M) {
+  json rows = json::array();
+  for (Eigen::Index r = 0; r < M.rows(); ++r) {
+    json row = json::array();
+    for (Eigen::Index c = 0; c < M.cols(); ++c) row.push_back(M(r, c));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 // ---- the controller and the nonlinear check -------------------------------------------------
 
-syn::PidControllerConfig controller_config(const Spec& s, const std::vector<Tuned>& tuned,
-                                           const keelson::modeling::Model* model,
-                                           const keelson::linearize::TrimResult* trim) {
-  syn::PidControllerConfig c{.Ts = s.Ts, .discretisation = s.discretisation};
-  for (size_t i = 0; i < s.loops.size(); ++i) {
-    const Loop& l = s.loops[i];
-    syn::PidLoop loop{.name = l.name,
-                      .measurement = l.measurement,
-                      .reference = l.measurement + "_ref",
-                      .output = "u_" + l.name,
-                      .pid = tuned[i].result.pid,
-                      .anti_windup = s.anti_windup,
-                      .Tt = syn::tracking_time(tuned[i].result.pid, s.Ts)};
-    if (model) {  // actuator limits about the trim (the controller works in deviations)
-      const int k = model->input_index(l.actuator);
-      loop.u_min = model->input_lower()(k) - trim->u(k);
-      loop.u_max = model->input_upper()(k) - trim->u(k);
-    }
-    c.loops.push_back(loop);
-    c.actuators.push_back(l.actuator);
-  }
-  return c;
-}
-
-// All loops closed around the nonlinear model at once (verification/closed_loop.hpp); loop
-// `stepped` gets a reference step of its `step` at kStepTime, the others hold the trim.
-ver::TrackingMetrics nonlinear_step(const Spec& s, const syn::PidControllerConfig& cfg,
-                                    const keelson::modeling::Model& model,
-                                    const keelson::linearize::TrimResult& trim, size_t stepped,
-                                    double t_final) {
-  ver::ClosedLoopSetup setup;
-  setup.model = &model;
-  setup.x_trim = trim.x;
-  setup.u_trim = trim.u;
-  for (const Loop& l : s.loops) {
-    setup.measured.push_back(l.measurement);
-    setup.commanded.push_back(l.actuator);
-  }
-  setup.tracked = setup.measured;
-  Eigen::VectorXd r0(s.loops.size());
-  for (size_t i = 0; i < s.loops.size(); ++i)
-    r0(i) = trim.x(model.state_index(s.loops[i].measurement));
-  const double step = s.loops[stepped].step;
-  setup.reference = [r0, stepped, step](double t) {
-    Eigen::VectorXd r = r0;
-    if (t >= kStepTime) r(stepped) += step;
-    return r;
-  };
-  setup.t_final = kStepTime + t_final;
-  setup.dt = s.Ts;
-  ver::SampledPid controller(cfg, setup);
-  return ver::run_closed_loop(setup, controller).tracking[stepped];
-}
-
-void run(const Options& o) {
-  const SpecFile spec(o.spec);
-  const Spec s = read_spec(spec);
-  std::vector<Tuned> tuned;
-  for (size_t i = 0; i < s.loops.size(); ++i)
-    tuned.push_back(spec.with_context(spec.root()["loops"][i], field_of(i, "plant"),
-                                      [&] { return tune(s.loops[i], s.Ts); }));
-
-  // The nonlinear check needs every loop on the same vehicle at the same operating point.
+// The vehicle every loop is on, for the nonlinear check (none for model plants).
+struct Vehicle {
   std::optional<keelson::modeling::Model> model;
+  const keelson::linearize::TrimResult* trim = nullptr;
+};
+
+Vehicle vehicle_of(const SpecFile& spec, const Spec& s) {
+  Vehicle v;
   const Loop& first = s.loops.front();
   if (!first.vehicle_ref.empty()) {
     for (size_t i = 1; i < s.loops.size(); ++i)
@@ -341,76 +498,374 @@ void run(const Options& o) {
         throw spec.error(spec.root()["loops"][i], field_of(i, "plant"),
                          "all loops must be on the same vehicle at the same operating point "
                          "(they are closed together on the nonlinear model)");
-    model.emplace(keelson::modeling::load_model(first.vehicle_ref));
+    v.model.emplace(keelson::modeling::load_model(first.vehicle_ref));
+    v.trim = &*first.plant.trim;
   } else {
     for (size_t i = 1; i < s.loops.size(); ++i)
       if (!s.loops[i].vehicle_ref.empty())
         throw spec.error(spec.root()["loops"][i], field_of(i, "plant"),
                          "mixes a vehicle plant with model plants");
   }
-  const keelson::linearize::TrimResult* trim = model ? &*first.plant.trim : nullptr;
-  const syn::PidControllerConfig cfg = controller_config(s, tuned, model ? &*model : nullptr, trim);
-  const json controller = syn::to_json(cfg);
-  syn::pid_controller_config_from_json(controller, "tune-pid output");  // the exporter's view
+  return v;
+}
 
-  json loops = json::array();
+// Actuator limits about the trim (the controller works in deviations); unbounded without a model.
+std::pair<double, double> actuator_limits(const Vehicle& v, const std::string& actuator) {
+  if (!v.model)
+    return {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  const int k = v.model->input_index(actuator);
+  return {v.model->input_lower()(k) - v.trim->u(k), v.model->input_upper()(k) - v.trim->u(k)};
+}
+
+syn::PidLoop pid_loop(const Spec& s, const std::string& name, const std::string& measurement,
+                      const std::string& output, const syn::Pid& pid) {
+  return syn::PidLoop{.name = name,
+                      .measurement = measurement,
+                      .reference = measurement + "_ref",
+                      .output = output,
+                      .pid = pid,
+                      .anti_windup = s.anti_windup,
+                      .Tt = syn::tracking_time(pid, s.Ts)};
+}
+
+// The loops of `s` with these PIDs; with a decoupler W the limits are per actuator.
+syn::PidControllerConfig controller_config(const Spec& s, const std::vector<syn::Pid>& pids,
+                                           const Vehicle& v, const Eigen::MatrixXd& W = {}) {
+  syn::PidControllerConfig c{.Ts = s.Ts, .discretisation = s.discretisation, .decoupler = W};
+  for (size_t i = 0; i < s.loops.size(); ++i) {
+    const Loop& l = s.loops[i];
+    syn::PidLoop loop = pid_loop(s, l.name, l.measurement, "u_" + l.name, pids[i]);
+    const auto [lo, hi] = actuator_limits(v, l.actuator);
+    if (W.size() > 0) {
+      c.actuator_limits.emplace_back(lo, hi);
+    } else {
+      loop.u_min = lo;
+      loop.u_max = hi;
+    }
+    c.loops.push_back(loop);
+    c.actuators.push_back(l.actuator);
+  }
+  return c;
+}
+
+// The controller closed around the nonlinear model at the trim; tracked signal `stepped` gets a
+// reference step of `step` at kStepTime, the others hold the trim.
+ver::TrackingMetrics nonlinear_step(
+    const Spec& s, const Vehicle& v, const std::vector<std::string>& measured,
+    const std::vector<std::string>& tracked, size_t stepped, double step, double t_final,
+    const std::function<std::unique_ptr<ver::SampledController>(const ver::ClosedLoopSetup&)>&
+        make) {
+  ver::ClosedLoopSetup setup;
+  setup.model = &*v.model;
+  setup.x_trim = v.trim->x;
+  setup.u_trim = v.trim->u;
+  setup.measured = measured;
+  setup.tracked = tracked;
+  for (const Loop& l : s.loops) setup.commanded.push_back(l.actuator);
+  Eigen::VectorXd r0(static_cast<Eigen::Index>(tracked.size()));
+  for (size_t i = 0; i < tracked.size(); ++i)
+    r0(static_cast<Eigen::Index>(i)) = v.trim->x(v.model->state_index(tracked[i]));
+  setup.reference = [r0, stepped, step](double t) {
+    Eigen::VectorXd r = r0;
+    if (t >= kStepTime) r(static_cast<Eigen::Index>(stepped)) += step;
+    return r;
+  };
+  setup.t_final = kStepTime + t_final;
+  setup.dt = s.Ts;
+  const std::unique_ptr<ver::SampledController> controller = make(setup);
+  return ver::run_closed_loop(setup, *controller).tracking[stepped];
+}
+
+// Loop i of a multi-loop PidControllerConfig stepped on the nonlinear model.
+std::optional<ver::TrackingMetrics> nonlinear_loop_step(const Spec& s, const Vehicle& v,
+                                                        const syn::PidControllerConfig& cfg,
+                                                        size_t i, double t_final) {
+  if (!v.model) return std::nullopt;
+  std::vector<std::string> measured;
+  for (const Loop& l : s.loops) measured.push_back(l.measurement);
+  return nonlinear_step(s, v, measured, measured, i, s.loops[i].step, t_final,
+                        [&cfg](const ver::ClosedLoopSetup& setup) {
+                          return std::make_unique<ver::SampledPid>(cfg, setup);
+                        });
+}
+
+struct Report {
+  json controller, loops = json::array(), extra = json::object();
   std::ostringstream text;
-  text << "PID loops (Ts = " << s.Ts << " s), tuned on the linear plant"
-       << (model ? ", checked on the nonlinear " + first.plant.vehicle : std::string()) << "\n";
+};
+
+void gains_text(std::ostringstream& text, const syn::Pid& pid) {
+  text << "  Kp " << keelson::format_double(pid.Kp) << "  Ki " << keelson::format_double(pid.Ki)
+       << "  Kd " << keelson::format_double(pid.Kd) << "  Tf " << keelson::format_double(pid.Tf);
+}
+
+void steps_text(std::ostringstream& text, const ver::TrackingMetrics& linear,
+                const std::optional<ver::TrackingMetrics>& nl) {
+  text << "  step       overshoot  settling [s]  IAE\n";
+  auto row = [&](const char* name, const ver::TrackingMetrics& m) {
+    text << "  " << name << "  " << m.overshoot << "  " << m.settling_time << "  " << m.iae << "\n";
+  };
+  row("linear   ", linear);
+  if (nl) row("nonlinear", *nl);
+}
+
+json baselines_json(const syn::PidTuningResult& r) {
+  json baselines = json::array();
+  for (const auto& b : r.baselines)
+    baselines.push_back({{"rule", b.rule},
+                         {"gains", gains_json(b.pid)},
+                         {"objective", b.evaluation.objective},
+                         {"M_S", b.evaluation.peak_sensitivity},
+                         {"feasible", b.evaluation.feasible}});
+  return baselines;
+}
+
+// ---- separate SISO loops --------------------------------------------------------------------
+
+void run_loops(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out) {
+  std::vector<Tuned> tuned;
+  std::vector<syn::Pid> pids;
+  for (size_t i = 0; i < s.loops.size(); ++i) {
+    tuned.push_back(spec.with_context(spec.root()["loops"][i], field_of(i, "plant"),
+                                      [&] { return tune(s.loops[i], s.Ts); }));
+    pids.push_back(tuned.back().result.pid);
+  }
+  const syn::PidControllerConfig cfg = controller_config(s, pids, v);
+  out.controller = syn::to_json(cfg);
+  syn::pid_controller_config_from_json(out.controller, "tune-pid output");  // the exporter's view
   for (size_t i = 0; i < s.loops.size(); ++i) {
     const Loop& l = s.loops[i];
     const Tuned& t = tuned[i];
-    std::optional<ver::TrackingMetrics> nl;
-    if (model) nl = nonlinear_step(s, cfg, *model, *trim, i, t.options.t_final);
-    json baselines = json::array();
-    for (const auto& b : t.result.baselines)
-      baselines.push_back({{"rule", b.rule},
-                           {"gains", gains_json(b.pid)},
-                           {"objective", b.evaluation.objective},
-                           {"M_S", b.evaluation.peak_sensitivity},
-                           {"feasible", b.evaluation.feasible}});
+    const std::optional<ver::TrackingMetrics> nl =
+        nonlinear_loop_step(s, v, cfg, i, t.options.t_final);
     const double overshoot = nl ? nl->overshoot : t.linear.overshoot;
-    loops.push_back({{"name", l.name},
-                     {"plant", l.plant.description},
-                     {"measurement", l.measurement},
-                     {"actuator", l.actuator},
-                     {"gains", gains_json(t.result.pid)},
-                     {"objective", t.result.evaluation.objective},
-                     {"margins", keelson::cli::margins_json(t.margins)},
-                     {"linear", metrics_json(t.linear)},
-                     {"nonlinear", nl ? metrics_json(*nl) : json(nullptr)},
-                     {"baselines", baselines},
-                     {"active_constraints", t.result.active_constraints},
-                     {"message", t.result.message},
-                     {"evaluations", t.result.evaluations},
-                     {"meets_overshoot", overshoot <= l.max_overshoot}});
-    text << "\nloop " << l.name << ": " << l.measurement << " <- " << l.actuator << " ("
-         << l.plant.description << ")\n"
-         << "  Kp " << keelson::format_double(t.result.pid.Kp) << "  Ki "
-         << keelson::format_double(t.result.pid.Ki) << "  Kd "
-         << keelson::format_double(t.result.pid.Kd) << "  Tf "
-         << keelson::format_double(t.result.pid.Tf) << "  (objective "
-         << t.result.evaluation.objective << ")\n"
-         << keelson::cli::margins_text(t.margins) << "  step       overshoot  settling [s]  IAE\n";
-    auto row = [&](const char* name, const ver::TrackingMetrics& m) {
-      text << "  " << name << "  " << m.overshoot << "  " << m.settling_time << "  " << m.iae
-           << "\n";
-    };
-    row("linear   ", t.linear);
-    if (nl) row("nonlinear", *nl);
+    out.loops.push_back({{"name", l.name},
+                         {"plant", l.plant.description},
+                         {"measurement", l.measurement},
+                         {"actuator", l.actuator},
+                         {"gains", gains_json(t.result.pid)},
+                         {"objective", t.result.evaluation.objective},
+                         {"margins", keelson::cli::margins_json(t.margins)},
+                         {"linear", metrics_json(t.linear)},
+                         {"nonlinear", nl ? metrics_json(*nl) : json(nullptr)},
+                         {"baselines", baselines_json(t.result)},
+                         {"active_constraints", t.result.active_constraints},
+                         {"message", t.result.message},
+                         {"evaluations", t.result.evaluations},
+                         {"meets_overshoot", overshoot <= l.max_overshoot}});
+    out.text << "\nloop " << l.name << ": " << l.measurement << " <- " << l.actuator << " ("
+             << l.plant.description << ")\n";
+    gains_text(out.text, t.result.pid);
+    out.text << "  (objective " << t.result.evaluation.objective << ")\n"
+             << keelson::cli::margins_text(t.margins);
+    steps_text(out.text, t.linear, nl);
     for (const auto& b : t.result.baselines)
-      text << "  baseline " << b.rule << ": objective " << b.evaluation.objective << ", M_S "
-           << b.evaluation.peak_sensitivity << "\n";
+      out.text << "  baseline " << b.rule << ": objective " << b.evaluation.objective << ", M_S "
+               << b.evaluation.peak_sensitivity << "\n";
     if (!t.result.active_constraints.empty()) {
-      text << "  active:";
-      for (const auto& a : t.result.active_constraints) text << " [" << a << "]";
-      text << "\n";
+      out.text << "  active:";
+      for (const auto& a : t.result.active_constraints) out.text << " [" << a << "]";
+      out.text << "\n";
     }
   }
-  json result = {{"controller", controller}, {"loops", loops}};
-  if (model) result["operating_point"] = keelson::cli::plant_json(first.plant);
-  if (!o.out.empty()) keelson::write_file_atomically(o.out, controller.dump(2) + "\n");
-  keelson::cli::print_result(result, text.str(), o.json);
+}
+
+// ---- a cascade ------------------------------------------------------------------------------
+
+void run_cascade(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out) {
+  const Loop& l = s.loops.front();
+  const syn::PidCascadeTuning t = spec.with_context(
+      spec.root()["loops"][0], field_of(0, "plant"),
+      [&] { return syn::tune_pid_cascade(l.G2, l.inner_options, l.options, s.Ts / 2.0); });
+  const auto [lo, hi] = actuator_limits(v, l.actuator);
+  syn::PidLoop outer = pid_loop(s, l.name + "_outer", l.measurement, l.inner + "_ref", t.outer.pid);
+  outer.u_min = -l.inner_limit;
+  outer.u_max = l.inner_limit;
+  syn::PidLoop inner = pid_loop(s, l.name + "_inner", l.inner, l.actuator, t.inner.pid);
+  inner.u_min = lo;
+  inner.u_max = hi;
+  const ver::PidCascadeConfig cfg{{.Ts = s.Ts,
+                                   .discretisation = s.discretisation,
+                                   .loops = {outer},
+                                   .actuators = {l.inner + "_ref"}},
+                                  {.Ts = s.Ts,
+                                   .discretisation = s.discretisation,
+                                   .loops = {inner},
+                                   .actuators = {l.actuator}}};
+  out.controller = ver::to_json(cfg);
+  ver::pid_cascade_config_from_json(out.controller, "tune-pid output");  // the reader's view
+  // The outer loop as tuned: on r_inner -> y_outer with the inner loop (and hold delay) closed.
+  const syn::PidTuningOptions oo =
+      syn::resolved_options(l.options, syn::process_model_from_state_space(t.outer_plant));
+  const syn::LoopMargins outer_margins =
+      syn::loop_margins(keelson::lti::series(syn::pid_loop_controller(t.outer.pid), t.outer_plant));
+  const ver::TrackingMetrics linear = unit_step_metrics(
+      syn::pid_closed_loop(t.outer_plant, t.outer.pid), 0, 0, oo.t_final, oo.samples);
+  std::optional<ver::TrackingMetrics> nl;
+  if (v.model)
+    nl = nonlinear_step(s, v, {l.measurement, l.inner}, {l.measurement}, 0, l.step, oo.t_final,
+                        [&cfg](const ver::ClosedLoopSetup& setup) {
+                          return std::make_unique<ver::SampledPidCascade>(cfg, setup);
+                        });
+  const double overshoot = nl ? nl->overshoot : linear.overshoot;
+  out.loops.push_back({{"name", l.name},
+                       {"plant", l.plant.description},
+                       {"measurement", l.measurement},
+                       {"inner", l.inner},
+                       {"actuator", l.actuator},
+                       {"gains", gains_json(t.outer.pid)},
+                       {"inner_gains", gains_json(t.inner.pid)},
+                       {"objective", t.outer.evaluation.objective},
+                       {"inner_objective", t.inner.evaluation.objective},
+                       {"margins", keelson::cli::margins_json(outer_margins)},
+                       {"linear", metrics_json(linear)},
+                       {"nonlinear", nl ? metrics_json(*nl) : json(nullptr)},
+                       {"baselines", baselines_json(t.outer)},
+                       {"inner_baselines", baselines_json(t.inner)},
+                       {"active_constraints", t.outer.active_constraints},
+                       {"inner_active_constraints", t.inner.active_constraints},
+                       {"message", t.outer.message},
+                       {"evaluations", t.outer.evaluations + t.inner.evaluations},
+                       {"meets_overshoot", overshoot <= l.max_overshoot}});
+  out.text << "\ncascade " << l.name << ": " << l.measurement << " -> " << l.inner << " -> "
+           << l.actuator << " (" << l.plant.description << ")\n  outer";
+  gains_text(out.text, t.outer.pid);
+  out.text << "\n  inner";
+  gains_text(out.text, t.inner.pid);
+  out.text << "\n  outer loop (inner closed):\n" << keelson::cli::margins_text(outer_margins);
+  steps_text(out.text, linear, nl);
+}
+
+// ---- loops tuned together with a decoupler --------------------------------------------------
+
+// e^{-s Ts/2} (2nd-order Pade) on each of n plant inputs: the hold, as for a single loop.
+StateSpace input_holds(int n, double Ts) {
+  const StateSpace d = syn::pade(Ts / 2.0, 2);
+  const int m = d.num_states();
+  StateSpace h;
+  h.A = Eigen::MatrixXd::Zero(n * m, n * m);
+  h.B = Eigen::MatrixXd::Zero(n * m, n);
+  h.C = Eigen::MatrixXd::Zero(n, n * m);
+  h.D = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    h.A.block(i * m, i * m, m, m) = d.A;
+    h.B.block(i * m, i, m, 1) = d.B;
+    h.C.block(i, i * m, 1, m) = d.C;
+    h.D(i, i) = d.D(0, 0);
+  }
+  assign_default_names(h);
+  return h;
+}
+
+// Loop i with the others open: (G W)_ii C_i, for its margins and crossover.
+StateSpace loop_gain(const StateSpace& G, const Eigen::MatrixXd& W, const syn::Pid& pid, int i) {
+  StateSpace g = G;
+  g.B = G.B * W.col(i);
+  // A dot product, not a 1 x 1 matrix product (GCC 12 -O3 warns falsely on the latter).
+  g.D = Eigen::MatrixXd::Constant(1, 1, G.D.row(i).dot(W.col(i)));
+  g.C = G.C.row(i);
+  g.inputs = {"v"};
+  g.outputs = {G.outputs[static_cast<size_t>(i)]};
+  return keelson::lti::series(syn::pid_loop_controller(pid), keelson::lti::minreal(g));
+}
+
+void run_mimo(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out) {
+  const Mimo& m = *s.mimo;
+  const int n = m.G.num_outputs();
+  const YAML::Node node = spec.root()["mimo"];
+  const StateSpace G = keelson::lti::series(input_holds(n, s.Ts), m.G);
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+  const Eigen::MatrixXd W0 = spec.with_context(node, "mimo.decoupler", [&]() -> Eigen::MatrixXd {
+    switch (m.kind) {
+      case DecouplerKind::none:
+        return I;
+      case DecouplerKind::crossover:
+        return syn::crossover_decoupler(G, m.w_c);
+      case DecouplerKind::static_gain:
+      case DecouplerKind::joint:
+        return syn::static_decoupler(G);
+    }
+    return I;
+  });
+  const syn::MultiloopPidResult r =
+      spec.with_context(node, "mimo", [&] { return syn::tune_multiloop_pid(G, W0, m.options); });
+  const Eigen::MatrixXd W = m.kind == DecouplerKind::none ? Eigen::MatrixXd() : r.decoupler;
+  const syn::PidControllerConfig cfg = controller_config(s, r.pids, v, W);
+  out.controller = syn::to_json(cfg);
+  syn::pid_controller_config_from_json(out.controller, "tune-pid output");  // the exporter's view
+  const StateSpace cl = syn::multiloop_closed_loop(G, r.pids, r.decoupler);
+  const double t_final = r.t_final;
+  out.extra["mimo"] = {{"decoupler_kind", m.kind_name},
+                       {"decoupler", matrix_json(r.decoupler)},
+                       {"objective", r.objective},
+                       {"sigma_max_S", r.peak_sensitivity},
+                       {"sigma_max_T", r.peak_complementary_sensitivity},
+                       {"max_peak_sensitivity", m.options.max_peak_sensitivity},
+                       {"slowest_pole_real", r.slowest_pole_real},
+                       {"evaluations", r.evaluations},
+                       {"message", r.message}};
+  if (m.kind == DecouplerKind::crossover) out.extra["mimo"]["w_c"] = m.w_c;
+  out.text << "\n"
+           << n << " loops tuned together, decoupler " << m.kind_name << ": objective "
+           << r.objective << ", sigma_max(S) " << r.peak_sensitivity << ", sigma_max(T) "
+           << r.peak_complementary_sensitivity << "\n  W = " << matrix_json(r.decoupler).dump()
+           << "\n";
+  for (int i = 0; i < n; ++i) {
+    const Loop& l = s.loops[static_cast<size_t>(i)];
+    const syn::LoopMargins margins = syn::loop_margins(loop_gain(G, r.decoupler, r.pids[i], i));
+    const ver::TrackingMetrics linear = unit_step_metrics(cl, i, i, t_final, 2000);
+    const std::optional<ver::TrackingMetrics> nl =
+        nonlinear_loop_step(s, v, cfg, static_cast<size_t>(i), t_final);
+    // Interaction at this loop's crossover (loop-at-a-time), with and without the decoupler.
+    const double w_c = margins.phase_margin_frequency;
+    json rga = nullptr;
+    if (std::isfinite(w_c)) {
+      const Eigen::MatrixXcd Gw = keelson::lti::freqresp(G, w_c);
+      rga = {{"w", w_c},
+             {"without_decoupler", syn::rga_number(Gw)},
+             {"with_decoupler", syn::rga_number(Gw * r.decoupler)}};
+    }
+    const double overshoot = nl ? nl->overshoot : linear.overshoot;
+    out.loops.push_back({{"name", l.name},
+                         {"plant", l.plant.description},
+                         {"measurement", l.measurement},
+                         {"actuator", l.actuator},
+                         {"gains", gains_json(r.pids[i])},
+                         {"objective", r.loop_objectives[static_cast<size_t>(i)]},
+                         {"margins", keelson::cli::margins_json(margins)},
+                         {"rga_number_at_crossover", rga},
+                         {"linear", metrics_json(linear)},
+                         {"nonlinear", nl ? metrics_json(*nl) : json(nullptr)},
+                         {"meets_overshoot", overshoot <= l.max_overshoot}});
+    out.text << "\nloop " << l.name << ": " << l.measurement << " <- " << l.actuator << "\n";
+    gains_text(out.text, r.pids[i]);
+    out.text << "  (objective " << r.loop_objectives[static_cast<size_t>(i)] << ")\n"
+             << "  margins with the other loops open:\n"
+             << keelson::cli::margins_text(margins);
+    steps_text(out.text, linear, nl);
+  }
+}
+
+void run(const Options& o) {
+  const SpecFile spec(o.spec);
+  const Spec s = read_spec(spec);
+  const Vehicle v = vehicle_of(spec, s);
+  Report report;
+  report.text << "PID loops (Ts = " << s.Ts << " s), tuned on the linear plant"
+              << (v.model ? ", checked on the nonlinear " + s.loops.front().plant.vehicle
+                          : std::string())
+              << "\n";
+  if (s.mimo)
+    run_mimo(spec, s, v, report);
+  else if (!s.loops.front().inner.empty())
+    run_cascade(spec, s, v, report);
+  else
+    run_loops(spec, s, v, report);
+  json result = {{"controller", report.controller}, {"loops", report.loops}};
+  result.update(report.extra);
+  if (v.model) result["operating_point"] = keelson::cli::plant_json(s.loops.front().plant);
+  if (!o.out.empty()) keelson::write_file_atomically(o.out, report.controller.dump(2) + "\n");
+  keelson::cli::print_result(result, report.text.str(), o.json);
 }
 
 const bool registered = keelson::cli::register_command(

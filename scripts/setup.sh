@@ -7,6 +7,7 @@ PACKAGES=(
   libeigen3-dev coinor-libipopt-dev libnlopt-cxx-dev libceres-dev libsuitesparse-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang libclang-rt-14-dev  # scripts/fuzz.sh: clang++ and the libFuzzer / sanitizer runtimes
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

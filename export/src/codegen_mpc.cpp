@@ -37,18 +37,39 @@ using Eigen::VectorXd;
 constexpr double kMpcDoubleTolerance = 1.5e-9;
 constexpr double kMpcFloatFloor = 3.5e-5;
 
+// np: the reference preview r_1..r_N stacked (N ny); nm: the observer's measurements (0: none).
 struct Sizes {
-  int nx, nu, ny, nd, n, m;
+  int nx, nu, ny, nd, n, m, np, nm;
 };
 
-Sizes sizes_of(const synthesis::MpcController& mpc) {
+Sizes sizes_of(const synthesis::MpcController& mpc, int measurements = 0) {
   const StateSpace& p = mpc.spec().plant;
-  return {p.num_states(),      p.num_inputs(),
-          p.num_outputs(),     static_cast<int>(mpc.disturbance_state_matrix().cols()),
-          mpc.num_variables(), mpc.num_rows()};
+  return {p.num_states(),
+          p.num_inputs(),
+          p.num_outputs(),
+          static_cast<int>(mpc.disturbance_state_matrix().cols()),
+          mpc.num_variables(),
+          mpc.num_rows(),
+          mpc.spec().horizon * p.num_outputs(),
+          measurements};
 }
 
-// g = g0 + Gx x + Gu u_prev + Gr r + Gd d and b likewise, read off condensed_qp().
+// A, B or C of the observer (MpcObserver keeps them private; to_json() lists them).
+MatrixXd observer_matrix(const synthesis::MpcObserver& o, const char* key) {
+  const nlohmann::json v = o.to_json()[key];
+  MatrixXd M(v.size(), v[0].size());
+  for (size_t i = 0; i < v.size(); ++i)
+    for (size_t k = 0; k < v[0].size(); ++k)
+      M(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = v[i][k].get<double>();
+  return M;
+}
+
+int measurements(const MpcLoop& loop) {
+  return loop.observer ? static_cast<int>(loop.observer->gain().cols()) : 0;
+}
+
+// g = g0 + Gx x + Gu u_prev + Gr R + Gd d and b likewise (R the preview r_1..r_N: the target
+// from r_N and r_N - r_{N-1} is linear in it too), read off condensed_qp().
 struct AffineQp {
   MatrixXd H, A;
   VectorXd g0, b0;
@@ -57,7 +78,7 @@ struct AffineQp {
 
 AffineQp affine_qp(const synthesis::MpcController& mpc) {
   const Sizes s = sizes_of(mpc);
-  const VectorXd x = VectorXd::Zero(s.nx), u = VectorXd::Zero(s.nu), r = VectorXd::Zero(s.ny),
+  const VectorXd x = VectorXd::Zero(s.nx), u = VectorXd::Zero(s.nu), r = VectorXd::Zero(s.np),
                  d = VectorXd::Zero(s.nd);
   const synthesis::CondensedQp zero = mpc.condensed_qp(x, u, r, d);
   AffineQp q;
@@ -78,7 +99,7 @@ AffineQp affine_qp(const synthesis::MpcController& mpc) {
   };
   columns(0, s.nx, q.Gx, q.Bx);
   columns(1, s.nu, q.Gu, q.Bu);
-  columns(2, s.ny, q.Gr, q.Br);
+  columns(2, s.np, q.Gr, q.Br);
   columns(3, s.nd, q.Gd, q.Bd);
   return q;
 }
@@ -317,37 +338,51 @@ class DualActiveSetQp {
 };
 )";
 
-std::vector<std::string> mpc_facts(const synthesis::MpcController& mpc) {
+std::vector<std::string> mpc_facts(const MpcLoop& loop) {
+  const synthesis::MpcController& mpc = loop.mpc;
   const auto& s = mpc.spec();
   const Sizes z = sizes_of(mpc);
-  const char* dist[] = {"none", "input (Bd = B, Cd = 0)", "output (Bd = 0, Cd = I)"};
-  return {"Linear MPC (synthesis/mpc.hpp), Ts = " + format_double(s.plant.Ts) +
-              " s: " + std::to_string(z.nx) + " states, " + std::to_string(z.nu) + " inputs, " +
-              std::to_string(z.ny) + " tracked outputs, horizon " + std::to_string(s.horizon) +
-              ", " + std::to_string(mpc.num_blocks()) + " move blocks.",
-          "Condensed QP: " + std::to_string(z.n) + " variables, " + std::to_string(z.m) +
-              " rows, min 1/2 z'Hz + g'z s.t. A z >= b; g and b affine in (x, u_prev, r, d).",
-          "Solver: dual active set (Goldfarb & Idnani 1983), at most " +
-              std::to_string(s.max_iterations) +
-              " added rows per sample, warm-started from the previous active set shifted one "
-              "stage.",
-          std::string("Disturbance model: ") + dist[static_cast<int>(s.disturbance)] + ".",
-          "A non-finite input holds the last output and sets a status bit."};
+  const char* dist[] = {"none", "input (Bd = B, Cd = 0)", "output (Bd = 0, Cd = I)",
+                        "state (Bd = I, Cd = 0)"};
+  std::vector<std::string> facts = {
+      "Linear MPC (synthesis/mpc.hpp), Ts = " + format_double(s.plant.Ts) +
+          " s: " + std::to_string(z.nx) + " states, " + std::to_string(z.nu) + " inputs, " +
+          std::to_string(z.ny) + " tracked outputs, horizon " + std::to_string(s.horizon) + ", " +
+          std::to_string(mpc.num_blocks()) + " move blocks.",
+      "Condensed QP: " + std::to_string(z.n) + " variables, " + std::to_string(z.m) +
+          " rows, min 1/2 z'Hz + g'z s.t. A z >= b; g and b affine in (x, u_prev, r, d).",
+      "Solver: dual active set (Goldfarb & Idnani 1983), at most " +
+          std::to_string(s.max_iterations) +
+          " added rows per sample, warm-started from the previous active set shifted one "
+          "stage.",
+      std::string("Disturbance model: ") + dist[static_cast<int>(s.disturbance)] + ".",
+      "Reference: the preview r_1..r_N (" +
+          std::string(loop.preview > 0 ? "as designed" : "designed with r held") +
+          "), or one r held over the horizon; target from r_N and r_N - r_{N-1}."};
+  if (loop.observer)
+    facts.push_back("Observer (synthesis::MpcObserver, steady-state Kalman filter): " +
+                    std::to_string(measurements(loop)) +
+                    " measurements -> [x; d], initialised from the first one.");
+  facts.push_back("A non-finite input holds the last output and sets a status bit.");
+  return facts;
 }
 
-std::string step_body(const AffineQp& q) {
+// The body of solve(x, u_prev, r, d): g and b, the QP, the first move, the warm start.
+std::string solve_body(const AffineQp& q) {
   std::ostringstream b;
-  b << "    if (!finite(x) || !finite(u_prev) || !finite(r) || !finite(d)) {\n"
-       "      status_ = kStatusNonFiniteInput;\n"
-       "      return u_;\n"
-       "    }\n";
+  auto used = [](const MatrixXd& G, const MatrixXd& B) {
+    return (G.size() > 0 && G.cwiseAbs().maxCoeff() > 0.0) ||
+           (B.size() > 0 && B.cwiseAbs().maxCoeff() > 0.0);
+  };
+  if (!used(q.Gu, q.Bu)) b << "    (void)u_prev;  // no term in this QP\n";
+  if (!used(q.Gd, q.Bd)) b << "    (void)d;  // no disturbance model\n";
   auto affine = [&](const char* out, const char* count, const char* base, const MatrixXd& X,
                     const MatrixXd& U, const MatrixXd& R, const MatrixXd& D, const char* kx,
                     const char* ku, const char* kr, const char* kd) {
     b << "    for (int i = 0; i < " << count << "; ++i) {\n"
       << "      Scalar sum = " << base << "[i];\n"
       << accumulate(X, kx, "x", "kNumStates") << accumulate(U, ku, "u_prev", "kNumInputs")
-      << accumulate(R, kr, "r", "kNumOutputs") << accumulate(D, kd, "d", "kNumDisturbances")
+      << accumulate(R, kr, "r", "kPreviewLength") << accumulate(D, kd, "d", "kNumDisturbances")
       << "      " << out << "[i] = sum;\n    }\n";
   };
   affine("g_", "kNumVariables", "kG0", q.Gx, q.Gu, q.Gr, q.Gd, "kGx", "kGu", "kGr", "kGd");
@@ -404,6 +439,38 @@ std::string initial_output(const synthesis::MpcSpec& s) {
 
 namespace {
 
+// Rounded up to two digits so that the self-test states a tolerance exactly.
+double two_digits_up(double t) {
+  if (!(t > 0.0)) return 0.0;
+  const double p = std::pow(10.0, std::floor(std::log10(t)) - 1.0);
+  return std::ceil(t / p) * p;
+}
+
+// The observer's share of the float error, relative to the input peak: each sample rounds the
+// estimate e = [x; d] by about eps_f/2 |e| (|e| <= the recording's peak state and disturbance,
+// e_peak), and the filter error dynamics E = A (I - L C) carry every rounding on, so the estimate
+// error is at most sum_k |E^k| eps_f/2 e_peak over the recording; the unconstrained first move
+// passes it on with the gain -(H^-1 [Gx Gd]) of the tightest input. Times 10, as the QP terms.
+double observer_float_term(const MpcLoop& loop, const VectorXd& e_peak, int samples, int input,
+                           double peak) {
+  if (!loop.observer || !(peak > 0.0)) return 0.0;
+  const synthesis::MpcObserver& o = *loop.observer;
+  const MatrixXd A = observer_matrix(o, "A"), C = observer_matrix(o, "C");
+  const Eigen::Index ne = A.rows();
+  const MatrixXd E = A * (MatrixXd::Identity(ne, ne) - o.gain() * C);
+  MatrixXd power = MatrixXd::Identity(ne, ne), sum = MatrixXd::Zero(ne, ne);
+  for (int k = 0; k < samples; ++k) {
+    sum += power.cwiseAbs();
+    power = E * power;
+  }
+  const AffineQp q = affine_qp(loop.mpc);
+  MatrixXd G(q.Gx.rows(), q.Gx.cols() + q.Gd.cols());
+  G << q.Gx, q.Gd;
+  const Eigen::RowVectorXd gain = q.H.llt().solve(G).row(input).cwiseAbs();
+  const double half_eps = std::numeric_limits<float>::epsilon() / 2.0;
+  return 10.0 * half_eps * (gain * sum * e_peak)(0) / peak;
+}
+
 // Smallest and largest eigenvalue of the QP Hessian.
 std::pair<double, double> hessian_eigenvalue_range(const synthesis::MpcController& mpc) {
   const MatrixXd H = affine_qp(mpc).H;
@@ -425,14 +492,135 @@ double mpc_float_tolerance(const synthesis::MpcController& mpc, double peak) {
   double t = std::max(kMpcFloatFloor, 10.0 * half_eps * hi / lo);
   if (mpc.num_slacks() > 0 && peak > 0.0)
     t = std::max(t, half_eps * mpc.spec().soft_penalty_linear / (lo * peak));
-  // Rounded up to two digits so that the self-test states it exactly.
-  const double p = std::pow(10.0, std::floor(std::log10(t)) - 1.0);
-  return std::ceil(t / p) * p;
+  return two_digits_up(t);
 }
 
-std::string mpc_header(const synthesis::MpcController& mpc, const ExportOptions& options) {
+namespace {
+
+// The public step() functions: without an observer on (x, u_prev, r, d), with one on the
+// measurement y (the estimate, u_prev and d kept inside); each also with one reference held
+// over the horizon (unless N = 1, where that is the preview).
+std::string step_functions(const MpcLoop& loop) {
+  const bool held = loop.mpc.spec().horizon > 1;
+  std::ostringstream f;
+  if (!loop.observer) {
+    f << "  // One sample: state x, the input applied at the previous sample, the reference\n"
+         "  // preview r_1..r_N (r_k for y_k, k samples ahead) and the disturbance estimate d;\n"
+         "  // returns the first move (within the input bounds). Call every kSampleTime seconds.\n"
+         "  const Input& step(const State& x, const Input& u_prev, const Preview& r,\n"
+         "                    const Disturbance& d = Disturbance{}) noexcept {\n"
+         "    if (!finite(x) || !finite(u_prev) || !finite(r) || !finite(d)) {\n"
+         "      status_ = kStatusNonFiniteInput;\n"
+         "      return u_;\n"
+         "    }\n"
+         "    return solve(x, u_prev, r, d);\n"
+         "  }\n";
+    if (held)
+      f << "  // The same with r held over the horizon.\n"
+           "  const Input& step(const State& x, const Input& u_prev, const Reference& r,\n"
+           "                    const Disturbance& d = Disturbance{}) noexcept {\n"
+           "    return step(x, u_prev, held(r), d);\n"
+           "  }\n";
+    return f.str();
+  }
+  f << "  // One sample: the measurement y and the reference preview r_1..r_N (r_k for y_k, k\n"
+       "  // samples ahead). The observer (initialised from the first finite y) updates its\n"
+       "  // estimate [x; d] with y, the QP runs on it with the last output as u_prev, and the\n"
+       "  // estimate is predicted with the output returned. A non-finite y or r: no update, the\n"
+       "  // output held, the prediction made with it. Call every kSampleTime seconds.\n"
+       "  const Input& step(const Measurement& y, const Preview& r) noexcept {\n"
+       "    const bool measured = finite(y);\n"
+       "    if (!started_ && measured) {\n"
+       "      multiply(kObserverInit, y, estimate_);\n"
+       "      started_ = true;\n"
+       "    }\n"
+       "    if (!started_) {\n"
+       "      status_ = kStatusNonFiniteInput;\n"
+       "      return u_;\n"
+       "    }\n"
+       "    if (measured && finite(r)) {\n"
+       "      update(y);\n"
+       "      State x{};\n"
+       "      Disturbance d{};\n"
+       "      for (int i = 0; i < kNumStates; ++i) x[i] = estimate_[i];\n"
+       "      for (int i = 0; i < kNumDisturbances; ++i) d[i] = estimate_[kNumStates + i];\n"
+       "      const Input u_prev = u_;\n"
+       "      solve(x, u_prev, r, d);\n"
+       "    } else {\n"
+       "      status_ = kStatusNonFiniteInput;\n"
+       "    }\n"
+       "    predict();\n"
+       "    return u_;\n"
+       "  }\n";
+  if (held)
+    f << "  // The same with r held over the horizon.\n"
+         "  const Input& step(const Measurement& y, const Reference& r) noexcept {\n"
+         "    return step(y, held(r));\n"
+         "  }\n";
+  return f.str();
+}
+
+// The observer's constants and its update and prediction, statement for statement those of
+// MpcObserver (synthesis/mpc.cpp): e += L (y - C e), e = A e + B u.
+std::string observer_members(const MpcLoop& loop) {
+  if (!loop.observer) return "";
+  const synthesis::MpcObserver& o = *loop.observer;
+  const MatrixXd A = observer_matrix(o, "A"), B = observer_matrix(o, "B"),
+                 C = observer_matrix(o, "C");
+  const int nx = loop.mpc.spec().plant.num_states();
+  // The first estimate: the least-squares state of the first measurement, d = 0
+  // (MpcObserver::initialise), here as the pseudo-inverse of C's state columns.
+  MatrixXd init = MatrixXd::Zero(A.rows(), C.rows());
+  init.topRows(nx) = C.leftCols(nx).completeOrthogonalDecomposition().pseudoInverse();
+  std::ostringstream f;
+  f << "  // out = M v for the (kNumEstimates x kNumMeasurements) gains, row-major.\n"
+       "  static void multiply(const std::array<Scalar, kNumEstimates * kNumMeasurements>& M,\n"
+       "                       const Measurement& v, Estimate& out) noexcept {\n"
+       "    for (int i = 0; i < kNumEstimates; ++i) {\n"
+       "      Scalar sum = Scalar(0);\n"
+       "      for (int k = 0; k < kNumMeasurements; ++k) sum += M[i * kNumMeasurements + k] * "
+       "v[k];\n"
+       "      out[i] = sum;\n"
+       "    }\n"
+       "  }\n"
+       "  void update(const Measurement& y) noexcept {\n"
+       "    Measurement innovation{};\n"
+       "    for (int i = 0; i < kNumMeasurements; ++i) {\n"
+       "      Scalar sum = Scalar(0);\n"
+       "      for (int k = 0; k < kNumEstimates; ++k) sum += kObserverC[i * kNumEstimates + k] * "
+       "estimate_[k];\n"
+       "      innovation[i] = y[i] - sum;\n"
+       "    }\n"
+       "    Estimate correction{};\n"
+       "    multiply(kObserverL, innovation, correction);\n"
+       "    for (int i = 0; i < kNumEstimates; ++i) estimate_[i] += correction[i];\n"
+       "  }\n"
+       "  void predict() noexcept {\n"
+       "    Estimate next{};\n"
+       "    for (int i = 0; i < kNumEstimates; ++i) {\n"
+       "      Scalar sum = Scalar(0);\n"
+       "      for (int k = 0; k < kNumEstimates; ++k) sum += kObserverA[i * kNumEstimates + k] * "
+       "estimate_[k];\n"
+       "      for (int k = 0; k < kNumInputs; ++k) sum += kObserverB[i * kNumInputs + k] * u_[k];\n"
+       "      next[i] = sum;\n"
+       "    }\n"
+       "    estimate_ = next;\n"
+       "  }\n\n"
+    << detail::constexpr_array("kObserverA", A, "  ")
+    << detail::constexpr_array("kObserverB", B, "  ")
+    << detail::constexpr_array("kObserverC", C, "  ")
+    << detail::constexpr_array("kObserverL", o.gain(), "  ")
+    << detail::constexpr_array("kObserverInit", init, "  ")
+    << "  Estimate estimate_{};\n  bool started_ = false;\n";
+  return f.str();
+}
+
+}  // namespace
+
+std::string mpc_header(const MpcLoop& loop, const ExportOptions& options) {
+  const synthesis::MpcController& mpc = loop.mpc;
   const auto& s = mpc.spec();
-  const Sizes z = sizes_of(mpc);
+  const Sizes z = sizes_of(mpc, measurements(loop));
   const AffineQp q = affine_qp(mpc);
   const MatrixXd J0 = inverse_cholesky_transpose(q.H, options.name_space);
   std::ostringstream body;
@@ -447,7 +635,15 @@ std::string mpc_header(const synthesis::MpcController& mpc, const ExportOptions&
        << "  static constexpr int kNumInputs = " << z.nu << ";        // u (commands)\n"
        << "  static constexpr int kNumOutputs = " << z.ny << ";       // y = C x (tracked)\n"
        << "  static constexpr int kNumDisturbances = " << z.nd << ";  // d (estimate)\n"
+       << (loop.observer ? "  static constexpr int kNumMeasurements = " + std::to_string(z.nm) +
+                               ";  // observer input y\n"
+                               "  static constexpr int kNumEstimates = kNumStates + "
+                               "kNumDisturbances;  // [x; d]\n"
+                         : std::string())
        << "  static constexpr int kHorizon = " << s.horizon << ";\n"
+       << "  static constexpr int kPreviewLength = kHorizon * kNumOutputs;  // r_1..r_N\n"
+       << "  static constexpr int kDesignPreview = " << loop.preview
+       << ";  // the design's: 0 r held, N previewed\n"
        << "  static constexpr int kNumVariables = " << z.n << ";  // QP z = [U; eps]\n"
        << "  static constexpr int kNumRows = " << z.m << ";       // QP rows A z >= b\n"
        << "  static constexpr int kMaxIterations = " << s.max_iterations << ";\n"
@@ -457,16 +653,19 @@ std::string mpc_header(const synthesis::MpcController& mpc, const ExportOptions&
        << "  using State = std::array<Scalar, kNumStates>;\n"
           "  using Input = std::array<Scalar, kNumInputs>;\n"
           "  using Reference = std::array<Scalar, kNumOutputs>;\n"
+          "  using Preview = std::array<Scalar, kPreviewLength>;  // r_1, r_2, .. (outputs in "
+          "each)\n"
           "  using Disturbance = std::array<Scalar, kNumDisturbances>;\n"
-          "  using Solution = std::array<Scalar, kNumVariables>;\n\n"
-          "  // One sample: state x, the input applied at the previous sample, the reference r\n"
-          "  // (constant over the horizon) and the disturbance estimate d; returns the first\n"
-          "  // move (within the input bounds). Call every kSampleTime seconds.\n"
-          "  const Input& step(const State& x, const Input& u_prev, const Reference& r,\n"
-          "                    const Disturbance& d = Disturbance{}) noexcept {\n"
-       << step_body(q)
-       << "  }\n\n"
-          "  // Output zero (clipped into the bounds), no warm start, status 0.\n"
+          "  using Solution = std::array<Scalar, kNumVariables>;\n"
+       << (loop.observer ? "  using Measurement = std::array<Scalar, kNumMeasurements>;\n"
+                           "  using Estimate = std::array<Scalar, kNumEstimates>;  // [x; d]\n"
+                         : "")
+       << "\n"
+       << step_functions(loop)
+       << "\n"
+          "  // Output zero (clipped into the bounds), no warm start, status 0"
+       << (loop.observer ? ", observer not started" : "")
+       << ".\n"
           "  void reset() noexcept {\n"
           "    u_ = Input{{"
        << initial_output(s)
@@ -475,21 +674,34 @@ std::string mpc_header(const synthesis::MpcController& mpc, const ExportOptions&
           "    num_hint_ = 0;\n"
           "    status_ = 0u;\n"
           "    qp_status_ = QpStatus::Optimal;\n"
-          "  }\n"
+       << (loop.observer ? "    estimate_ = Estimate{};\n    started_ = false;\n" : "")
+       << "  }\n"
           "  unsigned status() const noexcept { return status_; }\n"
           "  QpStatus qp_status() const noexcept { return qp_status_; }  // of the last solve\n"
           "  int iterations() const noexcept { return qp_.iterations(); }\n"
           "  bool row_active(int row) const noexcept { return qp_.row_active(row); }\n"
           "  const Input& output() const noexcept { return u_; }\n"
-          "  const Solution& solution() const noexcept { return z_; }\n\n"
+          "  const Solution& solution() const noexcept { return z_; }\n"
+       << (loop.observer ? "  const Estimate& estimate() const noexcept { return estimate_; }\n"
+                         : "")
+       << "\n"
           " private:\n"
           "  template <typename Array>\n"
           "  static bool finite(const Array& a) noexcept {\n"
           "    for (const Scalar v : a)\n"
           "      if (!std::isfinite(v)) return false;\n"
           "    return true;\n"
+          "  }\n"
+          "  static Preview held(const Reference& r) noexcept {\n"
+          "    Preview p{};\n"
+          "    for (int k = 0; k < kHorizon; ++k)\n"
+          "      for (int i = 0; i < kNumOutputs; ++i) p[k * kNumOutputs + i] = r[i];\n"
+          "    return p;\n"
           "  }\n\n"
-       << detail::constexpr_array("kJ0", J0.transpose(), "  ")
+          "  const Input& solve(const State& x, const Input& u_prev, const Preview& r,\n"
+          "                     const Disturbance& d) noexcept {\n"
+       << solve_body(q) << "  }\n\n"
+       << observer_members(loop) << detail::constexpr_array("kJ0", J0.transpose(), "  ")
        << detail::constexpr_array("kA", q.A, "  ")
        << detail::constexpr_array("kG0", q.g0.transpose(), "  ") << constant_if_used(q.Gx, "kGx")
        << constant_if_used(q.Gu, "kGu") << constant_if_used(q.Gr, "kGr")
@@ -513,12 +725,12 @@ std::string mpc_header(const synthesis::MpcController& mpc, const ExportOptions&
           "  QpStatus qp_status_ = QpStatus::Optimal;\n"
           "};\n";
   std::string out = detail::banner(options.name_space + ".hpp: MPC controller exported by keelson.",
-                                   mpc_facts(mpc));
+                                   mpc_facts(loop));
   out +=
       "//\n// Header-only C++17: no heap, no exceptions, no RTTI, only the standard library.\n"
       "// Usage: " +
-      options.name_space +
-      "::Controller<float> k;  auto u = k.step(x, u_prev, r);  if (k.status()) ...\n"
+      options.name_space + "::Controller<float> k;  auto u = k.step(" +
+      (loop.observer ? "y" : "x, u_prev") + ", r);  if (k.status()) ...\n" +
       "#pragma once\n\n#include <array>\n#include <cmath>\n#include <limits>\n\n";
   out += detail::in_namespace(options.name_space, body.str());
   return out;
@@ -534,16 +746,20 @@ double first_move_gain(const AffineQp& q, const MatrixXd& G, int c, int input) {
 
 }  // namespace
 
-std::string mpc_selftest(const synthesis::MpcController& mpc, const ExportOptions& options) {
+std::string mpc_selftest(const MpcLoop& loop, const ExportOptions& options) {
+  const synthesis::MpcController& mpc = loop.mpc;
   const auto& s = mpc.spec();
   const StateSpace& p = s.plant;
-  const Sizes z = sizes_of(mpc);
+  const Sizes z = sizes_of(mpc, measurements(loop));
   const AffineQp q = affine_qp(mpc);
-  const int N = options.selftest_samples, cols = z.nx + z.nu + z.ny + z.nd;
-  // The closed loop on the controller's own model: reference levels held 40 samples, state kicks
-  // and disturbance levels, each scaled so that the unconstrained first move would reach about
-  // twice the tightest input bound (the constraints become active and inactive again), a NaN and
-  // an infinity in the middle.
+  const int N = options.selftest_samples;
+  const bool observed = loop.observer.has_value();
+  const int cols = observed ? z.nm + z.np : z.nx + z.nu + z.np + z.nd;
+  // The closed loop on the controller's own model: reference levels reached by 15-sample ramps
+  // every 60 samples and previewed over the horizon, state kicks and disturbance levels, each
+  // scaled so that the unconstrained first move would reach about twice the tightest input bound
+  // (the constraints become active and inactive again), a NaN and an infinity in the middle.
+  // With an observer the controller sees only y = C [x; d] of the loop's measurements.
   double limit = std::numeric_limits<double>::infinity();
   int tight = 0;
   for (int i = 0; i < z.nu; ++i) {
@@ -555,30 +771,49 @@ std::string mpc_selftest(const synthesis::MpcController& mpc, const ExportOption
     const double gain = std::abs(first_move_gain(q, G, c, tight));
     return gain > 0.0 ? 2.0 * limit / gain : 0.0;
   };
+  MatrixXd held_r = MatrixXd::Zero(z.n, z.ny);  // the map of one reference held: sum over k
+  for (int k = 0; k < s.horizon; ++k) held_r += q.Gr.middleCols(k * z.ny, z.ny);
   std::mt19937 rng(20261213u);
   std::uniform_real_distribution<double> level(-1.0, 1.0);
-  MpcReference ref(mpc);
-  VectorXd x = VectorXd::Zero(z.nx), u = VectorXd::Zero(z.nu);
-  VectorXd r = VectorXd::Zero(z.ny), d = VectorXd::Zero(z.nd);
+  const int segments = (N + s.horizon) / 60 + 2;
+  MatrixXd levels = MatrixXd::Zero(z.ny, segments + 1);  // levels(:, j): held from 60 j + 15
+  for (int j = 1; j <= segments; ++j)
+    for (int i = 0; i < z.ny; ++i) levels(i, j) = level(rng) * scale(held_r, i);
+  auto reference = [&](int t) -> VectorXd {
+    const int j = t / 60, into = t % 60;
+    const double w = std::min(1.0, into / 15.0);
+    return (1.0 - w) * levels.col(j) + w * levels.col(j + 1);
+  };
+  MpcReference ref(loop);
+  VectorXd x = VectorXd::Zero(z.nx), u = VectorXd::Zero(z.nu), d = VectorXd::Zero(z.nd);
+  VectorXd rk(z.np);
   std::ostringstream in, out, st, act, it;
   double peak = std::numeric_limits<double>::infinity();  // smallest peak |u_i| of the recording
-  VectorXd peaks = VectorXd::Zero(z.nu);
+  VectorXd peaks = VectorXd::Zero(z.nu), e_peak = VectorXd::Zero(z.nx + z.nd);
   for (int k = 0; k < N; ++k) {
-    if (k % 40 == 0)
-      for (int i = 0; i < z.ny; ++i) r[i] = level(rng) * scale(q.Gr, i);
     if (k % 40 == 20)
       for (int i = 0; i < z.nx; ++i) x[i] += 0.5 * level(rng) * scale(q.Gx, i);
     if (k % 50 == 10)
       for (int i = 0; i < z.nd; ++i) d[i] = 0.5 * level(rng) * scale(q.Gd, i);
-    VectorXd xk = x, rk = r;
-    if (k == N / 2) xk[0] = std::numeric_limits<double>::quiet_NaN();
-    if (k == N / 2 + 1) rk[z.ny - 1] = std::numeric_limits<double>::infinity();
-    const VectorXd uk = ref.step(xk, u, rk, d);
+    for (int j = 1; j <= s.horizon; ++j) rk.segment((j - 1) * z.ny, z.ny) = reference(k + j);
+    if (k == N / 2 + 1) rk[z.np - 1] = std::numeric_limits<double>::infinity();
+    VectorXd row_values(cols), uk;
+    if (observed) {
+      VectorXd xd(z.nx + z.nd);
+      xd << x, d;
+      e_peak = e_peak.cwiseMax(xd.cwiseAbs());
+      VectorXd y = observer_matrix(*loop.observer, "C") * xd;
+      if (k == N / 2) y[0] = std::numeric_limits<double>::quiet_NaN();
+      row_values << y, rk;
+      uk = ref.step(y, rk);
+    } else {
+      VectorXd xk = x;
+      if (k == N / 2) xk[0] = std::numeric_limits<double>::quiet_NaN();
+      row_values << xk, u, rk, d;
+      uk = ref.step(xk, u, rk, d);
+    }
     in << "    {";
-    int c = 0;
-    for (const VectorXd* v : {&xk, &u, &rk, &d})
-      for (Eigen::Index i = 0; i < v->size(); ++i)
-        in << (c++ ? ", " : "") << detail::data_literal((*v)[i]);
+    for (int c = 0; c < cols; ++c) in << (c ? ", " : "") << detail::data_literal(row_values[c]);
     in << "},\n";
     out << "    {";
     for (int i = 0; i < z.nu; ++i) out << (i ? ", " : "") << detail::data_literal(uk[i]);
@@ -595,7 +830,8 @@ std::string mpc_selftest(const synthesis::MpcController& mpc, const ExportOption
   for (int i = 0; i < z.nu; ++i) peak = std::min(peak, peaks[i]);
   detail::Recording rec(cols, z.nu, in.str(), out.str(), st.str(), N);
   rec.double_tolerance = kMpcDoubleTolerance;
-  rec.float_tolerance = mpc_float_tolerance(mpc, peak);
+  rec.float_tolerance = std::max(mpc_float_tolerance(mpc, peak),
+                                 two_digits_up(observer_float_term(loop, e_peak, N, tight, peak)));
   rec.tables =
       "// QP iterations and active rows ('1') after each sample, recorded from the library.\n"
       "constexpr int kIterations[kSamples] = {" +
@@ -608,17 +844,34 @@ std::string mpc_selftest(const synthesis::MpcController& mpc, const ExportOption
       "  for (int i = 0; i < C::kNumRows; ++i)\n"
       "    if (k.row_active(i) != (kActive[n][i] == '1')) return false;\n"
       "  return true;\n";
-  return detail::selftest(options.name_space, rec, R"(    typename C::State x{};
-    typename C::Input u{};
-    typename C::Reference r{};
-    typename C::Disturbance d{};
-    int c = 0;
-    for (auto& v : x) v = static_cast<Scalar>(row[c++]);
-    for (auto& v : u) v = static_cast<Scalar>(row[c++]);
-    for (auto& v : r) v = static_cast<Scalar>(row[c++]);
-    for (auto& v : d) v = static_cast<Scalar>(row[c++]);
-    return k.step(x, u, r, d);
-)");
+  // A preview that is one value held goes through the held-reference step() (same arithmetic).
+  const std::string preview =
+      "    typename C::Preview r{};\n"
+      "    for (auto& v : r) v = static_cast<Scalar>(row[c++]);\n"
+      "    typename C::Reference held{};\n"
+      "    bool constant = C::kHorizon > 1;\n"
+      "    for (int i = 0; i < C::kPreviewLength; ++i) {\n"
+      "      if (r[i] != r[i % C::kNumOutputs]) constant = false;\n"
+      "      if (i < C::kNumOutputs) held[i] = r[i];\n"
+      "    }\n";
+  if (observed)
+    return detail::selftest(options.name_space, rec,
+                            "    typename C::Measurement y{};\n"
+                            "    int c = 0;\n"
+                            "    for (auto& v : y) v = static_cast<Scalar>(row[c++]);\n" +
+                                preview +
+                                "    return constant ? k.step(y, held) : k.step(y, r);\n");
+  return detail::selftest(
+      options.name_space, rec,
+      "    typename C::State x{};\n"
+      "    typename C::Input u{};\n"
+      "    int c = 0;\n"
+      "    for (auto& v : x) v = static_cast<Scalar>(row[c++]);\n"
+      "    for (auto& v : u) v = static_cast<Scalar>(row[c++]);\n" +
+          preview +
+          "    typename C::Disturbance d{};\n"
+          "    for (auto& v : d) v = static_cast<Scalar>(row[c++]);\n"
+          "    return constant ? k.step(x, u, held, d) : k.step(x, u, r, d);\n");
 }
 
 }  // namespace keelson::exporting

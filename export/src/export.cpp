@@ -107,23 +107,27 @@ json report_of(const synthesis::PidControllerConfig& cfg, const ExportOptions& o
           {"selftest_samples", options.selftest_samples}};
 }
 
-json report_of(const synthesis::MpcController& mpc, const ExportOptions& options) {
+json report_of(const MpcLoop& loop, const ExportOptions& options) {
+  const synthesis::MpcController& mpc = loop.mpc;
   const auto& s = mpc.spec();
-  return {{"kind", "mpc"},
-          {"namespace", options.name_space},
-          {"scalar", options.scalar},
-          {"files", file_names(options)},
-          {"Ts", s.plant.Ts},
-          {"states", s.plant.states},
-          {"inputs", s.plant.inputs},
-          {"outputs", s.plant.outputs},
-          {"horizon", s.horizon},
-          {"qp_variables", mpc.num_variables()},
-          {"qp_rows", mpc.num_rows()},
-          {"max_iterations", s.max_iterations},
-          {"qp_condition", mpc_qp_condition(mpc)},
-          {"discretisation", {{"method", "none (discrete)"}, {"was_continuous", false}}},
-          {"selftest_samples", options.selftest_samples}};
+  return {
+      {"kind", "mpc"},
+      {"namespace", options.name_space},
+      {"scalar", options.scalar},
+      {"files", file_names(options)},
+      {"Ts", s.plant.Ts},
+      {"states", s.plant.states},
+      {"inputs", s.plant.inputs},
+      {"outputs", s.plant.outputs},
+      {"horizon", s.horizon},
+      {"qp_variables", mpc.num_variables()},
+      {"qp_rows", mpc.num_rows()},
+      {"max_iterations", s.max_iterations},
+      {"qp_condition", mpc_qp_condition(mpc)},
+      {"preview", loop.preview},
+      {"observer_measurements", loop.observer ? static_cast<int>(loop.observer->gain().cols()) : 0},
+      {"discretisation", {{"method", "none (discrete)"}, {"was_continuous", false}}},
+      {"selftest_samples", options.selftest_samples}};
 }
 
 json report_of(const DiscreteController& c, const ExportOptions& options) {
@@ -250,11 +254,11 @@ ExportResult export_controller(const json& j, const std::string& context,
   const json names = file_names(options);
   const std::string kind = kind_of(j, context);
   if (kind == "mpc") {
-    const synthesis::MpcController mpc = read_mpc_controller(j, context);
-    check_mpc_options(mpc, options, context);
-    r.files.push_back({names[0], mpc_header(mpc, options)});
-    r.files.push_back({names[1], mpc_selftest(mpc, options)});
-    r.report = report_of(mpc, options);
+    const MpcLoop loop = read_mpc_loop(j, context);
+    check_mpc_options(loop.mpc, options, context);
+    r.files.push_back({names[0], mpc_header(loop, options)});
+    r.files.push_back({names[1], mpc_selftest(loop, options)});
+    r.report = report_of(loop, options);
   } else if (kind == "pid") {
     const auto cfg = synthesis::pid_controller_config_from_json(j, context);
     synthesis::PidController validated(cfg);  // InputError for what the JSON check leaves

@@ -18,16 +18,18 @@ using Eigen::VectorXd;
 using nlohmann::json;
 using synthesis::RowKind;
 
-// Every field `MpcController::to_json()` writes. A field outside this list may change the control
-// law (an observer, ...): it is refused by name, never ignored. "Bd", "Cd" and "target" are
-// written by newer versions and checked (check_disturbance_and_target).
+// Every field `MpcController::to_json()` writes, and the loop fields `keelson design` adds
+// ("preview", "observer"). A field outside this list may change the control law: it is refused
+// by name, never ignored. "Bd", "Cd" and "target" are written by newer versions and checked
+// (check_disturbance_and_target).
 // clang-format off
 const std::set<std::string> kMpcFields = {
     "type", "Ts", "states", "inputs", "outputs", "A", "B", "C", "horizon", "move_blocks",
     "output_weight", "input_weight", "input_rate_weight", "terminal_weight", "u_min", "u_max",
     "du_min", "du_max", "y_min", "y_max", "soft_penalty", "disturbance", "max_iterations", "form",
-    "qp", "Bd", "Cd", "target"};
+    "qp", "Bd", "Cd", "target", "preview", "observer"};
 // clang-format on
+const std::set<std::string> kObserverFields = {"A", "B", "C", "L"};
 const std::set<std::string> kQpFields = {"n",        "m",         "H",          "A",
                                          "row_kind", "row_stage", "row_channel"};
 
@@ -143,8 +145,11 @@ synthesis::MpcSpec spec_from_json(const json& j, const std::string& context) {
     s.disturbance = synthesis::DisturbanceModel::Input;
   else if (dist == "output")
     s.disturbance = synthesis::DisturbanceModel::Output;
+  else if (dist == "state")
+    s.disturbance = synthesis::DisturbanceModel::State;
   else
-    throw InputError(at("disturbance") + " must be \"none\", \"input\" or \"output\" (the models " +
+    throw InputError(at("disturbance") +
+                     " must be \"none\", \"input\", \"output\" or \"state\" (the models " +
                      "export knows), got " + d.dump());
   s.max_iterations = integer(field(j, "max_iterations", context), at("max_iterations"));
   const json& form = field(j, "form", context);
@@ -202,14 +207,76 @@ void check_disturbance_and_target(const json& j, const synthesis::MpcController&
     throw InputError(context + ": target must be \"ramp\" or \"steady\"");
 }
 
+// `where` equal to `expected` (the matrix the controller defines) to rounding of the JSON text.
+void check_equal(const MatrixXd& M, const MatrixXd& expected, const std::string& where,
+                 const std::string& what) {
+  if (M.rows() != expected.rows() || M.cols() != expected.cols() ||
+      (M - expected).cwiseAbs().maxCoeff() > 1e-12 * std::max(1.0, expected.cwiseAbs().maxCoeff()))
+    throw InputError(where + " is not " + what + " (" + std::to_string(expected.rows()) + " x " +
+                     std::to_string(expected.cols()) + ")");
+}
+
+// The design's observer: the model must be the controller's plant augmented with its disturbance
+// model ([A Bd; 0 I], [B; 0]), as MpcObserver::design builds it; C (what is measured) and the gain
+// L are free, but the filter's error dynamics e+ = A (I - L C) e must be stable.
+std::optional<synthesis::MpcObserver> read_observer(const json& j,
+                                                    const synthesis::MpcController& mpc,
+                                                    const std::string& context) {
+  if (!j.contains("observer") || j["observer"].is_null()) return std::nullopt;
+  const std::string where = context + ": observer";
+  const json& o = j["observer"];
+  if (!o.is_object()) throw InputError(where + " must be null or an object {A, B, C, L}");
+  check_fields(o, kObserverFields, where);
+  const StateSpace& p = mpc.spec().plant;
+  const MatrixXd& Bd = mpc.disturbance_state_matrix();
+  const int nx = p.num_states(), nu = p.num_inputs(), nd = static_cast<int>(Bd.cols());
+  MatrixXd A = MatrixXd::Identity(nx + nd, nx + nd), B = MatrixXd::Zero(nx + nd, nu);
+  A.topLeftCorner(nx, nx) = p.A;
+  A.topRightCorner(nx, nd) = Bd;
+  B.topRows(nx) = p.B;
+  const MatrixXd FA = matrix(field(o, "A", where), where + ".A");
+  const MatrixXd FB = matrix(field(o, "B", where), where + ".B");
+  check_equal(FA, A, where + ".A", "the plant augmented with the disturbance model, [A Bd; 0 I]");
+  check_equal(FB, B, where + ".B", "the plant input matrix augmented, [B; 0]");
+  const MatrixXd C = matrix(field(o, "C", where), where + ".C");
+  if (C.cols() != nx + nd)
+    throw InputError(where + ".C must have " + std::to_string(nx + nd) +
+                     " columns (states, then disturbances)");
+  const MatrixXd L = matrix(field(o, "L", where), where + ".L");
+  if (L.rows() != nx + nd || L.cols() != C.rows())
+    throw InputError(where + ".L must be " + std::to_string(nx + nd) + " x " +
+                     std::to_string(C.rows()) + " (states and disturbances x measurements)");
+  const MatrixXd E = A * (MatrixXd::Identity(nx + nd, nx + nd) - L * C);
+  const double radius = Eigen::EigenSolver<MatrixXd>(E, false).eigenvalues().cwiseAbs().maxCoeff();
+  if (!(radius < 1.0))
+    throw InputError(where + ".L: the filter error dynamics A (I - L C) are not stable " +
+                     "(spectral radius " + std::to_string(radius) + ")");
+  return synthesis::MpcObserver::from_matrices(nx, A, B, C, L);
+}
+
+int read_preview(const json& j, int horizon, const std::string& context) {
+  if (!j.contains("preview")) return 0;
+  const int preview = integer(j["preview"], context + ": preview");
+  if (preview != 0 && preview != horizon)
+    throw InputError(context + ": preview must be 0 (reference held) or the horizon " +
+                     std::to_string(horizon) + ", got " + std::to_string(preview));
+  return preview;
+}
+
 }  // namespace
 
-synthesis::MpcController read_mpc_controller(const json& j, const std::string& context) {
+MpcLoop read_mpc_loop(const json& j, const std::string& context) {
   check_fields(j, kMpcFields, context);
-  synthesis::MpcController mpc = synthesis::MpcController::design(spec_from_json(j, context));
-  check_qp(field(j, "qp", context), mpc.to_json()["qp"], context);
-  check_disturbance_and_target(j, mpc, context);
-  return mpc;
+  MpcLoop loop(synthesis::MpcController::design(spec_from_json(j, context)));
+  check_qp(field(j, "qp", context), loop.mpc.to_json()["qp"], context);
+  check_disturbance_and_target(j, loop.mpc, context);
+  loop.preview = read_preview(j, loop.mpc.spec().horizon, context);
+  loop.observer = read_observer(j, loop.mpc, context);
+  return loop;
+}
+
+synthesis::MpcController read_mpc_controller(const json& j, const std::string& context) {
+  return read_mpc_loop(j, context).mpc;
 }
 
 std::vector<int> mpc_warm_start_map(const synthesis::MpcController& mpc) {
@@ -232,24 +299,48 @@ std::vector<int> mpc_warm_start_map(const synthesis::MpcController& mpc) {
   return shifted;
 }
 
-MpcReference::MpcReference(synthesis::MpcController mpc)
-    : mpc_(std::move(mpc)), shift_(mpc_warm_start_map(mpc_)) {
-  const synthesis::CondensedQp qp =
-      mpc_.condensed_qp(VectorXd::Zero(mpc_.spec().plant.num_states()),
-                        VectorXd::Zero(mpc_.spec().plant.num_inputs()),
-                        VectorXd::Zero(mpc_.spec().plant.num_outputs()));
-  shadow_.setup(mpc_.num_variables(), mpc_.num_rows(), qp.H.data());
+MpcReference::MpcReference(MpcLoop loop)
+    : loop_(std::move(loop)), shift_(mpc_warm_start_map(loop_.mpc)) {
+  const synthesis::MpcController& mpc = loop_.mpc;
+  const synthesis::CondensedQp qp = mpc.condensed_qp(
+      VectorXd::Zero(mpc.spec().plant.num_states()), VectorXd::Zero(mpc.spec().plant.num_inputs()),
+      VectorXd::Zero(mpc.spec().plant.num_outputs()));
+  shadow_.setup(mpc.num_variables(), mpc.num_rows(), qp.H.data());
   reset();
 }
 
 void MpcReference::reset() {
-  const auto& s = mpc_.spec();
+  const auto& s = loop_.mpc.spec();
   u_ = VectorXd::Zero(s.plant.num_inputs()).cwiseMax(s.u_min).cwiseMin(s.u_max);
-  z_ = VectorXd::Zero(mpc_.num_variables());
-  active_.assign(static_cast<size_t>(mpc_.num_rows()), false);
+  z_ = VectorXd::Zero(loop_.mpc.num_variables());
+  active_.assign(static_cast<size_t>(loop_.mpc.num_rows()), false);
   hint_.clear();
   status_ = 0;
   iterations_ = 0;
+  observer_ = loop_.observer;
+  started_ = false;
+}
+
+VectorXd MpcReference::step(const VectorXd& y, const VectorXd& r) {
+  if (!observer_) throw InputError("mpc reference: step(y, r) needs the loop's observer");
+  const bool measured = y.allFinite();
+  if (!started_ && measured) {
+    observer_->initialise(y);
+    started_ = true;
+  }
+  if (!started_) {  // nothing measured yet: no estimate to predict from
+    status_ = kStatusNonFiniteInput;
+    return u_;
+  }
+  if (measured && r.allFinite()) {
+    observer_->update(y);
+    const VectorXd u_prev = u_;
+    step(observer_->state(), u_prev, r, observer_->disturbance());
+  } else {
+    status_ = kStatusNonFiniteInput;
+  }
+  observer_->predict(u_);
+  return u_;
 }
 
 VectorXd MpcReference::step(const VectorXd& x, const VectorXd& u_prev, const VectorXd& r,
@@ -261,11 +352,11 @@ VectorXd MpcReference::step(const VectorXd& x, const VectorXd& u_prev, const Vec
   // The library sample, and the same QP solved beside it to read its active set (MpcController
   // keeps its solver private): both must agree exactly, else the warm-start map is not the
   // library's and the generated code would not follow it.
-  const synthesis::CondensedQp qp = mpc_.condensed_qp(x, u_prev, r, d);
-  const synthesis::MpcStep s = mpc_.step(x, u_prev, r, d);
-  VectorXd z(mpc_.num_variables());
+  const synthesis::CondensedQp qp = loop_.mpc.condensed_qp(x, u_prev, r, d);
+  const synthesis::MpcStep s = loop_.mpc.step(x, u_prev, r, d);
+  VectorXd z(loop_.mpc.num_variables());
   shadow_.solve(qp.g.data(), qp.A.data(), qp.b.data(), hint_.data(), static_cast<int>(hint_.size()),
-                mpc_.spec().max_iterations, z.data());
+                loop_.mpc.spec().max_iterations, z.data());
   if (shadow_.iterations() != s.iterations ||
       (z - s.z).cwiseAbs().maxCoeff() > 1e-12 * std::max(1.0, s.z.cwiseAbs().maxCoeff()))
     throw NumericalError(

@@ -4,10 +4,14 @@
 #include <cmath>
 
 #include "keelson/common/error.hpp"
+#include "keelson/common/format.hpp"
 
 namespace keelson::identification {
 
 namespace {
+
+// Largest resampled record (1e7 samples: 28 hours at 0.01 s, far beyond any trial).
+constexpr double kMaxResampledSamples = 1e7;
 
 double uniform_step(const Eigen::VectorXd& t, const std::string& what) {
   if (t.size() < 2) throw InputError(what + ": need at least 2 samples");
@@ -77,7 +81,17 @@ Eigen::VectorXd unwrap_angle(const Eigen::VectorXd& angle) {
 Table resample(const Table& table, const std::string& time, double dt) {
   if (!(dt > 0.0)) throw InputError("resample: dt must be positive");
   const Eigen::VectorXd t = table.signal(time);
-  const int n = static_cast<int>(std::floor((t[t.size() - 1] - t[0]) / dt + 1e-9)) + 1;
+  // Interpolation needs an interval; a one-sample record has none.
+  if (t.size() < 2)
+    throw InputError(table.source + ": resample needs at least 2 samples, the record has " +
+                     std::to_string(t.size()));
+  // The grid size is checked as a double: a long record at a tiny dt would overflow an int.
+  const double samples = std::floor((t[t.size() - 1] - t[0]) / dt + 1e-9) + 1.0;
+  if (!(samples <= kMaxResampledSamples))
+    throw InputError(table.source + ": resampling " + format_double(t[t.size() - 1] - t[0]) +
+                     " s at dt = " + format_double(dt) + " s gives more than " +
+                     format_double(kMaxResampledSamples) + " samples; choose a larger dt");
+  const int n = static_cast<int>(samples);
   Table out;
   out.source = table.source;
   out.names = table.names;

@@ -35,11 +35,24 @@ struct Reader {
     throw InputError(file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + field +
                      ": " + message);
   }
+  // A mapping key under `field`: YAML allows a list or a mapping as a key ("? [a]"), no spec
+  // field does.
+  std::string key(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsScalar())
+      fail(node, field.empty() ? "(top level)" : field,
+           "a key must be a plain name, not a list or mapping");
+    return node.Scalar();
+  }
+  // The entries of a mapping of names (sigma, start, bounds, priors).
+  const YAML::Node& mapping(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsMap()) fail(node, field, "expected a mapping of names");
+    return node;
+  }
   void check_keys(const YAML::Node& node, const std::string& field,
                   const std::vector<std::string>& allowed) const {
     if (!node.IsMap()) fail(node, field, "expected a mapping");
     for (const auto& kv : node) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string key = this->key(kv.first, field);
       if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -69,6 +82,15 @@ struct Reader {
     if (!n.IsScalar()) fail(n, field + key, "expected text");
     return n.as<std::string>();
   }
+  bool flag(const YAML::Node& parent, const std::string& key, const std::string& field,
+            bool fallback) const {
+    const YAML::Node n = parent[key];
+    if (!n) return fallback;
+    bool value = fallback;
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, value))
+      fail(n, field + key, "expected true or false");
+    return value;
+  }
   std::string required_text(const YAML::Node& parent, const std::string& key,
                             const std::string& field) const {
     if (!parent[key]) fail(parent, field + key, "required key is missing");
@@ -80,7 +102,10 @@ struct Reader {
     const YAML::Node n = parent[key];
     if (!n) return out;
     if (!n.IsSequence()) fail(n, field + key, "expected a list of names");
-    for (const auto& item : n) out.push_back(item.as<std::string>());
+    for (const auto& item : n) {
+      if (!item.IsScalar()) fail(item, field + key, "expected a list of names");
+      out.push_back(item.Scalar());
+    }
     return out;
   }
 };
@@ -91,7 +116,7 @@ std::string resolve(const fs::path& dir, const std::string& path) {
 }
 
 Normalisation normalisation(const Reader& r, const YAML::Node& n, const std::string& field) {
-  const std::string s = n.as<std::string>();
+  const std::string s = n.IsScalar() ? n.Scalar() : std::string();
   if (s == "none") return Normalisation::kNone;
   if (s == "force_primed") return Normalisation::kForcePrimed;
   if (s == "moment_primed") return Normalisation::kMomentPrimed;
@@ -134,7 +159,7 @@ Table load_data(const Reader& r, const YAML::Node& e, const fs::path& dir,
   DataDescription d;
   d.delimiter = r.text(e, "delimiter", field + ".", ",");
   d.skip_lines = static_cast<int>(r.number(e, "skip_lines", field + ".", 0));
-  d.header = e["header"] ? e["header"].as<bool>() : true;
+  d.header = r.flag(e, "header", field + ".", true);
   d.time = r.text(e, "time", field + ".", "");
   d.max_gap_factor = r.number(e, "max_gap_factor", field + ".", 3.0);
   d.rho = r.number(e, "rho", field + ".", 0.0);
@@ -148,7 +173,7 @@ Table load_data(const Reader& r, const YAML::Node& e, const fs::path& dir,
   const YAML::Node cols = e["columns"];
   if (!cols || !cols.IsMap()) r.fail(e, field + ".columns", "required mapping of signals");
   for (const auto& kv : cols) {
-    const std::string signal = kv.first.as<std::string>();
+    const std::string signal = r.key(kv.first, field + ".columns");
     const std::string cf = field + ".columns." + signal;
     r.check_keys(kv.second, cf, {"column", "index", "unit", "scale", "offset", "normalisation"});
     ColumnDescription c;
@@ -311,7 +336,7 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
   const Model model(modeling::load_vehicle(is_path ? resolve(dir, vehicle_name) : vehicle_name));
   const std::string method = r.required_text(root, "method", "");
   const std::vector<std::string> free = r.names(root, "free", "");
-  const bool fix = root["fix_unidentifiable"] && root["fix_unidentifiable"].as<bool>();
+  const bool fix = r.flag(root, "fix_unidentifiable", "", false);
   IdentifiabilityOptions id;
   if (const YAML::Node n = root["identifiability"]) {
     r.check_keys(n, "identifiability", {"max_condition", "max_correlation"});
@@ -390,20 +415,21 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
     auto map_of_numbers = [&](const char* key) {
       std::map<std::string, double> m;
       if (const YAML::Node n = root[key])
-        for (const auto& kv : n)
-          m[kv.first.as<std::string>()] =
-              r.number(kv.second, std::string(key) + "." + kv.first.as<std::string>());
+        for (const auto& kv : r.mapping(n, key)) {
+          const std::string name = r.key(kv.first, key);
+          m[name] = r.number(kv.second, std::string(key) + "." + name);
+        }
       return m;
     };
     opt.sigma = map_of_numbers("sigma");
     opt.start = map_of_numbers("start");
     if (const YAML::Node n = root["bounds"])
-      for (const auto& kv : n) {
-        const std::string f = "bounds." + kv.first.as<std::string>();
+      for (const auto& kv : r.mapping(n, "bounds")) {
+        const std::string name = r.key(kv.first, "bounds");
+        const std::string f = "bounds." + name;
         if (!kv.second.IsSequence() || kv.second.size() != 2)
           r.fail(kv.second, f, "expected [lower, upper]");
-        opt.bounds[kv.first.as<std::string>()] = {r.number(kv.second[0], f),
-                                                  r.number(kv.second[1], f)};
+        opt.bounds[name] = {r.number(kv.second[0], f), r.number(kv.second[1], f)};
       }
     if (const YAML::Node n = root["priors_from"]) {
       // Bayesian / regularised output error: every free coefficient that carries a standard
@@ -419,12 +445,12 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
       r.fail(root["prior_scale"], "prior_scale", "only meaningful with priors_from");
     }
     if (const YAML::Node n = root["priors"])
-      for (const auto& kv : n) {
-        const std::string f = "priors." + kv.first.as<std::string>();
+      for (const auto& kv : r.mapping(n, "priors")) {
+        const std::string name = r.key(kv.first, "priors");
+        const std::string f = "priors." + name;
         r.check_keys(kv.second, f, {"mean", "standard_deviation"});
-        opt.priors[kv.first.as<std::string>()] = {
-            r.number(kv.second["mean"], f + ".mean"),
-            r.number(kv.second["standard_deviation"], f + ".standard_deviation")};
+        opt.priors[name] = {r.number(kv.second["mean"], f + ".mean"),
+                            r.number(kv.second["standard_deviation"], f + ".standard_deviation")};
       }
     auto trials_of = [&](const YAML::Node& list, const std::string& field) {
       std::vector<Trial> trials;

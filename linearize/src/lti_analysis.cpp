@@ -17,14 +17,20 @@ using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 using cd = std::complex<double>;
 
-// C (x I - A)^-1 B + D at a complex point x (s or z).
-MatrixXcd evaluate(const StateSpace& sys, cd x, const std::string& where) {
+// C (x I - A)^-1 B + D at a complex point x (s or z), on the balanced realisation: the
+// conditioning test below then judges the model, not the scaling of its states.
+MatrixXcd evaluate(const StateSpace& unscaled, cd x, const std::string& where) {
+  const StateSpace sys = detail::balanced(unscaled);
   const Eigen::Index n = sys.num_states();
   if (n == 0) return sys.D.cast<cd>();
   MatrixXcd M = -sys.A.cast<cd>();
   M.diagonal().array() += x;
   const Eigen::PartialPivLU<MatrixXcd> lu(M);
-  if (!(lu.rcond() > 1e3 * std::numeric_limits<double>::epsilon()))
+  // LU with partial pivoting is backward stable: the response is that of a model perturbed in the
+  // last digits of the balanced (x I - A), the best any method can give. Only a matrix singular
+  // to working precision (x on a pole) is refused; ill-conditioned points (an integrator beside a
+  // 1e7 rad/s weight pole, rcond ~ 1e-14) are answered.
+  if (!(lu.rcond() > 10 * std::numeric_limits<double>::epsilon()))
     throw NumericalError(where + ": the model has a pole at (or numerically at) " +
                          std::to_string(x.real()) + (x.imag() < 0 ? " - " : " + ") +
                          std::to_string(std::abs(x.imag())) +

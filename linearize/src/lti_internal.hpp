@@ -66,4 +66,8 @@ inline void require_stable(const StateSpace& sys, const std::string& function) {
   }
 }
 
+// The model with its states scaled by powers of 2 so that [A B; C 0] is balanced (lti_balance.cpp):
+// the same transfer function, better conditioned frequency responses and Hamiltonians.
+StateSpace balanced(const StateSpace& sys);
+
 }  // namespace keelson::lti::detail

@@ -156,8 +156,12 @@ StateSpace diagonal(const std::vector<StateSpace>& blocks) {
     StateSpace e = blocks[static_cast<size_t>(i)];
     MatrixXd B = MatrixXd::Zero(e.num_states(), k), C = MatrixXd::Zero(k, e.num_states());
     MatrixXd D = MatrixXd::Zero(k, k);
-    B.col(i) = e.B.col(0);
-    C.row(i) = e.C.row(0);
+    // A static gain has no state rows or columns to copy (and Eigen would form row i of the
+    // empty C as a null pointer plus an offset, undefined behaviour that UBSan reports).
+    if (e.num_states() > 0) {
+      B.col(i) = e.B.col(0);
+      C.row(i) = e.C.row(0);
+    }
     D(i, i) = e.D(0, 0);
     e.B = B;
     e.C = C;

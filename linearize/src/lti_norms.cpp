@@ -67,10 +67,16 @@ HinfNorm hinf_continuous(const StateSpace& sys, double rel_tol) {
   std::vector<double> trial{0.0};
   const Eigen::VectorXcd p = poles(sys);
   for (Eigen::Index i = 0; i < p.size(); ++i) trial.push_back(std::abs(p(i)));
+  // The model is stable (checked by the caller), so a point freqresp refuses is not on a pole
+  // but too ill-conditioned to evaluate (w = 0 beside an integrator shifted to -4e-5 and a weight
+  // pole at -1e7): it is skipped; the log sweep and the level-set iteration still bracket every
+  // peak, a DC peak through the sweep's lowest points a decade below the slowest pole.
   auto try_frequency = [&](double w) {
-    const double s = sigma_max(sys, w);
-    if (s > best.value) best = {s, w};
-    return s;
+    try {
+      const double s = sigma_max(sys, w);
+      if (s > best.value) best = {s, w};
+    } catch (const NumericalError&) {
+    }
   };
   // A coarse log sweep over the band the poles span, so that the iteration starts near the
   // global peak rather than at a local one.
@@ -83,7 +89,8 @@ HinfNorm hinf_continuous(const StateSpace& sys, double rel_tol) {
   if (w_hi > 0.0) {
     const int points = 200;
     const double a = std::log10(w_lo) - 1.0, b = std::log10(w_hi) + 1.0;
-    for (int k = 0; k < points; ++k) trial.push_back(std::pow(10.0, a + (b - a) * k / (points - 1)));
+    for (int k = 0; k < points; ++k)
+      trial.push_back(std::pow(10.0, a + (b - a) * k / (points - 1)));
   }
   for (double w : trial) try_frequency(w);
   if (best.value == 0.0 || sys.num_states() == 0) return best;
@@ -107,10 +114,10 @@ HinfNorm hinf_norm(const StateSpace& input, double rel_tol) {
   if (!(rel_tol > 0.0) || rel_tol > 0.1)
     throw InputError("hinf_norm: rel_tol must be in (0, 0.1], got " + std::to_string(rel_tol));
   detail::require_stable(sys, "hinf_norm");
-  if (!sys.is_discrete()) return hinf_continuous(sys, rel_tol);
+  if (!sys.is_discrete()) return hinf_continuous(detail::balanced(sys), rel_tol);
   // The bilinear map z = (1 + s Ts/2)/(1 - s Ts/2) takes the imaginary axis onto the unit
   // circle, so the norms agree; w_d = (2/Ts) atan(w_c Ts/2).
-  HinfNorm n = hinf_continuous(d2c(sys, Discretization::Tustin), rel_tol);
+  HinfNorm n = hinf_continuous(detail::balanced(d2c(sys, Discretization::Tustin)), rel_tol);
   n.peak_frequency = 2.0 / sys.Ts * std::atan(n.peak_frequency * sys.Ts / 2.0);
   return n;
 }

@@ -15,6 +15,10 @@ namespace {
 using Op = Expression::Op;
 using Instruction = Expression::Instruction;
 
+// Maximum nesting of parentheses, function arguments and unary signs while parsing: the parser is
+// recursive, and a deeper term is rejected instead of overflowing the stack.
+constexpr int kMaxExpressionNesting = 64;
+
 const std::map<std::string, std::pair<Op, int>>& functions() {
   static const std::map<std::string, std::pair<Op, int>> table = {
       {"abs", {Op::kAbs, 1}},    {"sqrt", {Op::kSqrt, 1}}, {"sign", {Op::kSign, 1}},
@@ -48,6 +52,18 @@ class Parser {
   }
 
  private:
+  struct NestingGuard {
+    explicit NestingGuard(Parser& parser) : p(parser) {
+      if (++p.nesting_ > kMaxExpressionNesting)
+        p.fail("nested too deeply (more than " + std::to_string(kMaxExpressionNesting) +
+               " levels of parentheses, arguments and signs)");
+    }
+    ~NestingGuard() { --p.nesting_; }
+    NestingGuard(const NestingGuard&) = delete;
+    NestingGuard& operator=(const NestingGuard&) = delete;
+    Parser& p;
+  };
+
   [[noreturn]] void fail(const std::string& what) const {
     throw InputError(context_ + ": " + what + " at column " + std::to_string(pos_ + 1) +
                      " of term '" + text_ + "'");
@@ -118,6 +134,9 @@ class Parser {
   }
 
   std::optional<double> parse_factor() {
+    // Every parenthesis, function argument and unary sign passes through here: bounding the
+    // recursion keeps a pathological term ("((((...", "----...") from overflowing the stack.
+    const NestingGuard guard(*this);
     if (accept('-')) {
       std::optional<double> v = parse_factor();
       code_.push_back({Op::kNeg});
@@ -229,6 +248,7 @@ class Parser {
   const std::vector<std::string>& symbols_;
   const std::string& context_;
   size_t pos_ = 0;
+  int nesting_ = 0;
   std::vector<Instruction> code_;
 };
 

@@ -159,10 +159,9 @@ waves::WaveSpectrum SeaSpec::spectrum_model() const {
                    "'; use pierson-moskowitz, ittc or jonswap");
 }
 
-bool Scenario::within_bounds(double t, double depth) const {
+bool Scenario::within_bounds(double t, double z) const {
   for (const DepthBound& b : depth_bounds) {
-    if (t >= b.t_start && t <= b.t_end && (depth < b.min_depth || depth > b.max_depth))
-      return false;
+    if (t >= b.t_start && t <= b.t_end && (z < b.min_depth || z > b.max_depth)) return false;
   }
   return true;
 }

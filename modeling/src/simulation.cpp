@@ -90,19 +90,30 @@ std::string Trajectory::to_csv(const std::vector<Column>& extra) const {
                        std::to_string(c.values.size()) + " values for " + std::to_string(t.size()) +
                        " samples");
   std::ostringstream out;
+  write_csv_header(out, extra);
+  std::vector<double> row_extra(extra.size());
+  for (size_t k = 0; k < t.size(); ++k) {
+    for (size_t c = 0; c < extra.size(); ++c) row_extra[c] = extra[c].values[k];
+    write_csv_row(out, t[k], x[k], u[k], row_extra);
+  }
+  return out.str();
+}
+
+void Trajectory::write_csv_header(std::ostream& out, const std::vector<Column>& extra) const {
   out << "t";
   for (const auto& n : state_names) out << "," << n;
   for (const auto& n : input_names) out << ",cmd_" << n;
   for (const Column& c : extra) out << "," << c.name;
   out << "\n";
-  for (size_t k = 0; k < t.size(); ++k) {
-    out << format_double(t[k]);
-    for (Eigen::Index i = 0; i < x[k].size(); ++i) out << "," << format_double(x[k][i]);
-    for (Eigen::Index j = 0; j < u[k].size(); ++j) out << "," << format_double(u[k][j]);
-    for (const Column& c : extra) out << "," << format_double(c.values[k]);
-    out << "\n";
-  }
-  return out.str();
+}
+
+void Trajectory::write_csv_row(std::ostream& out, double t, const Eigen::VectorXd& x,
+                               const Eigen::VectorXd& u, const std::vector<double>& extra) {
+  out << format_double(t);
+  for (Eigen::Index i = 0; i < x.size(); ++i) out << "," << format_double(x[i]);
+  for (Eigen::Index j = 0; j < u.size(); ++j) out << "," << format_double(u[j]);
+  for (double e : extra) out << "," << format_double(e);
+  out << "\n";
 }
 
 void Trajectory::write_csv(const std::string& path, const std::vector<Column>& extra) const {
@@ -121,15 +132,22 @@ Trajectory simulate(const Model& model, const Eigen::VectorXd& x0, const InputLa
   traj.state_names = model.state_names();
   traj.input_names = model.input_names();
   const long steps = std::lround(options.t_final / options.dt);
-  traj.t.reserve(static_cast<size_t>(steps) + 1);
-  traj.x.reserve(static_cast<size_t>(steps) + 1);
-  traj.u.reserve(static_cast<size_t>(steps) + 1);
+  const size_t kept = options.keep_samples ? static_cast<size_t>(steps) + 1 : 1;
+  traj.t.reserve(kept);
+  traj.x.reserve(kept);
+  traj.u.reserve(kept);
   DormandPrince54 adaptive(options.adaptive);
   Eigen::VectorXd x = x0;
   const int theta = model.state_index("e0") >= 0 ? -1 : model.state_index("theta");
   for (long k = 0;; ++k) {
     const double t = static_cast<double>(k) * options.dt;
     const Eigen::VectorXd u = law(t, x);
+    if (options.on_sample) options.on_sample(t, x, u);
+    if (!options.keep_samples && k > 0) {
+      traj.t.clear();
+      traj.x.clear();
+      traj.u.clear();
+    }
     traj.t.push_back(t);
     traj.x.push_back(x);
     traj.u.push_back(u);

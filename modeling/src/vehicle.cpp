@@ -60,12 +60,21 @@ class Reader {
     throw InputError(where + ": " + field + ": " + what);
   }
 
+  // The name of a mapping key under `field`. YAML allows a list or a mapping as a key ("? [a]");
+  // no keelson field does.
+  std::string key(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsScalar())
+      fail(node, field.empty() ? "(top level)" : field,
+           "a key must be a plain name, not a list or mapping");
+    return node.Scalar();
+  }
+
   // Rejects keys of a map that are not in `allowed`.
   void check_keys(const YAML::Node& map, const std::string& field,
                   const std::vector<std::string>& allowed) const {
     if (!map.IsMap()) fail(map, field, "expected a mapping (key: value)");
     for (const auto& kv : map) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string key = this->key(kv.first, field);
       if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -262,7 +271,7 @@ void read_added_mass(const Reader& r, const YAML::Node& root, Vehicle& v) {
   if (!d) return;
   if (!d.IsMap()) r.fail(d, "added_mass.derivatives", "expected a mapping such as {Xudot: -0.93}");
   for (const auto& kv : d) {
-    const std::string name = kv.first.as<std::string>();
+    const std::string name = r.key(kv.first, "added_mass.derivatives");
     const auto index = added_mass_index(name);
     if (!index)
       r.fail(kv.first, "added_mass.derivatives." + name,
@@ -293,7 +302,7 @@ void read_coefficients(const Reader& r, const YAML::Node& root, Vehicle& v) {
   std::set<std::string> seen;
   for (const auto& kv : cs) {
     Coefficient c;
-    c.name = kv.first.as<std::string>();
+    c.name = r.key(kv.first, "hydrodynamics.coefficients");
     const std::string field = "hydrodynamics.coefficients." + c.name;
     if (!seen.insert(c.name).second) r.fail(kv.first, field, "coefficient listed twice");
     if (c.equation() < 0)
@@ -315,7 +324,7 @@ void read_inputs(const Reader& r, const YAML::Node& root, Vehicle& v) {
   if (!ins.IsMap()) r.fail(ins, "inputs", "expected a mapping of input names");
   for (const auto& kv : ins) {
     Input in;
-    in.name = kv.first.as<std::string>();
+    in.name = r.key(kv.first, "inputs");
     const std::string field = "inputs." + in.name;
     if (v.find_input(in.name)) r.fail(kv.first, field, "input listed twice");
     r.check_keys(kv.second, field, {"min", "max", "unit", "actuator"});

@@ -57,12 +57,19 @@ std::vector<double> equal_energy_frequencies(const WaveSpectrum& S, double lo, d
     const double w = lo + j * h;
     F[j + 1] = F[j] + h / 6.0 * (S.density(w) + 4.0 * S.density(w + 0.5 * h) + S.density(w + h));
   }
+  // A band far off the peak can hold no energy at all in double precision; the inversion below
+  // needs F.back() > 0 to find a cell for every target.
+  if (!(F.back() > 0.0)) {
+    throw InputError("sea: the spectrum has no energy between omega_min (" + std::to_string(lo) +
+                     ") and omega_max (" + std::to_string(hi) +
+                     ") [rad/s]; choose a band around the peak frequency");
+  }
   std::vector<double> omega;
   omega.reserve(n);
   for (int i = 0; i < n; ++i) {
     const double target = (i + 0.5) / n * F.back();
     const std::size_t j = std::upper_bound(F.begin(), F.end(), target) - F.begin() - 1;
-    omega.push_back(lo + (j + (target - F[j]) / (F[j + 1] - F[j])) * h);
+    omega.push_back(lo + (static_cast<double>(j) + (target - F[j]) / (F[j + 1] - F[j])) * h);
   }
   return omega;
 }
@@ -290,9 +297,9 @@ Eigen::RowVector4d PiersonMoskowitzFilter::C() const {
 // A P + P A' + B B' = 0 solved through (I (x) A + A (x) I) vec(P) = -vec(B B'); a 16x16 system
 // is too small to call for a Schur-based Lyapunov solver.
 double PiersonMoskowitzFilter::output_variance() const {
-  const Eigen::Matrix4d a = A(), I = Eigen::Matrix4d::Identity();
+  const Eigen::Matrix4d Af = A(), I = Eigen::Matrix4d::Identity();
   const Eigen::Matrix<double, 16, 16> L =
-      Eigen::kroneckerProduct(I, a) + Eigen::kroneckerProduct(a, I);
+      Eigen::kroneckerProduct(I, Af) + Eigen::kroneckerProduct(Af, I);
   const Eigen::Matrix4d BBt = B() * B().transpose();
   const Eigen::Matrix<double, 16, 1> p =
       L.fullPivLu().solve(-Eigen::Map<const Eigen::Matrix<double, 16, 1>>(BBt.data()));

@@ -1,10 +1,12 @@
-// Helpers shared by the synthesis sources (not installed): mode tests and number formatting.
+// Helpers shared by the synthesis sources (not installed): mode tests, number formatting and
+// the trapezoid error integrals of the PID tuning.
 #pragma once
 
 #include <algorithm>
 #include <complex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <Eigen/Dense>
 
@@ -30,6 +32,14 @@ inline double pbh_margin(const Eigen::MatrixXd& A, const Eigen::MatrixXd& BC,
   M << shifted, BC.cast<std::complex<double>>();  // the comma initialiser stacks by shape
   const double scale = std::max(1.0, M.norm());
   return Eigen::JacobiSVD<MatrixXcd>(M).singularValues().minCoeff() / scale;
+}
+
+// Trapezoid integral of t^power |e(t)| over the samples (power 0: IAE, 1: ITAE).
+inline double trapezoid_abs(const std::vector<double>& t, const std::vector<double>& e, int power) {
+  auto f = [&](size_t k) { return (power == 1 ? t[k] : 1.0) * std::abs(e[k]); };
+  double s = 0.0;
+  for (size_t k = 1; k < t.size(); ++k) s += 0.5 * (t[k] - t[k - 1]) * (f(k) + f(k - 1));
+  return s;
 }
 
 }  // namespace keelson::synthesis::internal

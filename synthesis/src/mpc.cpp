@@ -7,6 +7,7 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <utility>
 
 #include "keelson/common/error.hpp"
 #include "keelson/synthesis/mpc_sparse.hpp"
@@ -587,6 +588,22 @@ void MpcObserver::predict(const Eigen::VectorXd& u_applied) {
 
 nlohmann::json MpcObserver::to_json() const {
   return {{"A", mat(A_)}, {"B", mat(B_)}, {"C", mat(C_)}, {"L", mat(L_)}};
+}
+
+MpcObserver MpcObserver::from_matrices(int nx, Eigen::MatrixXd A, Eigen::MatrixXd B,
+                                       Eigen::MatrixXd C, Eigen::MatrixXd L) {
+  const Eigen::Index n = A.rows();
+  if (nx < 0 || nx > n || A.cols() != n || B.rows() != n || C.cols() != n || L.rows() != n ||
+      L.cols() != C.rows())
+    throw InputError("mpc observer: inconsistent sizes of A, B, C, L");
+  MpcObserver o;
+  o.nx_ = nx;
+  o.A_ = std::move(A);
+  o.B_ = std::move(B);
+  o.C_ = std::move(C);
+  o.L_ = std::move(L);
+  o.estimate_.setZero(n);
+  return o;
 }
 
 }  // namespace keelson::synthesis

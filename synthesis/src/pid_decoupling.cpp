@@ -1,4 +1,5 @@
-// Static decoupling and the relative gain array (pid_decoupling.hpp).
+// Static decoupling (inverse DC gain, ALIGN at a crossover) and the relative gain array
+// (pid_decoupling.hpp).
 #include "keelson/synthesis/pid_decoupling.hpp"
 
 #include <cmath>
@@ -6,6 +7,7 @@
 
 #include "keelson/common/error.hpp"
 #include "keelson/linearize/lti.hpp"
+#include "keelson/synthesis/robustness.hpp"
 
 namespace keelson::synthesis {
 
@@ -39,6 +41,60 @@ Eigen::MatrixXd static_decoupler(const StateSpace& G) {
         "): some output combination cannot be held at steady state; decouple at another "
         "frequency or pair fewer loops");
   return G0.inverse();
+}
+
+namespace {
+
+void require_square_continuous(const StateSpace& G, const std::string& what) {
+  G.validate(what + ": plant");
+  if (G.num_inputs() != G.num_outputs() || G.is_discrete())
+    throw InputError(what + ": the plant must be square and continuous, is " +
+                     std::to_string(G.num_outputs()) + "x" + std::to_string(G.num_inputs()));
+}
+
+}  // namespace
+
+Eigen::MatrixXd align(const Eigen::MatrixXcd& G, const Eigen::MatrixXd& reference) {
+  const Eigen::Index n = G.rows();
+  if (G.cols() != n || n == 0)
+    throw InputError("align: the matrix must be square, is " + std::to_string(G.rows()) + "x" +
+                     std::to_string(G.cols()));
+  if (reference.size() > 0 && (reference.rows() != n || reference.cols() != n))
+    throw InputError("align: the reference must have G's size");
+  Eigen::MatrixXd M(2 * n, n);
+  M << G.real(), G.imag();
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(M);
+  if (qr.rank() < n)
+    throw NumericalError(
+        "align: [Re G; Im G] is rank deficient, G has no real approximate inverse");
+  Eigen::MatrixXd W(n, n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    // Target e^{j theta} e_k = cos theta E.col(0) + sin theta E.col(1) in real coordinates.
+    Eigen::MatrixXd E = Eigen::MatrixXd::Zero(2 * n, 2);
+    E(k, 0) = 1.0;
+    E(n + k, 1) = 1.0;
+    const Eigen::MatrixXd X = qr.solve(E);  // least squares w for each of the two targets
+    const Eigen::MatrixXd R = E - M * X;    // residuals, linear in (cos theta, sin theta)
+    const Eigen::Matrix2d Q = R.transpose() * R;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(Q);
+    Eigen::Vector2d v = eig.eigenvectors().col(0);  // smallest eigenvalue: best unit phasor
+    Eigen::VectorXd w = X * v;
+    const bool flip = reference.size() > 0 ? w.dot(reference.col(k)) < 0.0 : v(0) < 0.0;
+    W.col(k) = flip ? Eigen::VectorXd(-w) : w;
+  }
+  return W;
+}
+
+Eigen::MatrixXd crossover_decoupler(const StateSpace& G, double w_c) {
+  require_square_continuous(G, "crossover_decoupler");
+  if (!(w_c > 0.0) || !std::isfinite(w_c))
+    throw InputError("crossover_decoupler: the crossover frequency w_c must be > 0 [rad/s]");
+  // ALIGN's columns change continuously with w; following them from four decades below w_c
+  // (nearly the DC inverse) fixes the sign of each the way the steady state does.
+  const std::vector<double> w = log_frequencies(1e-4 * w_c, w_c, 200);
+  Eigen::MatrixXd W = align(lti::freqresp(G, w.front()));
+  for (double x : w) W = align(lti::freqresp(G, x), W);
+  return W;
 }
 
 }  // namespace keelson::synthesis

@@ -8,6 +8,7 @@
 
 #include <nlopt.hpp>
 
+#include "internal.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/linearize/lti.hpp"
 #include "keelson/linearize/matrix_equations.hpp"
@@ -28,13 +29,7 @@ double plant_time_scale(const ProcessModel& p) {
   return std::max(t, 1e-3);
 }
 
-// Trapezoid integral of t^power |e(t)| over the samples (power 0: IAE, 1: ITAE).
-double trapezoid_abs(const std::vector<double>& t, const std::vector<double>& e, int power) {
-  auto f = [&](size_t k) { return (power == 1 ? t[k] : 1.0) * std::abs(e[k]); };
-  double s = 0.0;
-  for (size_t k = 1; k < t.size(); ++k) s += 0.5 * (t[k] - t[k - 1]) * (f(k) + f(k - 1));
-  return s;
-}
+using internal::trapezoid_abs;
 
 // The part of an evaluation the optimiser needs: everything but the refined peaks.
 struct FastEvaluation {

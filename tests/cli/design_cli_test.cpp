@@ -102,6 +102,18 @@ TEST_F(DesignCli, DefaultStudyIsStableAndItsTableIsRecomputedFromTheRuns) {
   keelson::testing::RunResults built;
   keelson::testing::build_and_run_selftest(out / "code" / "lqr-depth", "keelson_lqr_depth", built);
   keelson::testing::expect_selftest_passed(built, "keelson_lqr_depth");
+  // What is exported: LQR and MPC (with its observer and preview) on every loop. The MPC depth
+  // self-test (library MpcObserver + MpcController sequences replayed) passes too.
+  std::set<std::string> exported;
+  for (const json& e : summary["exports"])
+    if (e.contains("files"))
+      exported.insert(e["controller"].get<std::string>() + "-" + e["loop"].get<std::string>());
+  for (const char* kind : {"lqr", "mpc"})
+    for (const char* loop : {"depth", "heading", "speed"})
+      EXPECT_TRUE(exported.count(std::string(kind) + "-" + loop)) << kind << "-" << loop;
+  EXPECT_TRUE(fs::exists(out / "code" / "mpc-depth" / "keelson_mpc_depth.hpp"));
+  keelson::testing::build_and_run_selftest(out / "code" / "mpc-depth", "keelson_mpc_depth", built);
+  keelson::testing::expect_selftest_passed(built, "keelson_mpc_depth");
   // The report is an nbformat-4 notebook whose cells name the loops it plots.
   const json nb = json::parse(std::ifstream(out / "report.ipynb"));
   EXPECT_EQ(nb["nbformat"], 4);

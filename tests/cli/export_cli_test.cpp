@@ -83,7 +83,8 @@ TEST_F(ExportCli, BadInputExitsTwoAndWritesNothing) {
           "D row 1 has 1 entries, expected 2");
   refused(write("type.json", R"({"type":"fuzzy"})"), "", "unknown type 'fuzzy'");
   refused(write("mpc.json", R"({"type":"mpc"})"), "", "missing field 'Ts'");
-  refused(write("mpc2.json", R"({"type":"mpc","preview":true})"), "", "unknown field 'preview'");
+  refused(write("mpc2.json", R"({"type":"mpc","warm_start":true})"), "",
+          "unknown field 'warm_start'");
   refused(write("inf.json", R"({"A":[[1e999]],"B":[[1]],"C":[[1]],"D":[[1]],"Ts":0.1})"), "",
           "not valid JSON");
   refused(write("pi.json", kPi), "", "--Ts");

@@ -1,7 +1,9 @@
 // keelson tune-pid: the tuned loop against its M_S bound on a dense frequency grid evaluated here
 // from the returned gains (independent of the optimiser's grid and of loop_margins), the
 // controller file against the report, the REMUS 100 speed loop against its nonlinear
-// step-response spec, and the exit codes of bad (2) and infeasible (1) specs.
+// step-response spec, and the exit codes of bad (2) and infeasible (1) specs. Multi-loop with a
+// decoupler: sigma_max(S) recomputed here from the plant's transfer functions and the returned
+// gains and W; a cascade: the outer loop's M_S recomputed from both PIDs in closed form.
 #include <unistd.h>
 
 #include <cmath>
@@ -108,6 +110,172 @@ TEST_F(TunePidCli, InfeasibleBoundIsExitOneAndBadKeysExitTwo) {
   const CliResult no_loops = run_cli("tune-pid " + write("c.yaml", "plant: g.json\n"));
   EXPECT_EQ(no_loops.exit_code, 2) << no_loops.err;
   EXPECT_NE(no_loops.err.find("loops"), std::string::npos) << no_loops.err;
+}
+
+// A 2x2 plant G = M diag(1/(s+1)^2, 1/(2s+1)^2), M = [[1, 0.8], [0.6, 1]] (lambda_11 = 1.92):
+// the static decoupler M^-1 decouples it at DC only.
+constexpr const char* kCoupledPlant = R"(plant:
+  A: [[-1, 0, 0, 0], [1, -1, 0, 0], [0, 0, -0.5, 0], [0, 0, 0.5, -0.5]]
+  B: [[1, 0], [0, 0], [0, 0.5], [0, 0]]
+  C: [[0, 1, 0, 0.8], [0, 0.6, 0, 1]]
+  D: [[0, 0], [0, 0]]
+  inputs: [u1, u2]
+  outputs: [y1, y2]
+loops:
+  - {name: one, measurement: y1, actuator: u1}
+  - {name: two, measurement: y2, actuator: u2}
+)";
+
+std::string mimo_spec(const std::string& mimo) {
+  return "Ts: 0.05\n" + std::string(kCoupledPlant) + "mimo:\n" + mimo;
+}
+
+// sigma_max(S) of the loop G(jw) W C(jw), G with the hold e^{-s Ts/2} (2nd-order Pade) on each
+// input, on a 20 000-point grid.
+double mimo_peak(const json& j) {
+  const json& W = j["mimo"]["decoupler"];
+  double peak = 0.0;
+  for (int k = 0; k <= 20000; ++k) {
+    const double w = std::pow(10.0, -3.0 + 5.0 * k / 20000.0);
+    const Complex s(0.0, w), x = s * 0.025;
+    const Complex hold = (1.0 - x / 2.0 + x * x / 12.0) / (1.0 + x / 2.0 + x * x / 12.0);
+    const Complex a = hold / ((s + 1.0) * (s + 1.0)),
+                  b = hold / ((2.0 * s + 1.0) * (2.0 * s + 1.0));
+    Complex G[2][2] = {{a, 0.8 * b}, {0.6 * a, b}}, C[2], L[2][2];
+    for (int i = 0; i < 2; ++i) {
+      const json& g = j["loops"][i]["gains"];
+      const double Kp = g["Kp"], Ki = g["Ki"], Kd = g["Kd"], Tf = g["Tf"];
+      C[i] = Kp + Ki / s + (Kd != 0.0 ? Kd * s / (Tf * s + 1.0) : 0.0);
+    }
+    for (int r = 0; r < 2; ++r)
+      for (int c = 0; c < 2; ++c)
+        L[r][c] = (G[r][0] * W[0][c].get<double>() + G[r][1] * W[1][c].get<double>()) * C[c];
+    // S = (I + L)^-1; sigma_max of a 2x2 from its Frobenius norm and determinant.
+    const Complex d = (1.0 + L[0][0]) * (1.0 + L[1][1]) - L[0][1] * L[1][0];
+    const Complex S[2][2] = {{(1.0 + L[1][1]) / d, -L[0][1] / d},
+                             {-L[1][0] / d, (1.0 + L[0][0]) / d}};
+    double f2 = 0.0;
+    for (const auto& row : S)
+      for (const Complex& e : row) f2 += std::norm(e);
+    const double det = std::abs(S[0][0] * S[1][1] - S[0][1] * S[1][0]);
+    peak =
+        std::max(peak, std::sqrt(0.5 * (f2 + std::sqrt(std::max(f2 * f2 - 4.0 * det * det, 0.0)))));
+  }
+  return peak;
+}
+
+TEST_F(TunePidCli, JointDecouplerMeetsTheMimoPeakAndBeatsNoneAndStatic) {
+  const std::string common =
+      "  structure: PI\n  max_peak_sensitivity: 1.5\n  setpoint_weight: 1\n  load_weight: 0\n"
+      "  local_evaluations: 200\n";
+  const std::string out = (dir_ / "k.json").string();
+  const json joint = run_json(
+      "tune-pid " + write("j.yaml", mimo_spec("  decoupler: joint\n" + common)) + " --out " + out);
+  const json none =
+      run_json("tune-pid " + write("n.yaml", mimo_spec("  decoupler: none\n" + common)));
+  const json fixed =
+      run_json("tune-pid " + write("s.yaml", mimo_spec("  decoupler: static\n" + common)));
+  for (const json* j : {&joint, &none, &fixed}) {
+    const double peak = mimo_peak(*j);
+    EXPECT_LE(peak, 1.5 * (1.0 + 1e-3)) << (*j)["mimo"];
+    EXPECT_NEAR(peak, (*j)["mimo"]["sigma_max_S"].get<double>(), 2e-3 * peak);
+  }
+  EXPECT_LE(joint["mimo"]["objective"].get<double>(), none["mimo"]["objective"].get<double>());
+  EXPECT_LE(joint["mimo"]["objective"].get<double>(), fixed["mimo"]["objective"].get<double>());
+  const json& rga = joint["loops"][0]["rga_number_at_crossover"];
+  EXPECT_LT(rga["with_decoupler"].get<double>(), rga["without_decoupler"].get<double>()) << rga;
+  // The controller the library reads carries W; without a decoupler it has none.
+  std::ifstream in(out);
+  const json controller = json::parse(in);
+  EXPECT_EQ(controller, joint["controller"]);
+  EXPECT_EQ(controller["decoupler"], joint["mimo"]["decoupler"]);
+  EXPECT_EQ(controller["actuators"], json({"u1", "u2"}));
+  EXPECT_TRUE(none["controller"]["decoupler"].is_null());
+}
+
+TEST_F(TunePidCli, BadMimoSpecsNameTheFieldAndInfeasibleBoundsExitOne) {
+  auto expect_error = [&](const std::string& name, const std::string& spec, int code,
+                          const std::string& field) {
+    const CliResult r = run_cli("tune-pid " + write(name, spec));
+    EXPECT_EQ(r.exit_code, code) << r.err;
+    EXPECT_NE(r.err.find(field), std::string::npos) << r.err;
+  };
+  expect_error("a.yaml", mimo_spec("  decoupler: dynamic\n"), 2, "mimo.decoupler");
+  expect_error("b.yaml", mimo_spec("  decoupler: crossover\n"), 2, "mimo.w_c");
+  expect_error("c.yaml", mimo_spec("  decoupler: static\n  w_c: 1\n"), 2, "mimo.w_c");
+  expect_error("d.yaml", mimo_spec("  decoupler: crossover\n  w_c: -1\n"), 2, "mimo.w_c");
+  expect_error("e.yaml", mimo_spec("  objective: ISE\n"), 2, "mimo.objective");
+  std::string per_loop = mimo_spec("  decoupler: none\n");
+  per_loop.replace(per_loop.find("actuator: u2}"), 13, "actuator: u2, max_peak_sensitivity: 2}");
+  expect_error("f.yaml", per_loop, 2, "max_peak_sensitivity");
+  std::string shared = mimo_spec("  decoupler: none\n");
+  shared.replace(shared.find("actuator: u2}"), 13, "actuator: u1}");
+  expect_error("g.yaml", shared, 2, "loops[1]");
+  expect_error("h.yaml", mimo_spec("  max_peak_sensitivity: 0.9\n"), 1, "infeasible");
+}
+
+TEST_F(TunePidCli, CascadeOuterLoopMeetsItsBoundWithTheInnerClosed) {
+  // u -> q = 1/(s+1) u (inner), theta' = q (outer, an integrator behind the inner lag).
+  const std::string spec = R"(Ts: 0.05
+plant:
+  A: [[-1, 0], [1, 0]]
+  B: [[1], [0]]
+  C: [[1, 0], [0, 1]]
+  D: [[0], [0]]
+  inputs: [u]
+  outputs: [q, theta]
+loops:
+  - name: pitch
+    measurement: theta
+    inner: q
+    inner_structure: PI
+    inner_max_peak_sensitivity: 1.3
+    inner_limit: 0.5
+    structure: PI
+    max_peak_sensitivity: 1.4
+    global_evaluations: 200
+    local_evaluations: 100
+)";
+  const std::string out = (dir_ / "c.json").string();
+  const json j = run_json("tune-pid " + write("c.yaml", spec) + " --out " + out);
+  const json& l = j["loops"][0];
+  const json& c = j["controller"];
+  EXPECT_EQ(c["type"], "pid_cascade");
+  EXPECT_EQ(c["outer"]["loops"][0]["output"], c["inner"]["loops"][0]["reference"]);
+  EXPECT_EQ(c["outer"]["loops"][0]["u_max"].get<double>(), 0.5);
+  EXPECT_EQ(c["inner"]["loops"][0]["Kp"], l["inner_gains"]["Kp"]);
+  EXPECT_EQ(c["outer"]["loops"][0]["Ki"], l["gains"]["Ki"]);
+  std::ifstream in(out);
+  EXPECT_EQ(json::parse(in), c);
+  // Outer plant r_q -> theta: (1/s) G_i C_r/(1 + G_i C_y), G_i = hold/(s+1), C_r = Kp + Ki/s
+  // (b = 1, c = 0), C_y the full inner PID; the outer loop's M_S on a dense grid.
+  const json &gi = l["inner_gains"], &go = l["gains"];
+  double inner_peak = 0.0, outer_peak = 0.0;
+  for (int k = 0; k <= 200000; ++k) {
+    const double w = std::pow(10.0, -3.0 + 6.0 * k / 200000.0);
+    const Complex s(0.0, w), x = s * 0.025;
+    const Complex Gi = (1.0 - x / 2.0 + x * x / 12.0) / (1.0 + x / 2.0 + x * x / 12.0) / (s + 1.0);
+    const Complex Cr = gi["Kp"].get<double>() + gi["Ki"].get<double>() / s;
+    const Complex Cy = Cr + gi["Kd"].get<double>() * s / (gi["Tf"].get<double>() * s + 1.0);
+    const Complex Po = Gi * Cr / (1.0 + Gi * Cy) / s;
+    const Complex Co = go["Kp"].get<double>() + go["Ki"].get<double>() / s +
+                       go["Kd"].get<double>() * s / (go["Tf"].get<double>() * s + 1.0);
+    inner_peak = std::max(inner_peak, 1.0 / std::abs(1.0 + Gi * Cy));
+    outer_peak = std::max(outer_peak, 1.0 / std::abs(1.0 + Po * Co));
+  }
+  EXPECT_LE(inner_peak, 1.3 * (1.0 + 1e-6));
+  EXPECT_LE(outer_peak, 1.4 * (1.0 + 1e-6));
+  EXPECT_NEAR(l["margins"]["M_S"].get<double>(), outer_peak, 1e-4);
+  // A cascade next to another loop, or cascade keys without inner:, are refused.
+  const std::string two = spec + "  - name: other\n    measurement: q\n";
+  const CliResult r = run_cli("tune-pid " + write("t.yaml", two));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("loops[0].inner"), std::string::npos) << r.err;
+  std::string no_inner = spec;
+  no_inner.replace(no_inner.find("    inner: q\n"), 13, "");
+  const CliResult r2 = run_cli("tune-pid " + write("u.yaml", no_inner));
+  EXPECT_EQ(r2.exit_code, 2) << r2.err;
+  EXPECT_NE(r2.err.find("inner_structure"), std::string::npos) << r2.err;
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/export/export.hpp"
 #include "keelson/synthesis/lqr.hpp"
+#include "keelson/verification/controllers.hpp"
 #include "synthesis/mpc_test_models.hpp"
 
 namespace keelson::exporting {
@@ -68,6 +69,25 @@ synthesis::MpcSpec rich_spec() {
 
 json file_of(const synthesis::MpcSpec& s) {
   return synthesis::MpcController::design(s).to_json();
+}
+
+// As `keelson design` writes its depth MPC (cli/design_mpc.cpp): a state disturbance per state,
+// the reference previewed over the horizon and the offset-free observer measuring every state
+// (its default noises).
+json design_file(int horizon = 40) {
+  synthesis::MpcSpec s = depth_spec();
+  s.horizon = horizon;
+  s.disturbance = synthesis::DisturbanceModel::State;
+  const synthesis::MpcController mpc = synthesis::MpcController::design(s);
+  const int n = 4;
+  VectorXd process(2 * n);
+  process << VectorXd::Constant(n, 1e-6), VectorXd::Constant(n, 1e-8);
+  const synthesis::MpcObserver o = synthesis::MpcObserver::design(
+      mpc, process, VectorXd::Constant(n, 1e-8), MatrixXd::Identity(n, n));
+  json j = mpc.to_json();
+  j["preview"] = horizon;
+  j["observer"] = o.to_json();
+  return j;
 }
 
 ExportOptions named(const std::string& ns) {
@@ -156,6 +176,64 @@ TEST(MpcExport, ReferenceHoldsOnNonFiniteInputAndReportsTheIterationCap) {
   EXPECT_EQ(capped.iterations(), 1);
 }
 
+TEST(MpcExport, ObserverLoopIsTheDesignsClosedLoopController) {
+  // Oracle: verification::ModelPredictive, the controller `keelson design` simulates, built from
+  // the designed MPC and observer in memory; the reference built from the file read back must
+  // give the same moves, bit for bit, on a preview with ramps and a disturbed plant.
+  const json file = design_file(20);
+  synthesis::MpcSpec s = depth_spec();
+  s.horizon = 20;
+  s.disturbance = synthesis::DisturbanceModel::State;
+  const synthesis::MpcController mpc = synthesis::MpcController::design(s);
+  VectorXd process(8);
+  process << VectorXd::Constant(4, 1e-6), VectorXd::Constant(4, 1e-8);
+  verification::ClosedLoopSetup setup;
+  setup.measured = {"w", "q", "theta", "z"};
+  setup.tracked = {"z"};
+  setup.commanded = {"delta_s"};
+  verification::ModelPredictive library(
+      mpc, setup, true,
+      synthesis::MpcObserver::design(mpc, process, VectorXd::Constant(4, 1e-8),
+                                     MatrixXd::Identity(4, 4)));
+  const MpcLoop loop = read_mpc_loop(json::parse(file.dump()), "f");
+  EXPECT_EQ(loop.preview, 20);
+  ASSERT_TRUE(loop.observer.has_value());
+  MpcReference ref(loop);
+  const StateSpace& p = mpc.spec().plant;
+  VectorXd x = (VectorXd(4) << 0.0, 0.0, 0.0, 0.5).finished();
+  const VectorXd d = (VectorXd(4) << 0.001, 0.0, 0.0, -0.002).finished();  // plant mismatch
+  auto r_at = [](int t) { return VectorXd::Constant(1, std::min(3.0, 0.02 * t)); };
+  for (int k = 0; k < 1200; ++k) {
+    std::vector<VectorXd> future;
+    VectorXd preview(20);
+    for (int j = 0; j <= 20; ++j) future.push_back(r_at(k + j));
+    for (int j = 1; j <= 20; ++j) preview[j - 1] = r_at(k + j)[0];
+    const VectorXd a = library.step_with_preview(future, x), b = ref.step(x, preview);
+    ASSERT_EQ(a[0], b[0]) << k;
+    ASSERT_EQ(ref.status() & ~kStatusMaxIterations, 0u) << k;
+    x = p.A * x + p.B * a + d;
+  }
+  // Offset-free (Pannocchia & Rawlings 2003): under the constant mismatch d the depth settles on
+  // the held reference.
+  EXPECT_NEAR(x[3], 3.0, 1e-6);
+}
+
+TEST(MpcExport, ObserverHoldsOnNonFiniteMeasurementAndPredictsWithTheHeldOutput) {
+  MpcReference ref(read_mpc_loop(design_file(10), "f"));
+  const VectorXd y = (VectorXd(4) << 0.0, 0.0, 0.0, 1.0).finished(), r = VectorXd::Zero(10);
+  const VectorXd u1 = ref.step(y, r);
+  EXPECT_EQ(ref.status(), 0u);
+  EXPECT_NE(u1[0], 0.0);  // 1 m off the reference: the MPC moves the fin
+  VectorXd bad = y;
+  bad[1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(ref.step(bad, r), u1);
+  EXPECT_EQ(ref.status(), kStatusNonFiniteInput);
+  // Before any finite measurement there is no estimate: held at the initial output.
+  MpcReference fresh(read_mpc_loop(design_file(10), "f"));
+  EXPECT_EQ(fresh.step(bad, r)[0], 0.0);
+  EXPECT_EQ(fresh.status(), kStatusNonFiniteInput);
+}
+
 TEST(MpcExport, BadFilesAndOptionsAreRefusedNamingTheField) {
   const json good = file_of(depth_spec());
   auto refused = [&](json j, const std::string& message, const ExportOptions& o = named("m")) {
@@ -196,6 +274,42 @@ TEST(MpcExport, BadFilesAndOptionsAreRefusedNamingTheField) {
   o = named("m");
   o.u_max["delta_s"] = 0.1;
   refused(good, "--u-min/--u-max do not apply", o);
+  // The loop fields of `keelson design`.
+  const json loop = design_file(10);
+  j = loop;
+  j["preview"] = 3;
+  refused(j, "mpc.json: preview must be 0 (reference held) or the horizon 10");
+  j = loop;
+  j["preview"] = "yes";
+  refused(j, "mpc.json: preview must be an integer");
+  j = loop;
+  j["observer"]["Q"] = 1;
+  refused(j, "mpc.json: observer: unknown field 'Q'");
+  j = loop;
+  j["observer"] = 1;
+  refused(j, "mpc.json: observer must be null or an object");
+  j = loop;
+  j["observer"].erase("L");
+  refused(j, "mpc.json: observer: missing field 'L'");
+  j = loop;
+  j["observer"]["A"][0][0] = j["observer"]["A"][0][0].get<double>() + 0.01;
+  refused(j, "mpc.json: observer.A is not the plant augmented");
+  j = loop;
+  j["observer"]["B"][0][0] = 1.0;
+  refused(j, "mpc.json: observer.B is not");
+  j = loop;
+  j["observer"]["C"][0].erase(0);
+  refused(j, "mpc.json: observer.C row 2 must be a list of 7 numbers");
+  j = loop;
+  j["observer"]["L"] = {{1.0}};
+  refused(j, "mpc.json: observer.L must be 8 x 4");
+  j = loop;
+  for (auto& row : j["observer"]["L"])
+    for (auto& v : row) v = 0.0;
+  refused(j, "mpc.json: observer.L: the filter error dynamics A (I - L C) are not stable");
+  j = loop;
+  j["observer"]["L"][2][1] = "x";
+  refused(j, "mpc.json: observer.L row 3 entry 2 must be a finite number");
 }
 
 TEST(MpcExport, ReportAndReproducibleOutput) {
@@ -213,6 +327,10 @@ TEST(MpcExport, ReportAndReproducibleOutput) {
 
 TEST(GeneratedMpc, DesignLikeDepthMpcReproducesTheLibrary) {
   testing::expect_exported_selftest_passes("mpc_depth", file_of(depth_spec()), named("mpc_depth"));
+}
+
+TEST(GeneratedMpc, DesignLoopWithObserverAndPreviewReproducesTheLibrary) {
+  testing::expect_exported_selftest_passes("mpc_observer", design_file(), named("mpc_observer"));
 }
 
 TEST(GeneratedMpc, EveryRowKindWithDisturbanceReproducesTheLibrary) {

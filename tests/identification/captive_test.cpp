@@ -46,13 +46,14 @@ std::vector<CaptiveSample> samples(const Model& model, int replicates, double no
   const auto matrix = test_matrix();
   // 2 % noise: relative to the rms of each force over the matrix.
   double rms_Y = 0, rms_N = 0;
+  const double n_conditions = static_cast<double>(matrix.size());
   for (const auto& c : matrix) {
     const double Y = Yvv * c.v * std::fabs(c.v) + Yuv * c.u * c.v + Yur * c.u * c.r +
                      Yrr * c.r * std::fabs(c.r) + Yuudr * c.u * c.u * c.delta_r;
     const double N = Nvv * c.v * std::fabs(c.v) + Nuv * c.u * c.v + Nur * c.u * c.r +
                      Nrr * c.r * std::fabs(c.r) + Nuudr * c.u * c.u * c.delta_r;
-    rms_Y += Y * Y / matrix.size();
-    rms_N += N * N / matrix.size();
+    rms_Y += Y * Y / n_conditions;
+    rms_N += N * N / n_conditions;
   }
   std::vector<CaptiveSample> out;
   for (int k = 0; k < replicates; ++k)

@@ -183,5 +183,33 @@ TEST(Preprocess, ResampleAndTrim) {
   }
 }
 
+// Fuzzing finding (docs/reliability.md): resampling a one-row record read past the end of the
+// time signal (an Eigen index assertion; undefined behaviour without it). Now it, and a grid too
+// large to allocate, are InputErrors naming the record.
+TEST(Preprocess, ResampleRefusesOneSampleAndHugeGrids) {
+  auto error_of = [](const Table& tab, double dt) {
+    try {
+      resample(tab, "t", dt);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  Table one;
+  one.source = "log.csv";
+  one.set("t", Eigen::VectorXd::Constant(1, 2.5));
+  one.set("a", Eigen::VectorXd::Constant(1, 1.0));
+  EXPECT_EQ(error_of(one, 0.5), "log.csv: resample needs at least 2 samples, the record has 1");
+  Table day;
+  day.source = "log.csv";
+  day.set("t", (Eigen::VectorXd(2) << 0.0, 86400.0).finished());
+  day.set("a", Eigen::VectorXd::Zero(2));
+  const std::string e = error_of(day, 1e-3);
+  EXPECT_NE(e.find("log.csv: resampling 86400 s at dt = 0.001 s gives more than"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(resample(day, "t", 3600.0).rows(), 25);  // 0, 1 h, ..., 24 h
+}
+
 }  // namespace
 }  // namespace keelson::identification

@@ -100,5 +100,22 @@ TEST_F(SpecPriors, BadUsesAreNamed) {
   EXPECT_FALSE(e.empty());
 }
 
+// Fuzzing finding (docs/reliability.md): a value of the wrong YAML kind (a word where a flag
+// belongs, a list where names or a mapping belong, a list as a key) escaped as yaml-cpp's
+// TypedBadConversion, which `keelson identify` reported as an internal error (exit 1). Each is
+// now an InputError naming the spec file, line and field (exit 2).
+TEST_F(SpecPriors, WrongKindsOfValueAreNamed) {
+  auto expect_named = [&](const std::string& extra, const std::string& fragment) {
+    const std::string e = error_of(extra);
+    EXPECT_NE(e.find(fragment), std::string::npos) << extra << " -> " << e;
+  };
+  expect_named("fix_unidentifiable: maybe\n",
+               "spec.yaml:6: fix_unidentifiable: expected true or false");
+  expect_named("bounds: [1, 2]\n", "spec.yaml:6: bounds: expected a mapping of names");
+  expect_named("priors: [1]\n", "spec.yaml:6: priors: expected a mapping of names");
+  expect_named("start: {[Yuv]: 1}\n",
+               "spec.yaml:6: start: a key must be a plain name, not a list or mapping");
+}
+
 }  // namespace
 }  // namespace keelson::identification

@@ -43,9 +43,15 @@ TEST(LtiJson, AcceptsTransferFunctionNumberAndDiagonalForms) {
   const StateSpace k = lti_from_json(json(3.5), "K");
   EXPECT_EQ(k.num_states(), 0);
   EXPECT_EQ(k.D(0, 0), 3.5);
-  // A number repeated on 3 channels.
+  // A number repeated on 3 channels. (Fuzzing finding, docs/reliability.md: building this
+  // diagonal copied rows of the gains' empty C matrices, undefined behaviour that UBSan reports,
+  // so this line fails in a sanitized build without the fix.)
   const StateSpace k3 = lti_from_json(json(2.0), "K", 3);
   EXPECT_EQ(k3.D, 2.0 * Eigen::MatrixXd::Identity(3, 3));
+  EXPECT_EQ(k3.num_states(), 0);
+  // A gain among the entries of a list: the same path.
+  const StateSpace k2 = lti_from_json(json::parse("[2.5, 4]"), "K");
+  EXPECT_EQ(k2.D, Eigen::Vector2d(2.5, 4.0).asDiagonal().toDenseMatrix());
   // A list: a diagonal weight.
   const StateSpace w = lti_from_json(json::parse(R"([{"num":[1],"den":[1,1]}, 4])"), "W");
   ASSERT_EQ(w.num_inputs(), 2);

@@ -56,6 +56,37 @@ TEST(Trim, UnreachableSpeedNamesTheConditionAndTheSaturatedInput) {
   }
 }
 
+// Hovering (issue 11): the neutrally buoyant submarine trims at zero speed with no thrust, and
+// its linear model there is finite with zero fin columns (lift ~ u^2: no authority at rest, which
+// the model must say rather than divide by u). Made 7 N buoyant (Prestero's REMUS 100 figures,
+// W = 299 N, B = 306 N, seed 002) no fin can hold it down at rest, and the trim names the heave
+// condition that fails.
+TEST(Trim, HoveringAtZeroSpeed) {
+  const Model sub = modeling::load_model("thune-submarine");
+  OperatingPoint op;
+  op.speed = 0.0;
+  op.depth = 20.0;
+  const TrimResult t = trim(sub, op);
+  EXPECT_LT(t.residual_norm, 1e-9);
+  EXPECT_NEAR(t.u[sub.input_index("n")], 0.0, 1e-6);
+  const StateSpace lin = linearize(sub, t);
+  ASSERT_TRUE(lin.A.allFinite());
+  ASSERT_TRUE(lin.B.allFinite());
+  for (const char* fin : {"delta_r", "delta_s", "delta_b"}) {
+    if (sub.input_index(fin) >= 0) {
+      EXPECT_LT(lin.B.col(sub.input_index(fin)).norm(), 1e-12) << fin;
+    }
+  }
+  modeling::Vehicle buoyant = modeling::load_vehicle("remus100");
+  buoyant.B = 306.0;
+  try {
+    trim(Model(buoyant), op);
+    FAIL() << "a buoyant REMUS 100 hovered";
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("w_dot = 0"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Trim, SteadyTurnAndFixedInputs) {
   const Model model = modeling::load_model("remus100");
   OperatingPoint op;

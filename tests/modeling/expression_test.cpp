@@ -99,6 +99,12 @@ TEST(Expression, ErrorsNameTheCause) {
   for (int i = 0; i < 40; ++i) deep = "u+(" + deep + ")";
   // Right-nested sums keep every left operand pending: rejected, not a stack overflow.
   expect_error(deep, "nested too deeply");
+  // Fuzzing finding (docs/reliability.md): deep parentheses or a long run of signs overflowed the
+  // recursive parser's stack; now they are an InputError naming the limit.
+  expect_error(std::string(100000, '(') + "u" + std::string(100000, ')'),
+               "nested too deeply (more than 64 levels");
+  expect_error(std::string(300000, '-') + "u", "nested too deeply (more than 64 levels");
+  EXPECT_NO_THROW(Expression(std::string(60, '(') + "u" + std::string(60, ')'), kSymbols, "x"));
 }
 
 TEST(Expression, ValidTermsParse) {

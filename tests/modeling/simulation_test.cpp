@@ -2,6 +2,7 @@
 // energy dissipation, currents, and the manoeuvres.
 #include <cmath>
 #include <random>
+#include <sstream>
 
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
@@ -104,6 +105,29 @@ hydrodynamics:
     Nr: {value: -10, term: "r"}
     Mqq: {value: -20, term: "q*abs(q)"}
 )yaml";
+
+// Streaming (on_sample, keep_samples = false) writes the same CSV, byte for byte, as the kept
+// trajectory, and keeps only the last sample in memory.
+TEST(Simulation, StreamedRunEqualsTheKeptTrajectory) {
+  const Model m = load_model("remus100");
+  SimulationOptions o;
+  o.t_final = 5.0;
+  o.dt = 0.01;
+  const Eigen::VectorXd u = m.input_vector({{"n", 1500}, {"delta_r", 0.1}});
+  const Eigen::VectorXd x0 = m.state_vector({{"u", 1.5}});
+  const Trajectory kept = simulate(m, x0, constant(u), o);
+  std::ostringstream streamed;
+  kept.write_csv_header(streamed);
+  o.keep_samples = false;
+  o.on_sample = [&](double t, const Eigen::VectorXd& x, const Eigen::VectorXd& uk) {
+    Trajectory::write_csv_row(streamed, t, x, uk);
+  };
+  const Trajectory last = simulate(m, x0, constant(u), o);
+  EXPECT_EQ(streamed.str(), kept.to_csv());
+  ASSERT_EQ(last.size(), 1u);
+  EXPECT_EQ(last.t[0], kept.t.back());
+  EXPECT_EQ(last.x[0], kept.x.back());
+}
 
 TEST(Simulation, EnergyDecaysWithoutThrustForAPassiveVehicle) {
   const Model m(parse_vehicle(kPassive, "passive"));

@@ -91,6 +91,23 @@ TEST(Vehicle, ErrorsNameFileLineAndField) {
                "hydrodynamics_typo: unknown key");
 }
 
+// Fuzzing finding (docs/reliability.md): YAML allows a list or a mapping as a key ("? [a]",
+// "{[a]: 1}"); reading it as a name threw yaml-cpp's TypedBadConversion, which the command
+// reported as an internal error. Every keyed section now names the file, line and section.
+TEST(Vehicle, ListOrMappingKeysAreNamedErrors) {
+  const std::string key = "a key must be a plain name, not a list or mapping";
+  expect_error("? [name, box]\n: 1\n" + std::string(kMinimal), "box.yaml:1: (top level): " + key);
+  expect_error(replace(kMinimal, "  m: 100", "  m: 100\n  ? {m: 1}\n  : 2"),
+               "box.yaml:4: mass: " + key);
+  expect_error(replace(kMinimal, "    Xuu:", "    ? [Xvv]\n    : {value: 1, term: v}\n    Xuu:"),
+               "box.yaml:7: hydrodynamics.coefficients: " + key);
+  expect_error(replace(kMinimal, "  delta_r:", "  [x]: {min: 0, max: 1}\n  delta_r:"),
+               "box.yaml:9: inputs: " + key);
+  expect_error(
+      replace(kMinimal, "name: box", "name: box\nadded_mass: {derivatives: {[Xudot]: -1}}"),
+      "box.yaml:2: added_mass.derivatives: " + key);
+}
+
 TEST(Vehicle, LoadReportsUnknownNamesAndFiles) {
   try {
     load_vehicle("/nonexistent/sub.yaml");

@@ -141,8 +141,8 @@ TEST(LongCrestedSea, EqualEnergyBinsCarryTheBandEnergy) {
   // linear interpolation in the tabulated cumulative).
   const double E = 0.999 * S.variance(), F_lo = 5e-4 * S.variance();
   for (std::size_t i = 0; i < sea.components().size(); ++i) {
-    EXPECT_NEAR(S.cumulative(sea.components()[i].omega), F_lo + (i + 0.5) * E / 100.0,
-                1e-7 * S.variance());
+    EXPECT_NEAR(S.cumulative(sea.components()[i].omega),
+                F_lo + (static_cast<double>(i) + 0.5) * E / 100.0, 1e-7 * S.variance());
   }
   for (std::size_t i = 0; i + 1 < sea.components().size(); ++i) {
     const WaveComponent& c = sea.components()[i];
@@ -156,6 +156,17 @@ TEST(LongCrestedSea, EqualEnergyBinsCarryTheBandEnergy) {
   const LongCrestedSea spaced(S, options);
   EXPECT_NEAR(spaced.discrete_variance(), S.cumulative(3.0) - S.cumulative(0.2),
               0.01 * S.variance());
+}
+
+// Below 0.01 rad/s the PM density exp(-B / w^4) / w^5 (B = 3.11 / h13^2) underflows to zero:
+// equal-energy spacing has no energy to divide and must say so (it read past its table before).
+TEST(LongCrestedSea, BandWithoutEnergyIsAnInputError) {
+  const WaveSpectrum S = WaveSpectrum::pierson_moskowitz(3.0);
+  EXPECT_EQ(S.density(0.01), 0.0);
+  SeaOptions options;
+  options.omega_min = 1e-3;
+  options.omega_max = 1e-2;
+  EXPECT_THROW(LongCrestedSea(S, options), InputError);
 }
 
 TEST(LongCrestedSea, SameSeedRepeatsOtherSeedDiffers) {

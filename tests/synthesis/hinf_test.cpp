@@ -47,6 +47,25 @@ TEST(Mixsyn, SkogestadPostlethwaiteExample211) {
   EXPECT_EQ(d.controller.num_outputs(), 1);
 }
 
+// The same plant in coordinates x = T x_b, T = diag(1e-3, 1, 1e3): entries of A_b from 1e-6 to
+// 1e6, the transfer function and hence gamma unchanged (the oracle is the well scaled design).
+TEST(Mixsyn, BadlyScaledRealisationGivesTheSameGamma) {
+  const StateSpace G = sp_plant();
+  const Eigen::Vector3d t(1e-3, 1.0, 1e3);
+  StateSpace Gb = G;
+  Gb.A = t.cwiseInverse().asDiagonal() * G.A * t.asDiagonal();
+  Gb.B = t.cwiseInverse().asDiagonal() * G.B;
+  Gb.C = G.C * t.asDiagonal();
+  ASSERT_GT(Gb.A.cwiseAbs().maxCoeff(), 1e5);
+  const StateSpace Ws = performance_weight(1.5, 10.0, 1e-4);
+  const StateSpace Wu = one();
+  const HinfDesign reference = mixsyn(G, &Ws, &Wu, nullptr);
+  const HinfDesign d = mixsyn(Gb, &Ws, &Wu, nullptr);
+  EXPECT_NEAR(d.gamma, reference.gamma, 1e-5 * reference.gamma);
+  EXPECT_TRUE(lti::is_stable(d.closed_loop));
+  EXPECT_NEAR(sweep_norm(d.closed_loop), d.gamma, 1e-6 * d.gamma);
+}
+
 TEST(Mixsyn, GammaDecreasesAsThePerformanceWeightIsRelaxed) {
   const StateSpace Wu = one();
   double previous = std::numeric_limits<double>::infinity();

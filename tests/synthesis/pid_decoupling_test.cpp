@@ -1,10 +1,16 @@
 // Static decoupling against the Wood-Berry column (Wood & Berry 1973): its steady-state RGA
 // element lambda_11 = 1/(1 - g12 g21/(g11 g22)) = 2.01 (the value quoted by Skogestad &
 // Postlethwaite 2005, sec. 3.4), the inverse DC gain making G(0) W the identity, and the RGA
-// number of G W below that of G over the loops' bandwidth.
+// number of G W below that of G over the loops' bandwidth. ALIGN against its closed-form cases
+// (real G, real times a phasor) and a brute-force search over the target phase; multi-loop
+// tuning against MIMO peaks recomputed here on a dense grid from the returned gains.
 #include "keelson/synthesis/pid_decoupling.hpp"
 
+#include <chrono>
 #include <cmath>
+#include <complex>
+
+#include <iostream>
 
 #include <gtest/gtest.h>
 
@@ -82,6 +88,144 @@ TEST(StaticDecoupler, IntegratingOrSingularPlantsAreNumericalErrors) {
   rank1 << 1.0, 2.0, 2.0, 4.0;
   EXPECT_THROW(static_decoupler(StateSpace::gain(rank1)), NumericalError);
   EXPECT_THROW(static_decoupler(StateSpace::gain(Eigen::MatrixXd::Ones(2, 3))), InputError);
+}
+
+TEST(Align, RealMatrixGivesTheInverseAndAPhasorTimesRealIsRecovered) {
+  Eigen::Matrix3d G0;
+  G0 << 2.0, -1.0, 0.5, 0.3, 1.5, -0.7, -0.4, 0.2, 1.1;
+  const Eigen::Matrix3d inv = G0.inverse();
+  EXPECT_LT((align(G0.cast<std::complex<double>>()) - inv).norm(), 1e-12);
+  const std::complex<double> lag = std::polar(1.0, -0.7), big_lag = std::polar(1.0, -2.5);
+  EXPECT_LT((align(lag * G0.cast<std::complex<double>>()) - inv).norm(), 1e-10);
+  // A lag beyond 90 deg: the sign is free; the reference (or cos theta >= 0) picks it.
+  EXPECT_LT((align(big_lag * G0.cast<std::complex<double>>(), inv) - inv).norm(), 1e-10);
+  EXPECT_LT((align(big_lag * G0.cast<std::complex<double>>()) + inv).norm(), 1e-10);
+}
+
+TEST(Align, EachColumnIsTheBestOverEveryTargetPhase) {
+  // Brute force: for each target phase theta the real least squares min ||G w - e^{j theta}
+  // e_k||, minimised over 20 000 phases; ALIGN's column must reach that minimum.
+  Eigen::Matrix2cd G;
+  G << std::complex<double>(1.0, -2.0), std::complex<double>(0.5, 0.8),
+      std::complex<double>(-0.3, 0.4), std::complex<double>(2.0, -0.5);
+  const Eigen::Matrix2d W = align(G);
+  Eigen::Matrix<double, 4, 2> M;
+  M << G.real(), G.imag();
+  for (int k = 0; k < 2; ++k) {
+    double brute = 1e300;
+    for (int i = 0; i < 20000; ++i) {
+      const double theta = 2.0 * M_PI * i / 20000.0;
+      Eigen::Vector4d t = Eigen::Vector4d::Zero();
+      t(k) = std::cos(theta);
+      t(2 + k) = std::sin(theta);
+      const Eigen::Vector2d w = M.colPivHouseholderQr().solve(t);
+      brute = std::min(brute, (M * w - t).squaredNorm());
+    }
+    const Eigen::Vector2cd z = G * W.col(k).cast<std::complex<double>>();
+    const double residual = std::norm(z(1 - k)) + std::pow(std::abs(z(k)) - 1.0, 2);
+    EXPECT_NEAR(residual, brute, 1e-7) << "column " << k;
+  }
+}
+
+TEST(CrossoverDecoupler, TendsToTheDcInverseAndReducesTheInteractionAtCrossover) {
+  const StateSpace G = wood_berry();
+  const Eigen::MatrixXd W0 = static_decoupler(G);
+  EXPECT_LT((crossover_decoupler(G, 1e-7) - W0).norm(), 1e-5 * W0.norm());
+  for (double w_c : {0.1, 0.3}) {
+    const Eigen::MatrixXd W = crossover_decoupler(G, w_c);
+    const Eigen::MatrixXcd Gw = lti::freqresp(G, w_c);
+    EXPECT_LT(rga_number(Gw * W), rga_number(Gw)) << "w_c = " << w_c;
+    EXPECT_LT(rga_number(Gw * W), rga_number(Gw * W0)) << "w_c = " << w_c;
+    // The signs followed from w = 0: each decoupled loop keeps a positive steady-state gain.
+    const Eigen::MatrixXd dc = lti::dc_gain(G) * W;
+    EXPECT_GT(dc(0, 0), 0.0);
+    EXPECT_GT(dc(1, 1), 0.0);
+  }
+  EXPECT_THROW(crossover_decoupler(G, 0.0), InputError);
+}
+
+// sigma_max(S) and sigma_max(T) peaks of the loop G W C on a 20 000-point grid, C(jw) written
+// out here from the gains (independent of the library's grids and controller realisation).
+std::pair<double, double> dense_peaks(const StateSpace& G, const MultiloopPidResult& r) {
+  double s_peak = 0.0, t_peak = 0.0;
+  for (double w : log_frequencies(1e-5, 1e2, 20000)) {
+    const std::complex<double> s(0.0, w);
+    Eigen::Matrix2cd C = Eigen::Matrix2cd::Zero();
+    for (int i = 0; i < 2; ++i) {
+      const Pid& p = r.pids[size_t(i)];
+      C(i, i) = p.Kp + p.Ki / s + p.Kd * s / (p.Tf * s + 1.0);
+    }
+    const Eigen::Matrix2cd L = lti::freqresp(G, w) * r.decoupler.cast<std::complex<double>>() * C;
+    const Eigen::Matrix2cd S = (Eigen::Matrix2cd::Identity() + L).inverse();
+    s_peak = std::max(s_peak, Eigen::JacobiSVD<Eigen::Matrix2cd>(S).singularValues()(0));
+    t_peak = std::max(t_peak, Eigen::JacobiSVD<Eigen::Matrix2cd>(L * S).singularValues()(0));
+  }
+  return {s_peak, t_peak};
+}
+
+// The frequency where |L_11| = |(G W)_11 C_1| crosses 1 (first, by a scan and bisection).
+double loop_crossover(const StateSpace& G, const MultiloopPidResult& r) {
+  auto gain = [&](double w) {
+    const std::complex<double> s(0.0, w);
+    const Pid& p = r.pids[0];
+    const std::complex<double> c = p.Kp + p.Ki / s + p.Kd * s / (p.Tf * s + 1.0);
+    return std::abs((lti::freqresp(G, w) * r.decoupler)(0, 0) * c) - 1.0;
+  };
+  const std::vector<double> w = log_frequencies(1e-4, 10.0, 2000);
+  for (size_t k = 1; k < w.size(); ++k)
+    if (gain(w[k - 1]) > 0.0 && gain(w[k]) <= 0.0) {
+      double lo = w[k - 1], hi = w[k];
+      for (int i = 0; i < 60; ++i) (gain(0.5 * (lo + hi)) > 0.0 ? lo : hi) = 0.5 * (lo + hi);
+      return lo;
+    }
+  ADD_FAILURE() << "no gain crossover";
+  return 1.0;
+}
+
+TEST(MultiloopPid, JointDecouplerBeatsNoneAndStaticAtTheSameMimoPeakBound) {
+  const StateSpace G = wood_berry();
+  MultiloopPidOptions o{.structure = PidStructure::PI,
+                        .max_peak_sensitivity = 1.6,
+                        .load_weight = 0.0,
+                        .setpoint_weight = 1.0,
+                        .samples = 600,
+                        .frequencies = 200,
+                        .local_evaluations = 150};
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(2, 2), W0 = static_decoupler(G);
+  const MultiloopPidResult none = tune_multiloop_pid(G, I, o);
+  const MultiloopPidResult fixed = tune_multiloop_pid(G, W0, o);
+  o.tune_decoupler = true;
+  const auto t0 = std::chrono::steady_clock::now();
+  const MultiloopPidResult joint = tune_multiloop_pid(G, W0, o);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << "[ figures  ] objective none " << none.objective << ", static " << fixed.objective
+            << ", joint " << joint.objective << " (" << joint.evaluations << " evaluations, "
+            << seconds << " s); W = [" << joint.decoupler.row(0) << "; " << joint.decoupler.row(1)
+            << "]\n";
+  EXPECT_LE(joint.objective, none.objective);
+  EXPECT_LE(joint.objective, fixed.objective);
+  EXPECT_DOUBLE_EQ(joint.decoupler(0, 0), 1.0);
+  EXPECT_DOUBLE_EQ(joint.decoupler(1, 1), 1.0);
+  for (const MultiloopPidResult* r : {&none, &fixed, &joint}) {
+    const auto [S, T] = dense_peaks(G, *r);
+    EXPECT_LE(S, 1.6 * (1.0 + 1e-3));
+    EXPECT_NEAR(S, r->peak_sensitivity, 2e-3 * S);
+    EXPECT_NEAR(T, r->peak_complementary_sensitivity, 2e-3 * T);
+    EXPECT_TRUE(lti::is_stable(multiloop_closed_loop(G, r->pids, r->decoupler)));
+  }
+  const double w_c = loop_crossover(G, joint);
+  const Eigen::MatrixXcd Gw = lti::freqresp(G, w_c);
+  EXPECT_LT(rga_number(Gw * joint.decoupler), rga_number(Gw)) << "w_c = " << w_c;
+}
+
+TEST(MultiloopPid, InfeasibleBoundsAreNumericalErrors) {
+  const StateSpace G = wood_berry();
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(2, 2);
+  EXPECT_THROW(tune_multiloop_pid(G, I, {.max_peak_sensitivity = 1.0}), NumericalError);
+  EXPECT_THROW(tune_multiloop_pid(G, I, {.max_peak_complementary_sensitivity = 0.9}),
+               NumericalError);
+  EXPECT_THROW(tune_multiloop_pid(G, Eigen::MatrixXd::Identity(3, 3), {}), InputError);
 }
 
 }  // namespace

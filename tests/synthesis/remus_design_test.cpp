@@ -159,11 +159,9 @@ TEST(RemusHinf, DivingWithSeed004Weights) {
 // its pole at w_BT/A_T = 1e7 rad/s (realisation C ~ -1e11). Designed with W_T's low-frequency
 // limit (hinf.hpp, mixsyn) and verified with the exact one: the oracle is a frequency sweep of
 // || [W_S S; W_U K S; W_T T] (jw) || with the three weights in closed form and S, T from G and K.
-// DISABLED: mixsyn now solves this problem (no more "no controller up to gamma 1e8"), but the
-// verification on the exact W_T fails: lti::hinf_norm of the closed loop (poles from -4e-5 to
-// -1e7) throws from freqresp ("a pole at (or numerically at) 0"), its relative pole test being
-// scaled by the 1e7 pole. To do: compute the exact-W_T norm without that test (issue 5, item 2).
-TEST(RemusHinf, DISABLED_DivingWithAllThreeSeed004Weights) {
+// (The exact-W_T closed loop has poles from -4e-5 to -1e7 and (s I - A) at w = 0 an rcond near
+// 1e-14; freqresp answers such points on the balanced realisation, lti_analysis.cpp.)
+TEST(RemusHinf, DivingWithAllThreeSeed004Weights) {
   const StateSpace G = output(remus().diving, "z");
   const StateSpace Ws = performance_weight(5.0, 100.0, 1e-4);
   const StateSpace Wt = complementary_weight(5.0, 1000.0, 1e-4);

@@ -62,7 +62,10 @@ TEST(Dare, MatchesOctaveWithCrossTerm) {
 // x = T x_b with T = diag(t): A_b = T^-1 A T, B_b = T^-1 B, Q_b = T Q T, S_b = T S has the exact
 // solution X_b = T X T. With t from 1e-2 to 1e2 the entries of A_b span 1e-4 .. 1e4.
 struct BadlyScaled {
-  Eigen::VectorXd t = (Eigen::VectorXd(4) << 1e-2, 1e-1, 1e1, 1e2).finished();
+  Eigen::VectorXd t;
+  explicit BadlyScaled(double decade = 2.0)
+      : t((Eigen::VectorXd(4) << std::pow(10.0, -decade), 1e-1, 1e1, std::pow(10.0, decade))
+              .finished()) {}
   Fixture f;
   MatrixXd A() const { return t.cwiseInverse().asDiagonal() * f.A * t.asDiagonal(); }
   MatrixXd B() const { return t.cwiseInverse().asDiagonal() * f.B; }
@@ -88,6 +91,20 @@ TEST(Dare, BadlyScaledProblemKeepsAllDigits) {
   const auto ric = dare(b.A(), b.B(), b.Q(), b.f.R, b.S());
   EXPECT_LT(ric.relative_residual, 1e-10);
   EXPECT_LT(b.error(ric.X, kOctaveDareX), 1e-12);
+}
+
+// The reliability issue's range: t from 1e-3 to 1e3, entries of A_b from 1e-6 to 1e6. The
+// solution's entries span 12 decades; each keeps its digits relative to its own scale.
+TEST(Riccati, SixDecadeScalingKeepsTheDigitsOfEveryEntry) {
+  const BadlyScaled b(3.0);
+  ASSERT_NEAR(b.A()(0, 3), 0.2e6, 1e-6);  // A(0, 3) t_3 / t_0
+  ASSERT_NEAR(b.A()(3, 0), 0.2e-6, 1e-20);
+  const auto ric = care(b.A(), b.B(), b.Q(), b.f.R, b.S());
+  EXPECT_LT(ric.relative_residual, 1e-10);
+  EXPECT_LT(b.error(ric.X, kOctaveCareX), 1e-11);
+  const auto d = dare(b.A(), b.B(), b.Q(), b.f.R, b.S());
+  EXPECT_LT(d.relative_residual, 1e-10);
+  EXPECT_LT(b.error(d.X, kOctaveDareX), 1e-11);
 }
 
 TEST(Care, BadlyScaledWeightsAndRandomPlants) {

@@ -10,40 +10,64 @@
 #include <fstream>
 #include <string>
 #include <system_error>
+#include <utility>
 
 #include "keelson/common/error.hpp"
 
 namespace keelson {
 
+// A file written through stream() and moved into place by commit(). Destroyed without a commit
+// (an exception, an early return) it removes its temporary, and `path` stays as it was. For
+// outputs too long to hold in memory (a 1e6-step simulation streamed row by row).
+class AtomicFile {
+ public:
+  // Throws InputError if the folder cannot be created or the temporary cannot be opened.
+  explicit AtomicFile(std::filesystem::path path)
+      : path_(std::move(path)), tmp_(path_.string() + ".tmp-" + std::to_string(::getpid())) {
+    if (path_.has_parent_path()) {
+      std::error_code ec;
+      std::filesystem::create_directories(path_.parent_path(), ec);
+      if (ec)
+        throw InputError("cannot create folder '" + path_.parent_path().string() +
+                         "': " + ec.message());
+    }
+    out_.open(tmp_, std::ios::binary | std::ios::trunc);
+    if (!out_) throw InputError("cannot write '" + path_.string() + "'");
+  }
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  ~AtomicFile() {
+    if (committed_) return;
+    out_.close();
+    std::error_code ignored;
+    std::filesystem::remove(tmp_, ignored);
+  }
+
+  std::ostream& stream() { return out_; }
+
+  // Flushes and renames the temporary over `path`. Throws InputError (and removes the temporary)
+  // if a write failed (disk full) or the rename does.
+  void commit() {
+    out_.flush();
+    if (!out_) throw InputError("cannot write '" + path_.string() + "' (disk full?)");
+    out_.close();
+    std::error_code ec;
+    std::filesystem::rename(tmp_, path_, ec);
+    if (ec) throw InputError("cannot write '" + path_.string() + "': rename failed");
+    committed_ = true;
+  }
+
+ private:
+  std::filesystem::path path_, tmp_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
 // Writes `content` to `path` atomically. Throws InputError if the folder cannot be written.
 inline void write_file_atomically(const std::filesystem::path& path, const std::string& content) {
-  namespace fs = std::filesystem;
-  if (path.has_parent_path()) {
-    std::error_code ec;
-    fs::create_directories(path.parent_path(), ec);
-    if (ec) {
-      throw InputError("cannot create folder '" + path.parent_path().string() +
-                       "': " + ec.message());
-    }
-  }
-  const fs::path tmp = path.string() + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError("cannot write '" + path.string() + "'");
-    out << content;
-    out.flush();
-    if (!out) {
-      std::error_code ignored;
-      fs::remove(tmp, ignored);
-      throw InputError("cannot write '" + path.string() + "' (disk full?)");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError("cannot write '" + path.string() + "': rename failed");
-  }
+  AtomicFile file(path);
+  file.stream() << content;
+  file.commit();
 }
 
 }  // namespace keelson

@@ -11,18 +11,24 @@
 
 namespace keelson {
 
-// InputError "PATH: cannot open the file ..." or "PATH: not valid JSON (...)"; a number too large
-// for a double (1e999) is invalid JSON here too (nlohmann reports it as out_of_range).
+// JSON text read from `source` (a path, for the message): InputError "SOURCE: not valid JSON
+// (...)"; a number too large for a double (1e999) is invalid JSON here too (nlohmann reports it as
+// out_of_range).
+inline nlohmann::json parse_json_text(const std::string& text, const std::string& source) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(source + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+}
+
+// InputError "PATH: cannot open the file ..." or the errors of parse_json_text.
 inline nlohmann::json read_json_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open the file (does it exist?)");
   std::stringstream text;
   text << in.rdbuf();
-  try {
-    return nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
+  return parse_json_text(text.str(), path);
 }
 
 }  // namespace keelson

@@ -21,8 +21,9 @@
 //  - PID loops with decoupler, "type":"pid" (synthesis/pid_controller.hpp documents the file);
 //  - linear MPC, "type":"mpc" as MpcController::to_json() writes it (`keelson mpc --out`,
 //    `keelson design`): the condensed QP baked in, the dual active-set solver of synthesis/qp.hpp
-//    emitted with its iteration cap and warm start. A field that file format does not have is
-//    refused by name (it could change the control law).
+//    emitted with its iteration cap and warm start, the reference preview r_1..r_N, and the
+//    design's offset-free observer ("observer", MpcObserver::to_json()) when the file has one.
+//    A field that file format does not have is refused by name (it could change the control law).
 //
 // WARNING: the generated code tests measurements with std::isfinite; do not compile it with
 // -ffast-math (which lets the compiler assume there is no NaN).
@@ -30,7 +31,9 @@
 
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -104,37 +107,57 @@ std::string pid_selftest(const synthesis::PidControllerConfig& config,
 synthesis::MpcController read_mpc_controller(const nlohmann::json& j, const std::string& context);
 std::vector<int> mpc_warm_start_map(const synthesis::MpcController& mpc);
 
+// The MPC loop a file describes: the controller and, from the fields `keelson design` adds, the
+// preview length ("preview": 0, the reference held over the horizon, or the horizon N, the
+// caller passes r_{k+1}..r_{k+N}) and the offset-free observer ("observer": null or
+// MpcObserver::to_json(), checked against the controller's plant and disturbance model).
+struct MpcLoop {
+  MpcLoop(synthesis::MpcController m) : mpc(std::move(m)) {}  // NOLINT: no observer, no preview
+  synthesis::MpcController mpc;
+  int preview = 0;
+  std::optional<synthesis::MpcObserver> observer;
+};
+MpcLoop read_mpc_loop(const nlohmann::json& j, const std::string& context);
+
 // The reference of the generated MPC: MpcController::step with the exported code's rule for a
 // non-finite input (hold the last output, warm start unchanged, kStatusNonFiniteInput), its QP
 // status as kStatusMaxIterations / kStatusInfeasible, and the QP's active set (read from the
 // same QP solved beside the library's, which must agree with it exactly: NumericalError else).
+// With an observer, step(y, r) is the loop of verification::ModelPredictive: the observer
+// initialised from the first measurement, its measurement update, the MPC on the estimates with
+// the last output as u_prev, the time update with the output applied. A sample with a non-finite
+// measurement or reference has no measurement update and holds the output (the time update
+// still runs, with the held output: a missed measurement, Kalman's rule).
 class MpcReference {
  public:
-  explicit MpcReference(synthesis::MpcController mpc);
+  explicit MpcReference(MpcLoop loop);
   Eigen::VectorXd step(const Eigen::VectorXd& x, const Eigen::VectorXd& u_prev,
                        const Eigen::VectorXd& r, const Eigen::VectorXd& d);
+  Eigen::VectorXd step(const Eigen::VectorXd& y, const Eigen::VectorXd& r);  // with the observer
   void reset();
   unsigned status() const { return status_; }
   int iterations() const { return iterations_; }
   const std::vector<bool>& active() const { return active_; }  // per QP row
   const Eigen::VectorXd& solution() const { return z_; }       // the QP's z = [U; eps]
-  const synthesis::MpcController& mpc() const { return mpc_; }
+  const synthesis::MpcController& mpc() const { return loop_.mpc; }
 
  private:
-  synthesis::MpcController mpc_;
+  MpcLoop loop_;
+  std::optional<synthesis::MpcObserver> observer_;  // the running filter (loop_'s is the design)
   synthesis::DualActiveSetQp<double> shadow_;
   std::vector<int> shift_, hint_;
   std::vector<bool> active_;
   Eigen::VectorXd u_, z_;
   unsigned status_ = 0;
   int iterations_ = 0;
+  bool started_ = false;  // the observer is initialised from the first finite measurement
 };
 // Condition number of the QP Hessian, and the float self-test tolerance (relative to the smallest
 // input peak `peak` of the recording) derived from it and the soft-constraint penalty
 // (codegen_mpc.cpp and docs/export.md, "MPC").
 double mpc_qp_condition(const synthesis::MpcController& mpc);
 double mpc_float_tolerance(const synthesis::MpcController& mpc, double peak);
-std::string mpc_header(const synthesis::MpcController& mpc, const ExportOptions& options);
-std::string mpc_selftest(const synthesis::MpcController& mpc, const ExportOptions& options);
+std::string mpc_header(const MpcLoop& loop, const ExportOptions& options);
+std::string mpc_selftest(const MpcLoop& loop, const ExportOptions& options);
 
 }  // namespace keelson::exporting

@@ -136,8 +136,8 @@ struct Scenario {
   LosOptions los;
   std::optional<SeaSpec> sea;
 
-  // True if `depth` [m] satisfies every bound active at time t.
-  bool within_bounds(double t, double depth) const;
+  // True if the vehicle depth z [m] satisfies every bound active at time t.
+  bool within_bounds(double t, double z) const;
 };
 
 // Parses a scenario file's text. Errors are InputError "<origin>:<line>: field '<path>': ...",

@@ -113,7 +113,8 @@ enum class SensorKind { ins, dvl_bottom, dvl_water, em_log, depth_gauge };
 // One sensor: its kind, its lever arm r_s^b from the body origin [m] and its channel errors: one
 // ChannelError for all channels, or one per channel (see channel names), or none (perfect).
 struct SensorSpec {
-  SensorSpec(SensorKind kind = SensorKind::ins) : kind(kind) {}  // NOLINT: implicit on purpose
+  SensorSpec(SensorKind sensor_kind = SensorKind::ins)
+      : kind(sensor_kind) {}  // NOLINT: implicit on purpose
   SensorKind kind;
   std::string name;  // prefix of the channel names; default: ins, dvl, emlog, depth
   Eigen::Vector3d lever_arm = Eigen::Vector3d::Zero();

@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,11 @@ struct SimulationOptions {
   EnvironmentLaw environment;  // empty: calm water, no current
   // Stop early when this returns true at a sample (e.g. a manoeuvre is complete).
   std::function<bool(double, const Eigen::VectorXd&)> stop;
+  // Called with every sample (t, x, u) as it is produced, e.g. to stream a long run to disk.
+  std::function<void(double, const Eigen::VectorXd&, const Eigen::VectorXd&)> on_sample;
+  // false: the returned trajectory keeps only the last sample, so memory does not grow with the
+  // length of the run (use on_sample for the others).
+  bool keep_samples = true;
 };
 
 // Sampled states and the inputs applied from each sample to the next.
@@ -95,6 +101,10 @@ struct Trajectory {
   // atomically. Throws InputError if an extra column's length is not size().
   void write_csv(const std::string& path, const std::vector<Column>& extra = {}) const;
   std::string to_csv(const std::vector<Column>& extra = {}) const;
+  // The header and one sample row of that CSV (to_csv is made of them; for streaming).
+  void write_csv_header(std::ostream& out, const std::vector<Column>& extra = {}) const;
+  static void write_csv_row(std::ostream& out, double t, const Eigen::VectorXd& x,
+                            const Eigen::VectorXd& u, const std::vector<double>& extra = {});
 };
 
 // Integrates from x0 over [0, t_final]. Throws NumericalError if the state becomes non-finite,

@@ -213,6 +213,10 @@ class MpcObserver {
   Eigen::VectorXd disturbance() const { return estimate_.tail(estimate_.size() - nx_); }
   const Eigen::MatrixXd& gain() const { return L_; }
   nlohmann::json to_json() const;  // {"A","B","C","L"}: the augmented model and the gain
+  // The filter to_json() describes, rebuilt (export/ reads it back; it checks the matrices):
+  // nx plant states, A, B, C the augmented model, L the measurement-update gain.
+  static MpcObserver from_matrices(int nx, Eigen::MatrixXd A, Eigen::MatrixXd B, Eigen::MatrixXd C,
+                                   Eigen::MatrixXd L);
 
  private:
   int nx_ = 0;

@@ -1,0 +1,10 @@
+// Navigation sensor suites (modeling/navigation.hpp): YAML text to the parsed structure.
+#include "fuzz_input.hpp"
+#include "keelson/modeling/navigation.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace keelson;
+  fuzz::expect_clean(
+      [&] { navigation::parse_sensor_config(fuzz::text_of(data, size), "fuzz.yaml"); });
+  return 0;
+}

@@ -1,0 +1,491 @@
+// Multi-loop PID tuning with a static decoupler, fixed or tuned jointly with the gains
+// (pid_decoupling.hpp): sum of the loops' IAE on the linear MIMO closed loop, subject to the
+// MIMO peaks sigma_max(S), sigma_max(T) and a decay margin, by LN_COBYLA from SISO-tuned starts.
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <string>
+#include <tuple>
+
+#include <nlopt.hpp>
+
+#include "internal.hpp"
+#include "keelson/common/error.hpp"
+#include "keelson/linearize/lti.hpp"
+#include "keelson/synthesis/pid_decoupling.hpp"
+#include "keelson/synthesis/robustness.hpp"
+
+namespace keelson::synthesis {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void check_sizes(const StateSpace& G, size_t loops, const Eigen::MatrixXd& W) {
+  G.validate("multi-loop PID: plant");
+  const Eigen::Index n = G.num_outputs();
+  if (G.num_inputs() != n || G.is_discrete())
+    throw InputError("multi-loop PID: the plant must be square and continuous, is " +
+                     std::to_string(n) + "x" + std::to_string(G.num_inputs()));
+  if (loops != size_t(n) || W.rows() != n || W.cols() != n)
+    throw InputError("multi-loop PID: need one PID per plant output and an " + std::to_string(n) +
+                     "x" + std::to_string(n) + " decoupler");
+}
+
+// u = W v, v_i = PID_i(r_i, y_i): inputs [r; y], output u, the PIDs' states side by side.
+StateSpace multiloop_controller(const std::vector<Pid>& pids, const Eigen::MatrixXd& W) {
+  const int n = static_cast<int>(pids.size());
+  std::vector<StateSpace> k;
+  int states = 0;
+  for (const Pid& p : pids) {
+    k.push_back(pid_state_space(p));
+    states += k.back().num_states();
+  }
+  StateSpace K;
+  K.A = Eigen::MatrixXd::Zero(states, states);
+  K.B = Eigen::MatrixXd::Zero(states, 2 * n);
+  Eigen::MatrixXd Cv = Eigen::MatrixXd::Zero(n, states), Dv = Eigen::MatrixXd::Zero(n, 2 * n);
+  int offset = 0;
+  for (int i = 0; i < n; ++i) {
+    const int m = k[i].num_states();
+    K.A.block(offset, offset, m, m) = k[i].A;
+    K.B.block(offset, i, m, 1) = k[i].B.col(0);
+    K.B.block(offset, n + i, m, 1) = k[i].B.col(1);
+    Cv.block(i, offset, 1, m) = k[i].C;
+    Dv(i, i) = k[i].D(0, 0);
+    Dv(i, n + i) = k[i].D(0, 1);
+    offset += m;
+  }
+  K.C = W * Cv;
+  K.D = W * Dv;
+  assign_default_names(K);
+  return K;
+}
+
+struct Settings {
+  MultiloopPidOptions o;       // resolved: Tf per loop, t_final, decay_margin
+  std::vector<double> scales;  // T_sum of each diagonal element of G
+};
+
+Settings resolve(const StateSpace& G, const MultiloopPidOptions& in) {
+  if (!(in.max_peak_sensitivity > 1.0))
+    throw NumericalError(
+        "multi-loop PID: max_peak_sensitivity = " + std::to_string(in.max_peak_sensitivity) +
+        " is infeasible: sigma_max(S) -> 1 at high frequency, so the bound "
+        "must be > 1");
+  if (in.max_peak_complementary_sensitivity > 0.0 && in.max_peak_complementary_sensitivity < 1.0)
+    throw NumericalError("multi-loop PID: max_peak_complementary_sensitivity = " +
+                         std::to_string(in.max_peak_complementary_sensitivity) +
+                         " is infeasible: with integral action T(0) = I, so sigma_max(T) >= 1");
+  if (in.objective == PidObjective::ISE)
+    throw InputError("multi-loop PID: the objective must be IAE or ITAE");
+  if (in.load_weight < 0.0 || in.setpoint_weight < 0.0 ||
+      in.load_weight + in.setpoint_weight == 0.0)
+    throw InputError("multi-loop PID: weights must be >= 0 and not both zero");
+  if (in.samples < 100 || in.frequencies < 50)
+    throw InputError("multi-loop PID: need samples >= 100 and frequencies >= 50");
+  Settings s{.o = in, .scales = {}};
+  const int n = G.num_outputs();
+  if (!s.o.Tf.empty() && s.o.Tf.size() != size_t(n))
+    throw InputError("multi-loop PID: Tf needs one entry per loop");
+  s.o.Tf.resize(n, 0.0);
+  double longest = 0.0;
+  for (int i = 0; i < n; ++i) {
+    StateSpace g = G;
+    g.B = G.B.col(i);
+    g.D = G.D.block(i, i, 1, 1);
+    g.C = G.C.row(i);
+    g.inputs = {G.inputs[i]};
+    g.outputs = {G.outputs[i]};
+    const ProcessModel p = process_model_from_state_space(g);
+    double t = p.delay;
+    for (double tau : p.time_constants) t += tau;
+    for (double T : p.inverse_response_time_constants) t += T;
+    s.scales.push_back(std::max(t, 1e-3));
+    if (s.o.Tf[i] <= 0.0) s.o.Tf[i] = 0.05 * s.scales.back();
+    longest = std::max(longest, s.scales.back() * (p.integrating ? 2.0 : 1.0));
+  }
+  if (s.o.t_final <= 0.0) s.o.t_final = 25.0 * longest;
+  if (s.o.decay_margin <= 0.0) s.o.decay_margin = 5.0 / s.o.t_final;
+  return s;
+}
+
+// Objectives of every loop over all 2n unit steps (setpoints, then loads at the inputs).
+std::vector<double> loop_objectives(const StateSpace& cl, const MultiloopPidOptions& o) {
+  const int n = cl.num_outputs();
+  const lti::Response r = lti::step(cl, o.t_final, o.samples);
+  const int power = o.objective == PidObjective::ITAE ? 1 : 0;
+  std::vector<double> out(n, 0.0), e(r.t.size());
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < 2 * n; ++j) {
+      const double weight = j < n ? o.setpoint_weight : o.load_weight;
+      if (weight == 0.0) continue;
+      for (size_t k = 0; k < r.t.size(); ++k) e[k] = (j == i ? 1.0 : 0.0) - r.y[k](i, j);
+      out[i] += weight * internal::trapezoid_abs(r.t, e, power);
+    }
+  return out;
+}
+
+class PeakGrid {
+ public:
+  PeakGrid(const StateSpace& G, const std::vector<double>& w) : w_(w) {
+    for (double x : w) g_.push_back(lti::freqresp(G, x));
+  }
+  std::pair<double, double> peaks(const std::vector<Pid>& pids, const Eigen::MatrixXd& W) const {
+    const Eigen::Index n = W.rows();
+    const Eigen::MatrixXcd I = Eigen::MatrixXcd::Identity(n, n),
+                           Wc = W.cast<std::complex<double>>();
+    double s_peak = 0.0, t_peak = 0.0;
+    for (size_t k = 0; k < w_.size(); ++k) {
+      const std::complex<double> s(0.0, w_[k]);
+      Eigen::MatrixXcd C = Eigen::MatrixXcd::Zero(n, n);
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const Pid& p = pids[size_t(i)];
+        C(i, i) = p.Kp + p.Ki / s + (p.Kd != 0.0 ? p.Kd * s / (p.Tf * s + 1.0) : 0.0);
+      }
+      const Eigen::MatrixXcd S = (I + g_[k] * Wc * C).partialPivLu().inverse();
+      s_peak = std::max(s_peak, Eigen::JacobiSVD<Eigen::MatrixXcd>(S).singularValues()(0));
+      t_peak = std::max(t_peak, Eigen::JacobiSVD<Eigen::MatrixXcd>(I - S).singularValues()(0));
+    }
+    return {s_peak, t_peak};
+  }
+
+ private:
+  std::vector<double> w_;
+  std::vector<Eigen::MatrixXcd> g_;
+};
+
+// One candidate controller fully evaluated (dense peaks); infeasible ones have objective inf.
+struct Candidate {
+  std::vector<Pid> pids;
+  Eigen::MatrixXd W;
+  double objective = kInf;
+  std::vector<double> loops = {};
+  double peak_S = kInf, peak_T = kInf, slowest = kInf;
+};
+
+// The decision vector: per loop (Kp, Ki[, Kd]) over signed references (the start's gains), then
+// the off-diagonal entries of W (row by row) when W is free.
+class Problem {
+ public:
+  Problem(const StateSpace& G, const Settings& s, const PeakGrid& grid, const PeakGrid& dense,
+          const Candidate& start, bool free_W)
+      : G_(G), s_(s), grid_(grid), dense_(dense), W0_(start.W), free_W_(free_W) {
+    const int m = s.o.structure == PidStructure::PID ? 3 : 2;
+    for (const Pid& p : start.pids) {
+      const double sign = (p.Kp != 0.0 ? p.Kp : p.Ki) < 0.0 ? -1.0 : 1.0;
+      const double g[3] = {p.Kp, p.Ki, p.Kd};
+      for (int k = 0; k < m; ++k) {
+        const double ref = std::abs(g[k]) > 0.0 ? std::abs(g[k]) : std::max(std::abs(p.Kp), 1e-6);
+        reference_.push_back(sign * ref);
+        lower_.push_back(k == 1 ? 1e-3 : 0.0);  // Ki > 0: integral action in every loop
+        upper_.push_back(3.0);
+      }
+    }
+    if (free_W_) {
+      double bound = s.o.decoupler_bound;
+      if (bound <= 0.0) {
+        bound = 2.0;
+        for (Eigen::Index i = 0; i < W0_.rows(); ++i)
+          for (Eigen::Index j = 0; j < W0_.cols(); ++j)
+            if (i != j) bound = std::max(bound, 2.0 * std::abs(W0_(i, j)));
+      }
+      for (Eigen::Index i = 0; i < W0_.rows(); ++i)
+        for (Eigen::Index j = 0; j < W0_.cols(); ++j)
+          if (i != j) {
+            lower_.push_back(-bound);
+            upper_.push_back(bound);
+          }
+    }
+  }
+
+  std::vector<double> decision(const Candidate& c) const {
+    std::vector<double> x;
+    const int m = s_.o.structure == PidStructure::PID ? 3 : 2;
+    for (size_t i = 0; i < c.pids.size(); ++i) {
+      const double g[3] = {c.pids[i].Kp, c.pids[i].Ki, c.pids[i].Kd};
+      for (int k = 0; k < m; ++k) x.push_back(g[k] / reference_[i * m + k]);
+    }
+    if (free_W_)
+      for (Eigen::Index i = 0; i < c.W.rows(); ++i)
+        for (Eigen::Index j = 0; j < c.W.cols(); ++j)
+          if (i != j) x.push_back(c.W(i, j));
+    for (size_t k = 0; k < x.size(); ++k) x[k] = std::clamp(x[k], lower_[k], upper_[k]);
+    return x;
+  }
+  std::vector<Pid> pids(const std::vector<double>& x) const {
+    const int m = s_.o.structure == PidStructure::PID ? 3 : 2;
+    std::vector<Pid> out;
+    for (size_t i = 0; i < s_.o.Tf.size(); ++i) {
+      Pid p{.Kp = x[i * m] * reference_[i * m],
+            .Ki = x[i * m + 1] * reference_[i * m + 1],
+            .Tf = s_.o.Tf[i]};
+      if (m == 3) p.Kd = x[i * m + 2] * reference_[i * m + 2];
+      out.push_back(p);
+    }
+    return out;
+  }
+  Eigen::MatrixXd decoupler(const std::vector<double>& x) const {
+    Eigen::MatrixXd W = W0_;
+    size_t k = reference_.size();
+    if (free_W_)
+      for (Eigen::Index i = 0; i < W.rows(); ++i)
+        for (Eigen::Index j = 0; j < W.cols(); ++j)
+          if (i != j) W(i, j) = x[k++];
+    return W;
+  }
+
+  double objective(const std::vector<double>& x) {
+    ++evaluations;
+    const StateSpace cl = multiloop_closed_loop(G_, pids(x), decoupler(x));
+    const Eigen::VectorXcd p = lti::poles(cl);
+    if (p.real().maxCoeff() >= 0.0) return 1e9;  // unstable: the decay constraint steers back
+    double sum = 0.0;
+    for (double v : loop_objectives(cl, s_.o)) sum += v;
+    return sum;
+  }
+  double peak_constraint(const std::vector<double>& x) const {
+    const auto [S, T] = grid_.peaks(pids(x), decoupler(x));
+    const double scale = 1.0 - backoff;
+    double c = S / (s_.o.max_peak_sensitivity * scale) - 1.0;
+    if (s_.o.max_peak_complementary_sensitivity > 0.0)
+      c = std::max(c, T / (s_.o.max_peak_complementary_sensitivity * scale) - 1.0);
+    return c;
+  }
+  double decay_constraint(const std::vector<double>& x) const {
+    const Eigen::VectorXcd p = lti::poles(multiloop_closed_loop(G_, pids(x), decoupler(x)));
+    return (p.real().maxCoeff() + s_.o.decay_margin) * s_.scales.front();
+  }
+
+  std::vector<double> solve(std::vector<double> x) {
+    nlopt::opt opt(nlopt::LN_COBYLA, static_cast<unsigned>(x.size()));
+    opt.set_lower_bounds(lower_);
+    opt.set_upper_bounds(upper_);
+    opt.set_min_objective(&Problem::thunk<&Problem::objective>, this);
+    opt.add_inequality_constraint(&Problem::thunk<&Problem::peak_constraint>, this, 1e-9);
+    opt.add_inequality_constraint(&Problem::thunk<&Problem::decay_constraint>, this, 1e-9);
+    opt.set_maxeval(s_.o.local_evaluations);
+    opt.set_xtol_rel(1e-7);
+    opt.set_ftol_rel(1e-9);
+    opt.set_initial_step(0.05);
+    double f = 0.0;
+    try {
+      opt.optimize(x, f);
+    } catch (const nlopt::roundoff_limited&) {
+      // x holds the best point found so far.
+    }
+    return x;
+  }
+
+  Candidate evaluate(const std::vector<Pid>& pids, const Eigen::MatrixXd& W) const {
+    return evaluate_candidate(G_, s_, dense_, pids, W);
+  }
+
+  static Candidate evaluate_candidate(const StateSpace& G, const Settings& s, const PeakGrid& dense,
+                                      const std::vector<Pid>& pids, const Eigen::MatrixXd& W) {
+    Candidate c{.pids = pids, .W = W};
+    const StateSpace cl = multiloop_closed_loop(G, pids, W);
+    const Eigen::VectorXcd p = lti::poles(cl);
+    c.slowest = p.real().maxCoeff();
+    if (c.slowest >= -s.o.decay_margin) return c;
+    std::tie(c.peak_S, c.peak_T) = dense.peaks(pids, W);
+    if (c.peak_S > s.o.max_peak_sensitivity || (s.o.max_peak_complementary_sensitivity > 0.0 &&
+                                                c.peak_T > s.o.max_peak_complementary_sensitivity))
+      return c;
+    c.loops = loop_objectives(cl, s.o);
+    c.objective = 0.0;
+    for (double v : c.loops) c.objective += v;
+    return c;
+  }
+
+  int evaluations = 0;
+  double backoff = 1e-3;  // grid-peak safety factor; raised if the dense check fails
+
+ private:
+  template <auto Member>
+  static double thunk(unsigned, const double* x, double*, void* data) {
+    auto* self = static_cast<Problem*>(data);
+    return (self->*Member)(std::vector<double>(x, x + self->lower_.size()));
+  }
+
+  const StateSpace& G_;
+  const Settings& s_;
+  const PeakGrid& grid_;
+  const PeakGrid& dense_;
+  Eigen::MatrixXd W0_;
+  bool free_W_;
+  std::vector<double> reference_, lower_, upper_;
+};
+
+struct Context {
+  const StateSpace& G;
+  const Settings& s;
+  const PeakGrid& grid;
+  const PeakGrid& dense;
+  int evaluations = 0;
+};
+
+// LN_COBYLA from `start`, restarted while it improves; the best feasible of the start and the
+// local optima (a point feasible on the optimiser's grid but not on the dense one raises the
+// grid backoff and is solved again).
+Candidate improve(Context& ctx, const Candidate& start, bool free_W) {
+  Problem problem(ctx.G, ctx.s, ctx.grid, ctx.dense, start, free_W);
+  Candidate best = problem.evaluate(start.pids, start.W);
+  std::vector<double> x0 = problem.decision(start);
+  for (int round = 0; round < 4; ++round) {
+    bool improved = false;
+    for (int attempt = 0; attempt < 3; ++attempt) {
+      const std::vector<double> x = problem.solve(x0);
+      const Candidate c = problem.evaluate(problem.pids(x), problem.decoupler(x));
+      if (std::isfinite(c.objective)) {
+        if (c.objective < best.objective * (1.0 - 1e-6)) {
+          best = c;
+          improved = true;
+        }
+        break;
+      }
+      if (problem.peak_constraint(x) > 1e-6 || problem.decay_constraint(x) > 1e-6) break;
+      problem.backoff *= 4.0;
+    }
+    if (!improved || !std::isfinite(best.objective)) break;
+    x0 = problem.decision(best);  // COBYLA's trust region only shrinks: restart it fresh
+  }
+  ctx.evaluations += problem.evaluations;
+  return best;
+}
+
+// Diagonal element i of G W, minimal (the other channels' states are unobservable from it).
+StateSpace diagonal_of(const StateSpace& G, const Eigen::MatrixXd& W, int i) {
+  StateSpace g = G;
+  g.B = G.B * W.col(i);
+  g.D = G.D.row(i) * W.col(i);
+  g.C = G.C.row(i);
+  g.inputs = {"v" + std::to_string(i)};
+  g.outputs = {G.outputs[size_t(i)]};
+  return lti::minreal(g);
+}
+
+// The PIDs with W fixed: each loop tuned alone on (G W)_ii, then the MIMO problem from those
+// gains and from them detuned (interaction can push the SISO optimum over the MIMO bound).
+Candidate tune_fixed(Context& ctx, const Eigen::MatrixXd& W) {
+  const int n = ctx.G.num_outputs();
+  std::vector<Pid> siso;
+  for (int i = 0; i < n; ++i) {
+    const StateSpace g = diagonal_of(ctx.G, W, i);
+    PidTuningOptions o{.structure = ctx.s.o.structure,
+                       .objective = ctx.s.o.objective,
+                       .Tf = ctx.s.o.Tf[size_t(i)],
+                       .max_peak_sensitivity = ctx.s.o.max_peak_sensitivity,
+                       .decay_margin = ctx.s.o.decay_margin,
+                       .load_weight = ctx.s.o.load_weight,
+                       .setpoint_weight = ctx.s.o.setpoint_weight,
+                       .t_final = ctx.s.o.t_final,
+                       .global_evaluations = 300,
+                       .local_evaluations = 150,
+                       .seed = ctx.s.o.seed};
+    siso.push_back(tune_pid(g, process_model_from_state_space(g), o).pid);
+  }
+  Candidate best;
+  for (double detune : {1.0, 0.6, 0.3}) {
+    Candidate start{.pids = siso, .W = W};
+    for (Pid& p : start.pids) {
+      p.Kp *= detune;
+      p.Ki *= detune;
+      p.Kd *= detune;
+    }
+    const Candidate c = improve(ctx, start, false);
+    if (c.objective < best.objective) best = c;
+  }
+  return best;
+}
+
+}  // namespace
+
+// Lower LFT of P = [r, d, u] -> [y; r; y] with the controller [r; y] -> u.
+StateSpace multiloop_closed_loop(const StateSpace& G, const std::vector<Pid>& pids,
+                                 const Eigen::MatrixXd& W) {
+  check_sizes(G, pids.size(), W);
+  const int n = G.num_outputs(), nx = G.num_states();
+  StateSpace P;
+  P.A = G.A;
+  P.B = Eigen::MatrixXd::Zero(nx, 3 * n);
+  P.B.middleCols(n, n) = G.B;
+  P.B.rightCols(n) = G.B;
+  P.C = Eigen::MatrixXd::Zero(3 * n, nx);
+  P.C.topRows(n) = G.C;
+  P.C.bottomRows(n) = G.C;
+  P.D = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+  for (int r : {0, 2}) {
+    P.D.block(r * n, n, n, n) = G.D;
+    P.D.block(r * n, 2 * n, n, n) = G.D;
+  }
+  P.D.block(n, 0, n, n) = Eigen::MatrixXd::Identity(n, n);
+  assign_default_names(P);
+  StateSpace cl = lti::lft(P, multiloop_controller(pids, W), 2 * n, n);
+  cl.outputs = G.outputs;
+  return cl;
+}
+
+std::pair<double, double> multiloop_peaks(const StateSpace& G, const std::vector<Pid>& pids,
+                                          const Eigen::MatrixXd& W, const std::vector<double>& w) {
+  check_sizes(G, pids.size(), W);
+  return PeakGrid(G, w).peaks(pids, W);
+}
+
+MultiloopPidResult tune_multiloop_pid(const StateSpace& G, const Eigen::MatrixXd& W0,
+                                      const MultiloopPidOptions& options) {
+  check_sizes(G, size_t(G.num_outputs()), W0);
+  const Settings s = resolve(G, options);
+  double shortest = kInf, longest = 0.0;
+  for (double t : s.scales) {
+    shortest = std::min(shortest, t);
+    longest = std::max(longest, t);
+  }
+  const PeakGrid grid(G, log_frequencies(1e-3 / longest, 1e3 / shortest, s.o.frequencies));
+  const PeakGrid dense(G, log_frequencies(1e-3 / longest, 1e3 / shortest, 10 * s.o.frequencies));
+  Context ctx{.G = G, .s = s, .grid = grid, .dense = dense};
+  const int n = G.num_outputs();
+  Candidate best;
+  std::string message;
+  if (!s.o.tune_decoupler) {
+    best = tune_fixed(ctx, W0);
+    message = "PIDs tuned with the decoupler fixed (LN_COBYLA from SISO tunings)";
+  } else {
+    // Diagonal fixed at 1: scale column k into loop k's gains (pid_decoupling.hpp).
+    Eigen::MatrixXd Wn = W0;
+    for (int k = 0; k < n; ++k) {
+      if (W0(k, k) == 0.0)
+        throw InputError("tune_multiloop_pid: a joint decoupler needs a nonzero diagonal in W0");
+      Wn.col(k) /= W0(k, k);
+    }
+    for (const Eigen::MatrixXd& W : {Wn, Eigen::MatrixXd(Eigen::MatrixXd::Identity(n, n))}) {
+      const Candidate fixed = tune_fixed(ctx, W);
+      if (!std::isfinite(fixed.objective)) continue;
+      const Candidate c = improve(ctx, fixed, true);
+      if (c.objective < best.objective) best = c;
+    }
+    message = "PIDs and decoupler tuned jointly (LN_COBYLA from the fixed-W optima)";
+  }
+  if (!std::isfinite(best.objective))
+    throw NumericalError(
+        "tune_multiloop_pid: no gains found with sigma_max(S) <= " +
+        std::to_string(s.o.max_peak_sensitivity) +
+        (s.o.max_peak_complementary_sensitivity > 0.0
+             ? ", sigma_max(T) <= " + std::to_string(s.o.max_peak_complementary_sensitivity)
+             : std::string()) +
+        " and closed-loop poles left of -" + std::to_string(s.o.decay_margin) +
+        " 1/s; relax the bounds or choose another decoupler");
+  return MultiloopPidResult{.pids = best.pids,
+                            .decoupler = best.W,
+                            .objective = best.objective,
+                            .loop_objectives = best.loops,
+                            .peak_sensitivity = best.peak_S,
+                            .peak_complementary_sensitivity = best.peak_T,
+                            .slowest_pole_real = best.slowest,
+                            .t_final = s.o.t_final,
+                            .evaluations = ctx.evaluations,
+                            .message = message};
+}
+
+}  // namespace keelson::synthesis
