@@ -29,6 +29,10 @@ if(KEELSON_SANITIZE)
   add_compile_options(-fsanitize=${KEELSON_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=${KEELSON_SANITIZE})
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    # One check in one Eigen header only; why: cmake/ubsan_ignorelist.txt.
+    add_compile_options(-fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/cmake/ubsan_ignorelist.txt)
+  endif()
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -54,8 +58,7 @@ target_link_libraries(keelson_cholmod INTERFACE ${CHOLMOD_LIBRARY})
 add_library(keelson_warnings INTERFACE)
 target_compile_options(keelson_warnings INTERFACE -Wall -Wextra -Wshadow)
 if(KEELSON_WERROR)
-  # -Wshadow is new (#11) and has not been seen clean on a full build yet: reported, not fatal.
-  target_compile_options(keelson_warnings INTERFACE -Werror -Wno-error=shadow)
+  target_compile_options(keelson_warnings INTERFACE -Werror)
 endif()
 
 # keelson_module(NAME DIR DEPS...): a static library from DIR/src/*.cpp with public headers in

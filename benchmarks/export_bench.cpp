@@ -6,8 +6,14 @@
 //    StateSpaceController;
 //  - the REMUS 100 depth MPC `keelson design` writes (4 states, fin bounds, horizon 40: QP of 40
 //    variables and 80 rows) vs synthesis::MpcController::step;
+//  - the REMUS 100 depth MPC `keelson design` writes by default, with its offset-free observer
+//    and the reference preview (tests/export/mpc_observer_depth_controller.json: 4 measurements,
+//    4 state disturbances, horizon 40, Ts 0.05 s) vs the library loop MpcObserver +
+//    MpcController;
 //  - two PID loops through a 3 x 2 decoupler (tests/export/pid_decoupled_controller.json) vs
-//    synthesis::PidController::step.
+//    synthesis::PidController::step;
+//  - the REMUS 100 depth PID cascade `keelson design` writes by default (z -> theta -> delta_s,
+//    tests/export/pid_cascade_depth_controller.json) vs synthesis::PidCascadeController::step.
 // Inputs vary every call (slow sines, with saturation) so nothing folds.
 #include <cmath>
 #include <filesystem>
@@ -16,6 +22,8 @@
 #include <benchmark/benchmark.h>
 
 #include "../tests/export/generated/mpc_depth.hpp"
+#include "../tests/export/generated/mpc_observer_depth.hpp"
+#include "../tests/export/generated/pid_cascade_depth.hpp"
 #include "../tests/export/generated/pid_decoupled.hpp"
 #include "../tests/export/generated/remus_depth.hpp"
 #include "keelson/export/export.hpp"
@@ -106,6 +114,58 @@ void BM_LibraryDepthMpc(benchmark::State& state) {
 }
 BENCHMARK(BM_LibraryDepthMpc);
 
+// The depth MPC `keelson design` writes by default (horizon 40, a state disturbance per state,
+// the observer measuring every state, the reference previewed): measurements swinging as above,
+// the preview r_j a +-2 m sine sampled j samples ahead.
+template <typename Measurement, typename Preview>
+void observer_mpc_signals(Measurement& y, Preview& preview, int n) {
+  depth_mpc_state(y, n);
+  for (int j = 0; j < static_cast<int>(preview.size()); ++j)
+    preview[j] = 2.0 * std::sin(0.005 * (n + j + 1));
+}
+
+template <typename Scalar>
+void BM_GeneratedObserverMpc(benchmark::State& state) {
+  using K = mpc_observer_depth::Controller<Scalar>;
+  K k;
+  typename K::Measurement y{};
+  typename K::Preview r{};
+  int n = 0, iterations = 0;
+  for (auto _ : state) {
+    observer_mpc_signals(y, r, ++n);
+    benchmark::DoNotOptimize(k.step(y, r));
+    iterations += k.iterations();
+  }
+  state.counters["qp_iterations"] =
+      benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_GeneratedObserverMpc<double>);
+BENCHMARK(BM_GeneratedObserverMpc<float>);
+
+// The same loop in the library: MpcObserver update, MpcController::step, MpcObserver predict
+// (verification::ModelPredictive's sample).
+void BM_LibraryObserverMpc(benchmark::State& state) {
+  keelson::exporting::MpcLoop loop = keelson::exporting::read_mpc_loop(
+      controller_file("mpc_observer_depth_controller.json"), "bench");
+  keelson::synthesis::MpcObserver& o = *loop.observer;
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(4), u = Eigen::VectorXd::Zero(1);
+  Eigen::VectorXd r = Eigen::VectorXd::Zero(loop.mpc.spec().horizon);
+  int n = 0, iterations = 0;
+  o.initialise(y);
+  for (auto _ : state) {
+    observer_mpc_signals(y, r, ++n);
+    o.update(y);
+    const keelson::synthesis::MpcStep s = loop.mpc.step(o.state(), u, r, o.disturbance());
+    o.predict(s.u);
+    u = s.u;
+    iterations += s.iterations;
+    benchmark::DoNotOptimize(u.data());
+  }
+  state.counters["qp_iterations"] =
+      benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_LibraryObserverMpc);
+
 template <typename Vector>
 void pid_signals(Vector& r, Vector& y, int n) {
   const double s = std::sin(0.01 * n);
@@ -139,6 +199,42 @@ void BM_LibraryDecoupledPid(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_LibraryDecoupledPid);
+
+// Depth and pitch of the cascade: a +-3 m depth error swinging slowly (the pitch setpoint and the
+// fin saturate for part of each swing) and a pitch following it.
+template <typename Scalar>
+void cascade_signals(Scalar& r, Scalar& z, Scalar& theta, int n) {
+  const double s = std::sin(0.005 * n);
+  r = static_cast<Scalar>(3.0 * s);
+  z = static_cast<Scalar>(0.5 * std::cos(0.005 * n));
+  theta = static_cast<Scalar>(0.1 * s);
+}
+
+template <typename Scalar>
+void BM_GeneratedPidCascade(benchmark::State& state) {
+  pid_cascade_depth::Controller<Scalar> k;
+  typename pid_cascade_depth::Controller<Scalar>::Measurements y{};
+  Scalar r{};
+  int n = 0;
+  for (auto _ : state) {
+    cascade_signals(r, y[0], y[1], ++n);
+    benchmark::DoNotOptimize(k.step(r, y));
+  }
+}
+BENCHMARK(BM_GeneratedPidCascade<double>);
+BENCHMARK(BM_GeneratedPidCascade<float>);
+
+void BM_LibraryPidCascade(benchmark::State& state) {
+  keelson::synthesis::PidCascadeController k(keelson::synthesis::pid_cascade_config_from_json(
+      controller_file("pid_cascade_depth_controller.json"), "bench"));
+  double r = 0.0, z = 0.0, theta = 0.0;
+  int n = 0;
+  for (auto _ : state) {
+    cascade_signals(r, z, theta, ++n);
+    benchmark::DoNotOptimize(k.step(r, z, theta));
+  }
+}
+BENCHMARK(BM_LibraryPidCascade);
 
 }  // namespace
 

@@ -5,10 +5,10 @@
 //       [--u-min a=-0.2,...] [--u-max a=0.2,...] --json
 //     -> writes DIR/NAME.hpp, DIR/NAME_selftest.cpp, DIR/NAME_export.json; prints the report.
 // Controller files: state-space JSON (a gain with int_X inputs gets its integrators built in),
-// "type":"pid", "type":"mpc" (keelson mpc --out, keelson design). Continuous controllers need
-// --Ts; Tustin is prewarped at --prewarp, else at the file's "crossover_rad_s", else plain. For an
-// MPC, --Ts other than its own and --u-min/--u-max are refused. Nothing is written unless the
-// whole export succeeded.
+// "type":"pid", "type":"pid_cascade" (keelson tune-pid, keelson design), "type":"mpc" (keelson
+// mpc --out, keelson design). Continuous controllers need --Ts; Tustin is prewarped at --prewarp,
+// else at the file's "crossover_rad_s", else plain. For an MPC, --Ts other than its own and
+// --u-min/--u-max are refused. Nothing is written unless the whole export succeeded.
 #include <cmath>
 #include <filesystem>
 #include <memory>

@@ -12,8 +12,10 @@
 // deviations from the operating point: y - y_trim in, u_trim + output out.
 // A `mimo:` section tunes the loops together on the square plant measurements <- actuators
 // with a decoupler u = W v (none | static | crossover | joint, synthesis/pid_decoupling.hpp)
-// under MIMO peak bounds; a loop with `inner:` is a cascade (synthesis::tune_pid_cascade) and
-// its controller JSON is the pid_cascade JSON of verification/pid_feedback.hpp.
+// or a dynamic one u = D(s) v (simplified | ideal | inverted: the PIDs tuned as independent
+// loops on G D) under MIMO peak bounds; a loop with `inner:` is a cascade
+// (synthesis::tune_pid_cascade) and its controller JSON is the pid_cascade JSON of
+// verification/pid_feedback.hpp.
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -30,6 +32,7 @@
 #include "keelson/modeling/simulation.hpp"
 #include "keelson/modeling/vehicle.hpp"
 #include "keelson/synthesis/pid.hpp"
+#include "keelson/synthesis/pid_cascade_controller.hpp"
 #include "keelson/synthesis/pid_controller.hpp"
 #include "keelson/synthesis/pid_decoupling.hpp"
 #include "keelson/synthesis/robustness.hpp"
@@ -70,16 +73,19 @@ struct Loop {
   StateSpace G2;
 };
 
-enum class DecouplerKind { none, static_gain, crossover, joint };
+enum class DecouplerKind { none, static_gain, crossover, joint, dynamic };
 
 // The `mimo:` section: the loops tuned together on one square plant (synthesis::
 // tune_multiloop_pid); G's rows are the loops' measurements, its columns their actuators.
 struct Mimo {
   DecouplerKind kind = DecouplerKind::none;
   std::string kind_name = "none";
-  double w_c = 0.0;  // [rad/s] crossover kind
+  double w_c = 0.0;                                                     // [rad/s] crossover kind
+  syn::DynamicDecoupling dynamic = syn::DynamicDecoupling::simplified;  // dynamic kind
   syn::MultiloopPidOptions options;
-  StateSpace G;
+  StateSpace G;               // the plant tuned on: its delays (if any) by Pade
+  syn::DelayedPlant delayed;  // rational part and explicit delays, for a dynamic decoupler
+  int pade_order = 4;
 };
 
 struct Spec {
@@ -287,12 +293,50 @@ Loop read_mimo_loop(const SpecFile& spec, const YAML::Node& n, const keelson::cl
   return l;
 }
 
+// `delays`: one input-output delay [s] per element of the loop plant (rows: the loops'
+// measurements, columns: their actuators), realised by Pade of `pade_order` for the tuning and
+// kept explicit for a dynamic decoupler (which would otherwise cancel the Pade zeros).
+void read_delays(const SpecFile& spec, const YAML::Node& n, Mimo& m) {
+  if (n["pade_order"]) {
+    m.pade_order = spec.integer(n["pade_order"], "mimo.pade_order");
+    if (m.pade_order < 1 || m.pade_order > 10)
+      throw spec.error(n["pade_order"], "mimo.pade_order", "must be 1..10");
+  }
+  m.delayed.G = m.G;
+  if (!n["delays"]) return;
+  const YAML::Node d = n["delays"];
+  const Eigen::Index size = m.G.num_outputs();
+  if (!d.IsSequence() || d.size() != size_t(size))
+    throw spec.error(d, "mimo.delays",
+                     "must be " + std::to_string(size) + " rows of " + std::to_string(size) +
+                         " delays [s] (measurements x actuators, loop order)");
+  m.delayed.delays.resize(size, size);
+  for (Eigen::Index i = 0; i < size; ++i) {
+    std::string row = "mimo.delays[";
+    row += std::to_string(i);
+    row += "]";
+    if (!d[size_t(i)].IsSequence() || d[size_t(i)].size() != size_t(size))
+      throw spec.error(d[size_t(i)], row, "must list " + std::to_string(size) + " delays [s]");
+    for (Eigen::Index j = 0; j < size; ++j) {
+      std::string field = row;
+      field += "[";
+      field += std::to_string(j);
+      field += "]";
+      const double v = spec.number(d[size_t(i)][size_t(j)], field);
+      if (!(v >= 0.0)) throw spec.error(d[size_t(i)][size_t(j)], field, "must be >= 0 [s]");
+      m.delayed.delays(i, j) = v;
+    }
+  }
+  m.G = syn::realize(m.delayed, m.pade_order);
+}
+
 Mimo read_mimo(const SpecFile& spec, const YAML::Node& n, const std::vector<Loop>& loops) {
-  spec.check_keys(n,
-                  {"decoupler", "w_c", "structure", "objective", "max_peak_sensitivity",
-                   "max_peak_complementary_sensitivity", "load_weight", "setpoint_weight",
-                   "t_final", "decay_margin", "local_evaluations", "decoupler_bound", "seed"},
-                  "mimo");
+  spec.check_keys(
+      n,
+      {"decoupler", "w_c", "structure", "objective", "max_peak_sensitivity",
+       "max_peak_complementary_sensitivity", "load_weight", "setpoint_weight", "t_final",
+       "decay_margin", "local_evaluations", "decoupler_bound", "seed", "delays", "pade_order"},
+      "mimo");
   Mimo m;
   if (n["decoupler"]) m.kind_name = spec.text(n["decoupler"], "mimo.decoupler");
   if (m.kind_name == "none")
@@ -303,9 +347,15 @@ Mimo read_mimo(const SpecFile& spec, const YAML::Node& n, const std::vector<Loop
     m.kind = DecouplerKind::crossover;
   else if (m.kind_name == "joint")
     m.kind = DecouplerKind::joint;
-  else
+  else if (m.kind_name == "simplified" || m.kind_name == "ideal" || m.kind_name == "inverted") {
+    m.kind = DecouplerKind::dynamic;
+    m.dynamic = m.kind_name == "simplified" ? syn::DynamicDecoupling::simplified
+                : m.kind_name == "ideal"    ? syn::DynamicDecoupling::ideal
+                                            : syn::DynamicDecoupling::inverted;
+  } else
     throw spec.error(n["decoupler"], "mimo.decoupler",
-                     "'" + m.kind_name + "' is not none, static, crossover or joint");
+                     "'" + m.kind_name +
+                         "' is not none, static, crossover, joint, simplified, ideal or inverted");
   if (m.kind == DecouplerKind::crossover) {
     if (!n["w_c"])
       throw spec.error(n, "mimo.w_c", "missing: the crossover decoupler needs w_c [rad/s]");
@@ -365,6 +415,10 @@ Mimo read_mimo(const SpecFile& spec, const YAML::Node& n, const std::vector<Loop
     m.G.D.col(static_cast<Eigen::Index>(k)) = rows.D.col(c);
   }
   m.G.inputs = actuators;
+  if (n["delays"] && !loops.front().vehicle_ref.empty())
+    throw spec.error(n["delays"], "mimo.delays",
+                     "applies to a model plant only (the nonlinear vehicle check has no delays)");
+  read_delays(spec, n, m);
   return m;
 }
 
@@ -528,15 +582,19 @@ syn::PidLoop pid_loop(const Spec& s, const std::string& name, const std::string&
                       .Tt = syn::tracking_time(pid, s.Ts)};
 }
 
-// The loops of `s` with these PIDs; with a decoupler W the limits are per actuator.
-syn::PidControllerConfig controller_config(const Spec& s, const std::vector<syn::Pid>& pids,
-                                           const Vehicle& v, const Eigen::MatrixXd& W = {}) {
-  syn::PidControllerConfig c{.Ts = s.Ts, .discretisation = s.discretisation, .decoupler = W};
+// The loops of `s` with these PIDs; with a decoupler W (or a dynamic one) the limits are per
+// actuator.
+syn::PidControllerConfig controller_config(
+    const Spec& s, const std::vector<syn::Pid>& pids, const Vehicle& v,
+    const Eigen::MatrixXd& W = {},
+    const std::optional<syn::DynamicDecoupler>& dynamic = std::nullopt) {
+  syn::PidControllerConfig c{
+      .Ts = s.Ts, .discretisation = s.discretisation, .decoupler = W, .dynamic_decoupler = dynamic};
   for (size_t i = 0; i < s.loops.size(); ++i) {
     const Loop& l = s.loops[i];
     syn::PidLoop loop = pid_loop(s, l.name, l.measurement, "u_" + l.name, pids[i]);
     const auto [lo, hi] = actuator_limits(v, l.actuator);
-    if (W.size() > 0) {
+    if (W.size() > 0 || dynamic) {
       c.actuator_limits.emplace_back(lo, hi);
     } else {
       loop.u_min = lo;
@@ -684,7 +742,7 @@ void run_cascade(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& 
   syn::PidLoop inner = pid_loop(s, l.name + "_inner", l.inner, l.actuator, t.inner.pid);
   inner.u_min = lo;
   inner.u_max = hi;
-  const ver::PidCascadeConfig cfg{{.Ts = s.Ts,
+  const syn::PidCascadeConfig cfg{{.Ts = s.Ts,
                                    .discretisation = s.discretisation,
                                    .loops = {outer},
                                    .actuators = {l.inner + "_ref"}},
@@ -692,8 +750,8 @@ void run_cascade(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& 
                                    .discretisation = s.discretisation,
                                    .loops = {inner},
                                    .actuators = {l.actuator}}};
-  out.controller = ver::to_json(cfg);
-  ver::pid_cascade_config_from_json(out.controller, "tune-pid output");  // the reader's view
+  out.controller = syn::to_json(cfg);
+  syn::pid_cascade_config_from_json(out.controller, "tune-pid output");  // the reader's view
   // The outer loop as tuned: on r_inner -> y_outer with the inner loop (and hold delay) closed.
   const syn::PidTuningOptions oo =
       syn::resolved_options(l.options, syn::process_model_from_state_space(t.outer_plant));
@@ -769,34 +827,62 @@ StateSpace loop_gain(const StateSpace& G, const Eigen::MatrixXd& W, const syn::P
   return keelson::lti::series(syn::pid_loop_controller(pid), keelson::lti::minreal(g));
 }
 
+// The plant the PIDs see and the decoupler the controller applies: G (with the holds) and W,
+// or for a dynamic decoupler G D and W = I (the loops are tuned independently on G D).
+struct Decoupled {
+  StateSpace G;
+  Eigen::MatrixXd W0;
+  std::optional<syn::DynamicDecoupler> dynamic;
+  StateSpace D;  // the dynamic decoupler's v -> u transfer
+};
+
+Decoupled decoupled_plant(const SpecFile& spec, const Mimo& m, double Ts) {
+  const int n = m.G.num_outputs();
+  const YAML::Node node = spec.root()["mimo"];
+  Decoupled d{.G = keelson::lti::series(input_holds(n, Ts), m.G),
+              .W0 = Eigen::MatrixXd::Identity(n, n),
+              .dynamic = std::nullopt,
+              .D = {}};
+  spec.with_context(node, "mimo.decoupler", [&] {
+    switch (m.kind) {
+      case DecouplerKind::none:
+        break;
+      case DecouplerKind::crossover:
+        d.W0 = syn::crossover_decoupler(d.G, m.w_c);
+        break;
+      case DecouplerKind::static_gain:
+      case DecouplerKind::joint:
+        d.W0 = syn::static_decoupler(d.G);
+        break;
+      case DecouplerKind::dynamic:
+        // The holds e^{-s Ts/2} I commute with D: the decoupler is that of the plant itself.
+        d.dynamic = syn::dynamic_decoupler(m.delayed, m.dynamic, m.pade_order);
+        d.D = syn::decoupler_transfer(*d.dynamic);
+        d.G = keelson::lti::series(d.D, d.G);
+        break;
+    }
+    return 0;
+  });
+  return d;
+}
+
 void run_mimo(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out) {
   const Mimo& m = *s.mimo;
   const int n = m.G.num_outputs();
   const YAML::Node node = spec.root()["mimo"];
-  const StateSpace G = keelson::lti::series(input_holds(n, s.Ts), m.G);
-  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
-  const Eigen::MatrixXd W0 = spec.with_context(node, "mimo.decoupler", [&]() -> Eigen::MatrixXd {
-    switch (m.kind) {
-      case DecouplerKind::none:
-        return I;
-      case DecouplerKind::crossover:
-        return syn::crossover_decoupler(G, m.w_c);
-      case DecouplerKind::static_gain:
-      case DecouplerKind::joint:
-        return syn::static_decoupler(G);
-    }
-    return I;
-  });
+  const Decoupled dp = decoupled_plant(spec, m, s.Ts);
+  const StateSpace& G = dp.G;  // G D for a dynamic decoupler
   const syn::MultiloopPidResult r =
-      spec.with_context(node, "mimo", [&] { return syn::tune_multiloop_pid(G, W0, m.options); });
-  const Eigen::MatrixXd W = m.kind == DecouplerKind::none ? Eigen::MatrixXd() : r.decoupler;
-  const syn::PidControllerConfig cfg = controller_config(s, r.pids, v, W);
+      spec.with_context(node, "mimo", [&] { return syn::tune_multiloop_pid(G, dp.W0, m.options); });
+  const bool has_w = m.kind != DecouplerKind::none && m.kind != DecouplerKind::dynamic;
+  const syn::PidControllerConfig cfg =
+      controller_config(s, r.pids, v, has_w ? r.decoupler : Eigen::MatrixXd(), dp.dynamic);
   out.controller = syn::to_json(cfg);
   syn::pid_controller_config_from_json(out.controller, "tune-pid output");  // the exporter's view
   const StateSpace cl = syn::multiloop_closed_loop(G, r.pids, r.decoupler);
   const double t_final = r.t_final;
   out.extra["mimo"] = {{"decoupler_kind", m.kind_name},
-                       {"decoupler", matrix_json(r.decoupler)},
+                       {"decoupler", dp.dynamic ? json(nullptr) : matrix_json(r.decoupler)},
                        {"objective", r.objective},
                        {"sigma_max_S", r.peak_sensitivity},
                        {"sigma_max_T", r.peak_complementary_sensitivity},
@@ -805,11 +891,22 @@ void run_mimo(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out
                        {"evaluations", r.evaluations},
                        {"message", r.message}};
   if (m.kind == DecouplerKind::crossover) out.extra["mimo"]["w_c"] = m.w_c;
+  if (dp.dynamic)
+    out.extra["mimo"]["dynamic_decoupler"] = {
+        {"kind", m.kind_name},
+        {"states", dp.dynamic->D.num_states()},
+        {"dc_gain", matrix_json(keelson::lti::dc_gain(dp.D))}};
   out.text << "\n"
            << n << " loops tuned together, decoupler " << m.kind_name << ": objective "
            << r.objective << ", sigma_max(S) " << r.peak_sensitivity << ", sigma_max(T) "
-           << r.peak_complementary_sensitivity << "\n  W = " << matrix_json(r.decoupler).dump()
-           << "\n";
+           << r.peak_complementary_sensitivity << "\n";
+  if (dp.dynamic)
+    out.text << "  D(s) " << m.kind_name << " (" << dp.dynamic->D.num_states()
+             << " states), the loops tuned on G D; D(0) = "
+             << matrix_json(keelson::lti::dc_gain(dp.D)).dump() << "\n";
+  else
+    out.text << "  W = " << matrix_json(r.decoupler).dump() << "\n";
+  const StateSpace G_plain = keelson::lti::series(input_holds(n, s.Ts), m.G);
   for (int i = 0; i < n; ++i) {
     const Loop& l = s.loops[static_cast<size_t>(i)];
     const syn::LoopMargins margins = syn::loop_margins(loop_gain(G, r.decoupler, r.pids[i], i));
@@ -820,10 +917,10 @@ void run_mimo(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out
     const double w_c = margins.phase_margin_frequency;
     json rga = nullptr;
     if (std::isfinite(w_c)) {
-      const Eigen::MatrixXcd Gw = keelson::lti::freqresp(G, w_c);
+      const Eigen::MatrixXcd Gw = keelson::lti::freqresp(G_plain, w_c);
       rga = {{"w", w_c},
              {"without_decoupler", syn::rga_number(Gw)},
-             {"with_decoupler", syn::rga_number(Gw * r.decoupler)}};
+             {"with_decoupler", syn::rga_number(keelson::lti::freqresp(G, w_c) * r.decoupler)}};
     }
     const double overshoot = nl ? nl->overshoot : linear.overshoot;
     out.loops.push_back({{"name", l.name},
@@ -842,6 +939,9 @@ void run_mimo(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out
     out.text << "  (objective " << r.loop_objectives[static_cast<size_t>(i)] << ")\n"
              << "  margins with the other loops open:\n"
              << keelson::cli::margins_text(margins);
+    if (!rga.is_null())
+      out.text << "  RGA number at w = " << w_c << " rad/s: " << rga["without_decoupler"]
+               << " without, " << rga["with_decoupler"] << " with the decoupler\n";
     steps_text(out.text, linear, nl);
   }
 }

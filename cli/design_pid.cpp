@@ -22,6 +22,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/linearize/lti.hpp"
 #include "keelson/synthesis/pid.hpp"
+#include "keelson/synthesis/pid_cascade_controller.hpp"
 #include "keelson/synthesis/pid_controller.hpp"
 #include "keelson/verification/pid_feedback.hpp"
 
@@ -250,11 +251,11 @@ DesignedPart design_with(const DesignLoop& l, const DesignContext& c, const Sett
       return syn::tune_pid_cascade(rows(G, {s.inner, l.track_index}), inner, outer, c.Ts / 2.0);
     });
     const std::string inner_state = G.states[static_cast<size_t>(s.inner)];
-    verification::PidCascadeConfig cfg{
+    synthesis::PidCascadeConfig cfg{
         stage(c, l.name + "_outer", l.track, inner_state + "_ref", t.outer.pid, -s.inner_limit,
               s.inner_limit),
         stage(c, l.name + "_inner", inner_state, actuator, t.inner.pid, lower[0], upper[0])};
-    out.record = verification::to_json(cfg);
+    out.record = synthesis::to_json(cfg);
     out.make = [cfg, part = c.part] {
       return std::make_unique<verification::SampledPidCascade>(cfg, part);
     };

@@ -65,9 +65,10 @@ std::vector<std::pair<std::string, double>> parse_assignments(const std::string&
   return out;
 }
 
-}  // namespace keelson::cli
+namespace {
 
-int main(int argc, char** argv) {
+// Parses the command line and runs the chosen command; every documented failure is an exit code.
+int run(int argc, char** argv) {
   CLI::App app{"keelson: optimisation and control design for marine craft"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "keelson 0.1.0");
@@ -97,4 +98,19 @@ int main(int argc, char** argv) {
     return keelson::kExitNumerical;
   }
   return keelson::kExitSuccess;
+}
+
+}  // namespace
+}  // namespace keelson::cli
+
+// Building the command table can throw too (e.g. std::bad_alloc): no exception leaves main.
+int main(int argc, char** argv) {
+  try {
+    return keelson::cli::run(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "keelson: internal error: " << e.what() << "\n";
+  } catch (...) {
+    std::cerr << "keelson: internal error\n";
+  }
+  return keelson::kExitNumerical;
 }

@@ -273,9 +273,12 @@ nlohmann::json margins_json(const synthesis::LoopMargins& m) {
 
 std::string margins_text(const synthesis::LoopMargins& m) {
   std::ostringstream text;
-  text << "gain margin " << m.gain_margin << " (" << 20.0 * std::log10(m.gain_margin) << " dB) at "
-       << m.gain_crossover_phase_frequency << " rad/s\n"
-       << "phase margin " << deg(m.phase_margin) << " deg at " << m.phase_margin_frequency
+  if (std::isfinite(m.gain_margin))
+    text << "gain margin " << m.gain_margin << " (" << 20.0 * std::log10(m.gain_margin)
+         << " dB) at " << m.gain_crossover_phase_frequency << " rad/s\n";
+  else
+    text << "gain margin inf (the phase never crosses -180 deg)\n";
+  text << "phase margin " << deg(m.phase_margin) << " deg at " << m.phase_margin_frequency
        << " rad/s\ndelay margin " << m.delay_margin << " s\ndisk margin " << m.disk_margin
        << " (gain " << m.disk_gain_margin_low << " .. " << m.disk_gain_margin_high << ", phase "
        << deg(m.disk_phase_margin) << " deg)\nM_S " << m.peak_sensitivity << ", M_T "

@@ -39,7 +39,7 @@ foreach(command mpc hinf tune_pid design)
   target_link_options(${command}_spec_fuzzer PRIVATE -fsanitize=fuzzer)
 endforeach()
 
-# `cmake --build build-fuzz --target keelson_fuzzers` builds them all (scripts/fuzz.sh).
+# `cmake --build build-san --target keelson_fuzzers` builds them all (scripts/fuzz.sh).
 add_custom_target(keelson_fuzzers)
 foreach(target vehicle term scenario sensors rao lti_json controller_json trial_csv identify_spec
                mpc_spec hinf_spec tune_pid_spec design_spec)

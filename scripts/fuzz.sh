@@ -1,16 +1,17 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (fuzz/, clang with ASan and UBSan) in ./build-fuzz and runs each
+# Builds the libFuzzer targets (fuzz/, clang with ASan and UBSan) in ./build-san (the tree of
+# scripts/sanitize.sh, scripts/configure_sanitized.sh) and runs each
 # for a bounded time: scripts/fuzz.sh [SECONDS_PER_TARGET (default 60)] [TARGET ...]
 # Without TARGETs: all but design_spec, whose valid inputs run the whole design pipeline (up to
 # minutes per input with nonlinear MPC, beyond the time-out); run it by name with
 # KEELSON_FUZZ_TIMEOUT=600.
 #
 # Each target starts from its committed seed corpus fuzz/corpus/<target>/ (read only: new inputs
-# go to a scratch corpus under build-fuzz/fuzz-runs/) with its dictionary fuzz/<target>.dict.
+# go to a scratch corpus under build-san/fuzz-runs/) with its dictionary fuzz/<target>.dict.
 # A crash, sanitizer report, uncaught exception, time-out (KEELSON_FUZZ_TIMEOUT, default 10 s per
-# input) or memory blow-up (-rss_limit_mb=2048) leaves the input in build-fuzz/fuzz-runs/<target>/
+# input) or memory blow-up (-rss_limit_mb=2048) leaves the input in build-san/fuzz-runs/<target>/
 # (crash-*, timeout-*, oom-*) and fails the script. Targets run NPROC at a time. Reproduce a finding with
-#   build-fuzz/fuzz/<target>_fuzzer build-fuzz/fuzz-runs/<target>/crash-...
+#   build-san/fuzz/<target>_fuzzer build-san/fuzz-runs/<target>/crash-...
 # and turn it into a regression test in tests/<module>/ (docs/reliability.md, "Fuzzing").
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,22 +24,20 @@ if [ $# -gt 0 ]; then TARGETS=("$@"); else TARGETS=("${ALL_TARGETS[@]}"); fi
 
 bash scripts/setup.sh
 start=$(date +%s)
-cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
-  -DCMAKE_CXX_FLAGS_DEBUG="" -DKEELSON_BUILD_FUZZERS=ON -DKEELSON_BUILD_TESTS=OFF \
-  -DKEELSON_BUILD_BENCHMARKS=OFF >/dev/null
+bash scripts/configure_sanitized.sh
 fuzzers=()
 for t in "${TARGETS[@]}"; do fuzzers+=("${t}_fuzzer"); done
-cmake --build build-fuzz -j"$(nproc)" --target "${fuzzers[@]}"
+cmake --build build-san -j"$(nproc)" --target "${fuzzers[@]}"
 echo "fuzz: build took $(($(date +%s) - start)) s" >&2
 
-runs=build-fuzz/fuzz-runs
+runs=build-san/fuzz-runs
 run_target() {
   local t=$1 dir="$runs/$1" t0
   rm -rf "$dir"
   mkdir -p "$dir/corpus"
   t0=$(date +%s)
   local rc=0
-  "build-fuzz/fuzz/${t}_fuzzer" -max_total_time="$SECONDS_PER_TARGET" -timeout="$TIMEOUT" \
+  "build-san/fuzz/${t}_fuzzer" -max_total_time="$SECONDS_PER_TARGET" -timeout="$TIMEOUT" \
     -rss_limit_mb=2048 -dict="fuzz/$t.dict" -artifact_prefix="$dir/" -print_final_stats=1 \
     "$dir/corpus" "fuzz/corpus/$t" >"$dir/log.txt" 2>&1 || rc=$?
   local execs

@@ -17,7 +17,8 @@ function(keelson_test_suite module)
   if(module STREQUAL "cli")  # only the CLI suite runs the executable
     add_dependencies(${module}_tests keelson)
   endif()
-  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  # The module as a label: `ctest -L modeling` runs one suite (scripts/sanitize.sh).
+  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS ${module})
 endfunction()
 
 keelson_test_suite(common keelson_common)

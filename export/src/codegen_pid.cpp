@@ -1,5 +1,6 @@
 // The generated PID controller (loops, decoupler, saturation, anti-windup, derivative filter,
-// setpoint weights, bumpless transfer) and its self-test (export.hpp).
+// setpoint weights, bumpless transfer), the generated PID cascade, and their self-tests
+// (export.hpp).
 //
 // The generated step() is synthesis::PidController::step (pid_controller.hpp documents the
 // arithmetic, which is followed here operation by operation), plus the export's rule for
@@ -11,6 +12,7 @@
 #include <sstream>
 
 #include "codegen.hpp"
+#include "keelson/common/error.hpp"
 #include "keelson/common/format.hpp"
 #include "keelson/export/export.hpp"
 
@@ -183,39 +185,35 @@ std::string transfer_code(const PidControllerConfig& cfg, const VectorXd& lo, co
   return b.str();
 }
 
+// The status bits of the generated PID code (controller.hpp's values).
+constexpr const char* kStatusBits =
+    "inline constexpr unsigned kStatusSaturated = 1u;        // an actuator was clipped\n"
+    "inline constexpr unsigned kStatusNonFiniteInput = 2u;   // NaN/inf input: held\n"
+    "inline constexpr unsigned kStatusNonFiniteOutput = 4u;  // output overflow: held\n";
+
+// One loop in the header's opening comment.
+std::string loop_fact(const synthesis::PidLoop& l) {
+  return "  loop " + l.name + ": " + l.measurement + " -> " + l.output + ", Kp " +
+         format_double(l.pid.Kp) + ", Ki " + format_double(l.pid.Ki) + ", Kd " +
+         format_double(l.pid.Kd) + ", Tf " + format_double(l.pid.Tf) + " s";
+}
+
 std::vector<std::string> loop_names(const PidControllerConfig& cfg) {
   std::vector<std::string> names;
   for (const auto& l : cfg.loops) names.push_back(l.name);
   return names;
 }
 
-}  // namespace
-
-std::string pid_header(const PidControllerConfig& cfg, const ExportOptions& options) {
+// The controller class `name` (a template on Scalar, default `scalar`): PidController::step,
+// reset() and transfer() of `cfg` on std::array storage, status bits as kStatusBits.
+std::string pid_class(const PidControllerConfig& cfg, const std::string& name,
+                      const std::string& scalar) {
   const LoopConstants k = loop_constants(cfg);
   VectorXd lo, hi;
   actuator_limits(cfg, lo, hi);
   const bool dec = cfg.decoupler.size() > 0;
-  const bool tustin = cfg.discretisation == synthesis::Discretisation::tustin;
-  std::vector<std::string> facts = {
-      "PID controller, Ts = " + format_double(cfg.Ts) + " s, " + std::to_string(cfg.loops.size()) +
-          " loops -> " + std::to_string(lo.size()) + " actuators" +
-          (dec ? " through a static decoupler" : "") + ", " +
-          (tustin ? "Tustin" : "backward Euler") + " discretisation.",
-      "As keelson::synthesis::PidController (pid_controller.hpp; Astrom & Hagglund, Advanced",
-      "PID Control, 2006, sec. 3.5 and ch. 13): P = Kp (b r - y), filtered D on c r - y, I with",
-      "back-calculation / clamping anti-windup on the realised loop output D^+ sat(D v).",
-      "A non-finite reference, measurement or output holds the last output and sets a status bit."};
-  for (const auto& l : cfg.loops)
-    facts.push_back("  loop " + l.name + ": " + l.measurement + " -> " + l.output + ", Kp " +
-                    format_double(l.pid.Kp) + ", Ki " + format_double(l.pid.Ki) + ", Kd " +
-                    format_double(l.pid.Kd) + ", Tf " + format_double(l.pid.Tf) + " s");
   std::ostringstream body;
-  body << "inline constexpr unsigned kStatusSaturated = 1u;        // an actuator was clipped\n"
-          "inline constexpr unsigned kStatusNonFiniteInput = 2u;   // NaN/inf input: held\n"
-          "inline constexpr unsigned kStatusNonFiniteOutput = 4u;  // output overflow: held\n\n"
-          "template <typename Scalar = "
-       << options.scalar << ">\nclass Controller {\n public:\n"
+  body << "template <typename Scalar = " << scalar << ">\nclass " << name << " {\n public:\n"
        << "  static constexpr int kNumLoops = " << cfg.loops.size() << ";\n"
        << "  static constexpr int kNumActuators = " << lo.size() << ";\n"
        << "  static constexpr double kSampleTime = " << format_double(cfg.Ts) << ";  // [s]\n"
@@ -256,12 +254,40 @@ std::string pid_header(const PidControllerConfig& cfg, const ExportOptions& opti
           "  bool started_ = false;\n"
           "  unsigned status_ = 0u;\n"
           "};\n";
+  return body.str();
+}
+
+}  // namespace
+
+std::string pid_header(const PidControllerConfig& cfg, const ExportOptions& options) {
+  // The generated step() has no decoupler state or saturated algebraic loop (yet).
+  if (cfg.dynamic_decoupler)
+    throw InputError(
+        "dynamic_decoupler: export of a dynamic decoupler (" +
+        synthesis::name_of(cfg.dynamic_decoupler->kind) +
+        ") is not implemented; the controller runs as synthesis::PidController, or export a "
+        "static decoupler (mimo.decoupler: static, crossover or joint)");
+  VectorXd lo, hi;
+  actuator_limits(cfg, lo, hi);
+  const bool dec = cfg.decoupler.size() > 0;
+  const bool tustin = cfg.discretisation == synthesis::Discretisation::tustin;
+  std::vector<std::string> facts = {
+      "PID controller, Ts = " + format_double(cfg.Ts) + " s, " + std::to_string(cfg.loops.size()) +
+          " loops -> " + std::to_string(lo.size()) + " actuators" +
+          (dec ? " through a static decoupler" : "") + ", " +
+          (tustin ? "Tustin" : "backward Euler") + " discretisation.",
+      "As keelson::synthesis::PidController (pid_controller.hpp; Astrom & Hagglund, Advanced",
+      "PID Control, 2006, sec. 3.5 and ch. 13): P = Kp (b r - y), filtered D on c r - y, I with",
+      "back-calculation / clamping anti-windup on the realised loop output D^+ sat(D v).",
+      "A non-finite reference, measurement or output holds the last output and sets a status bit."};
+  for (const auto& l : cfg.loops) facts.push_back(loop_fact(l));
   std::string out =
       detail::banner(options.name_space + ".hpp: PID controller exported by keelson.", facts);
   out +=
       "//\n// Header-only C++17: no heap, no exceptions, no RTTI, only the standard library.\n"
       "#pragma once\n\n#include <array>\n#include <cmath>\n\n";
-  out += detail::in_namespace(options.name_space, body.str());
+  out += detail::in_namespace(options.name_space, kStatusBits + std::string("\n") +
+                                                      pid_class(cfg, "Controller", options.scalar));
   return out;
 }
 
@@ -344,6 +370,215 @@ std::string pid_selftest(const PidControllerConfig& cfg, const ExportOptions& op
     if (row[0] == 1.0) k.reset();
     if (row[0] == 2.0) k.transfer(r, y, manual);
     return k.step(r, y);
+)");
+}
+
+// ---- PID cascade (synthesis/pid_cascade_controller.hpp) ------------------------------------
+// The generated cascade is two of the classes above, OuterLoop and InnerLoop, stepped in series
+// as PidCascadeController::step does, with the export's rule for non-finite samples on top.
+
+namespace {
+
+// The one loop of a cascade stage: its limits and signal names.
+const synthesis::PidLoop& stage_loop(const PidControllerConfig& stage) {
+  return stage.loops.front();
+}
+
+// setpoint[0] clipped to the outer loop's limits, as PidCascadeController::transfer does.
+std::string setpoint_clip_code(const synthesis::PidCascadeConfig& cfg) {
+  const synthesis::PidLoop& o = stage_loop(cfg.outer);
+  return clamp_code("setpoint", VectorXd::Constant(1, o.u_min), VectorXd::Constant(1, o.u_max),
+                    false);
+}
+
+std::string cascade_class(const synthesis::PidCascadeConfig& cfg, const std::string& scalar) {
+  const synthesis::PidLoop &o = stage_loop(cfg.outer), &i = stage_loop(cfg.inner);
+  std::ostringstream b;
+  b << "template <typename Scalar = " << scalar << ">\nclass Controller {\n public:\n"
+    << "  static constexpr int kNumMeasurements = 2;  // outer, inner\n"
+       "  static constexpr int kNumActuators = 1;\n"
+       "  static constexpr double kSampleTime = "
+    << format_double(cfg.inner.Ts) << ";  // [s]\n"
+    << names_of("kMeasurement_", {o.measurement, i.measurement})
+    << names_of("kActuator_", cfg.inner.actuators)
+    << "  using Measurements = std::array<Scalar, kNumMeasurements>;\n"
+       "  using Actuators = std::array<Scalar, kNumActuators>;\n\n"
+       "  // One sample: the reference r of the outer measurement, the measurements y (outer,\n"
+       "  // inner) -> the actuator command.\n"
+       "  const Actuators& step(Scalar r, const Measurements& y) noexcept {\n"
+       "    if (!std::isfinite(r) || !std::isfinite(y[0]) || !std::isfinite(y[1])) {\n"
+       "      status_ = kStatusNonFiniteInput;\n"
+       "      return u_;\n"
+       "    }\n"
+       "    // Stepped on copies: a sample whose output overflows leaves both loops unchanged.\n"
+       "    OuterLoop<Scalar> next_outer = outer_;\n"
+       "    InnerLoop<Scalar> next_inner = inner_;\n"
+       "    const Scalar setpoint = next_outer.step({{r}}, {{y[0]}})[0];\n"
+       "    if (next_outer.status() == kStatusNonFiniteOutput) {\n"
+       "      status_ = kStatusNonFiniteOutput;\n"
+       "      return u_;\n"
+       "    }\n"
+       "    const Actuators u = next_inner.step({{setpoint}}, {{y[1]}});\n"
+       "    if (next_inner.status() == kStatusNonFiniteOutput) {\n"
+       "      status_ = kStatusNonFiniteOutput;\n"
+       "      return u_;\n"
+       "    }\n"
+       "    outer_ = next_outer;\n"
+       "    inner_ = next_inner;\n"
+       "    setpoint_ = setpoint;\n"
+       "    u_ = u;\n"
+       "    status_ = (next_outer.status() == kStatusSaturated ? kStatusSetpointLimited : 0u) |\n"
+       "              next_inner.status();\n"
+       "    return u_;\n"
+       "  }\n\n"
+       "  // Both loops' integrators and filters cleared; the next step() starts without a kick.\n"
+       "  void reset() noexcept {\n"
+       "    outer_.reset();\n"
+       "    inner_.reset();\n"
+       "    u_ = Actuators{};\n"
+       "    setpoint_ = Scalar(0);\n"
+       "    status_ = 0u;\n"
+       "  }\n\n"
+       "  // Bumpless transfer: the next step() with the same r and y returns actuator_output\n"
+       "  // (clipped to the limits) with the inner setpoint at the inner measurement (clipped\n"
+       "  // to the outer loop's limits).\n"
+       "  void transfer(Scalar r, const Measurements& y, const Actuators& actuator_output) "
+       "noexcept {\n"
+       "    typename OuterLoop<Scalar>::Actuators setpoint{{y[1]}};\n"
+    << setpoint_clip_code(cfg)
+    << "    outer_.transfer({{r}}, {{y[0]}}, setpoint);\n"
+       "    inner_.transfer(setpoint, {{y[1]}}, actuator_output);\n"
+       "    setpoint_ = setpoint[0];\n"
+       "    u_ = inner_.output();\n"
+       "    status_ = 0u;\n"
+       "  }\n"
+       "  unsigned status() const noexcept { return status_; }\n"
+       "  const Actuators& output() const noexcept { return u_; }\n"
+       "  Scalar inner_setpoint() const noexcept { return setpoint_; }  // of the last step\n"
+       "  const OuterLoop<Scalar>& outer() const noexcept { return outer_; }\n"
+       "  const InnerLoop<Scalar>& inner() const noexcept { return inner_; }\n\n"
+       " private:\n"
+       "  OuterLoop<Scalar> outer_;\n"
+       "  InnerLoop<Scalar> inner_;\n"
+       "  Actuators u_{};\n"
+       "  Scalar setpoint_ = Scalar(0);\n"
+       "  unsigned status_ = 0u;\n"
+       "};\n";
+  return b.str();
+}
+
+std::string limits_text(const synthesis::PidLoop& l) {
+  auto bound = [](double v) { return std::isfinite(v) ? format_double(v) : std::string("none"); };
+  return "limits [" + bound(l.u_min) + ", " + bound(l.u_max) + "]";
+}
+
+}  // namespace
+
+std::string pid_cascade_header(const synthesis::PidCascadeConfig& cfg,
+                               const ExportOptions& options) {
+  const synthesis::PidLoop &o = stage_loop(cfg.outer), &i = stage_loop(cfg.inner);
+  const bool tustin = cfg.inner.discretisation == synthesis::Discretisation::tustin;
+  std::vector<std::string> facts = {
+      "PID cascade, Ts = " + format_double(cfg.inner.Ts) + " s: " + o.measurement + " -> " +
+          o.output + " (outer), " + i.measurement + " -> " + cfg.inner.actuators[0] + " (inner), " +
+          (tustin ? "Tustin" : "backward Euler") + " discretisation.",
+      "As keelson::synthesis::PidCascadeController (pid_cascade_controller.hpp): the outer PID",
+      "on its measurement gives the inner setpoint, limited to the outer loop's limits with the",
+      "outer anti-windup acting on that limit; the inner PID drives the actuator. Each loop is",
+      "keelson::synthesis::PidController (pid_controller.hpp; Astrom & Hagglund, Advanced PID",
+      "Control, 2006, sec. 3.5 and ch. 13).",
+      "A non-finite reference, measurement or output holds the last output and sets a status bit.",
+      loop_fact(o) + ", " + limits_text(o),
+      loop_fact(i) + ", " + limits_text(i)};
+  std::string out =
+      detail::banner(options.name_space + ".hpp: PID cascade exported by keelson.", facts);
+  out +=
+      "//\n// Header-only C++17: no heap, no exceptions, no RTTI, only the standard library.\n"
+      "#pragma once\n\n#include <array>\n#include <cmath>\n\n";
+  out += detail::in_namespace(
+      options.name_space,
+      kStatusBits +
+          std::string("inline constexpr unsigned kStatusSetpointLimited = 32u;  // inner "
+                      "setpoint clipped\n\n// The outer loop: ") +
+          o.measurement + " -> the inner setpoint " + o.output + ".\n" +
+          pid_class(cfg.outer, "OuterLoop", options.scalar) +
+          "\n// The inner loop: " + i.measurement + " -> " + cfg.inner.actuators[0] + ".\n" +
+          pid_class(cfg.inner, "InnerLoop", options.scalar) + "\n" +
+          cascade_class(cfg, options.scalar));
+  return out;
+}
+
+PidCascadeReference::PidCascadeReference(synthesis::PidCascadeConfig config)
+    : cascade_(std::move(config)) {}
+
+double PidCascadeReference::step(double r, double y_outer, double y_inner) {
+  if (!std::isfinite(r) || !std::isfinite(y_outer) || !std::isfinite(y_inner)) {
+    status_ = kStatusNonFiniteInput;
+    return u_;
+  }
+  u_ = cascade_.step(r, y_outer, y_inner);
+  inner_reference_ = cascade_.inner_reference();
+  status_ = (cascade_.outer().loop_outputs()[0] != inner_reference_ ? kStatusSetpointLimited : 0u) |
+            (cascade_.inner().loop_outputs()[0] != u_ ? kStatusSaturated : 0u);
+  return u_;
+}
+
+void PidCascadeReference::reset() {
+  cascade_.reset();
+  u_ = inner_reference_ = 0.0;
+  status_ = 0;
+}
+
+void PidCascadeReference::transfer(double r, double y_outer, double y_inner, double u) {
+  cascade_.transfer(r, y_outer, y_inner, u);
+  const synthesis::PidLoop &o = stage_loop(cascade_.outer().config()),
+                           &i = stage_loop(cascade_.inner().config());
+  inner_reference_ = std::clamp(y_inner, o.u_min, o.u_max);
+  u_ = std::clamp(u, i.u_min, i.u_max);
+  status_ = 0;
+}
+
+std::string pid_cascade_selftest(const synthesis::PidCascadeConfig& cfg,
+                                 const ExportOptions& options) {
+  // Rows: [event, r, y_outer, y_inner, manual u], outputs [u, inner setpoint]; events as in
+  // pid_selftest. Levels held for 8 samples, large enough to hit both limits; non-finite
+  // samples in each input.
+  PidCascadeReference ref(cfg);
+  const int N = options.selftest_samples;
+  const double hi = stage_loop(cfg.inner).u_max;
+  std::mt19937 rng(20261213u);
+  std::uniform_real_distribution<double> level(-1.0, 1.0);
+  double r = 0.0, y_outer = 0.0, y_inner = 0.0, manual = 0.0;
+  std::ostringstream in, out, st;
+  for (int k = 0; k < N; ++k) {
+    if (k % 8 == 0) {
+      r = 2.0 * level(rng);
+      y_outer = 2.0 * level(rng);
+      y_inner = level(rng);
+    }
+    const int event = k == N / 3 ? 2 : k == (2 * N) / 3 ? 1 : 0;
+    double rk = r, yo = y_outer, yi = y_inner;
+    if (k == N / 2) yo = std::numeric_limits<double>::quiet_NaN();
+    if (k == N / 2 + 1) rk = std::numeric_limits<double>::infinity();
+    if (k == N / 2 + 2) yi = -std::numeric_limits<double>::infinity();
+    if (event == 2) manual = std::isfinite(hi) ? 0.5 * hi : 0.3;  // a hand-set command
+    if (event == 1) ref.reset();
+    if (event == 2) ref.transfer(rk, yo, yi, manual);
+    const double u = ref.step(rk, yo, yi);
+    in << "    {" << event << ", " << detail::data_literal(rk) << ", " << detail::data_literal(yo)
+       << ", " << detail::data_literal(yi) << ", " << detail::data_literal(manual) << "},\n";
+    out << "    {" << detail::data_literal(u) << ", " << detail::data_literal(ref.inner_reference())
+        << "},\n";
+    st << ref.status() << (k + 1 < N ? ", " : "");
+  }
+  return detail::selftest(options.name_space, {5, 2, in.str(), out.str(), st.str(), N},
+                          R"(    const Scalar r = static_cast<Scalar>(row[1]);
+    const typename C::Measurements y{{static_cast<Scalar>(row[2]), static_cast<Scalar>(row[3])}};
+    const typename C::Actuators manual{{static_cast<Scalar>(row[4])}};
+    if (row[0] == 1.0) k.reset();
+    if (row[0] == 2.0) k.transfer(r, y, manual);
+    k.step(r, y);
+    return std::array<Scalar, 2>{{k.output()[0], k.inner_setpoint()}};  // u, inner setpoint
 )");
 }
 

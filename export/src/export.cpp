@@ -75,13 +75,14 @@ std::string kind_of(const json& j, const std::string& context) {
   if (!j.is_object())
     throw InputError(context +
                      ": a controller file is a JSON object (state-space JSON, or "
-                     "\"type\":\"mpc\"/\"pid\")");
+                     "\"type\":\"mpc\"/\"pid\"/\"pid_cascade\")");
   if (!j.contains("type")) return "state_space";
   if (!j["type"].is_string()) throw InputError(context + ": type must be a string");
   const std::string type = j["type"].get<std::string>();
   if (type == "state_space" || type == "ss") return "state_space";
-  if (type == "pid" || type == "mpc") return type;
-  throw InputError(context + ": unknown type '" + type + "' (known: state_space, pid, mpc)");
+  if (type == "pid" || type == "pid_cascade" || type == "mpc") return type;
+  throw InputError(context + ": unknown type '" + type +
+                   "' (known: state_space, pid, pid_cascade, mpc)");
 }
 
 json file_names(const ExportOptions& options) {
@@ -104,6 +105,26 @@ json report_of(const synthesis::PidControllerConfig& cfg, const ExportOptions& o
            {{"method",
              cfg.discretisation == synthesis::Discretisation::tustin ? "tustin" : "backward_euler"},
             {"was_continuous", false}}},
+          {"selftest_samples", options.selftest_samples}};
+}
+
+json report_of(const synthesis::PidCascadeConfig& cfg, const ExportOptions& options) {
+  auto stage = [](const synthesis::PidControllerConfig& c) {
+    return json{{"loop", c.loops[0].name},
+                {"measurement", c.loops[0].measurement},
+                {"output", c.actuators[0]}};
+  };
+  const bool tustin = cfg.inner.discretisation == synthesis::Discretisation::tustin;
+  return {{"kind", "pid_cascade"},
+          {"namespace", options.name_space},
+          {"scalar", options.scalar},
+          {"files", file_names(options)},
+          {"Ts", cfg.inner.Ts},
+          {"outer", stage(cfg.outer)},
+          {"inner", stage(cfg.inner)},
+          {"actuators", cfg.inner.actuators},
+          {"discretisation",
+           {{"method", tustin ? "tustin" : "backward_euler"}, {"was_continuous", false}}},
           {"selftest_samples", options.selftest_samples}};
 }
 
@@ -264,6 +285,12 @@ ExportResult export_controller(const json& j, const std::string& context,
     synthesis::PidController validated(cfg);  // InputError for what the JSON check leaves
     r.files.push_back({names[0], pid_header(cfg, options)});
     r.files.push_back({names[1], pid_selftest(cfg, options)});
+    r.report = report_of(cfg, options);
+  } else if (kind == "pid_cascade") {
+    const auto cfg = synthesis::pid_cascade_config_from_json(j, context);
+    synthesis::PidCascadeController validated(cfg);  // InputError for what the JSON leaves
+    r.files.push_back({names[0], pid_cascade_header(cfg, options)});
+    r.files.push_back({names[1], pid_cascade_selftest(cfg, options)});
     r.report = report_of(cfg, options);
   } else {
     const DiscreteController c = read_state_space_controller(j, context, options);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <map>
 #include <sstream>
 
@@ -38,9 +39,11 @@ struct Reader {
   // A mapping key under `field`: YAML allows a list or a mapping as a key ("? [a]"), no spec
   // field does.
   std::string key(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar())
+    if (!node.IsScalar()) {
+      const char* kind = node.IsNull() ? "null" : node.IsSequence() ? "a list" : "a mapping";
       fail(node, field.empty() ? "(top level)" : field,
-           "a key must be a plain name, not a list or mapping");
+           std::string("a key must be a plain name, not ") + kind);
+    }
     return node.Scalar();
   }
   // The entries of a mapping of names (sigma, start, bounds, priors).
@@ -109,6 +112,18 @@ struct Reader {
     return out;
   }
 };
+
+// The fits check their free names too, but only here are the file and line known.
+void check_free_coefficients(const Reader& r, const YAML::Node& free,
+                             const modeling::Vehicle& vehicle) {
+  for (const auto& item : free) {
+    const auto& coefficients = vehicle.coefficients;
+    if (std::none_of(coefficients.begin(), coefficients.end(),
+                     [&](const auto& c) { return c.name == item.Scalar(); }))
+      r.fail(item, "free",
+             "'" + item.Scalar() + "' is not a coefficient of vehicle " + vehicle.name);
+  }
+}
 
 std::string resolve(const fs::path& dir, const std::string& path) {
   const fs::path p(path);
@@ -262,11 +277,9 @@ std::string estimate_text(const Estimate& e) {
   std::ostringstream s;
   s << "coefficient        value          standard error\n";
   for (size_t j = 0; j < e.names.size(); ++j) {
-    s << "  " << e.names[j];
-    for (size_t k = e.names[j].size(); k < 16; ++k) s << ' ';
-    s << fmt(e.values[j]);
-    for (size_t k = fmt(e.values[j]).size(); k < 15; ++k) s << ' ';
-    s << (std::isfinite(e.standard_errors[j]) ? fmt(e.standard_errors[j]) : "not identifiable")
+    const auto i = static_cast<Eigen::Index>(j);
+    s << "  " << std::left << std::setw(16) << e.names[j] << std::setw(15) << fmt(e.values[i])
+      << (std::isfinite(e.standard_errors[i]) ? fmt(e.standard_errors[i]) : "not identifiable")
       << "\n";
   }
   s << "condition number " << fmt(e.condition_number) << "\n";
@@ -336,6 +349,7 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
   const Model model(modeling::load_vehicle(is_path ? resolve(dir, vehicle_name) : vehicle_name));
   const std::string method = r.required_text(root, "method", "");
   const std::vector<std::string> free = r.names(root, "free", "");
+  check_free_coefficients(r, root["free"], model.vehicle());
   const bool fix = r.flag(root, "fix_unidentifiable", "", false);
   IdentifiabilityOptions id;
   if (const YAML::Node n = root["identifiability"]) {

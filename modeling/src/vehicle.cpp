@@ -63,9 +63,11 @@ class Reader {
   // The name of a mapping key under `field`. YAML allows a list or a mapping as a key ("? [a]");
   // no keelson field does.
   std::string key(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar())
+    if (!node.IsScalar()) {
+      const char* kind = node.IsNull() ? "null" : node.IsSequence() ? "a list" : "a mapping";
       fail(node, field.empty() ? "(top level)" : field,
-           "a key must be a plain name, not a list or mapping");
+           std::string("a key must be a plain name, not ") + kind);
+    }
     return node.Scalar();
   }
 
@@ -557,9 +559,7 @@ void check_references(const Reader& r, const YAML::Node& root, const Vehicle& v)
   }
   // The generalised mass must be invertible on the modelled degrees of freedom.
   const Matrix6d M = rigid_body_mass(v.m, v.inertia, v.r_G) + v.M_A;
-  Eigen::MatrixXd Mr(v.dofs.size(), v.dofs.size());
-  for (size_t i = 0; i < v.dofs.size(); ++i)
-    for (size_t j = 0; j < v.dofs.size(); ++j) Mr(i, j) = M(v.dofs[i], v.dofs[j]);
+  const Eigen::MatrixXd Mr = M(v.dofs, v.dofs);
   const Eigen::MatrixXd Ms = 0.5 * (Mr + Mr.transpose());
   if (Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Ms).eigenvalues().minCoeff() <= 0.0)
     r.fail(root["added_mass"], "added_mass",

@@ -312,8 +312,8 @@ WeightSelection select_bandwidth(const StateSpace& G, double M_S, double A_S, co
                          " rad/s needs gamma > 1; relax M_S, A_S or the other weights");
   // Maximise log w subject to gamma(w) <= 1 (COBYLA: derivative-free, inequality constraints).
   nlopt::opt opt(nlopt::LN_COBYLA, 1);
-  opt.set_lower_bounds({std::log(w_min)});
-  opt.set_upper_bounds({std::log(w_max)});
+  opt.set_lower_bounds(std::vector<double>{std::log(w_min)});
+  opt.set_upper_bounds(std::vector<double>{std::log(w_max)});
   opt.set_max_objective(
       [](const std::vector<double>& x, std::vector<double>&, void*) { return x[0]; }, nullptr);
   opt.add_inequality_constraint(

@@ -8,6 +8,8 @@
 #include <string>
 
 #include "keelson/common/error.hpp"
+#include "keelson/linearize/lti.hpp"
+#include "keelson/linearize/lti_json.hpp"
 
 namespace keelson::synthesis {
 
@@ -149,6 +151,34 @@ std::vector<std::pair<double, double>> limits_from_json(const json& j, const std
   return limits;
 }
 
+DynamicDecoupling dynamic_kind_from(const std::string& s, const std::string& field) {
+  for (DynamicDecoupling k :
+       {DynamicDecoupling::simplified, DynamicDecoupling::ideal, DynamicDecoupling::inverted})
+    if (s == name_of(k)) return k;
+  fail(field, "'" + s + "' is not one of simplified, ideal, inverted");
+}
+
+DynamicDecoupler dynamic_decoupler_from_json(const json& j, const std::string& where) {
+  if (!j.is_object()) fail(where, "must be an object {kind, A, B, C, D} or null");
+  reject_unknown_keys(j, where, {"kind", "A", "B", "C", "D"});
+  DynamicDecoupler d;
+  d.kind = dynamic_kind_from(text(member(j, where, "kind"), where + ".kind"), where + ".kind");
+  json ss = json::object();
+  for (const char* key : {"A", "B", "C", "D"}) ss[key] = member(j, where, key);
+  d.D = lti::lti_from_json(ss, where);  // InputError names the matrix
+  return d;
+}
+
+json matrix_to_json(const Eigen::MatrixXd& m) {
+  json rows = json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    json row = json::array();
+    for (Eigen::Index k = 0; k < m.cols(); ++k) row.push_back(m(r, k));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 json limit_to_json(double v) {
   return std::isfinite(v) ? json(v) : json(nullptr);
 }
@@ -172,6 +202,73 @@ void validate_loop(const PidLoop& loop, double Ts, bool has_decoupler, const std
   if (loop.Tt < 0.0) fail(where + ".Tt", "must be >= 0");
 }
 
+// The dynamic decoupler at Ts: Tustin by lti::c2d; backward Euler x_k = M (x_{k-1} + Ts B in_k),
+// M = (I - Ts A)^-1, written with the state z_k = x_{k-1}: z+ = M z + Ts M B in,
+// out = C M z + (D + Ts C M B) in.
+StateSpace discretise(const StateSpace& sys, double Ts, Discretisation d) {
+  if (d == Discretisation::tustin) return lti::c2d(sys, Ts, lti::Discretization::Tustin);
+  const Eigen::Index n = sys.num_states();
+  const Eigen::MatrixXd M = (Eigen::MatrixXd::Identity(n, n) - Ts * sys.A).inverse();
+  StateSpace z = sys;
+  z.A = M;
+  z.B = Ts * M * sys.B;
+  z.C = sys.C * M;
+  z.D = sys.D + Ts * sys.C * M * sys.B;
+  z.Ts = Ts;
+  return z;
+}
+
+// The Perron root of |M| entry-wise (the spectral radius of a nonnegative matrix).
+double perron_root(const Eigen::MatrixXd& M) {
+  return Eigen::EigenSolver<Eigen::MatrixXd>(M.cwiseAbs(), false)
+      .eigenvalues()
+      .cwiseAbs()
+      .maxCoeff();
+}
+
+// D_o(s)'s diagonal transfer is zero: every Markov parameter C_i A^k B_i (k < n) and D_ii
+// vanishes (Cayley-Hamilton), relative to the size of the terms.
+bool zero_diagonal(const StateSpace& D_o, Eigen::Index i) {
+  if (D_o.D(i, i) != 0.0) return false;
+  Eigen::VectorXd x = D_o.B.col(i);
+  for (int k = 0; k < D_o.num_states(); ++k) {
+    const double term = D_o.C.row(i).dot(x);
+    if (std::abs(term) > 1e-9 * (D_o.C.row(i).norm() * x.norm() + 1e-300)) return false;
+    x = D_o.A * x;
+  }
+  return true;
+}
+
+void validate_dynamic(const PidControllerConfig& c) {
+  const DynamicDecoupler& d = *c.dynamic_decoupler;
+  const std::string f = "dynamic_decoupler";
+  d.D.validate(f);
+  const size_t n = c.loops.size();
+  if (d.D.is_discrete()) fail(f, "must be the continuous D(s) (Ts = 0); it is discretised at Ts");
+  if (size_t(d.D.num_inputs()) != n || size_t(d.D.num_outputs()) != n)
+    fail(f, "is " + std::to_string(d.D.num_outputs()) + "x" + std::to_string(d.D.num_inputs()) +
+                ", expected " + std::to_string(n) + "x" + std::to_string(n) +
+                " (one input and output per loop and actuator)");
+  if (!lti::is_stable(d.D))
+    fail(f, "is unstable (a pole with Re >= 0): a decoupler must be stable");
+  const StateSpace z = discretise(d.D, c.Ts, c.discretisation);
+  if (d.kind == DynamicDecoupling::inverted) {
+    for (Eigen::Index i = 0; i < Eigen::Index(n); ++i)
+      if (!zero_diagonal(d.D, i))
+        fail(f + ".D", "inverted: the feedback path D_o must have a zero diagonal (element " +
+                           std::to_string(i) + "," + std::to_string(i) + " is not zero)");
+    const double rho = perron_root(z.D);
+    if (!(rho < 1.0))
+      fail(f, "inverted: the discrete feedthrough of D_o has rho(|Dd|) = " + std::to_string(rho) +
+                  " >= 1, so the saturated loop u = sat(v + D_o u) has no unique solution; use "
+                  "the ideal decoupler (same transfer, in series)");
+  } else if (Eigen::FullPivLU<Eigen::MatrixXd>(z.D).rcond() < 1e-12) {
+    fail(f + ".D",
+         "the discrete feedthrough Dd is singular, so the loop outputs the saturated "
+         "commands realise are not defined");
+  }
+}
+
 void require_unique(const std::vector<std::string>& names, const std::string& field) {
   std::set<std::string> seen;
   for (size_t i = 0; i < names.size(); ++i)
@@ -182,7 +279,8 @@ void require_unique(const std::vector<std::string>& names, const std::string& fi
 void validate(const PidControllerConfig& c) {
   if (!(c.Ts > 0.0) || !std::isfinite(c.Ts)) fail("Ts", "sample time must be > 0 [s]");
   if (c.loops.empty()) fail("loops", "need at least one loop");
-  const bool has_d = c.decoupler.size() > 0;
+  const bool has_w = c.decoupler.size() > 0, has_dynamic = c.dynamic_decoupler.has_value();
+  const bool has_d = has_w || has_dynamic;  // limits per actuator
   std::vector<std::string> names;
   for (size_t i = 0; i < c.loops.size(); ++i) {
     validate_loop(c.loops[i], c.Ts, has_d, "loops[" + std::to_string(i) + "]");
@@ -190,17 +288,20 @@ void validate(const PidControllerConfig& c) {
   }
   require_unique(names, "loops[].name");
   require_unique(c.actuators, "actuators");
-  const size_t n_act = has_d ? size_t(c.decoupler.rows()) : c.loops.size();
+  if (has_w && has_dynamic)
+    fail("dynamic_decoupler", "give decoupler or dynamic_decoupler, not both");
+  if (has_dynamic) validate_dynamic(c);
+  const size_t n_act = has_w ? size_t(c.decoupler.rows()) : c.loops.size();
   if (c.actuators.size() != n_act)
     fail("actuators", "has " + std::to_string(c.actuators.size()) + " names, expected " +
                           std::to_string(n_act) +
-                          (has_d ? " (one per decoupler row)" : " (one per loop)"));
+                          (has_w ? " (one per decoupler row)" : " (one per loop)"));
   if (!has_d) {
     if (!c.actuator_limits.empty())
       fail("actuator_limits", "only with a decoupler; otherwise use the loops' u_min/u_max");
     return;
   }
-  if (size_t(c.decoupler.cols()) != c.loops.size())
+  if (has_w && size_t(c.decoupler.cols()) != c.loops.size())
     fail("decoupler", "has " + std::to_string(c.decoupler.cols()) +
                           " columns, expected one per "
                           "loop (" +
@@ -212,6 +313,7 @@ void validate(const PidControllerConfig& c) {
   for (size_t i = 0; i < n_act; ++i)
     if (!(c.actuator_limits[i].first < c.actuator_limits[i].second))
       fail("actuator_limits[" + std::to_string(i) + "]", "min must be below max");
+  if (!has_w) return;
   Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(c.decoupler);
   if (cod.rank() < c.decoupler.cols())
     fail("decoupler", "must have full column rank (rank " + std::to_string(cod.rank()) + " < " +
@@ -232,9 +334,9 @@ double tracking_time(const Pid& pid, double Ts) {
 PidControllerConfig pid_controller_config_from_json(const json& j, const std::string& context) {
   try {
     if (!j.is_object()) fail("controller", "must be a JSON object");
-    reject_unknown_keys(
-        j, "controller",
-        {"type", "Ts", "discretisation", "loops", "decoupler", "actuators", "actuator_limits"});
+    reject_unknown_keys(j, "controller",
+                        {"type", "Ts", "discretisation", "loops", "decoupler", "dynamic_decoupler",
+                         "actuators", "actuator_limits"});
     if (text(member(j, "controller", "type"), "type") != "pid")
       fail("type", "must be \"pid\", got " + j.at("type").dump());
     PidControllerConfig c;
@@ -247,6 +349,9 @@ PidControllerConfig pid_controller_config_from_json(const json& j, const std::st
       c.loops.push_back(loop_from_json(loops[i], "loops[" + std::to_string(i) + "]"));
     if (j.contains("decoupler") && !j.at("decoupler").is_null())
       c.decoupler = matrix_from_json(j.at("decoupler"), "decoupler");
+    if (j.contains("dynamic_decoupler") && !j.at("dynamic_decoupler").is_null())
+      c.dynamic_decoupler =
+          dynamic_decoupler_from_json(j.at("dynamic_decoupler"), "dynamic_decoupler");
     c.actuators = names_from_json(member(j, "controller", "actuators"), "actuators");
     if (j.contains("actuator_limits") && !j.at("actuator_limits").is_null())
       c.actuator_limits = limits_from_json(j.at("actuator_limits"), "actuator_limits");
@@ -276,24 +381,28 @@ json to_json(const PidControllerConfig& c) {
                      {"Tt", l.anti_windup == AntiWindup::back_calculation ? l.Tt : 0.0}});
   }
   json decoupler = nullptr, limits = nullptr;
-  if (c.decoupler.size() > 0) {
-    decoupler = json::array();
-    for (Eigen::Index r = 0; r < c.decoupler.rows(); ++r) {
-      json row = json::array();
-      for (Eigen::Index k = 0; k < c.decoupler.cols(); ++k) row.push_back(c.decoupler(r, k));
-      decoupler.push_back(row);
-    }
+  if (c.decoupler.size() > 0) decoupler = matrix_to_json(c.decoupler);
+  if (c.decoupler.size() > 0 || c.dynamic_decoupler) {
     limits = json::array();
     for (const auto& [lo, hi] : c.actuator_limits)
       limits.push_back({limit_to_json(lo), limit_to_json(hi)});
   }
-  return {{"type", "pid"},
-          {"Ts", c.Ts},
-          {"discretisation", name_of(c.discretisation)},
-          {"loops", loops},
-          {"decoupler", decoupler},
-          {"actuators", c.actuators},
-          {"actuator_limits", limits}};
+  json out = {{"type", "pid"},
+              {"Ts", c.Ts},
+              {"discretisation", name_of(c.discretisation)},
+              {"loops", loops},
+              {"decoupler", decoupler},
+              {"actuators", c.actuators},
+              {"actuator_limits", limits}};
+  if (c.dynamic_decoupler) {  // written only when present: static-decoupler files are unchanged
+    const json ss = lti::to_json(c.dynamic_decoupler->D);  // the form lti_from_json reads
+    out["dynamic_decoupler"] = {{"kind", name_of(c.dynamic_decoupler->kind)},
+                                {"A", ss.at("A")},
+                                {"B", ss.at("B")},
+                                {"C", ss.at("C")},
+                                {"D", ss.at("D")}};
+  }
+  return out;
 }
 
 PidController::PidController(PidControllerConfig config) : config_(std::move(config)) {
@@ -313,10 +422,16 @@ PidController::PidController(PidControllerConfig config) : config_(std::move(con
     b_d_(i) = p.Kd == 0.0 ? 0.0 : (tustin ? 2.0 : 1.0) * p.Kd / den;
     ki_ts_(i) = p.Ki * Ts;
   }
-  if (config_.decoupler.size() > 0) {
-    decoupler_pinv_ = config_.decoupler.completeOrthogonalDecomposition().pseudoInverse();
-    lower_.resize(config_.decoupler.rows());
-    upper_.resize(config_.decoupler.rows());
+  if (config_.dynamic_decoupler) {
+    dynamic_ = discretise(config_.dynamic_decoupler->D, Ts, config_.discretisation);
+    const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+    dd_inv_ = (inverted() ? Eigen::MatrixXd(I - dynamic_.D) : dynamic_.D).inverse();
+  }
+  if (config_.decoupler.size() > 0 || config_.dynamic_decoupler) {
+    if (config_.decoupler.size() > 0)
+      decoupler_pinv_ = config_.decoupler.completeOrthogonalDecomposition().pseudoInverse();
+    lower_.resize(Eigen::Index(config_.actuator_limits.size()));
+    upper_.resize(lower_.size());
     for (Eigen::Index k = 0; k < lower_.size(); ++k)
       std::tie(lower_(k), upper_(k)) = config_.actuator_limits[k];
   } else {
@@ -333,6 +448,7 @@ PidController::PidController(PidControllerConfig config) : config_(std::move(con
 void PidController::reset() {
   const int n = num_loops();
   integral_ = derivative_ = e_prev_ = e_d_prev_ = v_ = Eigen::VectorXd::Zero(n);
+  x_d_ = Eigen::VectorXd::Zero(dynamic_.num_states());
   started_ = false;
 }
 
@@ -345,12 +461,43 @@ void PidController::check_sizes(const Eigen::VectorXd& reference,
                      std::to_string(num_loops()) + ")");
 }
 
+bool PidController::inverted() const {
+  return config_.dynamic_decoupler &&
+         config_.dynamic_decoupler->kind == DynamicDecoupling::inverted;
+}
+
 Eigen::VectorXd PidController::actuate(const Eigen::VectorXd& v) const {
-  return config_.decoupler.size() > 0 ? Eigen::VectorXd(config_.decoupler * v) : v;
+  if (!config_.dynamic_decoupler)
+    return config_.decoupler.size() > 0 ? Eigen::VectorXd(config_.decoupler * v) : v;
+  const Eigen::VectorXd w = dynamic_.C * x_d_;
+  if (!inverted()) return saturate(w + dynamic_.D * v);
+  // u = sat(v + w + Dd u): exact when nothing saturates, else Gauss-Seidel sweeps (a
+  // contraction, rho(|Dd|) < 1, checked by validate) from the clipped unsaturated solution.
+  Eigen::VectorXd u = dd_inv_ * (v + w);
+  if ((saturate(u).array() == u.array()).all()) return u;
+  u = saturate(u);
+  for (int sweep = 0; sweep < 10000; ++sweep) {
+    double change = 0.0;
+    for (Eigen::Index i = 0; i < u.size(); ++i) {
+      const double next = std::clamp(v(i) + w(i) + dynamic_.D.row(i).dot(u), lower_(i), upper_(i));
+      change = std::max(change, std::abs(next - u(i)) / (1.0 + std::abs(next)));
+      u(i) = next;
+    }
+    if (change <= 1e-13) break;
+  }
+  return u;
 }
 
 Eigen::VectorXd PidController::realised(const Eigen::VectorXd& u) const {
-  return config_.decoupler.size() > 0 ? Eigen::VectorXd(decoupler_pinv_ * u) : u;
+  if (!config_.dynamic_decoupler)
+    return config_.decoupler.size() > 0 ? Eigen::VectorXd(decoupler_pinv_ * u) : u;
+  const Eigen::VectorXd w = dynamic_.C * x_d_;
+  return inverted() ? Eigen::VectorXd(u - w - dynamic_.D * u) : Eigen::VectorXd(dd_inv_ * (u - w));
+}
+
+void PidController::advance_decoupler(const Eigen::VectorXd& v_sat, const Eigen::VectorXd& u) {
+  if (!config_.dynamic_decoupler) return;
+  x_d_ = dynamic_.A * x_d_ + dynamic_.B * (inverted() ? u : v_sat);
 }
 
 Eigen::VectorXd PidController::saturate(const Eigen::VectorXd& u) const {
@@ -382,7 +529,12 @@ Eigen::VectorXd PidController::step(const Eigen::VectorXd& r, const Eigen::Vecto
   const Eigen::VectorXd u = saturate(demand);
   // Nothing clipped: the loops realise exactly their outputs. (D+ D v would differ from v by
   // rounding, which the clamping rule's sign test reads as wind-up and freezes an integrator.)
-  const Eigen::VectorXd v_sat = (u.array() == demand.array()).all() ? v_ : realised(u);
+  // The inverted decoupler's demand is already saturated: compare with its unsaturated value.
+  const bool clipped = inverted()
+                           ? ((dd_inv_ * (v_ + dynamic_.C * x_d_)).array() != u.array()).any()
+                           : (u.array() != demand.array()).any();
+  const Eigen::VectorXd v_sat = clipped ? realised(u) : v_;
+  advance_decoupler(v_sat, u);
   for (int i = 0; i < n; ++i) {
     const PidLoop& loop = config_.loops[i];
     const double excess = v_(i) - v_sat(i);

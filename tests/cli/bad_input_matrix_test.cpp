@@ -386,7 +386,7 @@ TEST_F(BadInputMatrix, TrialDataAndIdentification) {
        trial(csv, captive_spec("Yxx")),
        "identify @/spec.yaml",
        2,
-       {"free coefficient 'Yxx' is not in vehicle remus100"}},
+       {"spec.yaml:3: free: 'Yxx' is not a coefficient of vehicle remus100"}},
       // Ywp multiplies w p, zero on these data.
       {"unidentifiable_unexcited",
        trial(csv, captive_spec("Yvv, Yuv, Ywp")),

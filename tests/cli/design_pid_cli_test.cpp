@@ -2,8 +2,8 @@
 // cascades by default (their plants are unstable / integrating), the speed loop a single PI. A
 // short mission keeps the vehicle stable and on its references; the IAE in the summary is
 // recomputed from the written runs CSV and the scenario's references (trapezoid rule), the
-// cascade parts and the single loop are accepted by `keelson export`, and a bad pid: key is
-// refused with its line and field.
+// cascades and the single loop are accepted by `keelson export` (and exported by design), and a
+// bad pid: key is refused with its line and field.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -95,13 +95,15 @@ TEST_F(DesignPidCli, CascadesKeepRemusOnItsReferencesAndExport) {
     EXPECT_LT(std::fabs(errors.back().second), 0.05 * bound) << s << " at the end";
   }
 
-  // Each part is a controller JSON the exporter takes (the cascade as its two stages).
-  const std::string inner = write("inner.json", depth["inner"].dump());
-  const std::string outer = write("outer.json", depth["outer"].dump());
-  for (const std::string& k : {inner, outer, (out / "controllers" / "pid-speed.json").string()}) {
+  // Each record is a controller JSON the exporter takes, the cascades too, and design exported
+  // them (the generated cascade is checked in tests/export/).
+  for (const std::string loop : {"depth", "heading", "speed"}) {
+    const std::string k = (out / "controllers" / ("pid-" + loop + ".json")).string();
     const CliResult e = run_cli("export " + k + " --out " + (dir_ / "export").string());
     EXPECT_EQ(e.exit_code, 0) << k << ": " << e.err;
     fs::remove_all(dir_ / "export");
+    EXPECT_TRUE(fs::exists(out / "code" / ("pid-" + loop) / ("keelson_pid_" + loop + ".hpp")))
+        << loop;
   }
 }
 

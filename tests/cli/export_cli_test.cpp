@@ -88,6 +88,8 @@ TEST_F(ExportCli, BadInputExitsTwoAndWritesNothing) {
   refused(write("inf.json", R"({"A":[[1e999]],"B":[[1]],"C":[[1]],"D":[[1]],"Ts":0.1})"), "",
           "not valid JSON");
   refused(write("pi.json", kPi), "", "--Ts");
+  refused(write("cascade.json", R"({"type":"pid_cascade","outer":{"type":"pid"}})"), "",
+          "cascade.json: inner: missing");
   refused(write("pi2.json", kPi), "--Ts 0.1 --scalar long", "--scalar must be float or double");
   refused(write("pi3.json", kPi), "--Ts 0.1 --u-max delta_r=1", "'delta_r'");
   refused((dir_ / "missing.json").string(), "", "cannot open");

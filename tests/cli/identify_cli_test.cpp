@@ -99,7 +99,8 @@ TEST_F(IdentifyCli, BadSpecExitsTwoNamingTheKey) {
   EXPECT_NE(r.err.find("cannot read spec file"), std::string::npos) << r.err;
   r = run_cli("identify " + spec("Yxx"));
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("free coefficient 'Yxx' is not in vehicle remus100"), std::string::npos)
+  EXPECT_NE(r.err.find("spec.yaml:3: free: 'Yxx' is not a coefficient of vehicle remus100"),
+            std::string::npos)
       << r.err;
 }
 

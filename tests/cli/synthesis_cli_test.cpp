@@ -64,6 +64,20 @@ TEST_F(SynthesisCli, MarginsOfThirdOrderLoop) {
   EXPECT_NEAR(j["phase_crossover_frequency"].get<double>(), std::sqrt(2.0), 1e-9);
   EXPECT_TRUE(j["closed_loop_stable"].get<bool>());
   EXPECT_GT(j["M_S"].get<double>(), 1.0);
+  const CliResult text = run_cli("margins --loop " + (dir_ / "l.json").string());
+  EXPECT_NE(text.out.find("gain margin 3 (9.54243 dB) at 1.41421 rad/s"), std::string::npos)
+      << text.out;
+}
+
+TEST_F(SynthesisCli, MarginsOfFirstOrderLoopHaveNoPhaseCrossover) {
+  // L = 2 / (s + 1): the phase stays above -90 deg, so the gain margin is infinite; |L| = 1 at
+  // w = sqrt(3), where the phase is -60 deg: phase margin 120 deg.
+  const CliResult r = run_cli("margins --loop " + write("l.json", R"({"num":[2],"den":[1,1]})"));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("gain margin inf (the phase never crosses -180 deg)\n"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("phase margin 120 deg at 1.73205 rad/s"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
 }
 
 TEST_F(SynthesisCli, HinfSkogestadPostlethwaiteExample) {

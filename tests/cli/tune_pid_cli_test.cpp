@@ -10,6 +10,8 @@
 #include <complex>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iostream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -130,10 +132,17 @@ std::string mimo_spec(const std::string& mimo) {
   return "Ts: 0.05\n" + std::string(kCoupledPlant) + "mimo:\n" + mimo;
 }
 
+// The decoupler's entry (r, c) at s: constant for a static W.
+using Decoupler = std::function<Complex(int, int, Complex)>;
+
+Decoupler static_decoupler(const json& j) {
+  const json W = j["mimo"]["decoupler"];
+  return [W](int r, int c, Complex) { return Complex(W[r][c].get<double>()); };
+}
+
 // sigma_max(S) of the loop G(jw) W C(jw), G with the hold e^{-s Ts/2} (2nd-order Pade) on each
 // input, on a 20 000-point grid.
-double mimo_peak(const json& j) {
-  const json& W = j["mimo"]["decoupler"];
+double mimo_peak(const json& j, const Decoupler& W) {
   double peak = 0.0;
   for (int k = 0; k <= 20000; ++k) {
     const double w = std::pow(10.0, -3.0 + 5.0 * k / 20000.0);
@@ -148,8 +157,7 @@ double mimo_peak(const json& j) {
       C[i] = Kp + Ki / s + (Kd != 0.0 ? Kd * s / (Tf * s + 1.0) : 0.0);
     }
     for (int r = 0; r < 2; ++r)
-      for (int c = 0; c < 2; ++c)
-        L[r][c] = (G[r][0] * W[0][c].get<double>() + G[r][1] * W[1][c].get<double>()) * C[c];
+      for (int c = 0; c < 2; ++c) L[r][c] = (G[r][0] * W(0, c, s) + G[r][1] * W(1, c, s)) * C[c];
     // S = (I + L)^-1; sigma_max of a 2x2 from its Frobenius norm and determinant.
     const Complex d = (1.0 + L[0][0]) * (1.0 + L[1][1]) - L[0][1] * L[1][0];
     const Complex S[2][2] = {{(1.0 + L[1][1]) / d, -L[0][1] / d},
@@ -176,7 +184,7 @@ TEST_F(TunePidCli, JointDecouplerMeetsTheMimoPeakAndBeatsNoneAndStatic) {
   const json fixed =
       run_json("tune-pid " + write("s.yaml", mimo_spec("  decoupler: static\n" + common)));
   for (const json* j : {&joint, &none, &fixed}) {
-    const double peak = mimo_peak(*j);
+    const double peak = mimo_peak(*j, static_decoupler(*j));
     EXPECT_LE(peak, 1.5 * (1.0 + 1e-3)) << (*j)["mimo"];
     EXPECT_NEAR(peak, (*j)["mimo"]["sigma_max_S"].get<double>(), 2e-3 * peak);
   }
@@ -191,6 +199,52 @@ TEST_F(TunePidCli, JointDecouplerMeetsTheMimoPeakAndBeatsNoneAndStatic) {
   EXPECT_EQ(controller["decoupler"], joint["mimo"]["decoupler"]);
   EXPECT_EQ(controller["actuators"], json({"u1", "u2"}));
   EXPECT_TRUE(none["controller"]["decoupler"].is_null());
+}
+
+TEST_F(TunePidCli, DynamicDecouplersMeetTheMimoPeakAndBeatNone) {
+  // kCoupledPlant: d12 = -0.8 (s+1)^2/(2s+1)^2, d21 = -0.6 (2s+1)^2/(s+1)^2, so
+  // 1 - d12 d21 = 0.52: simplified D = [[1, d12], [d21, 1]], ideal = inverted = D/0.52.
+  const std::string common =
+      "  structure: PI\n  max_peak_sensitivity: 1.5\n  setpoint_weight: 1\n  load_weight: 0\n"
+      "  local_evaluations: 100\n";
+  const json none =
+      run_json("tune-pid " + write("n.yaml", mimo_spec("  decoupler: none\n" + common)));
+  for (const std::string kind : {"simplified", "inverted"}) {
+    const double scale = kind == "simplified" ? 1.0 : 1.0 / 0.52;
+    const Decoupler D = [scale](int r, int c, Complex s) {
+      const Complex q = (s + 1.0) * (s + 1.0) / ((2.0 * s + 1.0) * (2.0 * s + 1.0));
+      return scale * (r == c ? Complex(1.0) : r == 0 ? -0.8 * q : -0.6 / q);
+    };
+    const std::string out = (dir_ / (kind + ".json")).string();
+    const json j = run_json(
+        "tune-pid " + write(kind + ".yaml", mimo_spec("  decoupler: " + kind + "\n" + common)) +
+        " --out " + out);
+    const double peak = mimo_peak(j, D);
+    EXPECT_LE(peak, 1.5 * (1.0 + 1e-3)) << kind;
+    EXPECT_NEAR(peak, j["mimo"]["sigma_max_S"].get<double>(), 2e-3 * peak) << kind;
+    EXPECT_LT(j["mimo"]["objective"].get<double>(), none["mimo"]["objective"].get<double>())
+        << kind;
+    const json& dc = j["mimo"]["dynamic_decoupler"]["dc_gain"];
+    EXPECT_NEAR(dc[0][1].get<double>(), -0.8 * scale, 1e-9) << kind;
+    EXPECT_NEAR(dc[1][0].get<double>(), -0.6 * scale, 1e-9) << kind;
+    for (int i = 0; i < 2; ++i) {
+      const json& rga = j["loops"][i]["rga_number_at_crossover"];
+      EXPECT_LT(rga["with_decoupler"].get<double>(), 1e-9) << kind << " " << rga;
+      EXPECT_GT(rga["without_decoupler"].get<double>(), 0.5) << kind << " " << rga;
+    }
+    std::ifstream in(out);
+    const json controller = json::parse(in);
+    EXPECT_EQ(controller, j["controller"]);
+    EXPECT_EQ(controller["dynamic_decoupler"]["kind"], kind);
+    EXPECT_TRUE(controller["decoupler"].is_null());
+    EXPECT_EQ(controller["actuator_limits"].size(), 2u);
+    // Code generation for a dynamic decoupler is not there yet: a clear refusal, exit 2.
+    const CliResult exported = run_cli("export " + out + " --out " + (dir_ / "code").string());
+    EXPECT_EQ(exported.exit_code, 2) << exported.err;
+    EXPECT_NE(exported.err.find("dynamic_decoupler"), std::string::npos) << exported.err;
+    std::cout << "[ figures  ] coupled plant, objective none " << none["mimo"]["objective"] << ", "
+              << kind << " " << j["mimo"]["objective"] << "\n";
+  }
 }
 
 TEST_F(TunePidCli, BadMimoSpecsNameTheFieldAndInfeasibleBoundsExitOne) {
@@ -212,6 +266,11 @@ TEST_F(TunePidCli, BadMimoSpecsNameTheFieldAndInfeasibleBoundsExitOne) {
   shared.replace(shared.find("actuator: u2}"), 13, "actuator: u1}");
   expect_error("g.yaml", shared, 2, "loops[1]");
   expect_error("h.yaml", mimo_spec("  max_peak_sensitivity: 0.9\n"), 1, "infeasible");
+  // d12 = -G12/G11 with G11 delayed 1 s more than G12 would need prediction.
+  expect_error("i.yaml", mimo_spec("  decoupler: simplified\n  delays: [[1, 0], [0, 0]]\n"), 2,
+               "mimo.decoupler");
+  expect_error("j.yaml", mimo_spec("  delays: [[1, 0]]\n"), 2, "mimo.delays");
+  expect_error("k.yaml", mimo_spec("  delays: [[1, 0], [0, -1]]\n"), 2, "mimo.delays[1][1]");
 }
 
 TEST_F(TunePidCli, CascadeOuterLoopMeetsItsBoundWithTheInnerClosed) {
@@ -247,6 +306,10 @@ loops:
   EXPECT_EQ(c["outer"]["loops"][0]["Ki"], l["gains"]["Ki"]);
   std::ifstream in(out);
   EXPECT_EQ(json::parse(in), c);
+  // The file is what keelson export takes for a cascade (its code is checked in tests/export/).
+  const json exported = run_json("export " + out + " --out " + (dir_ / "code").string());
+  EXPECT_EQ(exported["kind"], "pid_cascade");
+  EXPECT_EQ(exported["inner"]["measurement"], "q");
   // Outer plant r_q -> theta: (1/s) G_i C_r/(1 + G_i C_y), G_i = hold/(s+1), C_r = Kp + Ki/s
   // (b = 1, c = 0), C_y the full inner PID; the outer loop's M_S on a dense grid.
   const json &gi = l["inner_gains"], &go = l["gains"];

@@ -1,6 +1,8 @@
 // The generated headers committed under tests/export/generated/ for the benchmarks
 // (benchmarks/export_bench.cpp) are what the exporter writes now from the committed controller
-// files: the MPC `keelson design` writes for the REMUS 100 depth loop, and decoupled PID loops.
+// files: the MPC `keelson design` writes for the REMUS 100 depth loop (without, and as the
+// built-in default spec now writes it, with the offset-free observer and the reference preview),
+// decoupled PID loops, and the depth PID cascade of `keelson design`.
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -32,8 +34,20 @@ TEST(CommittedHeaders, DesignDepthMpcIsWhatTheExporterWrites) {
   expect_committed("mpc_depth_controller.json", "mpc_depth");
 }
 
+TEST(CommittedHeaders, DesignDepthMpcWithObserverIsWhatTheExporterWrites) {
+  // tests/export/mpc_observer_depth_controller.json is controllers/mpc-depth.json of `keelson
+  // design` on its built-in default spec.
+  expect_committed("mpc_observer_depth_controller.json", "mpc_observer_depth");
+}
+
 TEST(CommittedHeaders, DecoupledPidIsWhatTheExporterWrites) {
   expect_committed("pid_decoupled_controller.json", "pid_decoupled");
+}
+
+TEST(CommittedHeaders, DesignDepthPidCascadeIsWhatTheExporterWrites) {
+  // tests/export/pid_cascade_depth_controller.json is controllers/pid-depth.json of `keelson
+  // design` on its built-in default spec.
+  expect_committed("pid_cascade_depth_controller.json", "pid_cascade_depth");
 }
 
 }  // namespace

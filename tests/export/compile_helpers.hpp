@@ -17,8 +17,12 @@
 
 namespace keelson::testing {
 
+// Beyond the documented flags: -Wconversion and -Wdouble-promotion, which embedded projects often
+// build with (a float controller must not compute in double). Sign conversions stay allowed: the
+// generated loops index std::array with int.
 inline const char* kStrictFlags =
-    "-std=c++17 -O2 -Wall -Wextra -Werror -pedantic -fno-exceptions -fno-rtti";
+    "-std=c++17 -O2 -Wall -Wextra -Werror -pedantic -Wconversion -Wno-sign-conversion "
+    "-Wdouble-promotion -Wshadow -fno-exceptions -fno-rtti";
 
 struct RunResult {
   int exit_code = -1;  // -1: did not exit normally (e.g. aborted)

@@ -113,8 +113,8 @@ TEST_F(SpecPriors, WrongKindsOfValueAreNamed) {
                "spec.yaml:6: fix_unidentifiable: expected true or false");
   expect_named("bounds: [1, 2]\n", "spec.yaml:6: bounds: expected a mapping of names");
   expect_named("priors: [1]\n", "spec.yaml:6: priors: expected a mapping of names");
-  expect_named("start: {[Yuv]: 1}\n",
-               "spec.yaml:6: start: a key must be a plain name, not a list or mapping");
+  expect_named("start: {[Yuv]: 1}\n", "spec.yaml:6: start: a key must be a plain name, not a list");
+  expect_named("start: {~: 1}\n", "spec.yaml:6: start: a key must be a plain name, not null");
 }
 
 }  // namespace

@@ -95,17 +95,19 @@ TEST(Vehicle, ErrorsNameFileLineAndField) {
 // "{[a]: 1}"); reading it as a name threw yaml-cpp's TypedBadConversion, which the command
 // reported as an internal error. Every keyed section now names the file, line and section.
 TEST(Vehicle, ListOrMappingKeysAreNamedErrors) {
-  const std::string key = "a key must be a plain name, not a list or mapping";
-  expect_error("? [name, box]\n: 1\n" + std::string(kMinimal), "box.yaml:1: (top level): " + key);
+  const std::string key = "a key must be a plain name, not ";
+  expect_error("? [name, box]\n: 1\n" + std::string(kMinimal),
+               "box.yaml:1: (top level): " + key + "a list");
+  expect_error("~: 1\n" + std::string(kMinimal), "box.yaml:1: (top level): " + key + "null");
   expect_error(replace(kMinimal, "  m: 100", "  m: 100\n  ? {m: 1}\n  : 2"),
-               "box.yaml:4: mass: " + key);
+               "box.yaml:4: mass: " + key + "a mapping");
   expect_error(replace(kMinimal, "    Xuu:", "    ? [Xvv]\n    : {value: 1, term: v}\n    Xuu:"),
-               "box.yaml:7: hydrodynamics.coefficients: " + key);
+               "box.yaml:7: hydrodynamics.coefficients: " + key + "a list");
   expect_error(replace(kMinimal, "  delta_r:", "  [x]: {min: 0, max: 1}\n  delta_r:"),
-               "box.yaml:9: inputs: " + key);
+               "box.yaml:9: inputs: " + key + "a list");
   expect_error(
       replace(kMinimal, "name: box", "name: box\nadded_mass: {derivatives: {[Xudot]: -1}}"),
-      "box.yaml:2: added_mass.derivatives: " + key);
+      "box.yaml:2: added_mass.derivatives: " + key + "a list");
 }
 
 TEST(Vehicle, LoadReportsUnknownNamesAndFiles) {

@@ -20,13 +20,6 @@ void expect_actuators(const std::vector<std::string>& actuators, const ClosedLoo
     throw InputError(what + ": the actuators must be the loop's commanded inputs, in order");
 }
 
-const synthesis::PidLoop& only_loop(const synthesis::PidControllerConfig& c,
-                                    const std::string& what) {
-  if (c.loops.size() != 1 || c.decoupler.size() != 0)
-    throw InputError(what + ": a cascade stage is one PID loop without a decoupler");
-  return c.loops.front();
-}
-
 }  // namespace
 
 SampledPid::SampledPid(synthesis::PidControllerConfig config, const ClosedLoopSetup& setup)
@@ -47,45 +40,20 @@ Eigen::VectorXd SampledPid::step(const Eigen::VectorXd& r, const Eigen::VectorXd
   return pid_.step(ref, meas);
 }
 
-nlohmann::json to_json(const PidCascadeConfig& c) {
-  return {{"type", "pid_cascade"},
-          {"outer", synthesis::to_json(c.outer)},
-          {"inner", synthesis::to_json(c.inner)}};
-}
-
-PidCascadeConfig pid_cascade_config_from_json(const nlohmann::json& j, const std::string& context) {
-  if (!j.is_object() || j.value("type", "") != "pid_cascade")
-    throw InputError(context + ": expected an object with \"type\": \"pid_cascade\"");
-  for (const auto& [key, value] : j.items())
-    if (key != "type" && key != "outer" && key != "inner")
-      throw InputError(context + ": unknown key '" + key + "'");
-  for (const char* key : {"outer", "inner"})
-    if (!j.contains(key)) throw InputError(context + ": missing \"" + key + "\"");
-  PidCascadeConfig c{synthesis::pid_controller_config_from_json(j["outer"], context + ".outer"),
-                     synthesis::pid_controller_config_from_json(j["inner"], context + ".inner")};
-  const synthesis::PidLoop& o = only_loop(c.outer, context + ".outer");
-  const synthesis::PidLoop& i = only_loop(c.inner, context + ".inner");
-  if (o.output != i.reference || c.outer.actuators != std::vector<std::string>{i.reference})
-    throw InputError(context + ": the outer loop's output and actuator must be the inner loop's " +
-                     "reference '" + i.reference + "'");
-  if (c.outer.Ts != c.inner.Ts) throw InputError(context + ": outer and inner Ts differ");
-  return c;
-}
-
-SampledPidCascade::SampledPidCascade(PidCascadeConfig config, const ClosedLoopSetup& setup)
-    : outer_(std::move(config.outer)), inner_(std::move(config.inner)) {
-  pid_cascade_config_from_json(to_json({outer_.config(), inner_.config()}), "PID cascade");
-  expect_actuators(inner_.config().actuators, setup, "PID cascade");
-  const synthesis::PidLoop &o = outer_.config().loops[0], &i = inner_.config().loops[0];
+SampledPidCascade::SampledPidCascade(synthesis::PidCascadeConfig config,
+                                     const ClosedLoopSetup& setup)
+    : cascade_(std::move(config)) {
+  expect_actuators(cascade_.inner().config().actuators, setup, "PID cascade");
+  const synthesis::PidLoop &o = cascade_.outer().config().loops[0],
+                           &i = cascade_.inner().config().loops[0];
   outer_measured_ = position(o.measurement, setup.measured, "PID cascade outer loop");
   outer_tracked_ = position(o.measurement, setup.tracked, "PID cascade outer loop (tracked)");
   inner_measured_ = position(i.measurement, setup.measured, "PID cascade inner loop");
 }
 
 Eigen::VectorXd SampledPidCascade::step(const Eigen::VectorXd& r, const Eigen::VectorXd& y) {
-  const Eigen::VectorXd inner_reference =
-      outer_.step(r.segment(outer_tracked_, 1), y.segment(outer_measured_, 1));
-  return inner_.step(inner_reference, y.segment(inner_measured_, 1));
+  return Eigen::VectorXd::Constant(
+      1, cascade_.step(r[outer_tracked_], y[outer_measured_], y[inner_measured_]));
 }
 
 }  // namespace keelson::verification

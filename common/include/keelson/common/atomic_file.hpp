@@ -17,14 +17,21 @@
 namespace keelson {
 
 // A file written through stream() and moved into place by commit(). Destroyed without a commit
-// (an exception, an early return) it removes its temporary, and `path` stays as it was. For
-// outputs too long to hold in memory (a 1e6-step simulation streamed row by row).
+// (an exception, an early return) it removes its temporary and the folders it created for it,
+// and `path` stays as it was. For outputs too long to hold in memory (a 1e6-step simulation
+// streamed row by row).
 class AtomicFile {
  public:
   // Throws InputError if the folder cannot be created or the temporary cannot be opened.
   explicit AtomicFile(std::filesystem::path path)
       : path_(std::move(path)), tmp_(path_.string() + ".tmp-" + std::to_string(::getpid())) {
     if (path_.has_parent_path()) {
+      // The outermost folder that does not exist yet: it goes again if nothing is committed.
+      for (auto p = path_.parent_path(); !p.empty() && !std::filesystem::exists(p);
+           p = p.parent_path()) {
+        created_ = p;
+        if (p == p.parent_path()) break;
+      }
       std::error_code ec;
       std::filesystem::create_directories(path_.parent_path(), ec);
       if (ec)
@@ -32,7 +39,10 @@ class AtomicFile {
                          "': " + ec.message());
     }
     out_.open(tmp_, std::ios::binary | std::ios::trunc);
-    if (!out_) throw InputError("cannot write '" + path_.string() + "'");
+    if (!out_) {
+      remove_created_folders();
+      throw InputError("cannot write '" + path_.string() + "'");
+    }
   }
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
@@ -41,6 +51,7 @@ class AtomicFile {
     out_.close();
     std::error_code ignored;
     std::filesystem::remove(tmp_, ignored);
+    remove_created_folders();
   }
 
   std::ostream& stream() { return out_; }
@@ -58,7 +69,19 @@ class AtomicFile {
   }
 
  private:
+  // The folders this file created, innermost first, each only if still empty (another output of
+  // the same command may have been committed into one of them).
+  void remove_created_folders() {
+    if (created_.empty()) return;
+    std::error_code ec;
+    for (auto p = path_.parent_path(); !ec; p = p.parent_path()) {
+      std::filesystem::remove(p, ec);  // fails, and stops, on a folder that is not empty
+      if (p == created_ || p == p.parent_path()) break;
+    }
+  }
+
   std::filesystem::path path_, tmp_;
+  std::filesystem::path created_;  // outermost folder created for path_; empty: none
   std::ofstream out_;
   bool committed_ = false;
 };

@@ -37,11 +37,12 @@ enum class AntiWindup { Auto, Hanus, Observer, Given, None };
 const char* to_string(AntiWindup a);
 
 // Status bits of one sample (also those of the generated code).
-inline constexpr unsigned kStatusSaturated = 1u;        // an output was clipped to its limit
-inline constexpr unsigned kStatusNonFiniteInput = 2u;   // a measurement was NaN/inf: output held
-inline constexpr unsigned kStatusNonFiniteOutput = 4u;  // C x + D e overflowed: output held
-inline constexpr unsigned kStatusMaxIterations = 8u;    // MPC: QP stopped at its iteration cap
-inline constexpr unsigned kStatusInfeasible = 16u;      // MPC: QP proved infeasible
+inline constexpr unsigned kStatusSaturated = 1u;         // an output was clipped to its limit
+inline constexpr unsigned kStatusNonFiniteInput = 2u;    // a measurement was NaN/inf: output held
+inline constexpr unsigned kStatusNonFiniteOutput = 4u;   // C x + D e overflowed: output held
+inline constexpr unsigned kStatusMaxIterations = 8u;     // MPC: QP stopped at its iteration cap
+inline constexpr unsigned kStatusInfeasible = 16u;       // MPC: QP proved infeasible
+inline constexpr unsigned kStatusSetpointLimited = 32u;  // PID cascade: inner setpoint clipped
 
 struct DiscretisationOptions {
   double Ts = 0.0;  // sample time for a continuous controller [s]

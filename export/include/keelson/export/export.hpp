@@ -19,6 +19,8 @@
 //    "u_min"/"u_max" (one number or null per output), "anti_windup_gain" (states x outputs) and
 //    "crossover_rad_s" (the default Tustin prewarp frequency of a continuous design);
 //  - PID loops with decoupler, "type":"pid" (synthesis/pid_controller.hpp documents the file);
+//  - a PID cascade, "type":"pid_cascade" as `keelson tune-pid` writes it for a loop with an
+//    inner loop (synthesis/pid_cascade_controller.hpp);
 //  - linear MPC, "type":"mpc" as MpcController::to_json() writes it (`keelson mpc --out`,
 //    `keelson design`): the condensed QP baked in, the dual active-set solver of synthesis/qp.hpp
 //    emitted with its iteration cap and warm start, the reference preview r_1..r_N, and the
@@ -40,6 +42,7 @@
 
 #include "keelson/export/controller.hpp"
 #include "keelson/synthesis/mpc.hpp"
+#include "keelson/synthesis/pid_cascade_controller.hpp"
 #include "keelson/synthesis/pid_controller.hpp"
 
 namespace keelson::exporting {
@@ -100,6 +103,30 @@ class PidReference {
 std::string pid_header(const synthesis::PidControllerConfig& config, const ExportOptions& options);
 std::string pid_selftest(const synthesis::PidControllerConfig& config,
                          const ExportOptions& options);
+
+// PID cascade ("type":"pid_cascade", synthesis/pid_cascade_controller.hpp): the reference is
+// PidCascadeController with the same rule for a non-finite reference or measurement, and the
+// status bits of the generated code: kStatusSaturated when the actuator command was clipped,
+// kStatusSetpointLimited when the inner setpoint was clipped to the outer loop's limits.
+class PidCascadeReference {
+ public:
+  explicit PidCascadeReference(synthesis::PidCascadeConfig config);
+  double step(double r, double y_outer, double y_inner);
+  void reset();
+  void transfer(double r, double y_outer, double y_inner, double u);
+  unsigned status() const { return status_; }
+  double inner_reference() const { return inner_reference_; }  // of the last (or held) sample
+  const synthesis::PidCascadeController& cascade() const { return cascade_; }
+
+ private:
+  synthesis::PidCascadeController cascade_;
+  double u_ = 0.0, inner_reference_ = 0.0;
+  unsigned status_ = 0;
+};
+std::string pid_cascade_header(const synthesis::PidCascadeConfig& config,
+                               const ExportOptions& options);
+std::string pid_cascade_selftest(const synthesis::PidCascadeConfig& config,
+                                 const ExportOptions& options);
 
 // MPC ("type":"mpc"): the controller rebuilt from the file's fields (InputError naming an unknown
 // or bad field, or a "qp" that differs from the rebuilt one), and its warm-start map (row ->

@@ -199,7 +199,7 @@ struct PidCascade {
 // PID closed around y_inner (inputs {"r_inner"}, outputs {y_outer's name}).
 StateSpace cascade_outer_plant(const StateSpace& G2, const Pid& inner);
 // The whole cascade as one LTI controller: inputs {"r", "y_outer", "y_inner"}, output {"u"}
-// (unlimited: the intermediate reference limit is a runtime matter, pid_feedback.hpp).
+// (unlimited: the intermediate reference limit is a runtime matter, pid_cascade_controller.hpp).
 StateSpace pid_cascade_state_space(const PidCascade& c);
 
 struct PidCascadeTuning {

@@ -1,5 +1,6 @@
 // keelson/synthesis/pid_controller.hpp: the runtime discrete PID controller (several loops, an
-// optional static decoupler, actuator saturation and anti-windup) and its controller JSON.
+// optional static or dynamic decoupler, actuator saturation and anti-windup) and its controller
+// JSON.
 //
 // This is the controller that runs: tune_pid designs continuous gains (pid.hpp); a
 // PidController samples them at Ts and is what `keelson tune-pid` writes, what the nonlinear
@@ -18,6 +19,8 @@
 //               "u_min": .. | null, "u_max": .. | null,
 //               "anti_windup": "back_calculation" | "clamping" | "none", "Tt": ..}, ..],
 //    "decoupler": [[..], ..] | null,
+//    "dynamic_decoupler": {"kind": "simplified" | "ideal" | "inverted",
+//                          "A": [[..]], "B": [[..]], "C": [[..]], "D": [[..]]} | null | absent,
 //    "actuators": ["delta_s", ..],
 //    "actuator_limits": [[min | null, max | null], ..] | null}
 // - Units SI; `null` for a limit means unbounded on that side (JSON has no infinity).
@@ -27,6 +30,16 @@
 //   the limits are per actuator in "actuator_limits" (required, one [min, max] per actuator),
 //   and the loops' u_min/u_max must be null or absent (limits live in one place only).
 //   W must have full column rank (each loop reaches the actuators in its own direction).
+// - A dynamic decoupler (pid_decoupling.hpp, dynamic_decoupler) instead of W, never both: the
+//   continuous state space of D(s) (simplified, ideal: v -> u) or of the feedback path D_o(s)
+//   (inverted: u -> w, u = v + w), square with one input and output per loop and actuator,
+//   stable, A given as [] when it has no states. It is discretised at Ts by the controller's
+//   discretisation (tustin: lti::c2d's bilinear map; backward_euler: x_k = x_{k-1} + Ts (A x_k +
+//   B in_k)), giving x+ = Ad x + Bd in, out = Cd x + Dd in. Limits as with W (actuator_limits;
+//   the loops' u_min/u_max null). Series (simplified, ideal) needs Dd invertible; inverted needs
+//   a zero diagonal in D_o(s) and rho(|Dd|) < 1 (the Perron root of the entry-wise |Dd|, so the
+//   saturated algebraic loop below has exactly one solution and the iteration converges:
+//   Bertsekas & Tsitsiklis, Parallel and Distributed Computation 1989, sec. 3.1).
 // - "Tt" (tracking time, >= Ts) is required for back_calculation and ignored otherwise (written
 //   as 0 when unused). A loop with Ki = 0 has no integrator: its I stays 0 whatever the mode. "b",
 //   "c" default to 1 and 0; "Tf" may be 0 only when Kd = 0.
@@ -44,7 +57,14 @@
 // then for all loops together
 //   u = sat(W v) (or sat(v) without a decoupler W), the returned actuator commands;
 //   v_sat = W^+ u (or u), the loop outputs the actuators actually realise (W^+ the
-//   Moore-Penrose pseudo-inverse; W^-1 when square), and per loop the integrator update:
+//   Moore-Penrose pseudo-inverse; W^-1 when square);
+//   dynamic, series:   u = sat(Cd x + Dd v),  v_sat = Dd^-1 (u - Cd x),  x = Ad x + Bd v_sat;
+//   dynamic, inverted: u = sat(v + Cd x + Dd u) (the unsaturated (I - Dd)^-1 (v + Cd x) when
+//                      within the limits, else Gauss-Seidel sweeps from its clipped value to
+//                      a change below 1e-13 (1 + |u|)), v_sat = u - Cd x - Dd u,
+//                      x = Ad x + Bd u: the SATURATED commands are fed back, so the decoupler
+//                      keeps acting on what the actuators do (Gagnon et al. 1998);
+//   and per loop the integrator update:
 //   back_calculation: I = I_k + (Ts/Tt) (v_sat - v)   tracking (A&H's "ar (u - v)")
 //   clamping:         I = I          if (v - v_sat) (I_k - I) > 0  (conditional integration:
 //                     I = I_k        otherwise                      stop winding further in)
@@ -64,6 +84,7 @@
 #pragma once
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -72,6 +93,7 @@
 #include <nlohmann/json.hpp>
 
 #include "keelson/synthesis/pid.hpp"
+#include "keelson/synthesis/pid_decoupling.hpp"
 
 namespace keelson::synthesis {
 
@@ -94,6 +116,7 @@ struct PidControllerConfig {
   Eigen::MatrixXd decoupler = {};           // n_actuators x n_loops; empty: none
   std::vector<std::string> actuators = {};  // names, one per decoupler row (or per loop)
   std::vector<std::pair<double, double>> actuator_limits = {};  // with a decoupler: [min, max] each
+  std::optional<DynamicDecoupler> dynamic_decoupler = {};       // continuous; instead of W
 };
 
 // Tracking time Tt = sqrt(Ti Td) for a PID and Ti for a PI (A&H 2006, sec. 3.5: Tt between Td
@@ -114,7 +137,8 @@ class PidController {
   Eigen::VectorXd step(const Eigen::VectorXd& reference, const Eigen::VectorXd& measurement);
   void reset();
   // Bumpless transfer: afterwards step(reference, measurement) returns `actuator_output`
-  // (clipped to the limits). The loops' share of it is W^+ u.
+  // (clipped to the limits). The loops' share of it is W^+ u (dynamic: v_sat above, at the
+  // decoupler's present state).
   void transfer(const Eigen::VectorXd& reference, const Eigen::VectorXd& measurement,
                 const Eigen::VectorXd& actuator_output);
 
@@ -126,13 +150,18 @@ class PidController {
   const Eigen::VectorXd& integrators() const { return integral_; }
 
  private:
-  Eigen::VectorXd actuate(const Eigen::VectorXd& v) const;   // W v (or v)
-  Eigen::VectorXd realised(const Eigen::VectorXd& u) const;  // W^+ u (or u)
+  Eigen::VectorXd actuate(const Eigen::VectorXd& v) const;   // W v (or v); dynamic: sat()'d
+  Eigen::VectorXd realised(const Eigen::VectorXd& u) const;  // W^+ u (or u, or as above)
   Eigen::VectorXd saturate(const Eigen::VectorXd& u) const;
+  bool inverted() const;  // a dynamic inverted decoupler
+  void advance_decoupler(const Eigen::VectorXd& v_sat, const Eigen::VectorXd& u);
   void check_sizes(const Eigen::VectorXd& reference, const Eigen::VectorXd& measurement) const;
 
   PidControllerConfig config_;
   Eigen::MatrixXd decoupler_pinv_;
+  StateSpace dynamic_;             // the discretised dynamic decoupler (empty without one)
+  Eigen::MatrixXd dd_inv_;         // series: Dd^-1; inverted: (I - Dd)^-1
+  Eigen::VectorXd x_d_;            // its state
   Eigen::VectorXd lower_, upper_;  // per actuator
   Eigen::VectorXd a_d_, b_d_, ki_ts_;
   // State: integrator, filtered derivative, previous errors; `started_` false after reset().

@@ -55,6 +55,57 @@ Eigen::MatrixXd align(const Eigen::MatrixXcd& G, const Eigen::MatrixXd& referenc
 // discrete plant or w_c <= 0; NumericalError if G(j w) is singular on the way.
 Eigen::MatrixXd crossover_decoupler(const StateSpace& G, double w_c);
 
+// ---- dynamic decouplers (Gagnon, Pomerleau & Desbiens 1998, "Simplified, ideal or inverted
+// decoupling?", ISA Transactions 37; Wade 1997 for inverted decoupling) ----------------------
+//
+// A square plant whose elements carry input-output delays, G_ij(s) e^{-theta_ij s}: the rational
+// part `G` (delay-free, continuous) and the delay of each element (empty: none). Delays must stay
+// explicit here: a Pade approximation puts right-half-plane zeros into every element, and a
+// decoupler built from it would cancel them (unstable); with the delays explicit, a ratio of
+// elements keeps only the delay difference, realised by Pade in the decoupler itself.
+struct DelayedPlant {
+  StateSpace G;            // square, continuous, delay-free
+  Eigen::MatrixXd delays;  // theta_ij >= 0 [s], G's size; empty: no delays
+};
+// G with each delayed element's delay replaced by pade(theta_ij, pade_order), element by element
+// (each element minimal; the whole is not reduced further, since minreal's rank decisions fail
+// on the badly scaled companion forms of long, high-order Pade delays). G itself if no delays.
+StateSpace realize(const DelayedPlant& P, int pade_order = 4);
+
+// For a 2x2 plant (the closed forms of Gagnon et al.; n x n would need the cofactors of G, sums
+// of differently delayed products that are no single element times a delay):
+//   simplified: D = [[1, d12], [d21, 1]], d12 = -G12/G11, d21 = -G21/G22, u = D v;
+//               G D = diag(G11 - G12 G21/G22, G22 - G12 G21/G11).
+//   ideal:      D = m [[1, d12], [d21, 1]], m = 1/(1 - d12 d21) = 1/(1 - G12 G21/(G11 G22));
+//               G D = diag(G11, G22).
+//   inverted:   u = v + D_o u with D_o = [[0, d12], [d21, 0]] in a feedback path: the transfer
+//               v -> u is (I - D_o)^-1 = the ideal D, so G D = diag(G11, G22) too, but the
+//               elements are the simplified ones, and the runtime feeds the SATURATED actuator
+//               commands back through D_o, so the decoupler stays consistent when an actuator
+//               saturates (pid_controller.hpp, "dynamic_decoupler").
+// Realisable only if (each refused with an InputError naming the element and the reason):
+//   d_ij = -G_ij/G_ii is proper: relative degree of G_ij >= that of G_ii;
+//   d_ij needs no prediction: theta_ij >= theta_ii;
+//   d_ij is stable: G_ii has no zero with Re >= 0 that G_ij does not share (the decoupler would
+//     cancel it), and G_ij no unstable pole that G_ii does not share;
+// and for ideal / inverted, m is stable (1 - G12 G21/(G11 G22) has no zero with Re >= 0,
+// NumericalError) and proper (d12 d21 -> 1 at high frequency makes I - D_o singular).
+enum class DynamicDecoupling { simplified, ideal, inverted };
+
+struct DynamicDecoupler {
+  DynamicDecoupling kind = DynamicDecoupling::simplified;
+  // simplified / ideal: D(s), inputs the loop outputs v, outputs the actuator commands u.
+  // inverted: the feedback path D_o(s), inputs u, outputs what is added to v. Minimal by
+  // construction (order: that of d12 plus d21, each with its Pade delay).
+  StateSpace D;
+};
+
+DynamicDecoupler dynamic_decoupler(const DelayedPlant& P, DynamicDecoupling kind,
+                                   int pade_order = 4);
+// The transfer v -> u: D, or (I - D_o)^-1 for inverted (D_o's states).
+StateSpace decoupler_transfer(const DynamicDecoupler& d);
+std::string name_of(DynamicDecoupling kind);  // "simplified", "ideal", "inverted"
+
 // ---- multi-loop PID tuning: u = W v, v_i = PID_i(r_i, y_i), plant G square (loop i measures
 // output i; W's column i is loop i's direction in the actuators) -------------------------------
 //

@@ -5,11 +5,10 @@
 //   SampledPid         the PidController of a PID controller JSON: loop i measures
 //                      loops[i].measurement (looked up by name among the setup's measured
 //                      signals) and follows the reference of the tracked signal of that name.
-//   SampledPidCascade  outer PID on the tracked signal -> its output, limited to the outer
-//                      loop's [u_min, u_max], is the reference of the inner PID on a faster
-//                      measured signal -> the actuator (Fossen 2011, Handbook of Marine Craft
-//                      Hydrodynamics and Motion Control, sec. 12.2: psi -> r -> delta_r,
-//                      z -> theta -> delta_s). The outer loop's anti-windup acts on that limit,
+//   SampledPidCascade  the PidCascadeController (synthesis/pid_cascade_controller.hpp): outer
+//                      PID on the tracked signal -> its output, limited to the outer loop's
+//                      [u_min, u_max], is the reference of the inner PID on a faster measured
+//                      signal -> the actuator. The outer loop's anti-windup acts on that limit,
 //                      the inner one's on the actuator's.
 // Both work in deviations from the trim, as the loop gives them.
 #pragma once
@@ -19,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "keelson/synthesis/pid_cascade_controller.hpp"
 #include "keelson/synthesis/pid_controller.hpp"
 #include "keelson/verification/closed_loop.hpp"
 
@@ -37,24 +37,14 @@ class SampledPid : public SampledController {
   std::vector<int> measured_, tracked_;  // per loop: positions in y and r
 };
 
-// Two one-loop PID controllers; outer.loops[0].output must be inner.loops[0].reference (the
-// intermediate signal, e.g. "r_ref") and outer.actuators that name.
-struct PidCascadeConfig {
-  synthesis::PidControllerConfig outer, inner;
-};
-// {"type": "pid_cascade", "outer": PID controller JSON, "inner": PID controller JSON}: each part
-// is a controller JSON `keelson export` accepts. InputError naming the field.
-nlohmann::json to_json(const PidCascadeConfig& c);
-PidCascadeConfig pid_cascade_config_from_json(const nlohmann::json& j, const std::string& context);
-
 class SampledPidCascade : public SampledController {
  public:
-  SampledPidCascade(PidCascadeConfig config, const ClosedLoopSetup& setup);
-  double sample_time() const override { return inner_.config().Ts; }
+  SampledPidCascade(synthesis::PidCascadeConfig config, const ClosedLoopSetup& setup);
+  double sample_time() const override { return cascade_.inner().config().Ts; }
   Eigen::VectorXd step(const Eigen::VectorXd& r, const Eigen::VectorXd& y) override;
 
  private:
-  synthesis::PidController outer_, inner_;
+  synthesis::PidCascadeController cascade_;
   int outer_measured_, outer_tracked_, inner_measured_;
 };
 

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Configures ./build-san, the clang tree of scripts/sanitize.sh (test suite) and scripts/fuzz.sh
+# (libFuzzer targets): ASan + UBSan, coverage for libFuzzer, -O1 with line tables, NDEBUG unset.
+# Warnings are errors in CI, as in the main build.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+WERROR=OFF
+[ -n "${CI:-}" ] && WERROR=ON
+cmake -S . -B build-san -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DKEELSON_SANITIZE=address,undefined \
+  -DKEELSON_BUILD_FUZZERS=ON -DKEELSON_BUILD_TESTS=ON -DKEELSON_BUILD_BENCHMARKS=OFF \
+  -DKEELSON_WERROR="$WERROR" >/dev/null
