@@ -11,8 +11,12 @@
 # pointer-overflow check reports (cmake/ubsan_ignorelist.txt). -O1 with line tables keeps the
 # build affordable and the stack traces readable; NDEBUG stays undefined so that Eigen's bounds
 # and size assertions are checked as well.
-# KEELSON_JOBS overrides the parallelism (default: all cores); KEELSON_SANITIZE_EXCLUDE is a ctest
-# -E regex of tests to leave out (CI: the tests on /work/shared data, .ci/run).
+# Left out by default: the NLopt tuning loops of the synthesis suite (PID tuning with its margin
+# constraints, multi-loop, cascade and dynamic-decoupler tunings), which repeat one closed-loop
+# evaluation thousands of times; under ASan + UBSan each takes 100 s to more than the 900 s
+# per-test limit, and the evaluation they repeat is covered once by the other tests.
+# KEELSON_SANITIZE_EXCLUDE replaces that ctest -E regex (empty: run every test).
+# KEELSON_JOBS overrides the parallelism (default: all cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -28,7 +32,9 @@ else
   cmake --build build-san -j"$JOBS" --target "${targets[@]}"
   ctest_args=(-L "^($(IFS='|'; echo "$*"))\$")
 fi
-[ -n "${KEELSON_SANITIZE_EXCLUDE:-}" ] && ctest_args+=(-E "$KEELSON_SANITIZE_EXCLUDE")
+tuning='^PidTuning\.(NegativeGain|ComplementarySensitivity|IseObjective|FourthOrderLag|FirstOrderWithDelay|IntegratingPlantPi|BeatsSimcAndAmigo|UnreachableDecayMargin)|^PidMarginConstraints\.GainAndPhase|^MultiloopPid\.|^PidCascade\.Tunes|^DynamicDecoupler\.WoodBerryLoopsTuned'
+exclude="${KEELSON_SANITIZE_EXCLUDE-$tuning}"
+if [ -n "$exclude" ]; then ctest_args+=(-E "$exclude"); fi
 built=$(date +%s)
 export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:exitcode=99:strict_string_checks=1:check_initialization_order=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
