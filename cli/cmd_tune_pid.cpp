@@ -64,7 +64,8 @@ struct Loop {
   std::string vehicle_ref;  // the plant node's vehicle (built-in name or resolved path); "" if none
   StateSpace G;             // SISO, continuous
   syn::PidTuningOptions options;
-  double step = 1.0;                                               // nonlinear check amplitude
+  double step = 1.0;    // nonlinear check amplitude
+  double weight = 1.0;  // mimo: this loop's weight in the summed objective
   double max_overshoot = std::numeric_limits<double>::infinity();  // spec for the check
   // A cascade when `inner` names the inner measured output: G2 = {inner, measurement} <- u.
   std::string inner;
@@ -271,8 +272,12 @@ Loop read_loop(const SpecFile& spec, const YAML::Node& n, const YAML::Node& defa
 // Loop keys in a `mimo:` spec: the tuning settings are the section's, shared by all loops.
 Loop read_mimo_loop(const SpecFile& spec, const YAML::Node& n, const keelson::cli::Plant& plant,
                     const std::string& vehicle_ref, size_t i) {
-  spec.check_keys(n, {"name", "measurement", "actuator", "Tf", "step", "max_overshoot"},
-                  "loops[" + std::to_string(i) + "] (with mimo:, the tuning settings are mimo's)");
+  spec.check_keys(n,
+                  {"name", "measurement", "actuator", "Tf", "step", "max_overshoot", "weight",
+                   "max_peak_sensitivity", "max_peak_complementary_sensitivity"},
+                  "loops[" + std::to_string(i) +
+                      "] (with mimo:, the tuning settings are mimo's; a loop has its weight in "
+                      "the objective and its own bounds on |S_ii| and |T_ii|)");
   Loop l;
   l.plant = plant;
   l.vehicle_ref = vehicle_ref;
@@ -290,6 +295,19 @@ Loop read_mimo_loop(const SpecFile& spec, const YAML::Node& n, const keelson::cl
   if (n["max_overshoot"])
     l.max_overshoot = spec.number(n["max_overshoot"], field_of(i, "max_overshoot"));
   if (l.step == 0.0) throw spec.error(n["step"], field_of(i, "step"), "must be nonzero");
+  // The loop's bounds on |S_ii|, |T_ii| (0: none), checked for feasibility by the tuner.
+  auto bound = [&](const char* key, double& target) {
+    if (!n[key]) return;
+    target = spec.number(n[key], field_of(i, key));
+    if (!(target > 0.0)) throw spec.error(n[key], field_of(i, key), "must be > 0");
+  };
+  l.options.max_peak_sensitivity = 0.0;
+  if (n["weight"]) {
+    l.weight = spec.number(n["weight"], field_of(i, "weight"));
+    if (!(l.weight >= 0.0)) throw spec.error(n["weight"], field_of(i, "weight"), "must be >= 0");
+  }
+  bound("max_peak_sensitivity", l.options.max_peak_sensitivity);
+  bound("max_peak_complementary_sensitivity", l.options.max_peak_complementary_sensitivity);
   return l;
 }
 
@@ -371,9 +389,11 @@ Mimo read_mimo(const SpecFile& spec, const YAML::Node& n, const std::vector<Loop
   if (n["structure"]) o.structure = structure_of(spec, n["structure"], "mimo.structure");
   if (n["objective"]) {
     const std::string obj = spec.text(n["objective"], "mimo.objective");
-    if (obj != "IAE" && obj != "ITAE")
-      throw spec.error(n["objective"], "mimo.objective", "'" + obj + "' is not IAE or ITAE");
-    o.objective = obj == "IAE" ? syn::PidObjective::IAE : syn::PidObjective::ITAE;
+    if (obj != "IAE" && obj != "ITAE" && obj != "ISE")
+      throw spec.error(n["objective"], "mimo.objective", "'" + obj + "' is not IAE, ITAE or ISE");
+    o.objective = obj == "IAE"    ? syn::PidObjective::IAE
+                  : obj == "ITAE" ? syn::PidObjective::ITAE
+                                  : syn::PidObjective::ISE;
   }
   num("max_peak_sensitivity", o.max_peak_sensitivity);
   num("max_peak_complementary_sensitivity", o.max_peak_complementary_sensitivity);
@@ -394,6 +414,10 @@ Mimo read_mimo(const SpecFile& spec, const YAML::Node& n, const std::vector<Loop
     measurements.push_back(l.measurement);
     actuators.push_back(l.actuator);
     o.Tf.push_back(l.options.Tf);
+    o.loop_weights.push_back(l.weight);
+    o.max_loop_peak_sensitivity.push_back(l.options.max_peak_sensitivity);
+    o.max_loop_peak_complementary_sensitivity.push_back(
+        l.options.max_peak_complementary_sensitivity);
   }
   for (size_t i = 0; i < loops.size(); ++i)
     for (size_t j = 0; j < i; ++j)
@@ -910,6 +934,10 @@ void run_mimo(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out
   for (int i = 0; i < n; ++i) {
     const Loop& l = s.loops[static_cast<size_t>(i)];
     const syn::LoopMargins margins = syn::loop_margins(loop_gain(G, r.decoupler, r.pids[i], i));
+    const syn::LoopMargins closed =
+        syn::loop_margins(syn::effective_loop_gain(G, r.pids, r.decoupler, i));
+    const auto k = static_cast<size_t>(i);
+    auto bound_json = [](double b) { return b > 0.0 ? json(b) : json(nullptr); };
     const ver::TrackingMetrics linear = unit_step_metrics(cl, i, i, t_final, 2000);
     const std::optional<ver::TrackingMetrics> nl =
         nonlinear_loop_step(s, v, cfg, static_cast<size_t>(i), t_final);
@@ -923,22 +951,32 @@ void run_mimo(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out
              {"with_decoupler", syn::rga_number(keelson::lti::freqresp(G, w_c) * r.decoupler)}};
     }
     const double overshoot = nl ? nl->overshoot : linear.overshoot;
-    out.loops.push_back({{"name", l.name},
-                         {"plant", l.plant.description},
-                         {"measurement", l.measurement},
-                         {"actuator", l.actuator},
-                         {"gains", gains_json(r.pids[i])},
-                         {"objective", r.loop_objectives[static_cast<size_t>(i)]},
-                         {"margins", keelson::cli::margins_json(margins)},
-                         {"rga_number_at_crossover", rga},
-                         {"linear", metrics_json(linear)},
-                         {"nonlinear", nl ? metrics_json(*nl) : json(nullptr)},
-                         {"meets_overshoot", overshoot <= l.max_overshoot}});
+    out.loops.push_back(
+        {{"name", l.name},
+         {"plant", l.plant.description},
+         {"measurement", l.measurement},
+         {"actuator", l.actuator},
+         {"gains", gains_json(r.pids[i])},
+         {"objective", r.loop_objectives[k]},
+         {"margins", keelson::cli::margins_json(margins)},
+         {"margins_other_loops_closed", keelson::cli::margins_json(closed)},
+         {"peak_sensitivity", r.loop_peak_sensitivity[k]},
+         {"peak_complementary_sensitivity", r.loop_peak_complementary_sensitivity[k]},
+         {"max_peak_sensitivity", bound_json(m.options.max_loop_peak_sensitivity[k])},
+         {"max_peak_complementary_sensitivity",
+          bound_json(m.options.max_loop_peak_complementary_sensitivity[k])},
+         {"rga_number_at_crossover", rga},
+         {"linear", metrics_json(linear)},
+         {"nonlinear", nl ? metrics_json(*nl) : json(nullptr)},
+         {"meets_overshoot", overshoot <= l.max_overshoot}});
     out.text << "\nloop " << l.name << ": " << l.measurement << " <- " << l.actuator << "\n";
     gains_text(out.text, r.pids[i]);
-    out.text << "  (objective " << r.loop_objectives[static_cast<size_t>(i)] << ")\n"
+    out.text << "  (objective " << r.loop_objectives[k] << ")\n"
              << "  margins with the other loops open:\n"
-             << keelson::cli::margins_text(margins);
+             << keelson::cli::margins_text(margins) << "  with the other loops closed (|S_ii| peak "
+             << r.loop_peak_sensitivity[k] << ", |T_ii| peak "
+             << r.loop_peak_complementary_sensitivity[k] << "):\n"
+             << keelson::cli::margins_text(closed);
     if (!rga.is_null())
       out.text << "  RGA number at w = " << w_c << " rad/s: " << rga["without_decoupler"]
                << " without, " << rga["with_decoupler"] << " with the decoupler\n";

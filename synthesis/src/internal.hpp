@@ -1,5 +1,5 @@
-// Helpers shared by the synthesis sources (not installed): mode tests, number formatting and
-// the trapezoid error integrals of the PID tuning.
+// Helpers shared by the synthesis sources (not installed): mode tests, number formatting, the
+// trapezoid error integrals of the PID tuning and NLopt's callback into a problem object.
 #pragma once
 
 #include <algorithm>
@@ -40,6 +40,13 @@ inline double trapezoid_abs(const std::vector<double>& t, const std::vector<doub
   double s = 0.0;
   for (size_t k = 1; k < t.size(); ++k) s += 0.5 * (t[k] - t[k - 1]) * (f(k) + f(k - 1));
   return s;
+}
+
+// NLopt's C callback (nlopt_func) for a member function of the object passed as `data`, which
+// takes the decision vector; the gradient argument is unused (derivative-free algorithms only).
+template <class Problem, auto Member>
+double nlopt_member(unsigned n, const double* x, double* /*gradient*/, void* data) {
+  return (static_cast<Problem*>(data)->*Member)(std::vector<double>(x, x + n));
 }
 
 }  // namespace keelson::synthesis::internal

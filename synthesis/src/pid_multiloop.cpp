@@ -1,18 +1,19 @@
 // Multi-loop PID tuning with a static decoupler, fixed or tuned jointly with the gains
-// (pid_decoupling.hpp): sum of the loops' IAE on the linear MIMO closed loop, subject to the
-// MIMO peaks sigma_max(S), sigma_max(T) and a decay margin, by LN_COBYLA from SISO-tuned starts.
+// (pid_decoupling.hpp): the loops' IAE, ITAE or ISE on the linear MIMO closed loop, weighted
+// per loop, subject to the MIMO peaks sigma_max(S), sigma_max(T), each loop's peaks |S_ii|,
+// |T_ii| and a decay margin, by LN_COBYLA from SISO-tuned starts.
 #include <algorithm>
 #include <cmath>
 #include <complex>
 #include <limits>
 #include <string>
-#include <tuple>
 
 #include <nlopt.hpp>
 
 #include "internal.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/linearize/lti.hpp"
+#include "keelson/linearize/matrix_equations.hpp"
 #include "keelson/synthesis/pid_decoupling.hpp"
 #include "keelson/synthesis/robustness.hpp"
 
@@ -68,6 +69,22 @@ struct Settings {
   std::vector<double> scales;  // T_sum of each diagonal element of G
 };
 
+// One bound per loop (empty: none, entries <= 0 become 0, "none"); a positive bound below
+// `least` (or equal to it, when `strict`) cannot be met.
+void resolve_loop_bounds(std::vector<double>& bounds, int n, double least, bool strict,
+                         const std::string& why) {
+  if (bounds.empty()) bounds.assign(size_t(n), 0.0);
+  if (bounds.size() != size_t(n))
+    throw InputError("multi-loop PID: a per-loop peak bound needs one entry per loop");
+  for (size_t i = 0; i < bounds.size(); ++i) {
+    double& b = bounds[i];
+    if (!(b > 0.0)) b = 0.0;
+    if (b > 0.0 && (b < least || (strict && b == least)))
+      throw NumericalError("multi-loop PID: loop " + std::to_string(i) + "'s peak bound " +
+                           std::to_string(b) + " is infeasible: " + why);
+  }
+}
+
 Settings resolve(const StateSpace& G, const MultiloopPidOptions& in) {
   if (!(in.max_peak_sensitivity > 1.0))
     throw NumericalError(
@@ -78,8 +95,6 @@ Settings resolve(const StateSpace& G, const MultiloopPidOptions& in) {
     throw NumericalError("multi-loop PID: max_peak_complementary_sensitivity = " +
                          std::to_string(in.max_peak_complementary_sensitivity) +
                          " is infeasible: with integral action T(0) = I, so sigma_max(T) >= 1");
-  if (in.objective == PidObjective::ISE)
-    throw InputError("multi-loop PID: the objective must be IAE or ITAE");
   if (in.load_weight < 0.0 || in.setpoint_weight < 0.0 ||
       in.load_weight + in.setpoint_weight == 0.0)
     throw InputError("multi-loop PID: weights must be >= 0 and not both zero");
@@ -90,6 +105,20 @@ Settings resolve(const StateSpace& G, const MultiloopPidOptions& in) {
   if (!s.o.Tf.empty() && s.o.Tf.size() != size_t(n))
     throw InputError("multi-loop PID: Tf needs one entry per loop");
   s.o.Tf.resize(n, 0.0);
+  if (s.o.loop_weights.empty()) s.o.loop_weights.assign(size_t(n), 1.0);
+  if (s.o.loop_weights.size() != size_t(n))
+    throw InputError("multi-loop PID: loop_weights needs one entry per loop");
+  double total = 0.0;
+  for (double w : s.o.loop_weights) {
+    if (!(w >= 0.0) || !std::isfinite(w))
+      throw InputError("multi-loop PID: loop weights must be finite and >= 0");
+    total += w;
+  }
+  if (total == 0.0) throw InputError("multi-loop PID: the loop weights are all zero");
+  resolve_loop_bounds(s.o.max_loop_peak_sensitivity, n, 1.0, true,
+                      "|S_ii| -> 1 at high frequency, so the bound must be > 1");
+  resolve_loop_bounds(s.o.max_loop_peak_complementary_sensitivity, n, 1.0, false,
+                      "with integral action T_ii(0) = 1, so the bound must be >= 1");
   double longest = 0.0;
   for (int i = 0; i < n; ++i) {
     StateSpace g = G;
@@ -111,8 +140,32 @@ Settings resolve(const StateSpace& G, const MultiloopPidOptions& in) {
   return s;
 }
 
-// Objectives of every loop over all 2n unit steps (setpoints, then loads at the inputs).
+// ISE of every loop over all 2n unit steps of the stable closed loop, exactly, as exact_ise of
+// pid_tuning.cpp: the response to step j is y(inf) + C e^{At} A^-1 b_j, so with zero final error
+// loop i's ISE is x0_j' W_i x0_j, x0_j = A^-1 b_j, A' W_i + W_i A + c_i' c_i = 0 (the
+// observability-gramian identity of the H2 norm, Zhou, Doyle & Glover 1996, sec. 4.4). A final
+// error (an output not driven back, e.g. no integral action) makes it infinite.
+std::vector<double> exact_loop_ise(const StateSpace& cl, const MultiloopPidOptions& o) {
+  const int n = cl.num_outputs();
+  const Eigen::MatrixXd X0 = cl.A.partialPivLu().solve(cl.B);
+  const Eigen::MatrixXd final_value = cl.D - cl.C * X0;
+  std::vector<double> out(size_t(n), 0.0);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::MatrixXd Wi = lti::lyap(cl.A.transpose(), cl.C.row(i).transpose() * cl.C.row(i));
+    for (int j = 0; j < 2 * n; ++j) {
+      const double weight = j < n ? o.setpoint_weight : o.load_weight;
+      if (weight == 0.0) continue;
+      if (std::abs((j == i ? 1.0 : 0.0) - final_value(i, j)) > 1e-9) return {};
+      out[size_t(i)] += weight * X0.col(j).dot(Wi * X0.col(j));
+    }
+  }
+  return out;
+}
+
+// Objectives of every loop over all 2n unit steps (setpoints, then loads at the inputs); empty
+// if one is infinite (ISE with a final error).
 std::vector<double> loop_objectives(const StateSpace& cl, const MultiloopPidOptions& o) {
+  if (o.objective == PidObjective::ISE) return exact_loop_ise(cl, o);
   const int n = cl.num_outputs();
   const lti::Response r = lti::step(cl, o.t_final, o.samples);
   const int power = o.objective == PidObjective::ITAE ? 1 : 0;
@@ -127,16 +180,27 @@ std::vector<double> loop_objectives(const StateSpace& cl, const MultiloopPidOpti
   return out;
 }
 
+// sum_i w_i J_i; infinite for no objectives (loop_objectives' infinite case).
+double weighted_sum(const std::vector<double>& J, const std::vector<double>& w) {
+  if (J.empty()) return kInf;
+  double sum = 0.0;
+  for (size_t i = 0; i < J.size(); ++i) sum += w[i] * J[i];
+  return sum;
+}
+
 class PeakGrid {
  public:
   PeakGrid(const StateSpace& G, const std::vector<double>& w) : w_(w) {
     for (double x : w) g_.push_back(lti::freqresp(G, x));
   }
-  std::pair<double, double> peaks(const std::vector<Pid>& pids, const Eigen::MatrixXd& W) const {
+  MultiloopPeaks peaks(const std::vector<Pid>& pids, const Eigen::MatrixXd& W) const {
     const Eigen::Index n = W.rows();
     const Eigen::MatrixXcd I = Eigen::MatrixXcd::Identity(n, n),
                            Wc = W.cast<std::complex<double>>();
-    double s_peak = 0.0, t_peak = 0.0;
+    MultiloopPeaks out{.S = 0.0,
+                       .T = 0.0,
+                       .loop_S = std::vector<double>(size_t(n), 0.0),
+                       .loop_T = std::vector<double>(size_t(n), 0.0)};
     for (size_t k = 0; k < w_.size(); ++k) {
       const std::complex<double> s(0.0, w_[k]);
       Eigen::MatrixXcd C = Eigen::MatrixXcd::Zero(n, n);
@@ -145,10 +209,15 @@ class PeakGrid {
         C(i, i) = p.Kp + p.Ki / s + (p.Kd != 0.0 ? p.Kd * s / (p.Tf * s + 1.0) : 0.0);
       }
       const Eigen::MatrixXcd S = (I + g_[k] * Wc * C).partialPivLu().inverse();
-      s_peak = std::max(s_peak, Eigen::JacobiSVD<Eigen::MatrixXcd>(S).singularValues()(0));
-      t_peak = std::max(t_peak, Eigen::JacobiSVD<Eigen::MatrixXcd>(I - S).singularValues()(0));
+      const Eigen::MatrixXcd T = I - S;
+      out.S = std::max(out.S, Eigen::JacobiSVD<Eigen::MatrixXcd>(S).singularValues()(0));
+      out.T = std::max(out.T, Eigen::JacobiSVD<Eigen::MatrixXcd>(T).singularValues()(0));
+      for (Eigen::Index i = 0; i < n; ++i) {
+        out.loop_S[size_t(i)] = std::max(out.loop_S[size_t(i)], std::abs(S(i, i)));
+        out.loop_T[size_t(i)] = std::max(out.loop_T[size_t(i)], std::abs(T(i, i)));
+      }
     }
-    return {s_peak, t_peak};
+    return out;
   }
 
  private:
@@ -156,13 +225,29 @@ class PeakGrid {
   std::vector<Eigen::MatrixXcd> g_;
 };
 
+// The largest relative excess of a peak over its bound shrunk by `scale`: <= 0 when every
+// bound (MIMO and per loop) holds.
+double peak_excess(const MultiloopPeaks& p, const MultiloopPidOptions& o, double scale) {
+  double c = p.S / (o.max_peak_sensitivity * scale) - 1.0;
+  auto bound = [&](double peak, double limit) {
+    if (limit > 0.0) c = std::max(c, peak / (limit * scale) - 1.0);
+  };
+  bound(p.T, o.max_peak_complementary_sensitivity);
+  for (size_t i = 0; i < p.loop_S.size(); ++i) {
+    bound(p.loop_S[i], o.max_loop_peak_sensitivity[i]);
+    bound(p.loop_T[i], o.max_loop_peak_complementary_sensitivity[i]);
+  }
+  return c;
+}
+
 // One candidate controller fully evaluated (dense peaks); infeasible ones have objective inf.
 struct Candidate {
   std::vector<Pid> pids;
   Eigen::MatrixXd W;
   double objective = kInf;
   std::vector<double> loops = {};
-  double peak_S = kInf, peak_T = kInf, slowest = kInf;
+  MultiloopPeaks peaks = {.S = kInf, .T = kInf, .loop_S = {}, .loop_T = {}};
+  double slowest = kInf;
 };
 
 // The decision vector: per loop (Kp, Ki[, Kd]) over signed references (the start's gains), then
@@ -241,17 +326,11 @@ class Problem {
     const StateSpace cl = multiloop_closed_loop(G_, pids(x), decoupler(x));
     const Eigen::VectorXcd p = lti::poles(cl);
     if (p.real().maxCoeff() >= 0.0) return 1e9;  // unstable: the decay constraint steers back
-    double sum = 0.0;
-    for (double v : loop_objectives(cl, s_.o)) sum += v;
-    return sum;
+    const double J = weighted_sum(loop_objectives(cl, s_.o), s_.o.loop_weights);
+    return std::isfinite(J) ? J : 1e9;  // a final error (ISE): as unstable
   }
   double peak_constraint(const std::vector<double>& x) const {
-    const auto [S, T] = grid_.peaks(pids(x), decoupler(x));
-    const double scale = 1.0 - backoff;
-    double c = S / (s_.o.max_peak_sensitivity * scale) - 1.0;
-    if (s_.o.max_peak_complementary_sensitivity > 0.0)
-      c = std::max(c, T / (s_.o.max_peak_complementary_sensitivity * scale) - 1.0);
-    return c;
+    return peak_excess(grid_.peaks(pids(x), decoupler(x)), s_.o, 1.0 - backoff);
   }
   double decay_constraint(const std::vector<double>& x) const {
     const Eigen::VectorXcd p = lti::poles(multiloop_closed_loop(G_, pids(x), decoupler(x)));
@@ -262,9 +341,11 @@ class Problem {
     nlopt::opt opt(nlopt::LN_COBYLA, static_cast<unsigned>(x.size()));
     opt.set_lower_bounds(lower_);
     opt.set_upper_bounds(upper_);
-    opt.set_min_objective(&Problem::thunk<&Problem::objective>, this);
-    opt.add_inequality_constraint(&Problem::thunk<&Problem::peak_constraint>, this, 1e-9);
-    opt.add_inequality_constraint(&Problem::thunk<&Problem::decay_constraint>, this, 1e-9);
+    opt.set_min_objective(&internal::nlopt_member<Problem, &Problem::objective>, this);
+    opt.add_inequality_constraint(&internal::nlopt_member<Problem, &Problem::peak_constraint>, this,
+                                  1e-9);
+    opt.add_inequality_constraint(&internal::nlopt_member<Problem, &Problem::decay_constraint>,
+                                  this, 1e-9);
     opt.set_maxeval(s_.o.local_evaluations);
     opt.set_xtol_rel(1e-7);
     opt.set_ftol_rel(1e-9);
@@ -289,13 +370,10 @@ class Problem {
     const Eigen::VectorXcd p = lti::poles(cl);
     c.slowest = p.real().maxCoeff();
     if (c.slowest >= -s.o.decay_margin) return c;
-    std::tie(c.peak_S, c.peak_T) = dense.peaks(pids, W);
-    if (c.peak_S > s.o.max_peak_sensitivity || (s.o.max_peak_complementary_sensitivity > 0.0 &&
-                                                c.peak_T > s.o.max_peak_complementary_sensitivity))
-      return c;
+    c.peaks = dense.peaks(pids, W);
+    if (peak_excess(c.peaks, s.o, 1.0) > 0.0) return c;
     c.loops = loop_objectives(cl, s.o);
-    c.objective = 0.0;
-    for (double v : c.loops) c.objective += v;
+    c.objective = weighted_sum(c.loops, s.o.loop_weights);
     return c;
   }
 
@@ -303,12 +381,6 @@ class Problem {
   double backoff = 1e-3;  // grid-peak safety factor; raised if the dense check fails
 
  private:
-  template <auto Member>
-  static double thunk(unsigned, const double* x, double*, void* data) {
-    auto* self = static_cast<Problem*>(data);
-    return (self->*Member)(std::vector<double>(x, x + self->lower_.size()));
-  }
-
   const StateSpace& G_;
   const Settings& s_;
   const PeakGrid& grid_;
@@ -355,35 +427,55 @@ Candidate improve(Context& ctx, const Candidate& start, bool free_W) {
   return best;
 }
 
+// "v<i>", appended (GCC 12 -O3 warns falsely, -Wrestrict, on "v" + std::to_string(i) once
+// inlined).
+std::string loop_input(int i) {
+  std::string name = "v";
+  name += std::to_string(i);
+  return name;
+}
+
 // Diagonal element i of G W, minimal (the other channels' states are unobservable from it).
 StateSpace diagonal_of(const StateSpace& G, const Eigen::MatrixXd& W, int i) {
   StateSpace g = G;
   g.B = G.B * W.col(i);
-  g.D = G.D.row(i) * W.col(i);
+  // A dot product, not a 1 x 1 matrix product (GCC 12 -O3 warns falsely on the latter).
+  g.D = Eigen::MatrixXd::Constant(1, 1, G.D.row(i).dot(W.col(i)));
   g.C = G.C.row(i);
-  g.inputs = {"v" + std::to_string(i)};
+  g.inputs = {loop_input(i)};
   g.outputs = {G.outputs[size_t(i)]};
   return lti::minreal(g);
+}
+
+// The smaller of two bounds, a bound <= 0 meaning none (0 if both are none).
+double tighter(double a, double b) {
+  if (a <= 0.0) return std::max(b, 0.0);
+  return b > 0.0 ? std::min(a, b) : a;
 }
 
 // The PIDs with W fixed: each loop tuned alone on (G W)_ii, then the MIMO problem from those
 // gains and from them detuned (interaction can push the SISO optimum over the MIMO bound).
 Candidate tune_fixed(Context& ctx, const Eigen::MatrixXd& W) {
   const int n = ctx.G.num_outputs();
+  const MultiloopPidOptions& mo = ctx.s.o;
   std::vector<Pid> siso;
   for (int i = 0; i < n; ++i) {
     const StateSpace g = diagonal_of(ctx.G, W, i);
-    PidTuningOptions o{.structure = ctx.s.o.structure,
-                       .objective = ctx.s.o.objective,
-                       .Tf = ctx.s.o.Tf[size_t(i)],
-                       .max_peak_sensitivity = ctx.s.o.max_peak_sensitivity,
-                       .decay_margin = ctx.s.o.decay_margin,
-                       .load_weight = ctx.s.o.load_weight,
-                       .setpoint_weight = ctx.s.o.setpoint_weight,
-                       .t_final = ctx.s.o.t_final,
+    PidTuningOptions o{.structure = mo.structure,
+                       .objective = mo.objective,
+                       .Tf = mo.Tf[size_t(i)],
+                       .max_peak_sensitivity = tighter(mo.max_peak_sensitivity,
+                                                       mo.max_loop_peak_sensitivity[size_t(i)]),
+                       .max_peak_complementary_sensitivity =
+                           tighter(mo.max_peak_complementary_sensitivity,
+                                   mo.max_loop_peak_complementary_sensitivity[size_t(i)]),
+                       .decay_margin = mo.decay_margin,
+                       .load_weight = mo.load_weight,
+                       .setpoint_weight = mo.setpoint_weight,
+                       .t_final = mo.t_final,
                        .global_evaluations = 300,
                        .local_evaluations = 150,
-                       .seed = ctx.s.o.seed};
+                       .seed = mo.seed};
     siso.push_back(tune_pid(g, process_model_from_state_space(g), o).pid);
   }
   Candidate best;
@@ -398,6 +490,26 @@ Candidate tune_fixed(Context& ctx, const Eigen::MatrixXd& W) {
     if (c.objective < best.objective) best = c;
   }
   return best;
+}
+
+// "sigma_max(S) <= 1.6, |S_00| <= 1.3, ..." for the bounds that are set.
+std::string bounds_text(const MultiloopPidOptions& o) {
+  std::string text = "sigma_max(S) <= " + std::to_string(o.max_peak_sensitivity);
+  // Appended piece by piece (GCC 12 -O3 warns falsely on literal + string + literal).
+  auto add = [&](const std::string& what, double bound) {
+    if (!(bound > 0.0)) return;
+    text += ", ";
+    text += what;
+    text += " <= ";
+    text += std::to_string(bound);
+  };
+  add("sigma_max(T)", o.max_peak_complementary_sensitivity);
+  for (size_t i = 0; i < o.max_loop_peak_sensitivity.size(); ++i) {
+    const std::string ii = std::to_string(i) + std::to_string(i);
+    add(std::string("|S_").append(ii).append("|"), o.max_loop_peak_sensitivity[i]);
+    add(std::string("|T_").append(ii).append("|"), o.max_loop_peak_complementary_sensitivity[i]);
+  }
+  return text;
 }
 
 }  // namespace
@@ -427,10 +539,28 @@ StateSpace multiloop_closed_loop(const StateSpace& G, const std::vector<Pid>& pi
   return cl;
 }
 
-std::pair<double, double> multiloop_peaks(const StateSpace& G, const std::vector<Pid>& pids,
-                                          const Eigen::MatrixXd& W, const std::vector<double>& w) {
+MultiloopPeaks multiloop_peaks(const StateSpace& G, const std::vector<Pid>& pids,
+                               const Eigen::MatrixXd& W, const std::vector<double>& w) {
   check_sizes(G, pids.size(), W);
   return PeakGrid(G, w).peaks(pids, W);
+}
+
+StateSpace effective_loop_gain(const StateSpace& G, const std::vector<Pid>& pids,
+                               const Eigen::MatrixXd& W, int i) {
+  check_sizes(G, pids.size(), W);
+  const int n = G.num_outputs();
+  if (i < 0 || i >= n) throw InputError("effective_loop_gain: no loop " + std::to_string(i));
+  // Loop i open (a zero PID, no states), the others closed; v_i enters as a load W e_i at u.
+  std::vector<Pid> others = pids;
+  others[size_t(i)] = Pid{};
+  const StateSpace cl = multiloop_closed_loop(G, others, W);
+  StateSpace g = cl;
+  g.B = cl.B.middleCols(n, n) * W.col(i);
+  g.C = cl.C.row(i);
+  g.D = Eigen::MatrixXd::Constant(1, 1, cl.D.row(i).segment(n, n).dot(W.col(i)));
+  g.inputs = {loop_input(i)};
+  g.outputs = {G.outputs[size_t(i)]};
+  return lti::series(pid_loop_controller(pids[size_t(i)]), g);
 }
 
 MultiloopPidResult tune_multiloop_pid(const StateSpace& G, const Eigen::MatrixXd& W0,
@@ -468,20 +598,17 @@ MultiloopPidResult tune_multiloop_pid(const StateSpace& G, const Eigen::MatrixXd
     message = "PIDs and decoupler tuned jointly (LN_COBYLA from the fixed-W optima)";
   }
   if (!std::isfinite(best.objective))
-    throw NumericalError(
-        "tune_multiloop_pid: no gains found with sigma_max(S) <= " +
-        std::to_string(s.o.max_peak_sensitivity) +
-        (s.o.max_peak_complementary_sensitivity > 0.0
-             ? ", sigma_max(T) <= " + std::to_string(s.o.max_peak_complementary_sensitivity)
-             : std::string()) +
-        " and closed-loop poles left of -" + std::to_string(s.o.decay_margin) +
-        " 1/s; relax the bounds or choose another decoupler");
+    throw NumericalError("tune_multiloop_pid: no gains found with " + bounds_text(s.o) +
+                         " and closed-loop poles left of -" + std::to_string(s.o.decay_margin) +
+                         " 1/s; relax the bounds or choose another decoupler");
   return MultiloopPidResult{.pids = best.pids,
                             .decoupler = best.W,
                             .objective = best.objective,
                             .loop_objectives = best.loops,
-                            .peak_sensitivity = best.peak_S,
-                            .peak_complementary_sensitivity = best.peak_T,
+                            .peak_sensitivity = best.peaks.S,
+                            .peak_complementary_sensitivity = best.peaks.T,
+                            .loop_peak_sensitivity = best.peaks.loop_S,
+                            .loop_peak_complementary_sensitivity = best.peaks.loop_T,
                             .slowest_pole_real = best.slowest,
                             .t_final = s.o.t_final,
                             .evaluations = ctx.evaluations,

@@ -224,9 +224,11 @@ class Problem {
     nlopt::opt opt(a, static_cast<unsigned>(x.size()));
     opt.set_lower_bounds(s_.lower);
     opt.set_upper_bounds(s_.upper);
-    opt.set_min_objective(&Problem::thunk<&Problem::objective>, this);
-    opt.add_inequality_constraint(&Problem::thunk<&Problem::peak_constraint>, this, 1e-9);
-    opt.add_inequality_constraint(&Problem::thunk<&Problem::decay_constraint>, this, 1e-9);
+    opt.set_min_objective(&internal::nlopt_member<Problem, &Problem::objective>, this);
+    opt.add_inequality_constraint(&internal::nlopt_member<Problem, &Problem::peak_constraint>, this,
+                                  1e-9);
+    opt.add_inequality_constraint(&internal::nlopt_member<Problem, &Problem::decay_constraint>,
+                                  this, 1e-9);
     opt.set_maxeval(max_evaluations);
     opt.set_xtol_rel(1e-8);
     opt.set_ftol_rel(1e-10);
@@ -244,12 +246,6 @@ class Problem {
   double backoff = 2e-4;  // grid-peak safety factor; raised if the refined check fails
 
  private:
-  template <auto Member>
-  static double thunk(unsigned, const double* x, double*, void* data) {
-    auto* self = static_cast<Problem*>(data);
-    return (self->*Member)(std::vector<double>(x, x + self->s_.lower.size()));
-  }
-
   const StateSpace& G_;
   const PidTuningOptions& o_;
   const Scaling& s_;

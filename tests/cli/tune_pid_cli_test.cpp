@@ -140,10 +140,15 @@ Decoupler static_decoupler(const json& j) {
   return [W](int r, int c, Complex) { return Complex(W[r][c].get<double>()); };
 }
 
-// sigma_max(S) of the loop G(jw) W C(jw), G with the hold e^{-s Ts/2} (2nd-order Pade) on each
-// input, on a 20 000-point grid.
-double mimo_peak(const json& j, const Decoupler& W) {
-  double peak = 0.0;
+// Peaks of S = (I + L)^-1 for the loop L = G(jw) W C(jw), G with the hold e^{-s Ts/2}
+// (2nd-order Pade) on each input, on a 20 000-point grid: sigma_max(S), |S_11| and |S_22|.
+struct Peaks {
+  double sigma = 0.0;
+  double loop[2] = {0.0, 0.0};
+};
+
+Peaks mimo_peaks(const json& j, const Decoupler& W) {
+  Peaks peak;
   for (int k = 0; k <= 20000; ++k) {
     const double w = std::pow(10.0, -3.0 + 5.0 * k / 20000.0);
     const Complex s(0.0, w), x = s * 0.025;
@@ -166,8 +171,9 @@ double mimo_peak(const json& j, const Decoupler& W) {
     for (const auto& row : S)
       for (const Complex& e : row) f2 += std::norm(e);
     const double det = std::abs(S[0][0] * S[1][1] - S[0][1] * S[1][0]);
-    peak =
-        std::max(peak, std::sqrt(0.5 * (f2 + std::sqrt(std::max(f2 * f2 - 4.0 * det * det, 0.0)))));
+    peak.sigma = std::max(
+        peak.sigma, std::sqrt(0.5 * (f2 + std::sqrt(std::max(f2 * f2 - 4.0 * det * det, 0.0)))));
+    for (int i = 0; i < 2; ++i) peak.loop[i] = std::max(peak.loop[i], std::abs(S[i][i]));
   }
   return peak;
 }
@@ -184,7 +190,7 @@ TEST_F(TunePidCli, JointDecouplerMeetsTheMimoPeakAndBeatsNoneAndStatic) {
   const json fixed =
       run_json("tune-pid " + write("s.yaml", mimo_spec("  decoupler: static\n" + common)));
   for (const json* j : {&joint, &none, &fixed}) {
-    const double peak = mimo_peak(*j, static_decoupler(*j));
+    const double peak = mimo_peaks(*j, static_decoupler(*j)).sigma;
     EXPECT_LE(peak, 1.5 * (1.0 + 1e-3)) << (*j)["mimo"];
     EXPECT_NEAR(peak, (*j)["mimo"]["sigma_max_S"].get<double>(), 2e-3 * peak);
   }
@@ -219,7 +225,7 @@ TEST_F(TunePidCli, DynamicDecouplersMeetTheMimoPeakAndBeatNone) {
     const json j = run_json(
         "tune-pid " + write(kind + ".yaml", mimo_spec("  decoupler: " + kind + "\n" + common)) +
         " --out " + out);
-    const double peak = mimo_peak(j, D);
+    const double peak = mimo_peaks(j, D).sigma;
     EXPECT_LE(peak, 1.5 * (1.0 + 1e-3)) << kind;
     EXPECT_NEAR(peak, j["mimo"]["sigma_max_S"].get<double>(), 2e-3 * peak) << kind;
     EXPECT_LT(j["mimo"]["objective"].get<double>(), none["mimo"]["objective"].get<double>())
@@ -247,6 +253,41 @@ TEST_F(TunePidCli, DynamicDecouplersMeetTheMimoPeakAndBeatNone) {
   }
 }
 
+TEST_F(TunePidCli, PerLoopPeakBoundHoldsWithTheOtherLoopClosed) {
+  // Loop one's |S_11| bounded below the 1.5 that bounds sigma_max(S) >= |S_11|.
+  std::string spec = mimo_spec(
+      "  decoupler: none\n  structure: PI\n  max_peak_sensitivity: 1.5\n  setpoint_weight: 1\n"
+      "  load_weight: 0\n  local_evaluations: 200\n");
+  spec.replace(spec.find("actuator: u1}"), 13, "actuator: u1, max_peak_sensitivity: 1.25}");
+  const json j = run_json("tune-pid " + write("p.yaml", spec));
+  const Peaks peaks = mimo_peaks(j, static_decoupler(j));
+  const json& one = j["loops"][0];
+  std::cout << "[ figures  ] |S_11| " << peaks.loop[0] << ", |S_22| " << peaks.loop[1]
+            << ", sigma_max(S) " << peaks.sigma << "\n";
+  EXPECT_LE(peaks.loop[0], 1.25 * (1.0 + 1e-3));
+  EXPECT_GE(peaks.loop[0], 0.99 * 1.25) << "binds: without it |S_11| is 1.31";
+  EXPECT_LE(peaks.sigma, 1.5 * (1.0 + 1e-3));
+  for (int i = 0; i < 2; ++i) {
+    const json& loop = j["loops"][i];
+    EXPECT_NEAR(loop["peak_sensitivity"].get<double>(), peaks.loop[i], 2e-3 * peaks.loop[i]);
+    // M_S of the effective loop (the others closed) is |S_ii|: the Schur complement identity.
+    EXPECT_NEAR(loop["margins_other_loops_closed"]["M_S"].get<double>(), peaks.loop[i],
+                2e-3 * peaks.loop[i]);
+  }
+  EXPECT_EQ(one["max_peak_sensitivity"], 1.25);
+  EXPECT_TRUE(j["loops"][1]["max_peak_sensitivity"].is_null());
+}
+
+TEST_F(TunePidCli, IseObjectiveIsTheWeightedSumOverTheLoops) {
+  std::string spec = mimo_spec("  structure: PI\n  objective: ISE\n  local_evaluations: 100\n");
+  spec.replace(spec.find("actuator: u1}"), 13, "actuator: u1, weight: 4}");
+  const json j = run_json("tune-pid " + write("w.yaml", spec));
+  const double J0 = j["loops"][0]["objective"], J1 = j["loops"][1]["objective"];
+  EXPECT_GT(J0, 0.0);
+  EXPECT_GT(J1, 0.0);
+  EXPECT_NEAR(j["mimo"]["objective"].get<double>(), 4.0 * J0 + J1, 1e-9 * (4.0 * J0 + J1));
+}
+
 TEST_F(TunePidCli, BadMimoSpecsNameTheFieldAndInfeasibleBoundsExitOne) {
   auto expect_error = [&](const std::string& name, const std::string& spec, int code,
                           const std::string& field) {
@@ -258,10 +299,21 @@ TEST_F(TunePidCli, BadMimoSpecsNameTheFieldAndInfeasibleBoundsExitOne) {
   expect_error("b.yaml", mimo_spec("  decoupler: crossover\n"), 2, "mimo.w_c");
   expect_error("c.yaml", mimo_spec("  decoupler: static\n  w_c: 1\n"), 2, "mimo.w_c");
   expect_error("d.yaml", mimo_spec("  decoupler: crossover\n  w_c: -1\n"), 2, "mimo.w_c");
-  expect_error("e.yaml", mimo_spec("  objective: ISE\n"), 2, "mimo.objective");
-  std::string per_loop = mimo_spec("  decoupler: none\n");
-  per_loop.replace(per_loop.find("actuator: u2}"), 13, "actuator: u2, max_peak_sensitivity: 2}");
-  expect_error("f.yaml", per_loop, 2, "max_peak_sensitivity");
+  expect_error("e.yaml", mimo_spec("  objective: ISA\n"), 2, "mimo.objective");
+  // A loop's own peak bounds are its |S_ii|, |T_ii|; its other tuning settings are mimo's.
+  auto loop_two = [](const std::string& keys) {
+    std::string spec = mimo_spec("  decoupler: none\n");
+    spec.replace(spec.find("actuator: u2}"), 13, "actuator: u2, " + keys + "}");
+    return spec;
+  };
+  expect_error("f.yaml", loop_two("objective: IAE"), 2, "loops[1]");
+  expect_error("f2.yaml", loop_two("max_peak_sensitivity: -2"), 2, "loops[1].max_peak_sensitivity");
+  expect_error("f3.yaml", loop_two("max_peak_sensitivity: 1"), 1, "infeasible");
+  expect_error("f4.yaml", loop_two("max_peak_complementary_sensitivity: 0.5"), 1, "infeasible");
+  expect_error("f5.yaml", loop_two("weight: -1"), 2, "loops[1].weight");
+  std::string no_weight = loop_two("weight: 0");
+  no_weight.replace(no_weight.find("actuator: u1}"), 13, "actuator: u1, weight: 0}");
+  expect_error("f6.yaml", no_weight, 2, "weights are all zero");
   std::string shared = mimo_spec("  decoupler: none\n");
   shared.replace(shared.find("actuator: u2}"), 13, "actuator: u1}");
   expect_error("g.yaml", shared, 2, "loops[1]");

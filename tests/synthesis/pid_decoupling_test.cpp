@@ -219,12 +219,116 @@ TEST(MultiloopPid, JointDecouplerBeatsNoneAndStaticAtTheSameMimoPeakBound) {
   EXPECT_LT(rga_number(Gw * joint.decoupler), rga_number(Gw)) << "w_c = " << w_c;
 }
 
+// |S_ii(jw)| = |1 - T_ii(jw)| from the MIMO closed loop's own realisation (r -> y is T for PI
+// loops with b = 1), and 1/(1 + L_i(jw)) from the effective loop gain: two routes to the same
+// diagonal, through the Schur complement of I + G W C.
+double loop_sensitivity(const StateSpace& cl, int i, double w) {
+  return std::abs(1.0 - lti::freqresp(cl, w)(i, i));
+}
+
+TEST(MultiloopPid, EffectiveLoopGainGivesTheDiagonalOfTheMimoSensitivity) {
+  const StateSpace G = wood_berry();
+  // Luyben's BLT PI settings for Wood-Berry (Luyben 1986): Kc = 0.375, -0.075; Ti = 8.29, 23.6.
+  const std::vector<Pid> pids = {{.Kp = 0.375, .Ki = 0.375 / 8.29},
+                                 {.Kp = -0.075, .Ki = -0.075 / 23.6}};
+  // No decoupler, and the static one scaled to keep the diagonal DC gains G11(0), G22(0).
+  const Eigen::MatrixXd scaled = static_decoupler(G) * Eigen::Vector2d(12.8, -19.4).asDiagonal();
+  for (const Eigen::MatrixXd& W : {Eigen::MatrixXd(Eigen::MatrixXd::Identity(2, 2)), scaled}) {
+    const StateSpace cl = multiloop_closed_loop(G, pids, W);
+    ASSERT_TRUE(lti::is_stable(cl));
+    const std::vector<double> w = log_frequencies(1e-4, 10.0, 300);
+    const MultiloopPeaks peaks = multiloop_peaks(G, pids, W, w);
+    for (int i = 0; i < 2; ++i) {
+      const StateSpace L = effective_loop_gain(G, pids, W, i);
+      double peak = 0.0;
+      for (double x : w) {
+        const double S_ii = loop_sensitivity(cl, i, x);
+        EXPECT_NEAR(std::abs(1.0 / (1.0 + lti::freqresp(L, x)(0, 0))), S_ii, 1e-9 * S_ii)
+            << "loop " << i << ", w = " << x;
+        peak = std::max(peak, S_ii);
+      }
+      EXPECT_NEAR(peaks.loop_S[size_t(i)], peak, 1e-9 * peak);
+      // The loop closed through L_i is the MIMO loop: stable too.
+      EXPECT_TRUE(loop_margins(L).closed_loop_stable) << "loop " << i;
+    }
+  }
+}
+
+TEST(MultiloopPid, PerLoopPeakBoundsHoldOnAnIndependentGrid) {
+  const StateSpace G = wood_berry();
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(2, 2);
+  MultiloopPidOptions o{.structure = PidStructure::PI,
+                        .max_peak_sensitivity = 1.8,
+                        .load_weight = 0.0,
+                        .setpoint_weight = 1.0,
+                        .samples = 600,
+                        .frequencies = 200,
+                        .local_evaluations = 150};
+  const MultiloopPidResult free = tune_multiloop_pid(G, I, o);
+  const double bound = 0.9 * free.loop_peak_sensitivity[0];
+  o.max_loop_peak_sensitivity = {bound, 0.0};
+  const MultiloopPidResult bounded = tune_multiloop_pid(G, I, o);
+  std::cout << "[ figures  ] |S_11| peak " << free.loop_peak_sensitivity[0] << " -> "
+            << bounded.loop_peak_sensitivity[0] << " (bound " << bound << "), objective "
+            << free.objective << " -> " << bounded.objective << "\n";
+  const StateSpace cl = multiloop_closed_loop(G, bounded.pids, I);
+  double peak = 0.0;
+  for (double w : log_frequencies(1e-5, 1e2, 20000))
+    peak = std::max(peak, loop_sensitivity(cl, 0, w));
+  EXPECT_LE(peak, bound * (1.0 + 1e-3));
+  EXPECT_GE(peak, 0.99 * bound) << "the bound binds: the free optimum violates it";
+  EXPECT_NEAR(bounded.loop_peak_sensitivity[0], peak, 2e-3 * peak);
+  // Tightening a bound the free optimum violates cannot improve the objective.
+  EXPECT_GE(bounded.objective, free.objective * (1.0 - 1e-6));
+}
+
+TEST(MultiloopPid, ExactIseMatchesTheSimulatedIntegralAndLoopWeightsTradeTheLoops) {
+  const StateSpace G = wood_berry();
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(2, 2);
+  MultiloopPidOptions o{.structure = PidStructure::PI,
+                        .objective = PidObjective::ISE,
+                        .max_peak_sensitivity = 1.6,
+                        .load_weight = 0.0,
+                        .setpoint_weight = 1.0,
+                        .local_evaluations = 150};
+  const MultiloopPidResult even = tune_multiloop_pid(G, I, o);
+  o.loop_weights = {10.0, 1.0};
+  const MultiloopPidResult first = tune_multiloop_pid(G, I, o);
+  // Second method: trapezoid of e_i^2 over a fine simulation of both setpoint steps.
+  for (const MultiloopPidResult* r : {&even, &first}) {
+    const lti::Response step = lti::step(multiloop_closed_loop(G, r->pids, I), r->t_final, 40000);
+    for (int i = 0; i < 2; ++i) {
+      double ise = 0.0;
+      for (int j = 0; j < 2; ++j)
+        for (size_t k = 1; k < step.t.size(); ++k) {
+          auto e2 = [&](size_t m) { return std::pow((i == j) - step.y[m](i, j), 2); };
+          ise += 0.5 * (step.t[k] - step.t[k - 1]) * (e2(k) + e2(k - 1));
+        }
+      EXPECT_NEAR(r->loop_objectives[size_t(i)], ise, 1e-4 * ise) << "loop " << i;
+    }
+  }
+  std::cout << "[ figures  ] ISE per loop, weights 1:1 " << even.loop_objectives[0] << ", "
+            << even.loop_objectives[1] << "; 10:1 " << first.loop_objectives[0] << ", "
+            << first.loop_objectives[1] << "\n";
+  EXPECT_NEAR(first.objective, 10.0 * first.loop_objectives[0] + first.loop_objectives[1],
+              1e-12 * first.objective);
+  // Weighting loop 1 ten times buys it a smaller error at the cost of loop 2's.
+  EXPECT_LT(first.loop_objectives[0], even.loop_objectives[0]);
+  EXPECT_GT(first.loop_objectives[1], even.loop_objectives[1]);
+  EXPECT_THROW(tune_multiloop_pid(G, I, {.loop_weights = {0.0, 0.0}}), InputError);
+  EXPECT_THROW(tune_multiloop_pid(G, I, {.loop_weights = {1.0}}), InputError);
+}
+
 TEST(MultiloopPid, InfeasibleBoundsAreNumericalErrors) {
   const StateSpace G = wood_berry();
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(2, 2);
   EXPECT_THROW(tune_multiloop_pid(G, I, {.max_peak_sensitivity = 1.0}), NumericalError);
   EXPECT_THROW(tune_multiloop_pid(G, I, {.max_peak_complementary_sensitivity = 0.9}),
                NumericalError);
+  EXPECT_THROW(tune_multiloop_pid(G, I, {.max_loop_peak_sensitivity = {1.5, 1.0}}), NumericalError);
+  EXPECT_THROW(tune_multiloop_pid(G, I, {.max_loop_peak_complementary_sensitivity = {0.9, 0.0}}),
+               NumericalError);
+  EXPECT_THROW(tune_multiloop_pid(G, I, {.max_loop_peak_sensitivity = {1.5}}), InputError);
   EXPECT_THROW(tune_multiloop_pid(G, Eigen::MatrixXd::Identity(3, 3), {}), InputError);
 }
 

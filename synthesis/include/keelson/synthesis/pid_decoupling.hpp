@@ -109,12 +109,15 @@ std::string name_of(DynamicDecoupling kind);  // "simplified", "ideal", "inverte
 // ---- multi-loop PID tuning: u = W v, v_i = PID_i(r_i, y_i), plant G square (loop i measures
 // output i; W's column i is loop i's direction in the actuators) -------------------------------
 //
-// The objective is the sum over the loops of their PidObjective (IAE or ITAE of the errors of
-// ALL outputs) over unit steps of each setpoint (setpoint_weight) and of a load at each plant
-// input (load_weight), on the linear MIMO closed loop. Constraints are the MIMO peaks, the
-// largest singular value over frequency of the output sensitivity S = (I + G W C)^-1 and of
-// T = I - S (Skogestad & Postlethwaite 2005, sec. 4.10: they bound the worst direction, not
-// just each loop's), and closed-loop poles left of -decay_margin.
+// The objective is the sum over the loops of their PidObjective (IAE, ITAE or ISE of the errors
+// of ALL outputs) over unit steps of each setpoint (setpoint_weight) and of a load at each plant
+// input (load_weight), on the linear MIMO closed loop, each loop's term times its loop_weight.
+// IAE and ITAE by simulation; ISE exactly, by one Lyapunov equation per loop (as tune_pid).
+// Constraints are the MIMO peaks, the largest singular value over frequency of the output
+// sensitivity S = (I + G W C)^-1 and of T = I - S (Skogestad & Postlethwaite 2005, sec. 4.10: they
+// bound the worst direction, not just each loop's), optionally each loop's own peaks max_w |S_ii|
+// and |T_ii| (the loop's sensitivities with the other loops closed, see effective_loop_gain;
+// bounded per loop, as M_S and M_T of a SISO loop), and closed-loop poles left of -decay_margin.
 //
 // The decision variables are the PID gains (scaled by the starting gains, bounded to [0, 3x])
 // and, with tune_decoupler, the OFF-DIAGONAL entries of W, its diagonal fixed at 1: column k of
@@ -123,11 +126,16 @@ std::string name_of(DynamicDecoupling kind);  // "simplified", "ideal", "inverte
 // is out of reach: the pairing is chosen by the RGA before tuning.)
 struct MultiloopPidOptions {
   PidStructure structure = PidStructure::PID;
-  PidObjective objective = PidObjective::IAE;  // IAE or ITAE
-  std::vector<double> Tf = {};                 // [s] per loop; empty / <= 0: 0.05 T_sum of loop
-  double max_peak_sensitivity = 1.6;           // bound on max_w sigma_max(S(jw)), > 1
+  PidObjective objective = PidObjective::IAE;
+  std::vector<double> loop_weights = {};  // >= 0 per loop, not all 0; empty: 1 each
+  std::vector<double> Tf = {};            // [s] per loop; empty / <= 0: 0.05 T_sum of loop
+  double max_peak_sensitivity = 1.6;      // bound on max_w sigma_max(S(jw)), > 1
   double max_peak_complementary_sensitivity = 0.0;  // bound on sigma_max(T); <= 0: none
-  double decay_margin = 0.0;                        // [1/s]; <= 0: 5/t_final
+  // Per loop, bounds on max_w |S_ii(jw)| (> 1) and |T_ii(jw)| (>= 1); empty, or an entry <= 0:
+  // none for that loop.
+  std::vector<double> max_loop_peak_sensitivity = {};
+  std::vector<double> max_loop_peak_complementary_sensitivity = {};
+  double decay_margin = 0.0;  // [1/s]; <= 0: 5/t_final
   double load_weight = 1.0, setpoint_weight = 0.0;
   double t_final = 0.0;  // [s]; <= 0: 25 max T_sum over the loops
   int samples = 1500;
@@ -141,9 +149,10 @@ struct MultiloopPidOptions {
 struct MultiloopPidResult {
   std::vector<Pid> pids;                // loop order
   Eigen::MatrixXd decoupler;            // W, diagonal 1 when tuned jointly
-  double objective = 0.0;               // the weighted sum
-  std::vector<double> loop_objectives;  // per loop (its errors over all the steps)
-  double peak_sensitivity = 0.0, peak_complementary_sensitivity = 0.0;  // dense grid
+  double objective = 0.0;               // sum of loop_weights[i] * loop_objectives[i]
+  std::vector<double> loop_objectives;  // per loop (its errors over all the steps), unweighted
+  double peak_sensitivity = 0.0, peak_complementary_sensitivity = 0.0;             // dense grid
+  std::vector<double> loop_peak_sensitivity, loop_peak_complementary_sensitivity;  // |S_ii|, |T_ii|
   double slowest_pole_real = 0.0;
   double t_final = 0.0;  // [s] the resolved horizon of the objective
   int evaluations = 0;
@@ -153,12 +162,26 @@ struct MultiloopPidResult {
 // The MIMO closed loop: inputs r_1..r_n, d_1..d_n (loads at the plant inputs), outputs y.
 StateSpace multiloop_closed_loop(const StateSpace& G, const std::vector<Pid>& pids,
                                  const Eigen::MatrixXd& W);
-// sigma_max(S) and sigma_max(T) peaks on the log grid w.
-std::pair<double, double> multiloop_peaks(const StateSpace& G, const std::vector<Pid>& pids,
-                                          const Eigen::MatrixXd& W, const std::vector<double>& w);
+// The peaks of S = (I + G W C)^-1 and T = I - S over the log grid w: sigma_max of each, and
+// per loop max |S_ii| and |T_ii|.
+struct MultiloopPeaks {
+  double S = 0.0, T = 0.0;
+  std::vector<double> loop_S, loop_T;
+};
+MultiloopPeaks multiloop_peaks(const StateSpace& G, const std::vector<Pid>& pids,
+                               const Eigen::MatrixXd& W, const std::vector<double>& w);
+
+// Loop i's gain with the other loops closed: L_i = C_i g_i, g_i the transfer v_i -> y_i while
+// every loop j != i is closed (the "effective" plant of decentralised control, Skogestad &
+// Postlethwaite 2005, ch. 10). Breaking loop i at its measurement or at its output gives the
+// same L_i, and by the Schur complement of I + G W C, S_ii = 1/(1 + L_i), T_ii = L_i/(1 + L_i):
+// L_i's margins are loop i's robustness inside the MIMO loop. Not minimal in general.
+StateSpace effective_loop_gain(const StateSpace& G, const std::vector<Pid>& pids,
+                               const Eigen::MatrixXd& W, int i);
 
 // Starts from each loop tuned alone by tune_pid on the diagonal (G W)_ii under the same M_S
-// bound (and those gains detuned, for a start that meets the MIMO bound despite interaction),
+// bound (the tighter of the MIMO and the loop's bound; and those gains detuned, for a start
+// that meets the MIMO bounds despite interaction),
 // then LN_COBYLA on the MIMO problem. With tune_decoupler, also from the fixed-W optima for W0
 // and for I, so the joint result is never worse than either. The result's peaks are re-checked
 // on a grid 10x denser. NumericalError if nothing meets the bounds.
