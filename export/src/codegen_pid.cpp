@@ -46,10 +46,12 @@ LoopConstants loop_constants(const PidControllerConfig& cfg) {
   return k;
 }
 
-// Actuator limits as PidController uses them: per actuator, from the loops or actuator_limits.
+// Actuator limits as PidController uses them: per actuator, from the loops or (with a static
+// or dynamic decoupler) actuator_limits.
 void actuator_limits(const PidControllerConfig& cfg, VectorXd& lo, VectorXd& hi) {
-  const bool dec = cfg.decoupler.size() > 0;
-  const int a = dec ? static_cast<int>(cfg.decoupler.rows()) : static_cast<int>(cfg.loops.size());
+  const bool dec = cfg.decoupler.size() > 0 || cfg.dynamic_decoupler.has_value();
+  const int a =
+      dec ? static_cast<int>(cfg.actuator_limits.size()) : static_cast<int>(cfg.loops.size());
   lo.resize(a);
   hi.resize(a);
   for (int i = 0; i < a; ++i) {
@@ -69,19 +71,31 @@ std::string names_of(const std::string& prefix, const std::vector<std::string>& 
   return s.str();
 }
 
-std::string clamp_code(const std::string& var, const VectorXd& lo, const VectorXd& hi, bool flag) {
+// x clipped to [lo, hi] (an infinite bound: no test), setting `status` if `flag`.
+std::string clamp_one(const std::string& x, double lo, double hi, bool flag,
+                      const std::string& indent) {
   std::ostringstream b;
-  for (int i = 0; i < lo.size(); ++i) {
-    for (const bool upper : {false, true}) {
-      const double bound = upper ? hi[i] : lo[i];
-      if (!std::isfinite(bound)) continue;
-      b << "    if (" << var << "[" << i << "] " << (upper ? ">" : "<") << " "
-        << detail::scalar_literal(bound) << ") {\n      " << var << "[" << i
-        << "] = " << detail::scalar_literal(bound) << ";\n"
-        << (flag ? "      status = kStatusSaturated;\n" : "") << "    }\n";
-    }
+  for (const bool upper : {false, true}) {
+    const double bound = upper ? hi : lo;
+    if (!std::isfinite(bound)) continue;
+    b << indent << "if (" << x << " " << (upper ? ">" : "<") << " " << detail::scalar_literal(bound)
+      << ") {\n"
+      << indent << "  " << x << " = " << detail::scalar_literal(bound) << ";\n"
+      << (flag ? indent + "  status = kStatusSaturated;\n" : "") << indent << "}\n";
   }
   return b.str();
+}
+
+std::string clamp_code(const std::string& var, const VectorXd& lo, const VectorXd& hi, bool flag) {
+  std::string b;
+  for (int i = 0; i < lo.size(); ++i) {
+    std::string x = var;  // var[i], appended (GCC 12 -O3 warns falsely on "[" + s + "]")
+    x += "[";
+    x += std::to_string(i);
+    x += "]";
+    b += clamp_one(x, lo[i], hi[i], flag, "    ");
+  }
+  return b;
 }
 
 // out = M in (M rows x cols) as loops over a constexpr array, or a copy without a decoupler.
@@ -120,6 +134,91 @@ std::string anti_windup_code(const PidControllerConfig& cfg) {
   return b.str();
 }
 
+// ---- the dynamic decoupler (PidController::actuate, realised, advance_decoupler) ----------
+// Its discretisation at Ts, (A, B, C, D) with the state xd_, is PidController's own
+// (discrete_decoupler()); kDdInv is D^-1 (series) or (I - D)^-1 (inverted).
+
+bool is_inverted(const synthesis::DynamicDecoupler& d) {
+  return d.kind == synthesis::DynamicDecoupling::inverted;
+}
+
+// w = C xd_, the state's part of the decoupler output.
+std::string decoupler_output_code() {
+  return "    Actuators w{};\n" +
+         product("w", "kDdC", "xd_", true, "kNumActuators", "kNumDecouplerStates");
+}
+
+// Series: u = w + D v. Inverted: u = (I - D)^-1 (v + w), the solution of u = v + w + D u.
+std::string dynamic_demand_code(const synthesis::DynamicDecoupler& d) {
+  if (!is_inverted(d))
+    return decoupler_output_code() + product("u", "kDdD", "v", true, "kNumActuators", "kNumLoops") +
+           "    for (int i = 0; i < kNumActuators; ++i) u[i] = w[i] + u[i];\n";
+  return decoupler_output_code() +
+         "    Actuators vw{};\n"
+         "    for (int i = 0; i < kNumLoops; ++i) vw[i] = v[i] + w[i];\n" +
+         product("u", "kDdInv", "vw", true, "kNumActuators", "kNumLoops");
+}
+
+// The loop outputs that the (clipped) commands u realise, into `out`: series D^-1 (u - w),
+// inverted u - w - D u.
+std::string loops_of_commands_code(const synthesis::DynamicDecoupler& d, const std::string& out) {
+  if (!is_inverted(d))
+    return "    Actuators uw{};\n"
+           "    for (int i = 0; i < kNumActuators; ++i) uw[i] = u[i] - w[i];\n" +
+           product(out, "kDdInv", "uw", true, "kNumLoops", "kNumActuators");
+  return "    Actuators du{};\n" +
+         product("du", "kDdD", "u", true, "kNumActuators", "kNumActuators") +
+         "    for (int i = 0; i < kNumLoops; ++i) " + out + "[i] = u[i] - w[i] - du[i];\n";
+}
+
+// Inverted with a command clipped: u = sat(v + w + D u) by Gauss-Seidel sweeps from the
+// clipped solution, as PidController::actuate (a contraction: rho(|D|) < 1, which the library
+// checks), one block per actuator for its limits.
+std::string sweeps_code(const VectorXd& lo, const VectorXd& hi) {
+  std::ostringstream b;
+  b << "    if (status != 0u) {\n"
+       "      // To 1e-13 relative, the library's tolerance, or 8 epsilon of a float.\n"
+       "      const Scalar tolerance = std::numeric_limits<Scalar>::epsilon() * Scalar(8) > "
+       "Scalar(1e-13)\n"
+       "                                   ? std::numeric_limits<Scalar>::epsilon() * Scalar(8)\n"
+       "                                   : Scalar(1e-13);\n"
+       "      for (int sweep = 0; sweep < 10000; ++sweep) {\n"
+       "        Scalar change = Scalar(0);\n";
+  for (int i = 0; i < lo.size(); ++i) {
+    const std::string row = std::to_string(i);
+    b << "        {\n"
+         "          Scalar next = Scalar(0);\n"
+         "          for (int k = 0; k < kNumActuators; ++k) next += kDdD["
+      << row << " * kNumActuators + k] * u[k];\n"
+      << "          next = v[" << row << "] + w[" << row << "] + next;\n"
+      << clamp_one("next", lo[i], hi[i], false, "          ")
+      << "          const Scalar moved = std::abs(next - u[" << row
+      << "]) / (Scalar(1) + std::abs(next));\n"
+         "          if (moved > change) change = moved;\n"
+         "          u["
+      << row << "] = next;\n        }\n";
+  }
+  b << "        if (change <= tolerance) break;\n      }\n    }\n";
+  return b.str();
+}
+
+// After the clip: the loops' realised outputs v_sat, and the decoupler state advanced by what
+// enters it (series: v_sat; inverted: the commands u).
+std::string dynamic_realised_code(const synthesis::DynamicDecoupler& d, const VectorXd& lo,
+                                  const VectorXd& hi) {
+  const bool inverted = is_inverted(d);
+  return (inverted ? sweeps_code(lo, hi) : std::string()) +
+         "    Loops v_sat = v;  // nothing clipped: v is realised exactly\n"
+         "    if (status != 0u) {\n" +
+         loops_of_commands_code(d, "v_sat") +
+         "    }\n"
+         "    DecouplerState ax{}, bin{};\n" +
+         product("ax", "kDdA", "xd_", true, "kNumDecouplerStates", "kNumDecouplerStates") +
+         product("bin", "kDdB", inverted ? "u" : "v_sat", true, "kNumDecouplerStates",
+                 "kNumLoops") +
+         "    for (int i = 0; i < kNumDecouplerStates; ++i) xd_[i] = ax[i] + bin[i];\n";
+}
+
 std::string step_code(const PidControllerConfig& cfg, const VectorXd& lo, const VectorXd& hi) {
   const bool dec = cfg.decoupler.size() > 0;
   const bool tustin = cfg.discretisation == synthesis::Discretisation::tustin;
@@ -145,7 +244,8 @@ std::string step_code(const PidControllerConfig& cfg, const VectorXd& lo, const 
     << "      v[i] = kKp[i] * (kB[i] * r[i] - y[i]) + integral_k[i] + d[i];\n"
        "    }\n"
        "    Actuators u{};\n"
-    << product("u", "kDecoupler", "v", dec, "kNumActuators", "kNumLoops")
+    << (cfg.dynamic_decoupler ? dynamic_demand_code(*cfg.dynamic_decoupler)
+                              : product("u", "kDecoupler", "v", dec, "kNumActuators", "kNumLoops"))
     << "    for (int i = 0; i < kNumActuators; ++i) {\n"
        "      if (!std::isfinite(u[i])) {\n"
        "        status_ = kStatusNonFiniteOutput;\n"
@@ -153,10 +253,16 @@ std::string step_code(const PidControllerConfig& cfg, const VectorXd& lo, const 
        "      }\n"
        "    }\n"
        "    unsigned status = 0u;\n"
-    << clamp_code("u", lo, hi, true) << "    Loops v_sat{};\n"
-    << product("v_sat", "kDecouplerPinv", "u", dec, "kNumLoops", "kNumActuators")
-    << (dec ? "    if (status == 0u) v_sat = v;  // nothing clipped: v is realised exactly\n" : "")
-    << anti_windup_code(cfg)
+    << clamp_code("u", lo, hi, true);
+  if (cfg.dynamic_decoupler) {
+    b << dynamic_realised_code(*cfg.dynamic_decoupler, lo, hi);
+  } else {
+    b << "    Loops v_sat{};\n"
+      << product("v_sat", "kDecouplerPinv", "u", dec, "kNumLoops", "kNumActuators")
+      << (dec ? "    if (status == 0u) v_sat = v;  // nothing clipped: v is realised exactly\n"
+              : "");
+  }
+  b << anti_windup_code(cfg)
     << "    derivative_ = d;\n"
        "    e_prev_ = e;\n"
        "    e_d_prev_ = e_d;\n"
@@ -171,9 +277,12 @@ std::string transfer_code(const PidControllerConfig& cfg, const VectorXd& lo, co
   const bool dec = cfg.decoupler.size() > 0;
   std::ostringstream b;
   b << "    Actuators u = actuator_output;\n"
-    << clamp_code("u", lo, hi, false) << "    Loops v{};\n"
-    << product("v", "kDecouplerPinv", "u", dec, "kNumLoops", "kNumActuators")
-    << "    for (int i = 0; i < kNumLoops; ++i) {\n"
+    << clamp_code("u", lo, hi, false) << "    Loops v{};\n";
+  if (cfg.dynamic_decoupler)
+    b << decoupler_output_code() << loops_of_commands_code(*cfg.dynamic_decoupler, "v");
+  else
+    b << product("v", "kDecouplerPinv", "u", dec, "kNumLoops", "kNumActuators");
+  b << "    for (int i = 0; i < kNumLoops; ++i) {\n"
        "      e_prev_[i] = r[i] - y[i];\n"
        "      derivative_[i] = Scalar(0);\n"
        "      e_d_prev_[i] = kC[i] * r[i] - y[i];\n"
@@ -212,6 +321,9 @@ std::string pid_class(const PidControllerConfig& cfg, const std::string& name,
   VectorXd lo, hi;
   actuator_limits(cfg, lo, hi);
   const bool dec = cfg.decoupler.size() > 0;
+  // The dynamic decoupler as the library runs it (its discretisation and feedthrough inverse).
+  const synthesis::PidController runtime(cfg);
+  const StateSpace* dd = cfg.dynamic_decoupler ? &runtime.discrete_decoupler() : nullptr;
   std::ostringstream body;
   body << "template <typename Scalar = " << scalar << ">\nclass " << name << " {\n public:\n"
        << "  static constexpr int kNumLoops = " << cfg.loops.size() << ";\n"
@@ -219,7 +331,12 @@ std::string pid_class(const PidControllerConfig& cfg, const std::string& name,
        << "  static constexpr double kSampleTime = " << format_double(cfg.Ts) << ";  // [s]\n"
        << names_of("kLoop_", loop_names(cfg)) << names_of("kActuator_", cfg.actuators)
        << "  using Loops = std::array<Scalar, kNumLoops>;          // references, measurements\n"
-          "  using Actuators = std::array<Scalar, kNumActuators>;  // commands\n\n"
+          "  using Actuators = std::array<Scalar, kNumActuators>;  // commands\n"
+       << (dd ? "  static constexpr int kNumDecouplerStates = " + std::to_string(dd->num_states()) +
+                    ";\n"
+                    "  using DecouplerState = std::array<Scalar, kNumDecouplerStates>;\n"
+              : std::string())
+       << "\n"
           "  // One sample: references r and measurements y in loop order -> actuator commands.\n"
           "  const Actuators& step(const Loops& r, const Loops& y) noexcept {\n"
        << step_code(cfg, lo, hi)
@@ -227,7 +344,8 @@ std::string pid_class(const PidControllerConfig& cfg, const std::string& name,
           "  // Integrators and filters cleared; the next step() starts without a kick.\n"
           "  void reset() noexcept {\n"
           "    integral_ = derivative_ = e_prev_ = e_d_prev_ = Loops{};\n"
-          "    u_ = Actuators{};\n"
+       << (dd ? "    xd_ = DecouplerState{};\n" : "")
+       << "    u_ = Actuators{};\n"
           "    started_ = false;\n"
           "    status_ = 0u;\n"
           "  }\n\n"
@@ -249,6 +367,13 @@ std::string pid_class(const PidControllerConfig& cfg, const std::string& name,
     body << detail::constexpr_array("kDecoupler", cfg.decoupler, "  ")
          << detail::constexpr_array("kDecouplerPinv", pinv, "  ");
   }
+  if (dd)
+    body << detail::constexpr_array("kDdA", dd->A, "  ")
+         << detail::constexpr_array("kDdB", dd->B, "  ")
+         << detail::constexpr_array("kDdC", dd->C, "  ")
+         << detail::constexpr_array("kDdD", dd->D, "  ")
+         << detail::constexpr_array("kDdInv", runtime.decoupler_feedthrough_inverse(), "  ")
+         << "  DecouplerState xd_{};\n";
   body << "  Loops integral_{}, derivative_{}, e_prev_{}, e_d_prev_{};\n"
           "  Actuators u_{};\n"
           "  bool started_ = false;\n"
@@ -259,33 +384,41 @@ std::string pid_class(const PidControllerConfig& cfg, const std::string& name,
 
 }  // namespace
 
+// " through a static decoupler", " through a dynamic inverted decoupler (4 states)", or "".
+std::string decoupler_fact(const PidControllerConfig& cfg) {
+  if (cfg.decoupler.size() > 0) return " through a static decoupler";
+  if (!cfg.dynamic_decoupler) return "";
+  std::string fact = " through a dynamic ";
+  fact += synthesis::name_of(cfg.dynamic_decoupler->kind);
+  fact += " decoupler (";
+  fact += std::to_string(cfg.dynamic_decoupler->D.num_states());
+  fact += " states)";
+  return fact;
+}
+
 std::string pid_header(const PidControllerConfig& cfg, const ExportOptions& options) {
-  // The generated step() has no decoupler state or saturated algebraic loop (yet).
-  if (cfg.dynamic_decoupler)
-    throw InputError(
-        "dynamic_decoupler: export of a dynamic decoupler (" +
-        synthesis::name_of(cfg.dynamic_decoupler->kind) +
-        ") is not implemented; the controller runs as synthesis::PidController, or export a "
-        "static decoupler (mimo.decoupler: static, crossover or joint)");
   VectorXd lo, hi;
   actuator_limits(cfg, lo, hi);
-  const bool dec = cfg.decoupler.size() > 0;
   const bool tustin = cfg.discretisation == synthesis::Discretisation::tustin;
   std::vector<std::string> facts = {
       "PID controller, Ts = " + format_double(cfg.Ts) + " s, " + std::to_string(cfg.loops.size()) +
-          " loops -> " + std::to_string(lo.size()) + " actuators" +
-          (dec ? " through a static decoupler" : "") + ", " +
+          " loops -> " + std::to_string(lo.size()) + " actuators" + decoupler_fact(cfg) + ", " +
           (tustin ? "Tustin" : "backward Euler") + " discretisation.",
       "As keelson::synthesis::PidController (pid_controller.hpp; Astrom & Hagglund, Advanced",
       "PID Control, 2006, sec. 3.5 and ch. 13): P = Kp (b r - y), filtered D on c r - y, I with",
-      "back-calculation / clamping anti-windup on the realised loop output D^+ sat(D v).",
+      cfg.dynamic_decoupler
+          ? "back-calculation / clamping anti-windup on the loop outputs the clipped commands "
+            "realise."
+          : "back-calculation / clamping anti-windup on the realised loop output D^+ sat(D v).",
       "A non-finite reference, measurement or output holds the last output and sets a status bit."};
   for (const auto& l : cfg.loops) facts.push_back(loop_fact(l));
   std::string out =
       detail::banner(options.name_space + ".hpp: PID controller exported by keelson.", facts);
   out +=
       "//\n// Header-only C++17: no heap, no exceptions, no RTTI, only the standard library.\n"
-      "#pragma once\n\n#include <array>\n#include <cmath>\n\n";
+      "#pragma once\n\n#include <array>\n#include <cmath>\n";
+  if (cfg.dynamic_decoupler) out += "#include <limits>\n";
+  out += "\n";
   out += detail::in_namespace(options.name_space, kStatusBits + std::string("\n") +
                                                       pid_class(cfg, "Controller", options.scalar));
   return out;
@@ -301,10 +434,7 @@ VectorXd PidReference::step(const VectorXd& r, const VectorXd& y) {
     return u_;
   }
   u_ = pid_.step(r, y);
-  const auto& cfg = pid_.config();
-  const VectorXd v = pid_.loop_outputs();
-  const VectorXd w = cfg.decoupler.size() ? VectorXd(cfg.decoupler * v) : v;
-  status_ = (w.array() != u_.array()).any() ? kStatusSaturated : 0u;
+  status_ = pid_.saturated() ? kStatusSaturated : 0u;
   return u_;
 }
 

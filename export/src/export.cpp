@@ -101,6 +101,9 @@ json report_of(const synthesis::PidControllerConfig& cfg, const ExportOptions& o
           {"loops", loops},
           {"actuators", cfg.actuators},
           {"decoupler", cfg.decoupler.size() > 0},
+          {"dynamic_decoupler", cfg.dynamic_decoupler
+                                    ? json(synthesis::name_of(cfg.dynamic_decoupler->kind))
+                                    : json(nullptr)},
           {"discretisation",
            {{"method",
              cfg.discretisation == synthesis::Discretisation::tustin ? "tustin" : "backward_euler"},

@@ -135,7 +135,8 @@ Eigen::MatrixXd matrix_from_json(const json& j, const std::string& field) {
     if (!j[r].is_array() || j[r].size() != j[0].size())
       fail(row, "must be a list of " + std::to_string(j[0].size()) + " numbers (like row 0)");
     for (size_t c = 0; c < j[r].size(); ++c)
-      m(r, c) = number(j[r][c], row + "[" + std::to_string(c) + "]");
+      m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) =
+          number(j[r][c], row + "[" + std::to_string(c) + "]");
   }
   return m;
 }
@@ -449,7 +450,7 @@ void PidController::reset() {
   const int n = num_loops();
   integral_ = derivative_ = e_prev_ = e_d_prev_ = v_ = Eigen::VectorXd::Zero(n);
   x_d_ = Eigen::VectorXd::Zero(dynamic_.num_states());
-  started_ = false;
+  started_ = saturated_ = false;
 }
 
 void PidController::check_sizes(const Eigen::VectorXd& reference,
@@ -470,7 +471,7 @@ Eigen::VectorXd PidController::actuate(const Eigen::VectorXd& v) const {
   if (!config_.dynamic_decoupler)
     return config_.decoupler.size() > 0 ? Eigen::VectorXd(config_.decoupler * v) : v;
   const Eigen::VectorXd w = dynamic_.C * x_d_;
-  if (!inverted()) return saturate(w + dynamic_.D * v);
+  if (!inverted()) return w + dynamic_.D * v;  // step() clips it, and sees that it did
   // u = sat(v + w + Dd u): exact when nothing saturates, else Gauss-Seidel sweeps (a
   // contraction, rho(|Dd|) < 1, checked by validate) from the clipped unsaturated solution.
   Eigen::VectorXd u = dd_inv_ * (v + w);
@@ -533,6 +534,7 @@ Eigen::VectorXd PidController::step(const Eigen::VectorXd& r, const Eigen::Vecto
   const bool clipped = inverted()
                            ? ((dd_inv_ * (v_ + dynamic_.C * x_d_)).array() != u.array()).any()
                            : (u.array() != demand.array()).any();
+  saturated_ = clipped;
   const Eigen::VectorXd v_sat = clipped ? realised(u) : v_;
   advance_decoupler(v_sat, u);
   for (int i = 0; i < n; ++i) {

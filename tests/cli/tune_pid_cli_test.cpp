@@ -244,10 +244,12 @@ TEST_F(TunePidCli, DynamicDecouplersMeetTheMimoPeakAndBeatNone) {
     EXPECT_EQ(controller["dynamic_decoupler"]["kind"], kind);
     EXPECT_TRUE(controller["decoupler"].is_null());
     EXPECT_EQ(controller["actuator_limits"].size(), 2u);
-    // Code generation for a dynamic decoupler is not there yet: a clear refusal, exit 2.
-    const CliResult exported = run_cli("export " + out + " --out " + (dir_ / "code").string());
-    EXPECT_EQ(exported.exit_code, 2) << exported.err;
-    EXPECT_NE(exported.err.find("dynamic_decoupler"), std::string::npos) << exported.err;
+    // The tuned controller exports (the generated code's equality with the library is
+    // tests/export's job).
+    const CliResult exported =
+        run_cli("export " + out + " --out " + (dir_ / ("code-" + kind)).string());
+    EXPECT_EQ(exported.exit_code, 0) << exported.err;
+    EXPECT_TRUE(std::filesystem::exists(dir_ / ("code-" + kind)));
     std::cout << "[ figures  ] coupled plant, objective none " << none["mimo"]["objective"] << ", "
               << kind << " " << j["mimo"]["objective"] << "\n";
   }

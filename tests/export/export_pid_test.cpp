@@ -41,6 +41,31 @@ json independent_file() {
     "decoupler":null, "actuators":["delta_s","delta_r"]})");
 }
 
+// Two loops through a dynamic decoupler with d12 = -0.5 (s+1)/(2s+1) = -0.25 - 0.125/(s+0.5)
+// and d21 = -0.6 (s+2)/(s+1) = -0.6 - 0.6/(s+1), one state each: in series (simplified, ideal)
+// D = [[1, d12], [d21, 1]], inverted the feedback path D_o = [[0, d12], [d21, 0]]. The limits
+// are tight enough for the self-test's random levels to saturate both actuators.
+json dynamic_file(const std::string& kind, const std::string& discretisation,
+                  const std::string& anti_windup) {
+  json j = json::parse(R"({"type":"pid","Ts":0.05,
+    "loops":[{"name":"depth","measurement":"z","reference":"z_ref","output":"v_depth",
+              "Kp":0.8,"Ki":0.2,"Kd":0.5,"Tf":0.1,"b":1,"c":0,"Tt":1.0,
+              "u_min":null,"u_max":null},
+             {"name":"pitch","measurement":"theta","reference":"theta_ref","output":"v_pitch",
+              "Kp":1.5,"Ki":0.4,"Kd":0.1,"Tf":0.05,"b":0.7,"c":0.2,"Tt":0.5,
+              "u_min":null,"u_max":null}],
+    "decoupler":null,
+    "dynamic_decoupler":{"A":[[-0.5,0],[0,-1]],"B":[[0,1],[1,0]],"C":[[-0.125,0],[0,-0.6]]},
+    "actuators":["delta_s","delta_b"],
+    "actuator_limits":[[-0.4,0.4],[-0.6,0.3]]})");
+  j["discretisation"] = discretisation;
+  for (json& loop : j["loops"]) loop["anti_windup"] = anti_windup;
+  const double diagonal = kind == "inverted" ? 0.0 : 1.0;
+  j["dynamic_decoupler"]["kind"] = kind;
+  j["dynamic_decoupler"]["D"] = {{diagonal, -0.25}, {-0.6, diagonal}};
+  return j;
+}
+
 ExportOptions named(const std::string& ns) {
   ExportOptions o;
   o.name_space = ns;
@@ -76,6 +101,31 @@ TEST(PidExport, ReportAndRefusals) {
 
 TEST(GeneratedPid, DecoupledTustinBackCalculationReproducesTheLibrary) {
   testing::expect_exported_selftest_passes("pid_dec", decoupled_file(), named("pid_dec"));
+}
+
+TEST(GeneratedPid, DynamicDecouplersReproduceTheLibrary) {
+  // The inverted decoupler's saturated algebraic loop (Gauss-Seidel sweeps) with Tustin and
+  // back-calculation; the series form with backward Euler and clamping.
+  testing::expect_exported_selftest_passes(
+      "pid_inv", dynamic_file("inverted", "tustin", "back_calculation"), named("pid_inv"));
+  testing::expect_exported_selftest_passes(
+      "pid_simp", dynamic_file("simplified", "backward_euler", "clamping"), named("pid_simp"));
+}
+
+TEST(PidExport, DynamicDecouplerReportAndSaturationFlag) {
+  const json file = dynamic_file("inverted", "tustin", "back_calculation");
+  const ExportResult r = export_controller(file, "pid.json", named("pid_inv"));
+  EXPECT_EQ(r.report["dynamic_decoupler"], "inverted");
+  EXPECT_EQ(r.report["decoupler"], false);
+  EXPECT_NE(r.files[0].content.find("kNumDecouplerStates = 2"), std::string::npos);
+  // A large depth error drives delta_s onto its limit; the flag is the library's.
+  PidReference ref(synthesis::pid_controller_config_from_json(file, "pid"));
+  ref.step(Eigen::Vector2d(5.0, 0.0), Eigen::Vector2d::Zero());
+  EXPECT_EQ(ref.status(), kStatusSaturated);
+  EXPECT_TRUE(ref.pid().saturated());
+  ref.reset();
+  ref.step(Eigen::Vector2d(1e-3, 0.0), Eigen::Vector2d::Zero());
+  EXPECT_EQ(ref.status(), 0u);
 }
 
 TEST(GeneratedPid, IndependentBackwardEulerClampingReproducesTheLibrary) {

@@ -125,6 +125,12 @@ TEST(PidControllerDynamic, InvertedDecouplerFeedsTheSaturatedCommandsBack) {
   const Eigen::VectorXd us = s.step(Eigen::Vector2d(3.0, 1.0), Eigen::Vector2d::Zero());
   EXPECT_NEAR(us(0), 1.0, 1e-14);
   EXPECT_NEAR(us(1), (-1.32 + 1.1) / 1.2, 1e-12);
+  // Its anti-windup acts on what the clipped u realises, v_sat = Dd^-1 u = (I - D_o) u =
+  // (1 + 0.5 * 0.22/1.2, 0.4 - 0.22/1.2) = (1.091667, 0.216667): I = I_k - (Ts/Tt)(v - v_sat) =
+  // (0.3 - 0.1 (3.3 - 1.091667), 0.1 - 0.1 (1.1 - 0.216667)) = (0.0791667, 0.0116667).
+  EXPECT_NEAR(s.integrators()(0), 0.3 - 0.1 * (3.3 - (1.0 + 0.5 * 0.22 / 1.2)), 1e-12);
+  EXPECT_NEAR(s.integrators()(1), 0.1 - 0.1 * (1.1 - (0.4 - 0.22 / 1.2)), 1e-12);
+  EXPECT_TRUE(s.saturated());
   // Unsaturated, both give (I - D_o)^-1 v.
   PidController k2(
       config(inverted, 0.1, Discretisation::tustin, pi, 10.0, AntiWindup::back_calculation, 1.0));

@@ -148,9 +148,15 @@ class PidController {
   // Unsaturated loop outputs v and integrator states I after the last step (diagnostics).
   const Eigen::VectorXd& loop_outputs() const { return v_; }
   const Eigen::VectorXd& integrators() const { return integral_; }
+  // Whether the last step() clipped an actuator command.
+  bool saturated() const { return saturated_; }
+  // The dynamic decoupler as step() applies it, for code generation: its discretisation at Ts
+  // (empty without one) and the inverse of its feedthrough Dd (series) or of I - Dd (inverted).
+  const StateSpace& discrete_decoupler() const { return dynamic_; }
+  const Eigen::MatrixXd& decoupler_feedthrough_inverse() const { return dd_inv_; }
 
  private:
-  Eigen::VectorXd actuate(const Eigen::VectorXd& v) const;   // W v (or v); dynamic: sat()'d
+  Eigen::VectorXd actuate(const Eigen::VectorXd& v) const;   // W v, v, D(v); inverted: sat()'d
   Eigen::VectorXd realised(const Eigen::VectorXd& u) const;  // W^+ u (or u, or as above)
   Eigen::VectorXd saturate(const Eigen::VectorXd& u) const;
   bool inverted() const;  // a dynamic inverted decoupler
@@ -167,6 +173,7 @@ class PidController {
   // State: integrator, filtered derivative, previous errors; `started_` false after reset().
   Eigen::VectorXd integral_, derivative_, e_prev_, e_d_prev_, v_;
   bool started_ = false;
+  bool saturated_ = false;
 };
 
 }  // namespace keelson::synthesis
