@@ -52,7 +52,7 @@ Eigen::VectorXd vector_of(const SpecFile& spec, const YAML::Node& node, const st
     throw spec.error(node, field, "expected a list of numbers, e.g. [0.1, 0.2]");
   Eigen::VectorXd v(node.size());
   for (size_t i = 0; i < node.size(); ++i)
-    v[i] =
+    v[static_cast<Eigen::Index>(i)] =
         node[i].IsNull() ? unbounded : spec.number(node[i], field + "[" + std::to_string(i) + "]");
   return v;
 }

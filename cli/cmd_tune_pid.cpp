@@ -349,12 +349,12 @@ void read_delays(const SpecFile& spec, const YAML::Node& n, Mimo& m) {
 }
 
 Mimo read_mimo(const SpecFile& spec, const YAML::Node& n, const std::vector<Loop>& loops) {
-  spec.check_keys(
-      n,
-      {"decoupler", "w_c", "structure", "objective", "max_peak_sensitivity",
-       "max_peak_complementary_sensitivity", "load_weight", "setpoint_weight", "t_final",
-       "decay_margin", "local_evaluations", "decoupler_bound", "seed", "delays", "pade_order"},
-      "mimo");
+  spec.check_keys(n,
+                  {"decoupler", "w_c", "structure", "objective", "max_peak_sensitivity",
+                   "max_peak_complementary_sensitivity", "max_control_effort", "load_weight",
+                   "setpoint_weight", "t_final", "decay_margin", "local_evaluations",
+                   "decoupler_bound", "seed", "delays", "pade_order"},
+                  "mimo");
   Mimo m;
   if (n["decoupler"]) m.kind_name = spec.text(n["decoupler"], "mimo.decoupler");
   if (m.kind_name == "none")
@@ -397,6 +397,7 @@ Mimo read_mimo(const SpecFile& spec, const YAML::Node& n, const std::vector<Loop
   }
   num("max_peak_sensitivity", o.max_peak_sensitivity);
   num("max_peak_complementary_sensitivity", o.max_peak_complementary_sensitivity);
+  num("max_control_effort", o.max_control_effort);
   num("load_weight", o.load_weight);
   num("setpoint_weight", o.setpoint_weight);
   num("t_final", o.t_final);
@@ -910,6 +911,7 @@ void run_mimo(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out
                        {"objective", r.objective},
                        {"sigma_max_S", r.peak_sensitivity},
                        {"sigma_max_T", r.peak_complementary_sensitivity},
+                       {"sigma_max_KS", r.peak_control_effort},
                        {"max_peak_sensitivity", m.options.max_peak_sensitivity},
                        {"slowest_pole_real", r.slowest_pole_real},
                        {"evaluations", r.evaluations},
@@ -923,7 +925,8 @@ void run_mimo(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out
   out.text << "\n"
            << n << " loops tuned together, decoupler " << m.kind_name << ": objective "
            << r.objective << ", sigma_max(S) " << r.peak_sensitivity << ", sigma_max(T) "
-           << r.peak_complementary_sensitivity << "\n";
+           << r.peak_complementary_sensitivity << ", sigma_max(W C S) " << r.peak_control_effort
+           << "\n";
   if (dp.dynamic)
     out.text << "  D(s) " << m.kind_name << " (" << dp.dynamic->D.num_states()
              << " states), the loops tuned on G D; D(0) = "

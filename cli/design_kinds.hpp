@@ -47,6 +47,10 @@ struct DesignContext {
   verification::ClosedLoopSetup part;  // the loop's measured, tracked and commanded signals
 };
 
+// False positive of exception-escape (clang-tidy 14) on the implicit noexcept default constructor:
+// it follows nlohmann::json's noexcept null constructor into json_value(value_t), whose throw is
+// unreachable for value_t::null; nlohmann silences the check on that constructor for this reason.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct DesignedPart {
   // A fresh (reset) controller instance for each closed-loop run.
   std::function<std::unique_ptr<verification::SampledController>()> make;

@@ -102,11 +102,12 @@ CaptiveFit fit_captive(const Model& model, const std::vector<CaptiveSample>& sam
                        join(names) + " of the " + modeling::kForceNames[dof] +
                        " equation, but no data file gives the force " + modeling::kForceNames[dof]);
     const int m = static_cast<int>(rows.size());
-    Eigen::MatrixXd A(m, cols.size());
+    const auto k = static_cast<Eigen::Index>(cols.size());
+    Eigen::MatrixXd A(m, k);
     Eigen::VectorXd b(m);
     for (int i = 0; i < m; ++i) {
       b[i] = rows[i]->force[dof] - measured_sum(known, rows[i]->x, rows[i]->u)[dof];
-      for (size_t j = 0; j < cols.size(); ++j)
+      for (Eigen::Index j = 0; j < k; ++j)
         A(i, j) = unit[cols[j]].force_breakdown(rows[i]->x, rows[i]->u)["coefficients"][dof];
     }
     // The robust loss scale is relative to the least-squares residual level of this DOF, so one
@@ -119,10 +120,10 @@ CaptiveFit fit_captive(const Model& model, const std::vector<CaptiveSample>& sam
     }
     const Estimate e =
         solve_linear_regression(A, b, names, options.loss, scale, options.identifiability);
-    for (size_t j = 0; j < cols.size(); ++j) {
+    for (Eigen::Index j = 0; j < k; ++j) {
       fit.estimate.values[cols[j]] = e.values[j];
       fit.estimate.standard_errors[cols[j]] = e.standard_errors[j];
-      for (size_t l = 0; l < cols.size(); ++l)
+      for (Eigen::Index l = 0; l < k; ++l)
         fit.estimate.correlation(cols[j], cols[l]) = e.correlation(j, l);
     }
     for (const auto& n : e.unidentifiable) fit.estimate.unidentifiable.push_back(n);

@@ -198,11 +198,11 @@ Table parse_table(const std::string& text, const DataDescription& d, const std::
         (select >= 0 ? " with " + d.select_column + " = '" + d.select_value + "'" : ""));
   table.values.resize(static_cast<Eigen::Index>(rows.size()),
                       static_cast<Eigen::Index>(d.columns.size()));
-  for (size_t i = 0; i < rows.size(); ++i)
-    for (size_t c = 0; c < d.columns.size(); ++c) table.values(i, c) = rows[i][c];
+  for (Eigen::Index i = 0; i < table.values.rows(); ++i)
+    for (Eigen::Index c = 0; c < table.values.cols(); ++c) table.values(i, c) = rows[i][c];
 
   // Normalisation uses the speed signal in SI, so it is applied after all unit conversions.
-  for (size_t c = 0; c < d.columns.size(); ++c) {
+  for (Eigen::Index c = 0; c < table.values.cols(); ++c) {
     const ColumnDescription& col = d.columns[c];
     if (col.normalisation != Normalisation::kNone) {
       if (!(d.reference_length > 0.0) || !(d.rho > 0.0))
@@ -228,8 +228,9 @@ Table parse_table(const std::string& text, const DataDescription& d, const std::
     }
     if (!steps.empty()) {
       std::vector<double> sorted = steps;
-      std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-      const double median = sorted[sorted.size() / 2];
+      const auto middle = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+      std::nth_element(sorted.begin(), middle, sorted.end());
+      const double median = *middle;
       for (size_t i = 0; i < steps.size(); ++i)
         if (steps[i] > d.max_gap_factor * median)
           throw InputError(source + ":" + std::to_string(row_line[i + 1]) + ": gap in time " +

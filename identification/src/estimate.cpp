@@ -65,9 +65,11 @@ nlohmann::json Estimate::to_json() const {
   nlohmann::json out;
   out["coefficients"] = nlohmann::json::array();
   auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-  for (size_t k = 0; k < names.size(); ++k)
+  for (size_t k = 0; k < names.size(); ++k) {
+    const auto i = static_cast<Eigen::Index>(k);
     out["coefficients"].push_back(
-        {{"name", names[k]}, {"value", values[k]}, {"standard_error", number(standard_errors[k])}});
+        {{"name", names[k]}, {"value", values[i]}, {"standard_error", number(standard_errors[i])}});
+  }
   nlohmann::json corr = nlohmann::json::array();
   for (int i = 0; i < correlation.rows(); ++i) {
     nlohmann::json row = nlohmann::json::array();

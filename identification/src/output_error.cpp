@@ -424,8 +424,9 @@ OutputErrorFit fit_output_error(const Model& model, const std::vector<Trial>& tr
   for (size_t j = 0; j < fit.estimate.names.size(); ++j) {
     auto& coefficient =
         fit.vehicle.coefficients[coefficient_index(fit.vehicle, fit.estimate.names[j], "free")];
-    coefficient.value = fit.estimate.values[j];
-    coefficient.standard_error = fit.estimate.standard_errors[j];
+    const auto i = static_cast<Eigen::Index>(j);
+    coefficient.value = fit.estimate.values[i];
+    coefficient.standard_error = fit.estimate.standard_errors[i];
   }
   return fit;
 }

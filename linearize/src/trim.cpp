@@ -1,6 +1,7 @@
 #include "keelson/linearize/trim.hpp"
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -191,7 +192,8 @@ class TrimProblem {
       return lower_bound ? in.min : in.max;
     }
     if (k.kind == Kind::kAngle) return lower_bound ? -M_PI / 2 + 0.05 : M_PI / 2 - 0.05;
-    return lower_bound ? -INFINITY : INFINITY;
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    return lower_bound ? -inf : inf;
   }
 
   bool is_propulsion(int input) const {
@@ -414,7 +416,7 @@ TrimResult trim(const Model& model, const OperatingPoint& op, const TrimOptions&
                      format_double(op.speed));
   const TrimProblem pr(model, op);
   TrimResult best;
-  best.residual_norm = INFINITY;
+  best.residual_norm = std::numeric_limits<double>::infinity();
   std::mt19937_64 rng(1);
   const bool under = pr.num_unknowns() > pr.num_conditions();
   for (int attempt = 0; attempt <= options.restarts; ++attempt) {

@@ -116,6 +116,9 @@ RateLimitedProfile::RateLimitedProfile(double initial, std::vector<Setpoint> set
     t = start;
     const double target = is_angle ? y + wrap(setpoints[i].value - y) : setpoints[i].value;
     const double arrive = t + std::abs(target - y) / max_rate;
+    // False positive of narrowing-conversions (clang-tidy 14): it reports the double constant
+    // kInf as narrowed to double, range-checking infinity when the other branch is an lvalue.
+    // NOLINTNEXTLINE(bugprone-narrowing-conversions)
     const double end = i + 1 < setpoints.size() ? setpoints[i + 1].t : kInf;
     if (arrive <= end) {
       t = arrive, y = target;

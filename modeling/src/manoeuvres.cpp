@@ -1,6 +1,7 @@
 #include "keelson/modeling/manoeuvres.hpp"
 
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include "keelson/common/error.hpp"
@@ -154,7 +155,7 @@ ZigZagResult zigzag(const Model& model, const ManoeuvreSetup& setup, double rudd
     const double t_begin = st->executes[e];
     const double t_end = e + 1 < st->executes.size() ? st->executes[e + 1] : tr.t.back();
     const double d = e % 2 == 0 ? st->direction : -st->direction;
-    double peak = -INFINITY;
+    double peak = -std::numeric_limits<double>::infinity();
     bool complete = false;
     for (size_t k = 0; k < tr.size(); ++k) {
       if (tr.t[k] < t_begin || tr.t[k] > t_end) continue;

@@ -271,7 +271,7 @@ void MpcController::build_rows() {
     }
   for (int i = 0; i < ns_; ++i) rows_.push_back({RowKind::SlackMin, 0, i, 0.0});
   A_.setZero(static_cast<Eigen::Index>(rows_.size()), n);
-  for (size_t r = 0; r < rows_.size(); ++r) {
+  for (Eigen::Index r = 0; r < A_.rows(); ++r) {
     const Row& row = rows_[r];
     const int col = row.stage * nu_ + row.channel;
     switch (row.kind) {
@@ -362,8 +362,8 @@ void MpcController::horizon_target(const Eigen::VectorXd& Rref, const Eigen::Vec
 
 Eigen::VectorXd MpcController::rhs(const Eigen::VectorXd& free_y,
                                    const Eigen::VectorXd& u_prev) const {
-  Eigen::VectorXd b(rows_.size());
-  for (size_t r = 0; r < rows_.size(); ++r) {
+  Eigen::VectorXd b(static_cast<Eigen::Index>(rows_.size()));
+  for (Eigen::Index r = 0; r < b.size(); ++r) {
     const Row& row = rows_[r];
     const bool first_rate = row.stage == 0;
     switch (row.kind) {

@@ -85,6 +85,26 @@ void resolve_loop_bounds(std::vector<double>& bounds, int n, double least, bool 
   }
 }
 
+// With integral action in every loop S(0) = 0, so W C S -> W C (G W C)^-1 = G(0)^-1 as w -> 0
+// whatever the gains: a bound on sigma_max(W C S) below sigma_max(G(0)^-1) cannot be met. (A
+// plant with a pole at 0 has no such floor.)
+void check_effort_floor(const StateSpace& G, double bound) {
+  if (!(bound > 0.0)) return;
+  Eigen::MatrixXd G0;
+  try {
+    G0 = lti::dc_gain(G);
+  } catch (const NumericalError&) {
+    return;  // a pole at s = 0
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(G0);
+  const double smallest = svd.singularValues().minCoeff();
+  if (smallest > 0.0 && bound < 1.0 / smallest)
+    throw NumericalError("multi-loop PID: max_control_effort = " + std::to_string(bound) +
+                         " is infeasible: with integral action W C S(0) = G(0)^-1, whose "
+                         "sigma_max is " +
+                         std::to_string(1.0 / smallest));
+}
+
 Settings resolve(const StateSpace& G, const MultiloopPidOptions& in) {
   if (!(in.max_peak_sensitivity > 1.0))
     throw NumericalError(
@@ -95,6 +115,7 @@ Settings resolve(const StateSpace& G, const MultiloopPidOptions& in) {
     throw NumericalError("multi-loop PID: max_peak_complementary_sensitivity = " +
                          std::to_string(in.max_peak_complementary_sensitivity) +
                          " is infeasible: with integral action T(0) = I, so sigma_max(T) >= 1");
+  check_effort_floor(G, in.max_control_effort);
   if (in.load_weight < 0.0 || in.setpoint_weight < 0.0 ||
       in.load_weight + in.setpoint_weight == 0.0)
     throw InputError("multi-loop PID: weights must be >= 0 and not both zero");
@@ -199,6 +220,7 @@ class PeakGrid {
                            Wc = W.cast<std::complex<double>>();
     MultiloopPeaks out{.S = 0.0,
                        .T = 0.0,
+                       .KS = 0.0,
                        .loop_S = std::vector<double>(size_t(n), 0.0),
                        .loop_T = std::vector<double>(size_t(n), 0.0)};
     for (size_t k = 0; k < w_.size(); ++k) {
@@ -210,8 +232,12 @@ class PeakGrid {
       }
       const Eigen::MatrixXcd S = (I + g_[k] * Wc * C).partialPivLu().inverse();
       const Eigen::MatrixXcd T = I - S;
-      out.S = std::max(out.S, Eigen::JacobiSVD<Eigen::MatrixXcd>(S).singularValues()(0));
-      out.T = std::max(out.T, Eigen::JacobiSVD<Eigen::MatrixXcd>(T).singularValues()(0));
+      auto sigma = [](const Eigen::MatrixXcd& M) {
+        return Eigen::JacobiSVD<Eigen::MatrixXcd>(M).singularValues()(0);
+      };
+      out.S = std::max(out.S, sigma(S));
+      out.T = std::max(out.T, sigma(T));
+      out.KS = std::max(out.KS, sigma(Wc * C * S));
       for (Eigen::Index i = 0; i < n; ++i) {
         out.loop_S[size_t(i)] = std::max(out.loop_S[size_t(i)], std::abs(S(i, i)));
         out.loop_T[size_t(i)] = std::max(out.loop_T[size_t(i)], std::abs(T(i, i)));
@@ -233,6 +259,7 @@ double peak_excess(const MultiloopPeaks& p, const MultiloopPidOptions& o, double
     if (limit > 0.0) c = std::max(c, peak / (limit * scale) - 1.0);
   };
   bound(p.T, o.max_peak_complementary_sensitivity);
+  bound(p.KS, o.max_control_effort);
   for (size_t i = 0; i < p.loop_S.size(); ++i) {
     bound(p.loop_S[i], o.max_loop_peak_sensitivity[i]);
     bound(p.loop_T[i], o.max_loop_peak_complementary_sensitivity[i]);
@@ -246,7 +273,7 @@ struct Candidate {
   Eigen::MatrixXd W;
   double objective = kInf;
   std::vector<double> loops = {};
-  MultiloopPeaks peaks = {.S = kInf, .T = kInf, .loop_S = {}, .loop_T = {}};
+  MultiloopPeaks peaks = {.S = kInf, .T = kInf, .KS = kInf, .loop_S = {}, .loop_T = {}};
   double slowest = kInf;
 };
 
@@ -469,6 +496,8 @@ Candidate tune_fixed(Context& ctx, const Eigen::MatrixXd& W) {
                        .max_peak_complementary_sensitivity =
                            tighter(mo.max_peak_complementary_sensitivity,
                                    mo.max_loop_peak_complementary_sensitivity[size_t(i)]),
+                       // |C_i S_i| of the loop alone, a start near the MIMO effort bound
+                       .max_control_effort = mo.max_control_effort,
                        .decay_margin = mo.decay_margin,
                        .load_weight = mo.load_weight,
                        .setpoint_weight = mo.setpoint_weight,
@@ -504,6 +533,7 @@ std::string bounds_text(const MultiloopPidOptions& o) {
     text += std::to_string(bound);
   };
   add("sigma_max(T)", o.max_peak_complementary_sensitivity);
+  add("sigma_max(W C S)", o.max_control_effort);
   for (size_t i = 0; i < o.max_loop_peak_sensitivity.size(); ++i) {
     const std::string ii = std::to_string(i) + std::to_string(i);
     add(std::string("|S_").append(ii).append("|"), o.max_loop_peak_sensitivity[i]);
@@ -607,6 +637,7 @@ MultiloopPidResult tune_multiloop_pid(const StateSpace& G, const Eigen::MatrixXd
                             .loop_objectives = best.loops,
                             .peak_sensitivity = best.peaks.S,
                             .peak_complementary_sensitivity = best.peaks.T,
+                            .peak_control_effort = best.peaks.KS,
                             .loop_peak_sensitivity = best.peaks.loop_S,
                             .loop_peak_complementary_sensitivity = best.peaks.loop_T,
                             .slowest_pole_real = best.slowest,

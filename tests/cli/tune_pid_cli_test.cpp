@@ -140,12 +140,25 @@ Decoupler static_decoupler(const json& j) {
   return [W](int r, int c, Complex) { return Complex(W[r][c].get<double>()); };
 }
 
-// Peaks of S = (I + L)^-1 for the loop L = G(jw) W C(jw), G with the hold e^{-s Ts/2}
-// (2nd-order Pade) on each input, on a 20 000-point grid: sigma_max(S), |S_11| and |S_22|.
+// Peaks of S = (I + L)^-1 for the loop L = G(jw) K(jw), K = W C, G with the hold e^{-s Ts/2}
+// (2nd-order Pade) on each input, on a 20 000-point grid: sigma_max(S), |S_11|, |S_22| and
+// sigma_max(K S).
 struct Peaks {
   double sigma = 0.0;
   double loop[2] = {0.0, 0.0};
+  double effort = 0.0;
 };
+
+using Matrix2 = Complex[2][2];
+
+// sigma_max of a 2x2 from its Frobenius norm and determinant.
+double sigma_max(const Matrix2& M) {
+  double f2 = 0.0;
+  for (const auto& row : M)
+    for (const Complex& e : row) f2 += std::norm(e);
+  const double det = std::abs(M[0][0] * M[1][1] - M[0][1] * M[1][0]);
+  return std::sqrt(0.5 * (f2 + std::sqrt(std::max(f2 * f2 - 4.0 * det * det, 0.0))));
+}
 
 Peaks mimo_peaks(const json& j, const Decoupler& W) {
   Peaks peak;
@@ -155,24 +168,24 @@ Peaks mimo_peaks(const json& j, const Decoupler& W) {
     const Complex hold = (1.0 - x / 2.0 + x * x / 12.0) / (1.0 + x / 2.0 + x * x / 12.0);
     const Complex a = hold / ((s + 1.0) * (s + 1.0)),
                   b = hold / ((2.0 * s + 1.0) * (2.0 * s + 1.0));
-    Complex G[2][2] = {{a, 0.8 * b}, {0.6 * a, b}}, C[2], L[2][2];
+    Complex G[2][2] = {{a, 0.8 * b}, {0.6 * a, b}}, C[2], K[2][2], L[2][2], KS[2][2];
     for (int i = 0; i < 2; ++i) {
       const json& g = j["loops"][i]["gains"];
       const double Kp = g["Kp"], Ki = g["Ki"], Kd = g["Kd"], Tf = g["Tf"];
       C[i] = Kp + Ki / s + (Kd != 0.0 ? Kd * s / (Tf * s + 1.0) : 0.0);
     }
     for (int r = 0; r < 2; ++r)
-      for (int c = 0; c < 2; ++c) L[r][c] = (G[r][0] * W(0, c, s) + G[r][1] * W(1, c, s)) * C[c];
-    // S = (I + L)^-1; sigma_max of a 2x2 from its Frobenius norm and determinant.
+      for (int c = 0; c < 2; ++c) K[r][c] = W(r, c, s) * C[c];
+    for (int r = 0; r < 2; ++r)
+      for (int c = 0; c < 2; ++c) L[r][c] = G[r][0] * K[0][c] + G[r][1] * K[1][c];
+    // S = (I + L)^-1.
     const Complex d = (1.0 + L[0][0]) * (1.0 + L[1][1]) - L[0][1] * L[1][0];
     const Complex S[2][2] = {{(1.0 + L[1][1]) / d, -L[0][1] / d},
                              {-L[1][0] / d, (1.0 + L[0][0]) / d}};
-    double f2 = 0.0;
-    for (const auto& row : S)
-      for (const Complex& e : row) f2 += std::norm(e);
-    const double det = std::abs(S[0][0] * S[1][1] - S[0][1] * S[1][0]);
-    peak.sigma = std::max(
-        peak.sigma, std::sqrt(0.5 * (f2 + std::sqrt(std::max(f2 * f2 - 4.0 * det * det, 0.0)))));
+    for (int r = 0; r < 2; ++r)
+      for (int c = 0; c < 2; ++c) KS[r][c] = K[r][0] * S[0][c] + K[r][1] * S[1][c];
+    peak.sigma = std::max(peak.sigma, sigma_max(S));
+    peak.effort = std::max(peak.effort, sigma_max(KS));
     for (int i = 0; i < 2; ++i) peak.loop[i] = std::max(peak.loop[i], std::abs(S[i][i]));
   }
   return peak;
@@ -190,9 +203,10 @@ TEST_F(TunePidCli, JointDecouplerMeetsTheMimoPeakAndBeatsNoneAndStatic) {
   const json fixed =
       run_json("tune-pid " + write("s.yaml", mimo_spec("  decoupler: static\n" + common)));
   for (const json* j : {&joint, &none, &fixed}) {
-    const double peak = mimo_peaks(*j, static_decoupler(*j)).sigma;
-    EXPECT_LE(peak, 1.5 * (1.0 + 1e-3)) << (*j)["mimo"];
-    EXPECT_NEAR(peak, (*j)["mimo"]["sigma_max_S"].get<double>(), 2e-3 * peak);
+    const Peaks p = mimo_peaks(*j, static_decoupler(*j));
+    EXPECT_LE(p.sigma, 1.5 * (1.0 + 1e-3)) << (*j)["mimo"];
+    EXPECT_NEAR(p.sigma, (*j)["mimo"]["sigma_max_S"].get<double>(), 2e-3 * p.sigma);
+    EXPECT_NEAR(p.effort, (*j)["mimo"]["sigma_max_KS"].get<double>(), 2e-3 * p.effort);
   }
   EXPECT_LE(joint["mimo"]["objective"].get<double>(), none["mimo"]["objective"].get<double>());
   EXPECT_LE(joint["mimo"]["objective"].get<double>(), fixed["mimo"]["objective"].get<double>());
@@ -256,10 +270,12 @@ TEST_F(TunePidCli, DynamicDecouplersMeetTheMimoPeakAndBeatNone) {
 }
 
 TEST_F(TunePidCli, PerLoopPeakBoundHoldsWithTheOtherLoopClosed) {
-  // Loop one's |S_11| bounded below the 1.5 that bounds sigma_max(S) >= |S_11|.
+  // Loop one's |S_11| bounded below the 1.5 that bounds sigma_max(S) >= |S_11|, and the
+  // control effort sigma_max(W C S) above its floor sigma_max(G(0)^-1) = 3.2788
+  // (sigma_max([[1, -0.8], [-0.6, 1]])/0.52 = 1.70499/0.52), where the free optimum sits.
   std::string spec = mimo_spec(
       "  decoupler: none\n  structure: PI\n  max_peak_sensitivity: 1.5\n  setpoint_weight: 1\n"
-      "  load_weight: 0\n  local_evaluations: 200\n");
+      "  load_weight: 0\n  local_evaluations: 200\n  max_control_effort: 3.4\n");
   spec.replace(spec.find("actuator: u1}"), 13, "actuator: u1, max_peak_sensitivity: 1.25}");
   const json j = run_json("tune-pid " + write("p.yaml", spec));
   const Peaks peaks = mimo_peaks(j, static_decoupler(j));
@@ -269,6 +285,8 @@ TEST_F(TunePidCli, PerLoopPeakBoundHoldsWithTheOtherLoopClosed) {
   EXPECT_LE(peaks.loop[0], 1.25 * (1.0 + 1e-3));
   EXPECT_GE(peaks.loop[0], 0.99 * 1.25) << "binds: without it |S_11| is 1.31";
   EXPECT_LE(peaks.sigma, 1.5 * (1.0 + 1e-3));
+  EXPECT_LE(peaks.effort, 3.4 * (1.0 + 1e-3));
+  EXPECT_NEAR(j["mimo"]["sigma_max_KS"].get<double>(), peaks.effort, 2e-3 * peaks.effort);
   for (int i = 0; i < 2; ++i) {
     const json& loop = j["loops"][i];
     EXPECT_NEAR(loop["peak_sensitivity"].get<double>(), peaks.loop[i], 2e-3 * peaks.loop[i]);
@@ -320,6 +338,8 @@ TEST_F(TunePidCli, BadMimoSpecsNameTheFieldAndInfeasibleBoundsExitOne) {
   shared.replace(shared.find("actuator: u2}"), 13, "actuator: u1}");
   expect_error("g.yaml", shared, 2, "loops[1]");
   expect_error("h.yaml", mimo_spec("  max_peak_sensitivity: 0.9\n"), 1, "infeasible");
+  // Integral action makes W C S(0) = G(0)^-1, sigma_max 3.2788 here, whatever the gains.
+  expect_error("h2.yaml", mimo_spec("  max_control_effort: 3\n"), 1, "G(0)^-1");
   // d12 = -G12/G11 with G11 delayed 1 s more than G12 would need prediction.
   expect_error("i.yaml", mimo_spec("  decoupler: simplified\n  delays: [[1, 0], [0, 0]]\n"), 2,
                "mimo.decoupler");

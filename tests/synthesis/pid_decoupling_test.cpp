@@ -144,10 +144,17 @@ TEST(CrossoverDecoupler, TendsToTheDcInverseAndReducesTheInteractionAtCrossover)
   EXPECT_THROW(crossover_decoupler(G, 0.0), InputError);
 }
 
-// sigma_max(S) and sigma_max(T) peaks of the loop G W C on a 20 000-point grid, C(jw) written
-// out here from the gains (independent of the library's grids and controller realisation).
-std::pair<double, double> dense_peaks(const StateSpace& G, const MultiloopPidResult& r) {
-  double s_peak = 0.0, t_peak = 0.0;
+// sigma_max of S, T and W C S of the loop G W C on a 20 000-point grid, C(jw) written out here
+// from the gains (independent of the library's grids and controller realisation).
+struct DensePeaks {
+  double S = 0.0, T = 0.0, KS = 0.0;
+};
+
+DensePeaks dense_peaks(const StateSpace& G, const MultiloopPidResult& r) {
+  DensePeaks peak;
+  auto sigma = [](const Eigen::Matrix2cd& M) {
+    return Eigen::JacobiSVD<Eigen::Matrix2cd>(M).singularValues()(0);
+  };
   for (double w : log_frequencies(1e-5, 1e2, 20000)) {
     const std::complex<double> s(0.0, w);
     Eigen::Matrix2cd C = Eigen::Matrix2cd::Zero();
@@ -155,12 +162,14 @@ std::pair<double, double> dense_peaks(const StateSpace& G, const MultiloopPidRes
       const Pid& p = r.pids[size_t(i)];
       C(i, i) = p.Kp + p.Ki / s + p.Kd * s / (p.Tf * s + 1.0);
     }
-    const Eigen::Matrix2cd L = lti::freqresp(G, w) * r.decoupler.cast<std::complex<double>>() * C;
+    const Eigen::Matrix2cd K = r.decoupler.cast<std::complex<double>>() * C;
+    const Eigen::Matrix2cd L = lti::freqresp(G, w) * K;
     const Eigen::Matrix2cd S = (Eigen::Matrix2cd::Identity() + L).inverse();
-    s_peak = std::max(s_peak, Eigen::JacobiSVD<Eigen::Matrix2cd>(S).singularValues()(0));
-    t_peak = std::max(t_peak, Eigen::JacobiSVD<Eigen::Matrix2cd>(L * S).singularValues()(0));
+    peak.S = std::max(peak.S, sigma(S));
+    peak.T = std::max(peak.T, sigma(L * S));
+    peak.KS = std::max(peak.KS, sigma(K * S));
   }
-  return {s_peak, t_peak};
+  return peak;
 }
 
 // The frequency where |L_11| = |(G W)_11 C_1| crosses 1 (first, by a scan and bisection).
@@ -208,10 +217,11 @@ TEST(MultiloopPid, JointDecouplerBeatsNoneAndStaticAtTheSameMimoPeakBound) {
   EXPECT_DOUBLE_EQ(joint.decoupler(0, 0), 1.0);
   EXPECT_DOUBLE_EQ(joint.decoupler(1, 1), 1.0);
   for (const MultiloopPidResult* r : {&none, &fixed, &joint}) {
-    const auto [S, T] = dense_peaks(G, *r);
-    EXPECT_LE(S, 1.6 * (1.0 + 1e-3));
-    EXPECT_NEAR(S, r->peak_sensitivity, 2e-3 * S);
-    EXPECT_NEAR(T, r->peak_complementary_sensitivity, 2e-3 * T);
+    const DensePeaks p = dense_peaks(G, *r);
+    EXPECT_LE(p.S, 1.6 * (1.0 + 1e-3));
+    EXPECT_NEAR(p.S, r->peak_sensitivity, 2e-3 * p.S);
+    EXPECT_NEAR(p.T, r->peak_complementary_sensitivity, 2e-3 * p.T);
+    EXPECT_NEAR(p.KS, r->peak_control_effort, 2e-3 * p.KS);
     EXPECT_TRUE(lti::is_stable(multiloop_closed_loop(G, r->pids, r->decoupler)));
   }
   const double w_c = loop_crossover(G, joint);
@@ -254,7 +264,7 @@ TEST(MultiloopPid, EffectiveLoopGainGivesTheDiagonalOfTheMimoSensitivity) {
   }
 }
 
-TEST(MultiloopPid, PerLoopPeakBoundsHoldOnAnIndependentGrid) {
+TEST(MultiloopPid, PerLoopPeakAndControlEffortBoundsHoldOnAnIndependentGrid) {
   const StateSpace G = wood_berry();
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(2, 2);
   MultiloopPidOptions o{.structure = PidStructure::PI,
@@ -280,6 +290,18 @@ TEST(MultiloopPid, PerLoopPeakBoundsHoldOnAnIndependentGrid) {
   EXPECT_NEAR(bounded.loop_peak_sensitivity[0], peak, 2e-3 * peak);
   // Tightening a bound the free optimum violates cannot improve the objective.
   EXPECT_GE(bounded.objective, free.objective * (1.0 - 1e-6));
+  // The control effort sigma_max(W C S) bounded below the free optimum's: it binds too.
+  o.max_loop_peak_sensitivity = {};
+  o.max_control_effort = 0.8 * free.peak_control_effort;
+  const MultiloopPidResult quiet = tune_multiloop_pid(G, I, o);
+  const double KS = dense_peaks(G, quiet).KS;
+  std::cout << "[ figures  ] sigma_max(W C S) " << free.peak_control_effort << " -> " << KS
+            << " (bound " << o.max_control_effort << "; library " << quiet.peak_control_effort
+            << ", objective " << quiet.objective << ", sigma_max(S) " << quiet.peak_sensitivity
+            << ")\n";
+  EXPECT_LE(KS, o.max_control_effort * (1.0 + 1e-3));
+  EXPECT_GE(KS, 0.99 * o.max_control_effort);
+  EXPECT_GE(quiet.objective, free.objective * (1.0 - 1e-6));
 }
 
 TEST(MultiloopPid, ExactIseMatchesTheSimulatedIntegralAndLoopWeightsTradeTheLoops) {
@@ -329,6 +351,9 @@ TEST(MultiloopPid, InfeasibleBoundsAreNumericalErrors) {
   EXPECT_THROW(tune_multiloop_pid(G, I, {.max_loop_peak_complementary_sensitivity = {0.9, 0.0}}),
                NumericalError);
   EXPECT_THROW(tune_multiloop_pid(G, I, {.max_loop_peak_sensitivity = {1.5}}), InputError);
+  // Integral action: W C S(0) = G(0)^-1 = [[-19.4, 18.9], [-6.6, 12.8]]/-123.58, sigma_max
+  // 30.405/123.58 = 0.2460 (by hand), whatever the gains.
+  EXPECT_THROW(tune_multiloop_pid(G, I, {.max_control_effort = 0.245}), NumericalError);
   EXPECT_THROW(tune_multiloop_pid(G, Eigen::MatrixXd::Identity(3, 3), {}), InputError);
 }
 

@@ -81,14 +81,14 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSetup& setup, SampledController& c
   const modeling::InputLaw law = [&](double t, const Eigen::VectorXd& x) {
     if (samples++ % hold != 0) return applied;
     Eigen::VectorXd y(y_index.size());
-    for (size_t i = 0; i < y_index.size(); ++i) y[i] = x[y_index[i]] - setup.x_trim[y_index[i]];
+    for (Eigen::Index i = 0; i < y.size(); ++i) y[i] = x[y_index[i]] - setup.x_trim[y_index[i]];
     const Eigen::VectorXd r_abs = absolute_reference(t);
     const int preview = controller.preview();
     std::vector<Eigen::VectorXd> r_future;  // r(t_k + j Ts), j = 0..preview, as deviations
     for (int j = 0; j <= preview; ++j) {
       const Eigen::VectorXd rj = j == 0 ? r_abs : absolute_reference(t + j * Ts);
       Eigen::VectorXd r(r_index.size());
-      for (size_t i = 0; i < r_index.size(); ++i) r[i] = rj[i] - setup.x_trim[r_index[i]];
+      for (Eigen::Index i = 0; i < r.size(); ++i) r[i] = rj[i] - setup.x_trim[r_index[i]];
       r_future.push_back(std::move(r));
     }
     const auto start = std::chrono::steady_clock::now();
@@ -101,7 +101,7 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSetup& setup, SampledController& c
                            " values (expected " + std::to_string(u_index.size()) +
                            ", all finite) at t = " + std::to_string(t) + " s");
     Eigen::VectorXd command = setup.u_trim;
-    for (size_t i = 0; i < u_index.size(); ++i) command[u_index[i]] += du[i];
+    for (Eigen::Index i = 0; i < du.size(); ++i) command[u_index[i]] += du[i];
     applied = command.cwiseMax(lower).cwiseMin(upper);
     run.sample_times.push_back(t);
     run.commands.push_back(command);

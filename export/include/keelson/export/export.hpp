@@ -61,6 +61,10 @@ struct GeneratedFile {
   std::string content;
 };
 
+// False positive of exception-escape (clang-tidy 14) on the implicit noexcept default constructor:
+// it follows nlohmann::json's noexcept null constructor into json_value(value_t), whose throw is
+// unreachable for value_t::null; nlohmann silences the check on that constructor for this reason.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct ExportResult {
   std::vector<GeneratedFile> files;  // header, self-test, report (in that order)
   nlohmann::json report;

@@ -117,7 +117,9 @@ std::string name_of(DynamicDecoupling kind);  // "simplified", "ideal", "inverte
 // sensitivity S = (I + G W C)^-1 and of T = I - S (Skogestad & Postlethwaite 2005, sec. 4.10: they
 // bound the worst direction, not just each loop's), optionally each loop's own peaks max_w |S_ii|
 // and |T_ii| (the loop's sensitivities with the other loops closed, see effective_loop_gain;
-// bounded per loop, as M_S and M_T of a SISO loop), and closed-loop poles left of -decay_margin.
+// bounded per loop, as M_S and M_T of a SISO loop), optionally the control effort
+// sigma_max(K S), K = W C (output noise to plant inputs), and closed-loop poles left of
+// -decay_margin.
 //
 // The decision variables are the PID gains (scaled by the starting gains, bounded to [0, 3x])
 // and, with tune_decoupler, the OFF-DIAGONAL entries of W, its diagonal fixed at 1: column k of
@@ -131,6 +133,7 @@ struct MultiloopPidOptions {
   std::vector<double> Tf = {};            // [s] per loop; empty / <= 0: 0.05 T_sum of loop
   double max_peak_sensitivity = 1.6;      // bound on max_w sigma_max(S(jw)), > 1
   double max_peak_complementary_sensitivity = 0.0;  // bound on sigma_max(T); <= 0: none
+  double max_control_effort = 0.0;  // bound on max_w sigma_max(W C S) [u/y]; <= 0: none
   // Per loop, bounds on max_w |S_ii(jw)| (> 1) and |T_ii(jw)| (>= 1); empty, or an entry <= 0:
   // none for that loop.
   std::vector<double> max_loop_peak_sensitivity = {};
@@ -151,7 +154,8 @@ struct MultiloopPidResult {
   Eigen::MatrixXd decoupler;            // W, diagonal 1 when tuned jointly
   double objective = 0.0;               // sum of loop_weights[i] * loop_objectives[i]
   std::vector<double> loop_objectives;  // per loop (its errors over all the steps), unweighted
-  double peak_sensitivity = 0.0, peak_complementary_sensitivity = 0.0;             // dense grid
+  double peak_sensitivity = 0.0, peak_complementary_sensitivity = 0.0;  // dense grid
+  double peak_control_effort = 0.0;                                     // sigma_max(W C S)
   std::vector<double> loop_peak_sensitivity, loop_peak_complementary_sensitivity;  // |S_ii|, |T_ii|
   double slowest_pole_real = 0.0;
   double t_final = 0.0;  // [s] the resolved horizon of the objective
@@ -162,10 +166,10 @@ struct MultiloopPidResult {
 // The MIMO closed loop: inputs r_1..r_n, d_1..d_n (loads at the plant inputs), outputs y.
 StateSpace multiloop_closed_loop(const StateSpace& G, const std::vector<Pid>& pids,
                                  const Eigen::MatrixXd& W);
-// The peaks of S = (I + G W C)^-1 and T = I - S over the log grid w: sigma_max of each, and
-// per loop max |S_ii| and |T_ii|.
+// The peaks of S = (I + G W C)^-1, T = I - S and W C S over the log grid w: sigma_max of each,
+// and per loop max |S_ii| and |T_ii|.
 struct MultiloopPeaks {
-  double S = 0.0, T = 0.0;
+  double S = 0.0, T = 0.0, KS = 0.0;
   std::vector<double> loop_S, loop_T;
 };
 MultiloopPeaks multiloop_peaks(const StateSpace& G, const std::vector<Pid>& pids,
@@ -179,10 +183,10 @@ MultiloopPeaks multiloop_peaks(const StateSpace& G, const std::vector<Pid>& pids
 StateSpace effective_loop_gain(const StateSpace& G, const std::vector<Pid>& pids,
                                const Eigen::MatrixXd& W, int i);
 
-// Starts from each loop tuned alone by tune_pid on the diagonal (G W)_ii under the same M_S
-// bound (the tighter of the MIMO and the loop's bound; and those gains detuned, for a start
-// that meets the MIMO bounds despite interaction),
-// then LN_COBYLA on the MIMO problem. With tune_decoupler, also from the fixed-W optima for W0
+// Starts from each loop tuned alone by tune_pid on the diagonal (G W)_ii under the same bounds
+// (M_S and M_T: the tighter of the MIMO and the loop's; the effort bound on |C_i S_i|), and
+// from those gains detuned, for a start that meets the MIMO bounds despite interaction; then
+// LN_COBYLA on the MIMO problem. With tune_decoupler, also from the fixed-W optima for W0
 // and for I, so the joint result is never worse than either. The result's peaks are re-checked
 // on a grid 10x denser. NumericalError if nothing meets the bounds.
 MultiloopPidResult tune_multiloop_pid(const StateSpace& G, const Eigen::MatrixXd& W0,
