@@ -191,15 +191,21 @@ double loop_crossover(const StateSpace& G, const MultiloopPidResult& r) {
   return 1.0;
 }
 
+// PI loops on the setpoint steps' IAE under sigma_max(S) <= max_S, with budgets that keep the
+// Wood-Berry tests to seconds.
+MultiloopPidOptions setpoint_pi(double max_S) {
+  return {.structure = PidStructure::PI,
+          .max_peak_sensitivity = max_S,
+          .load_weight = 0.0,
+          .setpoint_weight = 1.0,
+          .samples = 600,
+          .frequencies = 200,
+          .local_evaluations = 150};
+}
+
 TEST(MultiloopPid, JointDecouplerBeatsNoneAndStaticAtTheSameMimoPeakBound) {
   const StateSpace G = wood_berry();
-  MultiloopPidOptions o{.structure = PidStructure::PI,
-                        .max_peak_sensitivity = 1.6,
-                        .load_weight = 0.0,
-                        .setpoint_weight = 1.0,
-                        .samples = 600,
-                        .frequencies = 200,
-                        .local_evaluations = 150};
+  MultiloopPidOptions o = setpoint_pi(1.6);
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(2, 2), W0 = static_decoupler(G);
   const MultiloopPidResult none = tune_multiloop_pid(G, I, o);
   const MultiloopPidResult fixed = tune_multiloop_pid(G, W0, o);
@@ -267,13 +273,7 @@ TEST(MultiloopPid, EffectiveLoopGainGivesTheDiagonalOfTheMimoSensitivity) {
 TEST(MultiloopPid, PerLoopPeakAndControlEffortBoundsHoldOnAnIndependentGrid) {
   const StateSpace G = wood_berry();
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(2, 2);
-  MultiloopPidOptions o{.structure = PidStructure::PI,
-                        .max_peak_sensitivity = 1.8,
-                        .load_weight = 0.0,
-                        .setpoint_weight = 1.0,
-                        .samples = 600,
-                        .frequencies = 200,
-                        .local_evaluations = 150};
+  MultiloopPidOptions o = setpoint_pi(1.8);
   const MultiloopPidResult free = tune_multiloop_pid(G, I, o);
   const double bound = 0.9 * free.loop_peak_sensitivity[0];
   o.max_loop_peak_sensitivity = {bound, 0.0};
