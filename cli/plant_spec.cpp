@@ -23,6 +23,31 @@ std::string join(const std::vector<std::string>& items) {
   return out;
 }
 
+// Every scalar of a spec (keys too) must be UTF-8 text, and every key a scalar: strings from the
+// spec end up in JSON (inline models, names in the results), whose serialiser throws on invalid
+// UTF-8 (nlohmann type_error 316, found by the mpc_spec and hinf_spec fuzzers). Checked once,
+// at load, with the offending node's line.
+void check_document(const YAML::Node& node, const std::string& path) {
+  auto fail = [&](const YAML::Node& at, const std::string& what) {
+    throw SpecError(path + ": line " + std::to_string(at.Mark().line + 1) + ": " + what);
+  };
+  if (node.IsScalar()) {
+    try {
+      (void)nlohmann::json(node.Scalar()).dump();
+    } catch (const nlohmann::json::type_error&) {
+      fail(node, "not valid UTF-8 text (a spec file must be UTF-8)");
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) check_document(item, path);
+  } else if (node.IsMap()) {
+    for (const auto& kv : node) {
+      if (!kv.first.IsScalar()) fail(kv.first, "a key must be a name, not a list or mapping");
+      check_document(kv.first, path);
+      check_document(kv.second, path);
+    }
+  }
+}
+
 }  // namespace
 
 SpecFile::SpecFile(const std::string& path) : path_(path) {
@@ -34,6 +59,7 @@ SpecFile::SpecFile(const std::string& path) : path_(path) {
     throw SpecError(path + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (!root_.IsMap()) throw SpecError(path + ": expected a mapping of spec keys");
+  check_document(root_, path);
 }
 
 std::string SpecFile::resolve(const std::string& relative) const {

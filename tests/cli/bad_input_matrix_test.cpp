@@ -178,6 +178,13 @@ std::string mpc_spec(const std::string& bounds, const std::string& weights = "[1
        "\nevaluate: {x0: [0, 0], reference: [1], steps: 50}\n"});
 }
 
+// mpc_spec with the byte 0xF2 (not UTF-8 on its own) in place of the plant's B entry 1.
+std::string mpc_spec_not_utf8() {
+  std::string spec = mpc_spec("{u_max: [0.5]}");
+  spec.replace(spec.find("[1]]"), 4, "[\xF2]]");
+  return spec;
+}
+
 std::string design_spec(const std::string& speed, const std::string& extra = "",
                         const std::string& loop_extra = "") {
   return cat({"operating_point: {speed: ", speed,
@@ -573,6 +580,18 @@ TEST_F(BadInputMatrix, MpcBoundsAndSpecs) {
        "mpc @/m.yaml --out @/k.json",
        2,
        {"m.yaml: mpc: u_min has 2 entries"}},
+      // Fuzzer findings (mpc_spec, hinf_spec): a byte that is not UTF-8 in a value, here in
+      // the inline plant's B, made the JSON serialiser throw (an internal error, exit 1).
+      {"spec_not_utf8",
+       {{"m.yaml", mpc_spec_not_utf8()}},
+       "mpc @/m.yaml --out @/k.json",
+       2,
+       {"m.yaml: line 1: not valid UTF-8 text"}},
+      {"spec_key_not_a_name",
+       {{"m.yaml", mpc_spec("{u_max: [0.5]}") + "? [a, b]\n: 1\n"}},
+       "mpc @/m.yaml --out @/k.json",
+       2,
+       {"m.yaml: line 7: a key must be a name"}},
       {"weight_inf",
        {{"m.yaml", mpc_spec("{u_min: [-0.5], u_max: [0.5]}", "[.inf]")}},
        "mpc @/m.yaml --out @/k.json",
