@@ -64,8 +64,9 @@ struct Loop {
   std::string vehicle_ref;  // the plant node's vehicle (built-in name or resolved path); "" if none
   StateSpace G;             // SISO, continuous
   syn::PidTuningOptions options;
-  double step = 1.0;    // nonlinear check amplitude
-  double weight = 1.0;  // mimo: this loop's weight in the summed objective
+  double step = 1.0;  // nonlinear check amplitude
+  // mimo: this loop's weight in the summed objective, and its bounds on |S_ii|, |T_ii| (0: none)
+  double weight = 1.0, max_S_ii = 0.0, max_T_ii = 0.0;
   double max_overshoot = std::numeric_limits<double>::infinity();  // spec for the check
   // A cascade when `inner` names the inner measured output: G2 = {inner, measurement} <- u.
   std::string inner;
@@ -295,19 +296,18 @@ Loop read_mimo_loop(const SpecFile& spec, const YAML::Node& n, const keelson::cl
   if (n["max_overshoot"])
     l.max_overshoot = spec.number(n["max_overshoot"], field_of(i, "max_overshoot"));
   if (l.step == 0.0) throw spec.error(n["step"], field_of(i, "step"), "must be nonzero");
-  // The loop's bounds on |S_ii|, |T_ii| (0: none), checked for feasibility by the tuner.
+  if (n["weight"]) {
+    l.weight = spec.number(n["weight"], field_of(i, "weight"));
+    if (!(l.weight >= 0.0)) throw spec.error(n["weight"], field_of(i, "weight"), "must be >= 0");
+  }
+  // The loop's bounds on |S_ii|, |T_ii|, checked for feasibility by the tuner.
   auto bound = [&](const char* key, double& target) {
     if (!n[key]) return;
     target = spec.number(n[key], field_of(i, key));
     if (!(target > 0.0)) throw spec.error(n[key], field_of(i, key), "must be > 0");
   };
-  l.options.max_peak_sensitivity = 0.0;
-  if (n["weight"]) {
-    l.weight = spec.number(n["weight"], field_of(i, "weight"));
-    if (!(l.weight >= 0.0)) throw spec.error(n["weight"], field_of(i, "weight"), "must be >= 0");
-  }
-  bound("max_peak_sensitivity", l.options.max_peak_sensitivity);
-  bound("max_peak_complementary_sensitivity", l.options.max_peak_complementary_sensitivity);
+  bound("max_peak_sensitivity", l.max_S_ii);
+  bound("max_peak_complementary_sensitivity", l.max_T_ii);
   return l;
 }
 
@@ -416,9 +416,8 @@ Mimo read_mimo(const SpecFile& spec, const YAML::Node& n, const std::vector<Loop
     actuators.push_back(l.actuator);
     o.Tf.push_back(l.options.Tf);
     o.loop_weights.push_back(l.weight);
-    o.max_loop_peak_sensitivity.push_back(l.options.max_peak_sensitivity);
-    o.max_loop_peak_complementary_sensitivity.push_back(
-        l.options.max_peak_complementary_sensitivity);
+    o.max_loop_peak_sensitivity.push_back(l.max_S_ii);
+    o.max_loop_peak_complementary_sensitivity.push_back(l.max_T_ii);
   }
   for (size_t i = 0; i < loops.size(); ++i)
     for (size_t j = 0; j < i; ++j)
