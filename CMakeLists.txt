@@ -57,6 +57,12 @@ target_link_libraries(keelson_cholmod INTERFACE ${CHOLMOD_LIBRARY})
 # Warnings for project targets only (third-party headers are included as SYSTEM).
 add_library(keelson_warnings INTERFACE)
 target_compile_options(keelson_warnings INTERFACE -Wall -Wextra -Wshadow)
+# GCC's -Wconversion: implicit conversions that may change a value (double to int or float,
+# 64-bit to 32-bit integers). Not clang's: there it also enables -Wsign-conversion, which flags
+# every int index into a std::array or std::vector (docs/reliability.md, "Warnings").
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(keelson_warnings INTERFACE -Wconversion)
+endif()
 if(KEELSON_WERROR)
   target_compile_options(keelson_warnings INTERFACE -Werror)
 endif()

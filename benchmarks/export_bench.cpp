@@ -12,6 +12,11 @@
 //    MpcController;
 //  - two PID loops through a 3 x 2 decoupler (tests/export/pid_decoupled_controller.json) vs
 //    synthesis::PidController::step;
+//  - two PID loops through an inverted dynamic decoupler, one state per cross-path, Tustin, with
+//    back-calculation (tests/export/pid_inverted_controller.json) vs
+//    synthesis::PidController::step. The signals below keep an actuator clipped in every sample
+//    (counter `saturated`: the fraction of samples), so each step solves the saturated algebraic
+//    loop by Gauss-Seidel sweeps, the only per-sample work that varies: the worst case;
 //  - the REMUS 100 depth PID cascade `keelson design` writes by default (z -> theta -> delta_s,
 //    tests/export/pid_cascade_depth_controller.json) vs synthesis::PidCascadeController::step.
 // Inputs vary every call (slow sines, with saturation) so nothing folds.
@@ -25,6 +30,7 @@
 #include "../tests/export/generated/mpc_observer_depth.hpp"
 #include "../tests/export/generated/pid_cascade_depth.hpp"
 #include "../tests/export/generated/pid_decoupled.hpp"
+#include "../tests/export/generated/pid_inverted.hpp"
 #include "../tests/export/generated/remus_depth.hpp"
 #include "keelson/export/export.hpp"
 
@@ -175,30 +181,60 @@ void pid_signals(Vector& r, Vector& y, int n) {
   y[1] = 0.05 * std::cos(0.01 * n);
 }
 
-template <typename Scalar>
-void BM_GeneratedDecoupledPid(benchmark::State& state) {
-  pid_decoupled::Controller<Scalar> k;
-  typename pid_decoupled::Controller<Scalar>::Loops r{}, y{};
-  int n = 0;
+// The fraction of samples with an actuator clipped, as a counter.
+benchmark::Counter saturated_fraction(int saturated) {
+  return benchmark::Counter(saturated, benchmark::Counter::kAvgIterations);
+}
+
+template <template <class> class Controller, typename Scalar>
+void generated_pid(benchmark::State& state) {
+  Controller<Scalar> k;
+  typename Controller<Scalar>::Loops r{}, y{};
+  int n = 0, saturated = 0;
   for (auto _ : state) {
     pid_signals(r, y, ++n);
     benchmark::DoNotOptimize(k.step(r, y));
+    saturated += (k.status() & 1u) != 0u;  // kStatusSaturated
   }
+  state.counters["saturated"] = saturated_fraction(saturated);
+}
+
+void library_pid(benchmark::State& state, const char* controller) {
+  keelson::synthesis::PidController k(
+      keelson::synthesis::pid_controller_config_from_json(controller_file(controller), "bench"));
+  Eigen::VectorXd r = Eigen::VectorXd::Zero(2), y = Eigen::VectorXd::Zero(2);
+  int n = 0, saturated = 0;
+  for (auto _ : state) {
+    pid_signals(r, y, ++n);
+    benchmark::DoNotOptimize(k.step(r, y).data());
+    saturated += k.saturated();
+  }
+  state.counters["saturated"] = saturated_fraction(saturated);
+}
+
+template <typename Scalar>
+void BM_GeneratedDecoupledPid(benchmark::State& state) {
+  generated_pid<pid_decoupled::Controller, Scalar>(state);
 }
 BENCHMARK(BM_GeneratedDecoupledPid<double>);
 BENCHMARK(BM_GeneratedDecoupledPid<float>);
 
 void BM_LibraryDecoupledPid(benchmark::State& state) {
-  keelson::synthesis::PidController k(keelson::synthesis::pid_controller_config_from_json(
-      controller_file("pid_decoupled_controller.json"), "bench"));
-  Eigen::VectorXd r = Eigen::VectorXd::Zero(2), y = Eigen::VectorXd::Zero(2);
-  int n = 0;
-  for (auto _ : state) {
-    pid_signals(r, y, ++n);
-    benchmark::DoNotOptimize(k.step(r, y).data());
-  }
+  library_pid(state, "pid_decoupled_controller.json");
 }
 BENCHMARK(BM_LibraryDecoupledPid);
+
+template <typename Scalar>
+void BM_GeneratedInvertedPid(benchmark::State& state) {
+  generated_pid<pid_inverted::Controller, Scalar>(state);
+}
+BENCHMARK(BM_GeneratedInvertedPid<double>);
+BENCHMARK(BM_GeneratedInvertedPid<float>);
+
+void BM_LibraryInvertedPid(benchmark::State& state) {
+  library_pid(state, "pid_inverted_controller.json");
+}
+BENCHMARK(BM_LibraryInvertedPid);
 
 // Depth and pitch of the cascade: a +-3 m depth error swinging slowly (the pitch setpoint and the
 // fin saturate for part of each swing) and a pitch following it.

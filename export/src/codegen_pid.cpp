@@ -202,6 +202,20 @@ std::string sweeps_code(const VectorXd& lo, const VectorXd& hi) {
   return b.str();
 }
 
+// `code` one block deeper: two more spaces before every line.
+std::string nested(const std::string& code) {
+  std::string out;
+  size_t start = 0;
+  while (start < code.size()) {
+    const size_t end = code.find('\n', start);
+    const size_t next = end == std::string::npos ? code.size() : end + 1;
+    out += "  ";
+    out.append(code, start, next - start);
+    start = next;
+  }
+  return out;
+}
+
 // After the clip: the loops' realised outputs v_sat, and the decoupler state advanced by what
 // enters it (series: v_sat; inverted: the commands u).
 std::string dynamic_realised_code(const synthesis::DynamicDecoupler& d, const VectorXd& lo,
@@ -210,7 +224,7 @@ std::string dynamic_realised_code(const synthesis::DynamicDecoupler& d, const Ve
   return (inverted ? sweeps_code(lo, hi) : std::string()) +
          "    Loops v_sat = v;  // nothing clipped: v is realised exactly\n"
          "    if (status != 0u) {\n" +
-         loops_of_commands_code(d, "v_sat") +
+         nested(loops_of_commands_code(d, "v_sat")) +
          "    }\n"
          "    DecouplerState ax{}, bin{};\n" +
          product("ax", "kDdA", "xd_", true, "kNumDecouplerStates", "kNumDecouplerStates") +
@@ -362,11 +376,9 @@ std::string pid_class(const PidControllerConfig& cfg, const std::string& name,
        << vector_array("kKp", k.Kp) << vector_array("kB", k.b) << vector_array("kC", k.c)
        << vector_array("kAd", k.a_d) << vector_array("kBd", k.b_d)
        << vector_array("kKiTs", k.ki_ts);
-  if (dec) {
-    const MatrixXd pinv = cfg.decoupler.completeOrthogonalDecomposition().pseudoInverse();
+  if (dec)
     body << detail::constexpr_array("kDecoupler", cfg.decoupler, "  ")
-         << detail::constexpr_array("kDecouplerPinv", pinv, "  ");
-  }
+         << detail::constexpr_array("kDecouplerPinv", runtime.decoupler_pseudo_inverse(), "  ");
   if (dd)
     body << detail::constexpr_array("kDdA", dd->A, "  ")
          << detail::constexpr_array("kDdB", dd->B, "  ")

@@ -2,7 +2,8 @@
 // (benchmarks/export_bench.cpp) are what the exporter writes now from the committed controller
 // files: the MPC `keelson design` writes for the REMUS 100 depth loop (without, and as the
 // built-in default spec now writes it, with the offset-free observer and the reference preview),
-// decoupled PID loops, and the depth PID cascade of `keelson design`.
+// decoupled PID loops (a static and an inverted dynamic decoupler), and the depth PID cascade of
+// `keelson design`.
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -42,6 +43,10 @@ TEST(CommittedHeaders, DesignDepthMpcWithObserverIsWhatTheExporterWrites) {
 
 TEST(CommittedHeaders, DecoupledPidIsWhatTheExporterWrites) {
   expect_committed("pid_decoupled_controller.json", "pid_decoupled");
+}
+
+TEST(CommittedHeaders, InvertedDynamicDecoupledPidIsWhatTheExporterWrites) {
+  expect_committed("pid_inverted_controller.json", "pid_inverted");
 }
 
 TEST(CommittedHeaders, DesignDepthPidCascadeIsWhatTheExporterWrites) {

@@ -2,6 +2,7 @@
 // clang++, replays sequences recorded from synthesis::PidController (with a bumpless transfer, a
 // reset and non-finite samples in them) to 1e-12 in double and 1e-5 in float.
 
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -44,25 +45,17 @@ json independent_file() {
 // Two loops through a dynamic decoupler with d12 = -0.5 (s+1)/(2s+1) = -0.25 - 0.125/(s+0.5)
 // and d21 = -0.6 (s+2)/(s+1) = -0.6 - 0.6/(s+1), one state each: in series (simplified, ideal)
 // D = [[1, d12], [d21, 1]], inverted the feedback path D_o = [[0, d12], [d21, 0]]. The limits
-// are tight enough for the self-test's random levels to saturate both actuators.
+// are tight enough for the self-test's random levels to saturate both actuators. The inverted,
+// Tustin, back-calculation variant is tests/export/pid_inverted_controller.json (the benchmark's).
 json dynamic_file(const std::string& kind, const std::string& discretisation,
                   const std::string& anti_windup) {
-  json j = json::parse(R"({"type":"pid","Ts":0.05,
-    "loops":[{"name":"depth","measurement":"z","reference":"z_ref","output":"v_depth",
-              "Kp":0.8,"Ki":0.2,"Kd":0.5,"Tf":0.1,"b":1,"c":0,"Tt":1.0,
-              "u_min":null,"u_max":null},
-             {"name":"pitch","measurement":"theta","reference":"theta_ref","output":"v_pitch",
-              "Kp":1.5,"Ki":0.4,"Kd":0.1,"Tf":0.05,"b":0.7,"c":0.2,"Tt":0.5,
-              "u_min":null,"u_max":null}],
-    "decoupler":null,
-    "dynamic_decoupler":{"A":[[-0.5,0],[0,-1]],"B":[[0,1],[1,0]],"C":[[-0.125,0],[0,-0.6]]},
-    "actuators":["delta_s","delta_b"],
-    "actuator_limits":[[-0.4,0.4],[-0.6,0.3]]})");
+  std::ifstream in(std::string(KEELSON_SOURCE_DIR) + "/tests/export/pid_inverted_controller.json");
+  json j = json::parse(in);
   j["discretisation"] = discretisation;
   for (json& loop : j["loops"]) loop["anti_windup"] = anti_windup;
   const double diagonal = kind == "inverted" ? 0.0 : 1.0;
   j["dynamic_decoupler"]["kind"] = kind;
-  j["dynamic_decoupler"]["D"] = {{diagonal, -0.25}, {-0.6, diagonal}};
+  j["dynamic_decoupler"]["D"][0][0] = j["dynamic_decoupler"]["D"][1][1] = diagonal;
   return j;
 }
 

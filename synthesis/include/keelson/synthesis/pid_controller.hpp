@@ -150,8 +150,10 @@ class PidController {
   const Eigen::VectorXd& integrators() const { return integral_; }
   // Whether the last step() clipped an actuator command.
   bool saturated() const { return saturated_; }
-  // The dynamic decoupler as step() applies it, for code generation: its discretisation at Ts
-  // (empty without one) and the inverse of its feedthrough Dd (series) or of I - Dd (inverted).
+  // The decouplers as step() applies them, for code generation: the static W's pseudo-inverse
+  // W^+ (empty without one), the dynamic decoupler's discretisation at Ts (empty without one)
+  // and the inverse of its feedthrough Dd (series) or of I - Dd (inverted).
+  const Eigen::MatrixXd& decoupler_pseudo_inverse() const { return decoupler_pinv_; }
   const StateSpace& discrete_decoupler() const { return dynamic_; }
   const Eigen::MatrixXd& decoupler_feedthrough_inverse() const { return dd_inv_; }
 
