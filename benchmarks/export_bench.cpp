@@ -78,9 +78,10 @@ nlohmann::json controller_file(const char* name) {
 // the active set changes) and a pitch following it, the last move fed back as u_prev.
 template <typename Vector>
 void depth_mpc_state(Vector& x, int n) {
+  using T = typename Vector::value_type;  // double, or float for the generated <float> code
   const double s = std::sin(0.005 * n);
-  x[2] = 0.05 * s;
-  x[3] = 3.0 * s;
+  x[2] = static_cast<T>(0.05 * s);
+  x[3] = static_cast<T>(3.0 * s);
 }
 
 template <typename Scalar>
@@ -127,7 +128,7 @@ template <typename Measurement, typename Preview>
 void observer_mpc_signals(Measurement& y, Preview& preview, int n) {
   depth_mpc_state(y, n);
   for (int j = 0; j < static_cast<int>(preview.size()); ++j)
-    preview[j] = 2.0 * std::sin(0.005 * (n + j + 1));
+    preview[j] = static_cast<typename Preview::value_type>(2.0 * std::sin(0.005 * (n + j + 1)));
 }
 
 template <typename Scalar>
@@ -174,11 +175,12 @@ BENCHMARK(BM_LibraryObserverMpc);
 
 template <typename Vector>
 void pid_signals(Vector& r, Vector& y, int n) {
+  using T = typename Vector::value_type;
   const double s = std::sin(0.01 * n);
-  r[0] = 2.0 * (s > 0 ? 1 : -1);
-  r[1] = 0.1 * s;
-  y[0] = 1.5 * s;
-  y[1] = 0.05 * std::cos(0.01 * n);
+  r[0] = static_cast<T>(2.0 * (s > 0 ? 1 : -1));
+  r[1] = static_cast<T>(0.1 * s);
+  y[0] = static_cast<T>(1.5 * s);
+  y[1] = static_cast<T>(0.05 * std::cos(0.01 * n));
 }
 
 // The fraction of samples with an actuator clipped, as a counter.
