@@ -17,6 +17,9 @@ option(KEELSON_BUILD_TESTS "Build the test suite" ON)
 option(KEELSON_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 set(KEELSON_SANITIZE "" CACHE STRING
     "Sanitizers for project code, e.g. address,undefined (scripts/sanitize.sh)")
+# ctest's limit per test: a property of every discovered test, which `ctest --timeout` does not
+# lift. scripts/configure_sanitized.sh raises it for the ASan + UBSan tree.
+set(KEELSON_TEST_TIMEOUT 900 CACHE STRING "ctest time limit per test, in seconds")
 option(KEELSON_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
 if(KEELSON_BUILD_FUZZERS)
   # Every project target is instrumented (the parsers live in the module libraries); see fuzz/.

@@ -40,6 +40,6 @@ built=$(date +%s)
 export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:exitcode=99:strict_string_checks=1:check_initialization_order=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 rc=0
-ctest --test-dir build-san --output-on-failure -j"$JOBS" --timeout 1200 "${ctest_args[@]}" || rc=$?
+ctest --test-dir build-san --output-on-failure -j"$JOBS" "${ctest_args[@]}" || rc=$?
 echo "sanitize: build $((built - start)) s, tests $(($(date +%s) - built)) s" >&2
 exit "$rc"

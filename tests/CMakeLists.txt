@@ -18,7 +18,7 @@ function(keelson_test_suite module)
     add_dependencies(${module}_tests keelson)
   endif()
   # The module as a label: `ctest -L modeling` runs one suite (scripts/sanitize.sh).
-  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS ${module})
+  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${KEELSON_TEST_TIMEOUT} LABELS ${module})
 endfunction()
 
 keelson_test_suite(common keelson_common)
