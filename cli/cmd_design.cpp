@@ -321,6 +321,21 @@ std::string cell(double v) {
   return s.str();
 }
 
+// Text in a Markdown table cell: a '|' would end the cell (GitHub-flavoured Markdown, "Tables
+// (extension)": a pipe inside a cell is written \|), a newline the row.
+std::string md(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '|')
+      out += "\\|";
+    else if (c == '\n' || c == '\r')
+      out += ' ';
+    else
+      out += c;
+  }
+  return out;
+}
+
 json tracking_json(const ver::TrackingMetrics& m) {
   return {{"signal", m.signal},
           {"iae", m.iae},
@@ -388,6 +403,16 @@ constexpr const char* kMarginHeader =
     "| controller | loop | GM [dB] | PM [deg] | delay margin [s] | M_S | disk margin | "
     "stable |\n|---|---|---|---|---|---|---|---|\n";
 
+// A loop that is stable only above some gain (an open-loop unstable plant, or an integrating
+// one with a lag) has a lower gain margin: the factor, below 1, to which the loop gain may drop
+// before the closed loop goes unstable (Skogestad & Postlethwaite, "Multivariable Feedback
+// Control", 2nd ed., 2005, section 2.4.3). It is shown in dB, so it is negative.
+constexpr const char* kLowerGainMarginNote =
+    "\nA negative GM [dB] is a lower gain margin: the loop is stable only above a gain (an "
+    "open-loop unstable or integrating plant), and the gain may fall by that many dB, not rise, "
+    "before the closed loop goes unstable. The table shows the margin closest to instability; "
+    "an upper margin, where the loop has one, is further away.\n";
+
 std::string margins_cells(const json& m) {
   auto get = [&](const char* key) {
     return m.contains(key) && m[key].is_number() ? cell(m[key].get<double>()) : std::string("inf");
@@ -402,11 +427,12 @@ std::string steps_text(const json& steps) {
   std::string text =
       "\nSmall reference steps, all loops closed, calm water (runs/step-*.csv): the nonlinear "
       "model "
-      "against the linear design model\n\n| controller | loop | step | max |linear - nonlinear| / "
-      "step |\n|---|---|---|---|\n";
+      "against the linear design model\n\n| controller | loop | step | max \\|linear - "
+      "nonlinear\\| / step |\n|---|---|---|---|\n";
   for (const json& s : steps)
-    text += "| " + s["controller"].get<std::string>() + " | " + s["loop"].get<std::string>() +
-            " | " + cell(s["step"].get<double>()) + " " + s["signal"].get<std::string>() + " | " +
+    text += "| " + md(s["controller"].get<std::string>()) + " | " +
+            md(s["loop"].get<std::string>()) + " | " + cell(s["step"].get<double>()) + " " +
+            md(s["signal"].get<std::string>()) + " | " +
             (s["linear_vs_nonlinear"].is_null() ? std::string("(not linear)")
                                                 : cell(s["linear_vs_nonlinear"].get<double>())) +
             " |\n";
@@ -534,9 +560,10 @@ std::string design_report(const Study& st, const std::string& title, const std::
   const size_t rows = static_cast<size_t>(std::max(model.num_states(), model.num_inputs()));
   for (size_t k = 0; k < rows; ++k) {
     const int i = static_cast<int>(k);
-    t << "| " << (i < model.num_states() ? model.state_names()[k] + " | " + cell(trim.x[i]) : " | ")
+    t << "| "
+      << (i < model.num_states() ? md(model.state_names()[k]) + " | " + cell(trim.x[i]) : " | ")
       << " | | "
-      << (i < model.num_inputs() ? model.input_names()[k] + " | " + cell(trim.u[i]) : " | ")
+      << (i < model.num_inputs() ? md(model.input_names()[k]) + " | " + cell(trim.u[i]) : " | ")
       << " |\n";
   }
   r.trim_markdown = t.str();
@@ -639,7 +666,8 @@ void run(const std::string& spec_arg, const std::string& out_dir, const std::str
       lap("export");
       if (part.feedback) {
         json m = loop_margins_json(l.plant, *part.feedback);
-        margin_table << "| " << kind << " | " << l.name << " | " << margins_cells(m) << "\n";
+        margin_table << "| " << md(kind) << " | " << md(l.name) << " | " << margins_cells(m)
+                     << "\n";
         m["controller"] = kind;
         m["loop"] = l.name;
         margins.push_back(m);
@@ -657,8 +685,8 @@ void run(const std::string& spec_arg, const std::string& out_dir, const std::str
   std::ostringstream table;
   table << "| controller | scenario |";
   for (const DesignLoop& l : st.loops)
-    table << " IAE " << l.track << " | max |e| " << l.track << " |";
-  for (const auto& u : whole.commanded) table << " sat " << u << " [s] |";
+    table << " IAE " << md(l.track) << " | max \\|e\\| " << md(l.track) << " |";
+  for (const auto& u : whole.commanded) table << " sat " << md(u) << " [s] |";
   table << " bound violation [s] | step time median/max [us] |\n|---|---|";
   for (size_t i = 0; i < 2 * st.loops.size() + whole.commanded.size() + 2; ++i) table << "---|";
   table << "\n";
@@ -725,7 +753,7 @@ void run(const std::string& spec_arg, const std::string& out_dir, const std::str
                   {"bound_violation_max", bound_worst},
                   {"step_time_median", run.median_step_time},
                   {"step_time_max", run.max_step_time}};
-      table << "| " << kind << " | " << label << " |";
+      table << "| " << md(kind) << " | " << md(label) << " |";
       for (const auto& m : run.tracking) {
         row["tracking"].push_back(tracking_json(m));
         table << " " << cell(m.iae) << " | " << cell(m.max_abs_error) << " |";
@@ -744,6 +772,10 @@ void run(const std::string& spec_arg, const std::string& out_dir, const std::str
   }
   std::string missing_text;
   for (const auto& m : st.missing) missing_text += "- " + m + "\n";
+  bool lower_gain_margin = false;
+  for (const json& m : margins)
+    lower_gain_margin |= m.contains("gain_margin_db") && m["gain_margin_db"].is_number() &&
+                         m["gain_margin_db"].get<double>() < 0.0;
   const std::string title = "keelson design: " + model->vehicle().name + " at " +
                             keelson::format_double(st.op.speed) + " m/s";
   const std::string tables =
@@ -751,7 +783,8 @@ void run(const std::string& spec_arg, const std::string& out_dir, const std::str
       (margin_table.str().empty() ? ""
                                   : "\nLinear loop margins at the plant input (loop broken at "
                                     "the actuator command, the design model):\n\n" +
-                                        std::string(kMarginHeader) + margin_table.str()) +
+                                        std::string(kMarginHeader) + margin_table.str() +
+                                        (lower_gain_margin ? kLowerGainMarginNote : "")) +
       steps_text(steps) + exports_text(exports) +
       (missing_text.empty() ? "" : "\nNot in this run:\n" + missing_text);
   const std::string report = "# " + title + "\n\n" + tables;

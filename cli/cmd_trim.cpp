@@ -1,5 +1,5 @@
-// keelson trim VEHICLE --speed U ... | keelson linearize VEHICLE --speed U [--subsystem NAME]
-// [--out P.json]
+// keelson trim VEHICLE --speed U ... | keelson linearize VEHICLE --speed U [--subsystem NAME |
+// --states S,.. --inputs I,..] [--outputs Y,..] [--out P.json]
 #include <iomanip>
 #include <sstream>
 
@@ -17,7 +17,7 @@ namespace {
 using namespace keelson::linearize;
 
 struct TrimCliOptions {
-  std::string vehicle, fixed, current, subsystem, outputs, out;
+  std::string vehicle, fixed, current, subsystem, states, inputs, outputs, out;
   double speed = NAN, depth = NAN, depth_rate = 0.0, heading_deg = 0.0, turn_rate_deg = 0.0;
   double gamma_deg = NAN;
   bool json = false;
@@ -106,20 +106,23 @@ void run_linearize(const TrimCliOptions& o) {
   std::ostringstream human;
   human << model.vehicle().name << " at " << o.speed << " m/s: ";
   nlohmann::json out{{"vehicle", model.vehicle().name}, {"trim", trim_json(model, t, human)}};
-  StateSpace sys = keelson::linearize::linearize(model, t, split(o.outputs));
-  if (!o.subsystem.empty()) {
-    const StateSpace full = keelson::linearize::linearize(model, t);
-    sys = subsystem(full, o.subsystem);
+  const StateSpace full = keelson::linearize::linearize(model, t);
+  StateSpace sys = full;
+  if (!o.subsystem.empty() || !o.states.empty()) {
+    sys = o.subsystem.empty() ? subsystem(full, split(o.states), split(o.inputs))
+                              : subsystem(full, o.subsystem);
     const Coupling c = neglected_coupling(full, sys);
-    out["subsystem"] = o.subsystem;
+    out["subsystem"] = o.subsystem.empty() ? o.states + "; " + o.inputs : o.subsystem;
     out["coupling"] = {
         {"relative_error", c.relative_error},
         {"peak_frequency", c.peak_frequency},
         {"band", {c.w_min, c.w_max}},
         {"definition", "max over w of sigma_max(G_full(jw) - G_sub(jw)) / sigma_max(G_sub(jw))"}};
-    human << "subsystem " << o.subsystem << ": neglected coupling " << std::setprecision(3)
-          << 100 * c.relative_error << " % (peak at " << c.peak_frequency << " rad/s)\n";
+    human << "subsystem " << out["subsystem"].get<std::string>() << ": neglected coupling "
+          << std::setprecision(3) << 100 * c.relative_error << " % (peak at " << c.peak_frequency
+          << " rad/s)\n";
   }
+  sys = select_outputs(sys, split(o.outputs));
   const Eigen::VectorXcd ev = lti::poles(sys);
   nlohmann::json eig = nlohmann::json::array();
   human << "eigenvalues:";
@@ -148,8 +151,15 @@ const bool registered_linearize = register_command(
     {"linearize", "exact linear model at the trim (state-space JSON)", [](CLI::App& app) {
        auto o = std::make_shared<TrimCliOptions>();
        add_trim_options(app, *o);
-       app.add_option("--subsystem", o->subsystem, "speed | steering | diving");
-       app.add_option("--outputs", o->outputs, "output states, e.g. z,theta (default: all)");
+       auto* named = app.add_option("--subsystem", o->subsystem, "speed | steering | diving");
+       auto* states = app.add_option("--states", o->states,
+                                     "a subsystem of any states, e.g. v,r,psi (with --inputs)");
+       auto* inputs = app.add_option("--inputs", o->inputs,
+                                     "the subsystem's inputs, e.g. n1,n2 (with --states)");
+       states->excludes(named)->needs(inputs);
+       inputs->excludes(named)->needs(states);
+       app.add_option("--outputs", o->outputs,
+                      "outputs kept, of the (sub)system's states, e.g. z,theta (default: all)");
        app.add_option("--out", o->out, "write the state-space JSON (the plant file) here");
        app.callback([o] { run_linearize(*o); });
      }});

@@ -4,5 +4,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-bash scripts/build.sh >&2
+bash scripts/build.sh keelson >&2  # the command only, not the test suite
 exec ./build/cli/keelson design "$@"

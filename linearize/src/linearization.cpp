@@ -39,11 +39,14 @@ Jacobians jacobians(const modeling::Model& model, const Eigen::VectorXd& x,
 
 StateSpace linearize(const modeling::Model& model, const TrimResult& trim,
                      const std::vector<std::string>& outputs, double max_residual) {
-  if (!(trim.residual_norm <= max_residual))
+  // The residual is evaluated again at (x, u) in the trim's own environment, never taken from
+  // the stored number: a trim edited, or solved in another current, is caught here.
+  const double residual = trim_residuals(model, trim.point, trim.x, trim.u).norm();
+  if (!(residual <= max_residual))
     throw InputError("linearize: the point is not an equilibrium (trim residual " +
-                     format_double(trim.residual_norm) + " > " + format_double(max_residual) +
+                     format_double(residual) + " > " + format_double(max_residual) +
                      "); use taylor() for a first-order expansion about a non-equilibrium");
-  const Jacobians J = jacobians(model, trim.x, trim.u);
+  const Jacobians J = jacobians(model, trim.x, trim.u, trim.point.environment);
   StateSpace sys;
   sys.A = J.A;
   sys.B = J.B;
@@ -105,6 +108,20 @@ StateSpace subsystem(const StateSpace& full, const std::vector<std::string>& sta
   sub.inputs = inputs;
   sub.Ts = full.Ts;
   return sub;
+}
+
+StateSpace select_outputs(const StateSpace& sys, const std::vector<std::string>& outputs) {
+  if (outputs.empty()) return sys;
+  StateSpace out = sys;
+  out.C.resize(static_cast<Eigen::Index>(outputs.size()), sys.num_states());
+  out.D.resize(out.C.rows(), sys.num_inputs());
+  for (size_t k = 0; k < outputs.size(); ++k) {
+    const int row = index_of(sys.outputs, outputs[k], "an output", sys.outputs);
+    out.C.row(static_cast<Eigen::Index>(k)) = sys.C.row(row);
+    out.D.row(static_cast<Eigen::Index>(k)) = sys.D.row(row);
+  }
+  out.outputs = outputs;
+  return out;
 }
 
 Coupling neglected_coupling(const StateSpace& full, const StateSpace& sub, double w_min,

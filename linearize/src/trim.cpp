@@ -119,9 +119,17 @@ class TrimProblem {
   template <typename T>
   void residuals(const T* p, T* r) const {
     std::vector<T> x(static_cast<size_t>(model_.num_states())),
-        u(static_cast<size_t>(model_.num_inputs())), xdot(static_cast<size_t>(model_.num_states()));
+        u(static_cast<size_t>(model_.num_inputs()));
     state_and_input(p, x.data(), u.data());
-    model_.derivative<T>(x.data(), u.data(), op_.environment, xdot.data());
+    conditions_at(x.data(), u.data(), unknown_angle(p, 0), unknown_angle(p, 1), r);
+  }
+
+  // The conditions at a state and input, in the order of conditions(). phi and theta are read
+  // only by quaternion vehicles (for their Euler rates).
+  template <typename T>
+  void conditions_at(const T* x, const T* u, const T& phi, const T& theta, T* r) const {
+    std::vector<T> xdot(static_cast<size_t>(model_.num_states()));
+    model_.derivative<T>(x, u, op_.environment, xdot.data());
     const modeling::Vehicle& v = model_.vehicle();
     int k = 0;
     for (int d : v.dofs) r[k++] = xdot[static_cast<size_t>(model_.velocity_index(d))];
@@ -131,7 +139,6 @@ class TrimProblem {
         return xdot[static_cast<size_t>(model_.state_index(names[axis]))];
       }
       // Euler rates from body rates: Theta_dot = T(Theta) omega.
-      const T phi = unknown_angle(p, 0), theta = unknown_angle(p, 1);
       Eigen::Matrix<T, 3, 1> w;
       for (int a = 0; a < 3; ++a)
         w[a] = x[static_cast<size_t>(model_.velocity_index(modeling::kRoll + a))];
@@ -141,7 +148,7 @@ class TrimProblem {
     if (v.models(modeling::kPitch)) r[k++] = euler_rate(1);
     if (v.models(modeling::kYaw)) r[k++] = euler_rate(2) - T(op_.turn_rate);
     // Speed through the water.
-    const Eigen::Matrix<T, 3, 3> R = attitude_of(x.data());
+    const Eigen::Matrix<T, 3, 3> R = attitude_of(x);
     Eigen::Matrix<T, 3, 1> v_r;
     for (int a = 0; a < 3; ++a) {
       const int idx = model_.velocity_index(a);
@@ -454,7 +461,24 @@ TrimResult trim(const Model& model, const OperatingPoint& op, const TrimOptions&
                 : pr.num_unknowns() < pr.num_conditions() ? "ceres (least squares, over-determined)"
                                                           : "ceres (square)";
   if (!(best.residual_norm <= options.tolerance)) throw NumericalError(describe_failure(pr, best));
+  best.point = op;
   return best;
+}
+
+Eigen::VectorXd trim_residuals(const Model& model, const OperatingPoint& op,
+                               const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+  if (x.size() != model.num_states() || u.size() != model.num_inputs())
+    throw InputError("trim residuals: the point has " + std::to_string(x.size()) + " states and " +
+                     std::to_string(u.size()) + " inputs; the model has " +
+                     std::to_string(model.num_states()) + " and " +
+                     std::to_string(model.num_inputs()));
+  const TrimProblem pr(model, op);
+  Eigen::Vector3d euler = Eigen::Vector3d::Zero();
+  if (model.uses_quaternion())
+    euler = modeling::euler_from_quaternion(x.segment<4>(model.state_index("e0")));
+  Eigen::VectorXd r(pr.num_conditions());
+  pr.conditions_at(x.data(), u.data(), euler[0], euler[1], r.data());
+  return r;
 }
 
 }  // namespace keelson::linearize

@@ -32,10 +32,47 @@ class DesignCli : public keelson::testing::ScratchDirTest {};
 using keelson::testing::read_run_csv;
 using keelson::testing::RunCsv;
 
+// Cells of one Markdown table row: split at every '|' not escaped as '\|' (GitHub-flavoured
+// Markdown tables), without the empty pieces before the first and after the last pipe.
+size_t markdown_cells(const std::string& row) {
+  size_t pipes = 0;
+  for (size_t i = 0; i < row.size(); ++i)
+    if (row[i] == '|' && (i == 0 || row[i - 1] != '\\')) ++pipes;
+  return pipes - 1;
+}
+
+// Every table in a Markdown text: a header, a delimiter row of as many cells, and rows of as
+// many cells (a pipe inside a cell, as in "max |e|", breaks this unless escaped).
+void expect_valid_markdown_tables(const std::string& text) {
+  std::istringstream in(text);
+  std::vector<std::string> table;
+  auto check = [&] {
+    if (table.empty()) return;
+    ASSERT_GE(table.size(), 2u) << table[0];
+    EXPECT_EQ(table[1].find_first_not_of("|-: "), std::string::npos) << table[1];
+    for (const std::string& row : table)
+      EXPECT_EQ(markdown_cells(row), markdown_cells(table[0])) << table[0] << "\n" << row;
+    table.clear();
+  };
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line[0] == '|')
+      table.push_back(line);
+    else
+      check();
+  }
+  check();
+}
+
 TEST_F(DesignCli, DefaultStudyIsStableAndItsTableIsRecomputedFromTheRuns) {
   const fs::path out = dir_ / "out";
   const CliResult r = run_cli("design --out " + out.string() + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  {
+    std::ifstream table(out / "table.md");
+    std::stringstream text;
+    text << table.rdbuf();
+    expect_valid_markdown_tables(text.str());
+  }
   const json summary = json::parse(r.out);
   for (const char* f : {"spec.yaml", "trim.json", "linear/depth.json", "table.md", "summary.json",
                         "controllers/lqr-depth.json", "controllers/mpc-heading.json"})

@@ -91,6 +91,25 @@ TEST(ModelingCli, TrimAndLinearize) {
   for (const auto& p : k["closed_loop_poles"]) EXPECT_LT(p[0].get<double>(), 0.0);
 }
 
+// --outputs is honoured with a subsystem (it was ignored), and a subsystem of any names: the
+// steering model's psi row is the third row of the steering subsystem's identity C.
+TEST(ModelingCli, LinearizeSelectsOutputsOfAnySubsystem) {
+  const nlohmann::json all = run_json("linearize remus100 --speed 1.5 --subsystem steering");
+  const nlohmann::json psi =
+      run_json("linearize remus100 --speed 1.5 --subsystem steering --outputs psi");
+  EXPECT_EQ(psi["state_space"]["outputs"], nlohmann::json({"psi"}));
+  EXPECT_EQ(psi["state_space"]["C"], nlohmann::json({{0.0, 0.0, 1.0}}));
+  EXPECT_EQ(psi["state_space"]["A"], all["state_space"]["A"]);
+  const nlohmann::json custom =
+      run_json("linearize remus100 --speed 1.5 --states v,r,psi --inputs delta_r --outputs r,psi");
+  EXPECT_EQ(custom["state_space"]["A"], all["state_space"]["A"]);
+  EXPECT_EQ(custom["state_space"]["C"], nlohmann::json({{0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}}));
+  const CliResult unknown =
+      run_cli("linearize remus100 --speed 1.5 --subsystem steering --outputs theta");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.err.find("'theta' is not an output"), std::string::npos) << unknown.err;
+}
+
 TEST(ModelingCli, ExitCodesAndMessages) {
   const CliResult unknown = run_cli("show nautilus");
   EXPECT_EQ(unknown.exit_code, 2);

@@ -185,12 +185,45 @@ TEST(Linearize, SteeringAndDivingMatchHandDerivedMatrices) {
   EXPECT_LT(c.relative_error, 1.0);
 }
 
+// The operating point is one object: a trim solved in a current is linearised in that current.
+// REMUS 100 at 1.5 m/s through the water in a 0.5 m/s head current moves at 1.0 m/s over ground;
+// its hydrodynamics see 1.5 m/s. Oracle: central differences of the model in the same current.
+TEST(Linearize, UsesTheCurrentTheTrimWasSolvedIn) {
+  const Model model = modeling::load_model("remus100");
+  OperatingPoint op;
+  op.speed = 1.5;
+  op.environment.current_n = Eigen::Vector3d(-0.5, 0.0, 0.0);  // heading north, current to south
+  const TrimResult t = trim(model, op);
+  EXPECT_NEAR(t.x[model.state_index("u")], 1.0, 1e-3);
+  const StateSpace lin = linearize(model, t);
+  const Eigen::MatrixXd J =
+      keelson::testing::central_difference_jacobian(model, t.x, t.u, op.environment);
+  const int n = model.num_states();
+  EXPECT_TRUE(lin.A.isApprox(J.leftCols(n), 1e-6)) << lin.A << "\n\n" << J.leftCols(n);
+  EXPECT_TRUE(lin.B.isApprox(J.rightCols(model.num_inputs()), 1e-6));
+  // Surge damping is that of the water speed: A(u,u) as in still water at 1.5 m/s, not 1.0 m/s.
+  OperatingPoint still;
+  still.speed = 1.5;
+  const StateSpace lin_still = linearize(model, trim(model, still));
+  const int iu = model.state_index("u");
+  EXPECT_NEAR(lin.A(iu, iu), lin_still.A(iu, iu), 1e-6 * std::fabs(lin_still.A(iu, iu)));
+  still.speed = 1.0;
+  const StateSpace lin_slow = linearize(model, trim(model, still));
+  EXPECT_GT(std::fabs(lin.A(iu, iu) - lin_slow.A(iu, iu)), 0.05);
+  // The same (x, u) without the current is no equilibrium (the drag is that of 1.0 m/s): the
+  // residual is evaluated again, not read from the stored number.
+  TrimResult moved = t;
+  moved.point.environment = {};
+  EXPECT_THROW(linearize(model, moved), InputError);
+}
+
 TEST(Linearize, RefusesANonEquilibrium) {
   const Model model = modeling::load_model("remus100");
   OperatingPoint op;
   op.speed = 1.5;
   TrimResult t = trim(model, op);
-  t.residual_norm = 1e-2;
+  EXPECT_LT(trim_residuals(model, op, t.x, t.u).norm(), 1e-9);
+  t.x[model.state_index("u")] += 0.01;  // a stored residual_norm is not consulted
   EXPECT_THROW(linearize(model, t), InputError);
   const Taylor tay = taylor(model, t.x, t.u);
   EXPECT_LT(tay.f0.norm(), 2.0);  // the Taylor model carries the offset instead

@@ -24,7 +24,8 @@ inline double central_difference_step(const Eigen::VectorXd& u, int k, int num_s
 // d xdot / d(x, u) by central differences: n x (n + m), states first, then inputs.
 inline Eigen::MatrixXd central_difference_jacobian(const modeling::Model& model,
                                                    const Eigen::VectorXd& x,
-                                                   const Eigen::VectorXd& u) {
+                                                   const Eigen::VectorXd& u,
+                                                   const modeling::Environment& env = {}) {
   const int n = model.num_states(), m = model.num_inputs();
   Eigen::MatrixXd J(n, n + m);
   for (int k = 0; k < n + m; ++k) {
@@ -37,7 +38,7 @@ inline Eigen::MatrixXd central_difference_jacobian(const modeling::Model& model,
       up[k - n] += h;
       um[k - n] -= h;
     }
-    J.col(k) = (model.derivative(xp, up) - model.derivative(xm, um)) / (2 * h);
+    J.col(k) = (model.derivative(xp, up, env) - model.derivative(xm, um, env)) / (2 * h);
   }
   return J;
 }

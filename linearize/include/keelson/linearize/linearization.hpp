@@ -29,8 +29,10 @@ struct Jacobians {
 Jacobians jacobians(const modeling::Model& model, const Eigen::VectorXd& x,
                     const Eigen::VectorXd& u, const modeling::Environment& env = {});
 
-// Linear model about a trim; outputs are the named states (all states if empty). Throws
-// InputError if the trim residual exceeds `max_residual`, or an output is not a state.
+// Linear model about a trim, in the trim's environment (trim.point: current, wind, steady
+// loads); outputs are the named states (all states if empty). Throws InputError if the trim
+// conditions, evaluated again at (trim.x, trim.u), exceed `max_residual`, or an output is not a
+// state.
 StateSpace linearize(const modeling::Model& model, const TrimResult& trim,
                      const std::vector<std::string>& outputs = {}, double max_residual = 1e-6);
 
@@ -48,6 +50,10 @@ std::vector<std::string> subsystem_names();
 StateSpace subsystem(const StateSpace& full, const std::string& name);
 StateSpace subsystem(const StateSpace& full, const std::vector<std::string>& states,
                      const std::vector<std::string>& inputs);
+
+// The same model with only the named outputs (rows of C and D), in the order given; all of them
+// if `outputs` is empty. Throws InputError naming an unknown output and the known ones.
+StateSpace select_outputs(const StateSpace& sys, const std::vector<std::string>& outputs);
 
 // What the split neglects, as a number: the peak over frequency of the relative error
 // sigma_max(G_full,sub(jw) - G_sub(jw)) / sigma_max(G_sub(jw)) on a log grid over [w_min, w_max],

@@ -5,7 +5,7 @@
 //
 //   const Model model = load_model("remus100");
 //   OperatingPoint op;  op.speed = 1.5;  op.depth = 10;
-//   const TrimResult t = trim(model, op);   // t.x, t.u, t.residual_norm, t.active_limits
+//   const TrimResult t = trim(model, op);   // t.x, t.u, t.residual_norm, t.active_limits, t.point
 //
 // Unknowns: the body velocities, roll and pitch, the free inputs (within their limits), actuator
 // and motor states. Conditions: nu_dot = 0, phi_dot = theta_dot = 0, psi_dot = turn_rate,
@@ -55,9 +55,18 @@ struct TrimResult {
   std::vector<std::string> active_limits;  // e.g. "n at upper limit 2500 rpm"
   std::string method;                      // "ceres (square)", "ipopt (minimum effort)", ...
   int unknowns = 0, conditions = 0;
+  // The operating point this trim solves, its environment (current, wind, steady loads)
+  // included: a linearisation about the trim is taken in the same environment.
+  OperatingPoint point;
 };
 
 TrimResult trim(const modeling::Model& model, const OperatingPoint& op,
                 const TrimOptions& options = {});
+
+// The trim conditions of `op` evaluated at any state x and input u, in the order of
+// TrimResult::condition_names: zero (to rounding) exactly where (x, u) is the equilibrium `op`
+// asks for. What `linearize` checks, instead of trusting a stored residual.
+Eigen::VectorXd trim_residuals(const modeling::Model& model, const OperatingPoint& op,
+                               const Eigen::VectorXd& x, const Eigen::VectorXd& u);
 
 }  // namespace keelson::linearize
