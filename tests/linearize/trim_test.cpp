@@ -187,7 +187,9 @@ TEST(Linearize, SteeringAndDivingMatchHandDerivedMatrices) {
 
 // The operating point is one object: a trim solved in a current is linearised in that current.
 // REMUS 100 at 1.5 m/s through the water in a 0.5 m/s head current moves at 1.0 m/s over ground;
-// its hydrodynamics see 1.5 m/s. Oracle: central differences of the model in the same current.
+// its hydrodynamics see 1.5 m/s. Oracle: the complex-step derivative of the model in the same
+// current (central differences are off by c h at the trim's v = 0, where the cross-flow terms
+// c v|v| have no second derivative; the test above perturbs the state for them).
 TEST(Linearize, UsesTheCurrentTheTrimWasSolvedIn) {
   const Model model = modeling::load_model("remus100");
   OperatingPoint op;
@@ -196,11 +198,14 @@ TEST(Linearize, UsesTheCurrentTheTrimWasSolvedIn) {
   const TrimResult t = trim(model, op);
   EXPECT_NEAR(t.x[model.state_index("u")], 1.0, 1e-3);
   const StateSpace lin = linearize(model, t);
-  const Eigen::MatrixXd J =
-      keelson::testing::central_difference_jacobian(model, t.x, t.u, op.environment);
+  const Eigen::MatrixXd cs =
+      keelson::testing::complex_step_jacobian(model, t.x, t.u, op.environment);
   const int n = model.num_states();
-  EXPECT_TRUE(lin.A.isApprox(J.leftCols(n), 1e-6)) << lin.A << "\n\n" << J.leftCols(n);
-  EXPECT_TRUE(lin.B.isApprox(J.rightCols(model.num_inputs()), 1e-6));
+  Eigen::MatrixXd ad(n, n + model.num_inputs());
+  ad << lin.A, lin.B;
+  for (int k = 0; k < ad.cols(); ++k)
+    for (int i = 0; i < n; ++i)
+      EXPECT_NEAR(ad(i, k), cs(i, k), 1e-12 * std::max(1.0, std::fabs(cs(i, k)))) << i << "," << k;
   // Surge damping is that of the water speed: A(u,u) as in still water at 1.5 m/s, not 1.0 m/s.
   OperatingPoint still;
   still.speed = 1.5;

@@ -201,7 +201,7 @@ TEST(Model, JetComplexStepAndCentralDifferencesAgreeOnRemus) {
     for (int i = 0; i < n; ++i) xj[i] = Jet(x[i], i);
     for (int j = 0; j < nu; ++j) uj[j] = Jet(u[j], n + j);
     m.derivative<Jet>(xj.data(), uj.data(), fj.data());
-    const Eigen::MatrixXd cs = testing::complex_step_jacobian(m, x, u, 1e-20);
+    const Eigen::MatrixXd cs = testing::complex_step_jacobian(m, x, u, {}, 1e-20);
     const Eigen::MatrixXd fd = testing::central_difference_jacobian(m, x, u);
     for (int k = 0; k < n + nu; ++k)
       for (int i = 0; i < n; ++i) {

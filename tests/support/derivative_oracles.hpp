@@ -24,8 +24,7 @@ inline double central_difference_step(const Eigen::VectorXd& u, int k, int num_s
 // d xdot / d(x, u) by central differences: n x (n + m), states first, then inputs.
 inline Eigen::MatrixXd central_difference_jacobian(const modeling::Model& model,
                                                    const Eigen::VectorXd& x,
-                                                   const Eigen::VectorXd& u,
-                                                   const modeling::Environment& env = {}) {
+                                                   const Eigen::VectorXd& u) {
   const int n = model.num_states(), m = model.num_inputs();
   Eigen::MatrixXd J(n, n + m);
   for (int k = 0; k < n + m; ++k) {
@@ -38,7 +37,7 @@ inline Eigen::MatrixXd central_difference_jacobian(const modeling::Model& model,
       up[k - n] += h;
       um[k - n] -= h;
     }
-    J.col(k) = (model.derivative(xp, up, env) - model.derivative(xm, um, env)) / (2 * h);
+    J.col(k) = (model.derivative(xp, up) - model.derivative(xm, um)) / (2 * h);
   }
   return J;
 }
@@ -46,7 +45,9 @@ inline Eigen::MatrixXd central_difference_jacobian(const modeling::Model& model,
 // d xdot / d(x, u) by the complex step Im f(v + i h e_k) / h (Squire & Trapp, SIAM Review 40,
 // 1998): no subtractive cancellation, so exact to rounding for any tiny h. Same layout as above.
 inline Eigen::MatrixXd complex_step_jacobian(const modeling::Model& model, const Eigen::VectorXd& x,
-                                             const Eigen::VectorXd& u, double h = 1e-30) {
+                                             const Eigen::VectorXd& u,
+                                             const modeling::Environment& env = {},
+                                             double h = 1e-30) {
   const int n = model.num_states(), m = model.num_inputs();
   Eigen::MatrixXd J(n, n + m);
   std::vector<std::complex<double>> f(static_cast<size_t>(n));
@@ -54,7 +55,7 @@ inline Eigen::MatrixXd complex_step_jacobian(const modeling::Model& model, const
     std::vector<std::complex<double>> xc(x.data(), x.data() + n), uc(u.data(), u.data() + m);
     (k < n ? xc[static_cast<size_t>(k)] : uc[static_cast<size_t>(k - n)]) +=
         std::complex<double>(0.0, h);
-    model.derivative<std::complex<double>>(xc.data(), uc.data(), f.data());
+    model.derivative<std::complex<double>>(xc.data(), uc.data(), env, f.data());
     for (int i = 0; i < n; ++i) J(i, k) = f[static_cast<size_t>(i)].imag() / h;
   }
   return J;
