@@ -86,9 +86,9 @@ function(keelson_module name dir)
   target_link_libraries(${name} PUBLIC ${ARGN} PRIVATE keelson_warnings)
 endfunction()
 
-add_library(keelson_common INTERFACE)
-target_include_directories(keelson_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common/include)
-target_link_libraries(keelson_common INTERFACE Eigen3::Eigen nlohmann_json::nlohmann_json)
+keelson_module(keelson_common common Eigen3::Eigen nlohmann_json::nlohmann_json)
+# The version in output-folder markers (common/src/output_folder.cpp).
+target_compile_definitions(keelson_common PRIVATE KEELSON_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(modeling)
 keelson_module(keelson_linearize linearize keelson_modeling Ceres::ceres PkgConfig::IPOPT)

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "keelson/common/error.hpp"
+#include "keelson/common/file_identity.hpp"
 
 namespace keelson {
 
@@ -26,6 +27,7 @@ inline nlohmann::json parse_json_text(const std::string& text, const std::string
 inline nlohmann::json read_json_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open the file (does it exist?)");
+  note_input_file(path);
   std::stringstream text;
   text << in.rdbuf();
   return parse_json_text(text.str(), path);

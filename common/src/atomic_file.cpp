@@ -1,0 +1,231 @@
+#include "keelson/common/atomic_file.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <streambuf>
+#include <system_error>
+
+#include "keelson/common/error.hpp"
+#include "keelson/common/file_identity.hpp"
+#include "posix_io.hpp"
+
+namespace keelson {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A stream buffer over a file descriptor that remembers the first failed write (errno), so that
+// a full disk is reported at commit() instead of lost in an unchecked ofstream.
+class FdBuffer : public std::streambuf {
+ public:
+  void attach(int fd) {
+    fd_ = fd;
+    setp(buffer_, buffer_ + sizeof buffer_);
+  }
+  int error() const { return error_; }
+
+ protected:
+  int_type overflow(int_type c) override {
+    if (drain() != 0) return traits_type::eof();
+    if (!traits_type::eq_int_type(c, traits_type::eof())) {
+      *pptr() = traits_type::to_char_type(c);
+      pbump(1);
+    }
+    return traits_type::not_eof(c);
+  }
+  int sync() override { return drain() == 0 ? 0 : -1; }
+
+ private:
+  int drain() {
+    if (error_ == 0 && pptr() != pbase())
+      error_ = detail::write_all(fd_, {pbase(), static_cast<size_t>(pptr() - pbase())});
+    setp(buffer_, buffer_ + sizeof buffer_);
+    return error_;
+  }
+  char buffer_[1 << 16];
+  int fd_ = -1;
+  int error_ = 0;
+};
+
+[[noreturn]] void refuse(const fs::path& path, const std::string& why) {
+  throw InputError("refusing to write '" + path.string() + "': " + why);
+}
+
+}  // namespace
+
+struct AtomicFile::State {
+  fs::path path;     // as given (for messages)
+  fs::path target;   // the regular file replaced: path, or the file a link points to
+  fs::path tmp;      // the temporary beside target; empty when writing through
+  fs::path created;  // outermost folder created for target; empty: none
+  unsigned mode = 0;
+  int fd = -1;
+  bool through = false, owns_fd = true, finished = false, committed = false;
+  FdBuffer buffer;
+  std::ostream out{nullptr};
+
+  // The folders this file created, innermost first, each only if still empty (another output of
+  // the same command may have been committed into one of them).
+  void remove_created_folders() {
+    if (created.empty()) return;
+    std::error_code ec;
+    for (auto p = target.parent_path(); !ec; p = p.parent_path()) {
+      fs::remove(p, ec);  // fails, and stops, on a folder that is not empty
+      if (p == created || p == p.parent_path()) break;
+    }
+  }
+
+  void create_folders() {
+    if (!target.has_parent_path()) return;
+    // The outermost folder that does not exist yet: it goes again if nothing is committed.
+    for (auto p = target.parent_path(); !p.empty() && !fs::exists(p); p = p.parent_path()) {
+      created = p;
+      if (p == p.parent_path()) break;
+    }
+    std::error_code ec;
+    fs::create_directories(target.parent_path(), ec);
+    if (ec)
+      throw InputError("cannot create folder '" + target.parent_path().string() +
+                       "': " + ec.message());
+  }
+
+  void open_temporary() {
+    std::string base = ".";  // appended, not "." + ...: GCC 12's -Wrestrict false positive
+    base.append(target.filename().string()).append(".keelson-tmp-XXXXXX");
+    std::string name = (target.parent_path() / base).string();
+    fd = ::mkostemp(name.data(), O_CLOEXEC);
+    if (fd < 0) {
+      const int err = errno;
+      remove_created_folders();
+      detail::throw_io_error("write", path, err);
+    }
+    tmp = name;
+    if (::fchmod(fd, static_cast<mode_t>(mode != 0 ? mode : detail::new_file_mode())) != 0)
+      detail::throw_io_error("write", path, errno);
+  }
+
+  void open_through() {
+    through = true;
+    fd = ::open(path.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) detail::throw_io_error("open", path, errno);
+  }
+
+  // Decides what `path` is (see the header) and opens the temporary or the file written through.
+  void open() {
+    if (path == "-") {
+      std::cout.flush();
+      std::fflush(stdout);
+      through = true;
+      owns_fd = false;
+      fd = STDOUT_FILENO;
+      return;
+    }
+    struct stat st {};
+    if (::lstat(path.c_str(), &st) == 0) {
+      if (S_ISLNK(st.st_mode)) {
+        if (::stat(path.c_str(), &st) != 0)
+          refuse(path, "a symbolic link to nothing (keelson does not create files through links)");
+        if (S_ISREG(st.st_mode)) target = fs::canonical(path);
+      }
+      if (S_ISDIR(st.st_mode)) refuse(path, "it is a folder");
+      if (S_ISBLK(st.st_mode) || S_ISSOCK(st.st_mode))
+        refuse(path, "a block device or socket (keelson writes files, character devices, FIFOs)");
+      if (!S_ISREG(st.st_mode)) return open_through();
+      if (const auto input = noted_input(path))
+        refuse(path, "it is an input of this command ('" + *input + "')");
+      mode = static_cast<unsigned>(st.st_mode & 07777);
+    } else if (errno != ENOENT) {
+      detail::throw_io_error("write", path, errno);
+    }
+    if (target.empty()) target = path;
+    create_folders();
+    open_temporary();
+  }
+};
+
+AtomicFile::AtomicFile(fs::path path) : s_(std::make_unique<State>()) {
+  s_->path = std::move(path);
+  try {
+    s_->open();
+  } catch (...) {
+    if (s_->fd >= 0 && s_->owns_fd) ::close(s_->fd);
+    if (!s_->tmp.empty()) ::unlink(s_->tmp.c_str());
+    s_->remove_created_folders();
+    throw;
+  }
+  s_->buffer.attach(s_->fd);
+  s_->out.rdbuf(&s_->buffer);
+}
+
+AtomicFile::~AtomicFile() {
+  if (s_->committed) return;
+  if (s_->fd >= 0 && s_->owns_fd && !s_->finished) ::close(s_->fd);
+  if (!s_->tmp.empty()) ::unlink(s_->tmp.c_str());
+  s_->remove_created_folders();
+}
+
+std::ostream& AtomicFile::stream() {
+  return s_->out;
+}
+
+void AtomicFile::finish() {
+  State& s = *s_;
+  if (s.finished) return;
+  s.out.flush();
+  int err = s.buffer.error();
+  if (err == 0 && !s.out) err = EIO;
+  if (err == 0 && !s.through && ::fsync(s.fd) != 0) err = errno;
+  s.finished = true;
+  if (s.owns_fd && ::close(s.fd) != 0 && err == 0) err = errno;
+  s.fd = -1;
+  if (err != 0) detail::throw_io_error("write", s.path, err);
+}
+
+void AtomicFile::publish() {
+  State& s = *s_;
+  if (s.through) {
+    s.committed = true;
+    return;
+  }
+  if (::rename(s.tmp.c_str(), s.target.c_str()) != 0)
+    detail::throw_io_error("write", s.path, errno);
+  s.committed = true;
+  const int err = detail::sync_folder(s.target.parent_path());
+  if (err != 0) detail::throw_io_error("sync the folder of", s.path, err);
+}
+
+void AtomicFile::commit() {
+  finish();
+  publish();
+}
+
+void write_file_atomically(const fs::path& path, const std::string& content) {
+  AtomicFile file(path);
+  file.stream() << content;
+  file.commit();
+}
+
+void write_files_atomically(const std::vector<std::pair<fs::path, std::string>>& files) {
+  std::vector<std::unique_ptr<AtomicFile>> open;
+  try {
+    for (const auto& [path, content] : files) {
+      open.push_back(std::make_unique<AtomicFile>(path));
+      open.back()->stream() << content;
+    }
+    for (auto& f : open) f->finish();
+  } catch (...) {
+    // Last first: a folder the first file created is empty again only once the others are gone.
+    while (!open.empty()) open.pop_back();
+    throw;
+  }
+  for (auto& f : open) f->publish();
+}
+
+}  // namespace keelson
