@@ -172,6 +172,12 @@ void clean_leftovers(const fs::path& dir, std::vector<std::string>& notes) {
     const std::string n = e.path().filename().string();
     if (n.rfind(sibling_prefix(dir, kStage), 0) == 0 || n.rfind(sibling_prefix(dir, kOld), 0) == 0)
       found.push_back(e.path());
+    // keelson 0.1.0 staged in DIR.tmp-<pid>, without a marker: nothing proves it is keelson's.
+    const std::string legacy = dir.filename().string() + ".tmp-";
+    if (n.size() > legacy.size() && n.rfind(legacy, 0) == 0 &&
+        n.find_first_not_of("0123456789", legacy.size()) == std::string::npos)
+      notes.push_back("left '" + e.path().string() +
+                      "': perhaps the temporary of a killed older keelson; remove it if so");
   }
   std::sort(found.begin(), found.end());
   for (const fs::path& p : found) {

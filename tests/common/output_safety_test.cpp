@@ -372,6 +372,13 @@ TEST_F(OutputSafetyTest, AKilledRunsLeftoversAreRecognisedRemovedOrRestored) {
   EXPECT_NE(restored.at(0).find("restored"), std::string::npos);
   EXPECT_EQ(without_marker(snapshot(out)), kRunA);
   EXPECT_FALSE(fs::exists(dir_ / ".out.keelson-old-Q1w2E3"));
+  // keelson 0.1.0's staging folder (DIR.tmp-<pid>) has no marker: reported, never removed.
+  fs::create_directories(dir_ / "out.tmp-4242");
+  put(dir_ / "out.tmp-4242" / "summary.json", "{}");
+  const auto legacy = keelson::publish_output_folder(out, kRunB);
+  ASSERT_EQ(legacy.size(), 2u);  // and the stage with a file of the user's, still there
+  EXPECT_NE((legacy[0] + legacy[1]).find("out.tmp-4242': perhaps"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir_ / "out.tmp-4242" / "summary.json"));
 }
 
 // Property: whatever sequence of runs and full-disk failures, the folder is always exactly the
