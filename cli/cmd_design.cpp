@@ -48,6 +48,8 @@
 #include "design_report.hpp"
 #include "keelson/common/atomic_file.hpp"
 #include "keelson/common/format.hpp"
+#include "keelson/common/output_folder.hpp"
+#include "keelson/common/path_name.hpp"
 #include "keelson/export/export.hpp"
 #include "keelson/linearize/linearization.hpp"
 #include "keelson/linearize/lti.hpp"
@@ -136,6 +138,37 @@ Eigen::VectorXd numbers(const SpecFile& s, const YAML::Node& node, const std::st
   return v;
 }
 
+// A name that becomes part of output file names ("runs/<kind>-<scenario>.csv") must be one safe
+// path component (keelson/common/path_name.hpp): a loop named "../../victim" is refused here.
+void check_file_name(const SpecFile& s, const YAML::Node& node, const std::string& field,
+                     const std::string& name) {
+  const std::string problem = keelson::path_component_problem(name);
+  if (!problem.empty()) throw s.error(node, field, problem);
+}
+
+// Names that differ only in case write one file on a case-insensitive file system (macOS,
+// Windows): refused like equal names, naming both entries.
+struct NamedEntry {
+  YAML::Node node;
+  std::string field, name;
+};
+void check_unique_names(const SpecFile& s, const std::vector<NamedEntry>& entries,
+                        const std::string& what) {
+  std::map<std::string, size_t> seen;
+  for (size_t i = 0; i < entries.size(); ++i) {
+    std::string key = entries[i].name;
+    for (char& c : key) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    const auto [it, inserted] = seen.emplace(key, i);
+    if (inserted) continue;
+    const NamedEntry& first = entries[it->second];
+    throw s.error(entries[i].node, entries[i].field,
+                  "'" + entries[i].name + "' is also the name of " + first.field + " ('" +
+                      first.name + "', line " + std::to_string(first.node.Mark().line + 1) +
+                      "): each " + what +
+                      " writes files of its own, so the names must differ (ignoring case)");
+  }
+}
+
 // A loop's own keys; each registered kind reads its settings under its name.
 DesignLoop read_loop(const SpecFile& s, const YAML::Node& node, const std::string& field,
                      const StateSpace& full) {
@@ -149,6 +182,7 @@ DesignLoop read_loop(const SpecFile& s, const YAML::Node& node, const std::strin
   l.node = node;
   l.field = field;
   l.name = s.text(node["name"], field + ".name");
+  check_file_name(s, node["name"], field + ".name", l.name);
   l.subsystem = s.text(node["subsystem"], field + ".subsystem");
   l.track = s.text(node["track"], field + ".track");
   l.plant = s.with_context(node["subsystem"], field + ".subsystem",
@@ -250,10 +284,15 @@ Study read_study(const SpecFile& s, const std::string& vehicle_override,
     throw s.error(root["loops"], "loops", "expected a list of loops");
   if (root["scenarios"]) st.scenarios = s.names(root["scenarios"], "scenarios");
   if (st.scenarios.empty()) throw s.error(root["scenarios"], "scenarios", "expected a list");
-  for (const auto& name : st.scenarios) {
-    const fs::path p(name);
-    st.labels.push_back(p.has_extension() ? p.stem().string() : name);
+  std::vector<NamedEntry> labels;
+  for (size_t i = 0; i < st.scenarios.size(); ++i) {
+    const fs::path p(st.scenarios[i]);
+    st.labels.push_back(p.has_extension() ? p.stem().string() : st.scenarios[i]);
+    const std::string field = "scenarios[" + std::to_string(i) + "]";
+    check_file_name(s, root["scenarios"][i], field, st.labels.back());
+    labels.push_back({root["scenarios"][i], field, st.labels.back()});
   }
+  check_unique_names(s, labels, "scenario");
   st.sea = read_waves(s, root["waves"], st.seed);
   if (root["current"]) {
     st.current = numbers(s, root["current"], "current", 3);
@@ -262,42 +301,17 @@ Study read_study(const SpecFile& s, const std::string& vehicle_override,
   return st;
 }
 
+// The files of DIR, published together by keelson::publish_output_folder (output_folder.hpp:
+// DIR is replaced only when keelson's marker proves it wrote all of it).
 struct Outputs {
   std::map<std::string, std::string> files;  // relative path -> content
-  void add(const std::string& path, const std::string& content) { files[path] = content; }
-};
-
-// DIR is replaced as a whole, so it must be absent, empty, or an earlier output of this command
-// (it has a summary.json): `--out .` or `--out $HOME` is refused, never emptied.
-void check_out_dir(const fs::path& dir) {
-  if (!fs::exists(dir)) return;
-  if (fs::is_directory(dir) && (fs::is_empty(dir) || fs::exists(dir / "summary.json"))) return;
-  throw InputError("--out " + dir.string() +
-                   ": exists and is not an earlier keelson design output (no summary.json); "
-                   "choose a new folder");
-}
-
-// Writes every file into DIR.tmp, then replaces DIR: a failed run leaves the old DIR untouched.
-void write_outputs(const Outputs& out, const fs::path& dir) {
-  const fs::path tmp = dir.string() + ".tmp-" + std::to_string(::getpid());
-  fs::remove_all(tmp);
-  try {
-    for (const auto& [rel, content] : out.files) {
-      fs::create_directories((tmp / rel).parent_path());
-      std::ofstream f(tmp / rel, std::ios::binary);
-      f << content;
-      if (!f) throw InputError("cannot write " + (tmp / rel).string());
-    }
-    fs::remove_all(dir);
-    fs::rename(tmp, dir);
-  } catch (const fs::filesystem_error& e) {
-    fs::remove_all(tmp);
-    throw InputError("--out " + dir.string() + ": " + e.what());
-  } catch (...) {
-    fs::remove_all(tmp);
-    throw;
+  // Two outputs on one path would silently keep one: the names checked at reading make that
+  // impossible, this keeps it so.
+  void add(const std::string& path, const std::string& content) {
+    if (!files.emplace(path, content).second)
+      throw InputError("two outputs of this design would both be written to '" + path + "'");
   }
-}
+};
 
 // The trajectory at the controller samples only (what the metrics are computed on).
 keelson::modeling::Trajectory at_samples(const keelson::modeling::Trajectory& tr, double Ts,
@@ -554,28 +568,39 @@ std::string design_report(const Study& st, const std::string& title, const std::
 
 void run(const std::string& spec_arg, const std::string& out_dir, const std::string& vehicle,
          bool as_json) {
-  check_out_dir(out_dir);  // before any work, so a bad folder costs nothing
+  keelson::check_output_folder(out_dir);  // before any work, so a bad folder costs nothing
   const bool progress = ::isatty(2) && !as_json;
   auto say = [&](const std::string& m) {
     if (progress) std::cerr << "keelson design: " << m << "\n";
   };
-  // The spec used is part of the outputs; the default is written out so it can be copied.
-  const fs::path staging =
-      fs::temp_directory_path() / ("keelson-design-" + std::to_string(::getpid()));
+  // The spec used is part of the outputs; the default is read from a file of its own in a fresh
+  // folder (mkdtemp: never a name another user could plant a link on).
   std::string spec_path = spec_arg, spec_text;
+  std::string staging = (fs::temp_directory_path() / "keelson-design-XXXXXX").string();
   if (spec_arg.empty()) {
-    fs::create_directories(staging);
-    spec_path = (staging / "spec.yaml").string();
-    keelson::write_file_atomically(spec_path, kDefaultSpec);
+    if (::mkdtemp(staging.data()) == nullptr)
+      throw InputError("cannot create a temporary folder in " + fs::temp_directory_path().string());
+    spec_path = (fs::path(staging) / "spec.yaml").string();
   }
-  const SpecFile spec(spec_path);
-  {
+  const std::unique_ptr<const SpecFile> spec_file = [&] {
+    struct Cleanup {  // the default spec's file and folder go whatever happens
+      const std::string &dir, &file;
+      bool active;
+      ~Cleanup() {
+        if (!active) return;
+        ::unlink(file.c_str());
+        ::rmdir(dir.c_str());
+      }
+    } cleanup{staging, spec_path, spec_arg.empty()};
+    if (spec_arg.empty()) keelson::write_file_atomically(spec_path, kDefaultSpec);
+    auto s = std::make_unique<const SpecFile>(spec_path);
     std::ifstream in(spec_path);
     std::stringstream ss;
     ss << in.rdbuf();
     spec_text = ss.str();
-  }
-  if (spec_arg.empty()) fs::remove_all(staging);
+    return s;
+  }();
+  const SpecFile& spec = *spec_file;
 
   std::unique_ptr<keelson::modeling::Model> owned;
   Study st = read_study(spec, vehicle, owned);
@@ -593,8 +618,13 @@ void run(const std::string& spec_arg, const std::string& out_dir, const std::str
   const keelson::linearize::TrimResult trim = keelson::linearize::trim(*model, st.op);
   const StateSpace full = keelson::linearize::linearize(*model, trim);
   const YAML::Node loops = spec.root()["loops"];
-  for (size_t i = 0; i < loops.size(); ++i)
-    st.loops.push_back(read_loop(spec, loops[i], "loops[" + std::to_string(i) + "]", full));
+  std::vector<NamedEntry> loop_names;
+  for (size_t i = 0; i < loops.size(); ++i) {
+    const std::string field = "loops[" + std::to_string(i) + "]";
+    st.loops.push_back(read_loop(spec, loops[i], field, full));
+    loop_names.push_back({loops[i]["name"], field + ".name", st.loops.back().name});
+  }
+  check_unique_names(spec, loop_names, "loop");
   lap("trim and linearise");
 
   Outputs out;
@@ -768,7 +798,8 @@ void run(const std::string& spec_arg, const std::string& out_dir, const std::str
                         {"missing", st.missing}};
   out.add("table.md", report);
   out.add("summary.json", summary.dump(2) + "\n");
-  write_outputs(out, out_dir);
+  for (const std::string& note : keelson::publish_output_folder(out_dir, out.files))
+    std::cerr << "keelson design: " << note << "\n";
   keelson::cli::print_result(summary, report + "\nwritten to " + out_dir + "/\n", as_json);
 }
 

@@ -1,6 +1,9 @@
 // The keelson command: dispatches to the registered subcommands and maps failures to exit codes
 // (DESIGN.md: 0 success, 2 bad input, 1 numerical failure; the reason on stderr).
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <iostream>
 
 #include "commands.hpp"
@@ -103,14 +106,34 @@ int run(int argc, char** argv) {
 }  // namespace
 }  // namespace keelson::cli
 
+namespace {
+
+// A result that did not reach standard output (`> /dev/full`, a full disk, an NFS error at
+// close) is a failure like a file that could not be written: exit 2 (the first code stands if
+// the command had failed already). A standard output closed from the start (`>&-`) with nothing
+// written to it is no failure.
+int checked_stdout(int code) {
+  errno = 0;
+  std::cout.flush();
+  int err = 0;
+  if (!std::cout || std::fflush(stdout) != 0 || std::ferror(stdout)) err = errno != 0 ? errno : EIO;
+  if (std::fclose(stdout) != 0 && err == 0 && errno != EBADF) err = errno;
+  if (err == 0) return code;
+  std::cerr << "keelson: error: cannot write standard output: " << std::strerror(err) << "\n";
+  return code == keelson::kExitSuccess ? keelson::kExitBadInput : code;
+}
+
+}  // namespace
+
 // Building the command table can throw too (e.g. std::bad_alloc): no exception leaves main.
 int main(int argc, char** argv) {
+  int code = keelson::kExitNumerical;
   try {
-    return keelson::cli::run(argc, argv);
+    code = keelson::cli::run(argc, argv);
   } catch (const std::exception& e) {
     std::cerr << "keelson: internal error: " << e.what() << "\n";
   } catch (...) {
     std::cerr << "keelson: internal error\n";
   }
-  return keelson::kExitNumerical;
+  return checked_stdout(code);
 }

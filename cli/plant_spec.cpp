@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "keelson/common/file_identity.hpp"
 #include "keelson/linearize/linearization.hpp"
 #include "keelson/linearize/lti_json.hpp"
 #include "keelson/modeling/model.hpp"
@@ -53,6 +54,7 @@ void check_document(const YAML::Node& node, const std::string& path) {
 SpecFile::SpecFile(const std::string& path) : path_(path) {
   try {
     root_ = YAML::LoadFile(path);
+    keelson::note_input_file(path);
   } catch (const YAML::BadFile&) {
     throw SpecError(path + ": cannot read the file");
   } catch (const YAML::Exception& e) {

@@ -54,6 +54,16 @@ class FdBuffer : public std::streambuf {
   int error_ = 0;
 };
 
+// Whether `st` is the file standard output or standard error writes to (`--out /dev/stdout >
+// file`, `--out file > file`): written through, a rename would cut the stream off from it.
+bool is_standard_stream(const struct stat& st) {
+  for (int fd : {STDOUT_FILENO, STDERR_FILENO}) {
+    struct stat s {};
+    if (::fstat(fd, &s) == 0 && s.st_dev == st.st_dev && s.st_ino == st.st_ino) return true;
+  }
+  return false;
+}
+
 [[noreturn]] void refuse(const fs::path& path, const std::string& why) {
   throw InputError("refusing to write '" + path.string() + "': " + why);
 }
@@ -137,7 +147,7 @@ struct AtomicFile::State {
       if (S_ISDIR(st.st_mode)) refuse(path, "it is a folder");
       if (S_ISBLK(st.st_mode) || S_ISSOCK(st.st_mode))
         refuse(path, "a block device or socket (keelson writes files, character devices, FIFOs)");
-      if (!S_ISREG(st.st_mode)) return open_through();
+      if (!S_ISREG(st.st_mode) || is_standard_stream(st)) return open_through();
       if (const auto input = noted_input(path))
         refuse(path, "it is an input of this command ('" + *input + "')");
       mode = static_cast<unsigned>(st.st_mode & 07777);

@@ -241,19 +241,19 @@ fs::path make_sibling(const fs::path& dir, const char* kind) {
 }
 
 // Writes the marker (first, so that a killed run's stage is recognisable), the folders, the
-// files, and syncs them all.
-void fill_stage(const fs::path& stage, const Listing& l,
+// files, and syncs them all. Messages name the file as it will be in `dir`.
+void fill_stage(const fs::path& stage, const fs::path& dir, const Listing& l,
                 const std::map<std::string, std::string>& files) {
   detail::create_file_exclusively(stage / kOutputMarker, marker_text(l, files),
-                                  detail::new_file_mode());
+                                  detail::new_file_mode(), dir / kOutputMarker);
   for (const auto& f : l.folders)  // sorted: a parent before its children
-    if (::mkdir((stage / f).c_str(), 0777) != 0) detail::throw_io_error("create", stage / f, errno);
+    if (::mkdir((stage / f).c_str(), 0777) != 0) detail::throw_io_error("create", dir / f, errno);
   for (const auto& [rel, content] : files)
-    detail::create_file_exclusively(stage / rel, content, detail::new_file_mode());
+    detail::create_file_exclusively(stage / rel, content, detail::new_file_mode(), dir / rel);
   for (const auto& f : l.folders)
     if (const int err = detail::sync_folder(stage / f))
-      detail::throw_io_error("sync", stage / f, err);
-  if (const int err = detail::sync_folder(stage)) detail::throw_io_error("sync", stage, err);
+      detail::throw_io_error("sync", dir / f, err);
+  if (const int err = detail::sync_folder(stage)) detail::throw_io_error("sync", dir, err);
 }
 
 // Puts the complete `stage` in place of the existing folder `dir`; the old content ends at the
@@ -321,7 +321,7 @@ std::vector<std::string> publish_output_folder(const fs::path& given,
   check_output_folder(dir);
   const fs::path stage = make_sibling(dir, kStage);
   try {
-    fill_stage(stage, l, files);
+    fill_stage(stage, dir, l, files);
   } catch (...) {
     std::vector<std::string> ignored;
     remove_listed(stage, l, ignored);

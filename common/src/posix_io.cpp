@@ -40,14 +40,14 @@ int sync_folder(const std::filesystem::path& folder) {
 }
 
 void create_file_exclusively(const std::filesystem::path& path, std::string_view content,
-                             unsigned mode) {
+                             unsigned mode, const std::filesystem::path& shown) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC,
                         static_cast<mode_t>(mode));
-  if (fd < 0) throw_io_error("create", path, errno);
+  if (fd < 0) throw_io_error("create", shown, errno);
   int err = write_all(fd, content);
   if (err == 0 && ::fsync(fd) != 0) err = errno;
   if (::close(fd) != 0 && err == 0) err = errno;
-  if (err != 0) throw_io_error("write", path, err);
+  if (err != 0) throw_io_error("write", shown, err);
 }
 
 namespace {

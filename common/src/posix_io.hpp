@@ -21,9 +21,9 @@ int write_all(int fd, std::string_view data);
 int sync_folder(const std::filesystem::path& folder);
 
 // A new file `path` with `content`: O_CREAT | O_EXCL | O_NOFOLLOW (never a planted file or
-// link), written, fsynced and closed, each checked. Throws InputError.
+// link), written, fsynced and closed, each checked. Throws InputError naming `shown`.
 void create_file_exclusively(const std::filesystem::path& path, std::string_view content,
-                             unsigned mode);
+                             unsigned mode, const std::filesystem::path& shown);
 
 // The permissions a new file gets from this process's umask (0666 & ~umask).
 unsigned new_file_mode();

@@ -11,6 +11,7 @@
 #include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/common/json_file.hpp"
+#include "keelson/common/path_name.hpp"
 #include "keelson/linearize/lti_json.hpp"
 
 namespace keelson::exporting {
@@ -310,7 +311,12 @@ ExportResult export_controller_file(const std::string& path, const ExportOptions
 }
 
 void write_export(const ExportResult& result, const std::filesystem::path& dir) {
-  for (const auto& f : result.files) write_file_atomically(dir / f.name, f.content);
+  std::vector<std::pair<std::filesystem::path, std::string>> files;
+  for (const auto& f : result.files) {
+    check_path_component(f.name, "export file name");
+    files.emplace_back(dir / f.name, f.content);
+  }
+  write_files_atomically(files);  // all or none: a header never without its self-test
 }
 
 }  // namespace keelson::exporting

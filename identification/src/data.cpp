@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "keelson/common/error.hpp"
+#include "keelson/common/file_identity.hpp"
 #include "keelson/common/format.hpp"
 
 namespace keelson::identification {
@@ -245,6 +246,7 @@ Table parse_table(const std::string& text, const DataDescription& d, const std::
 Table read_table(const std::string& path, const DataDescription& description) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot read data file '" + path + "'");
+  note_input_file(path);
   std::ostringstream text;
   text << in.rdbuf();
   return parse_table(text.str(), description, path);

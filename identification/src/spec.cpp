@@ -11,6 +11,7 @@
 
 #include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
+#include "keelson/common/file_identity.hpp"
 #include "keelson/identification/captive.hpp"
 #include "keelson/identification/data.hpp"
 #include "keelson/identification/nomoto.hpp"
@@ -33,8 +34,9 @@ struct Reader {
   [[noreturn]] void fail(const YAML::Node& node, const std::string& field,
                          const std::string& message) const {
     const int line = node.IsDefined() ? node.Mark().line + 1 : 0;
-    throw InputError(file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + field +
-                     ": " + message);
+    std::string where = file;  // appended: ":" + ... trips GCC 12's -Wrestrict false positive
+    if (line > 0) where.append(":").append(std::to_string(line));
+    throw InputError(where + ": " + field + ": " + message);
   }
   // A mapping key under `field`: YAML allows a list or a mapping as a key ("? [a]"), no spec
   // field does.
@@ -330,6 +332,7 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
   YAML::Node root;
   try {
     root = YAML::LoadFile(spec_path);
+    note_input_file(spec_path);
   } catch (const YAML::BadFile&) {
     throw InputError("cannot read spec file '" + spec_path + "'");
   } catch (const YAML::Exception& e) {

@@ -12,6 +12,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "keelson/common/error.hpp"
+#include "keelson/common/file_identity.hpp"
 #include "keelson/common/format.hpp"
 #include "keelson/modeling/expression.hpp"
 #include "keelson/modeling/rigid_body.hpp"
@@ -626,6 +627,7 @@ Vehicle load_vehicle(const std::string& name_or_path) {
   if (!in) {
     builtin_vehicle_text(name_or_path);  // throws the message listing the built-ins
   }
+  note_input_file(name_or_path);
   std::stringstream buffer;
   buffer << in.rdbuf();
   return parse_vehicle(buffer.str(), name_or_path);

@@ -15,6 +15,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "keelson/common/error.hpp"
+#include "keelson/common/file_identity.hpp"
 
 namespace keelson::modeling::detail {
 
@@ -108,6 +109,7 @@ inline SourceText read_builtin_or_file(const std::map<std::string, std::string>&
     throw InputError("'" + name_or_path + "' is neither a built-in " + kind + " (" +
                      joined_names(builtins) + ") nor a readable file");
   }
+  note_input_file(name_or_path);
   std::stringstream buffer;
   buffer << in.rdbuf();
   return {buffer.str(), name_or_path};

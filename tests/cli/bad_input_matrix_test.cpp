@@ -639,7 +639,7 @@ TEST_F(BadInputMatrix, DesignSpecs) {
        {{"d.yaml", design_spec("1.5")}, {"precious/thesis.tex", "years of work"}},
        "design @/d.yaml --out @/precious",
        2,
-       {"is not an earlier keelson design output"}},
+       {"keelson replaces only folders it wrote itself"}},
   });
 }
 
@@ -714,6 +714,83 @@ TEST_F(BadInputMatrix, SimulationAndTuning) {
        "tune-pid @/s.yaml --out @/k.json",
        2,
        {"s.yaml: line 5: loops[0].Kq: unknown key 'Kq'"}},
+  });
+}
+
+// issue #20, outsafe: output safety. Names from specs never become paths unchecked, an output
+// folder is replaced only when keelson's marker proves it wrote all of it, and no output
+// overwrites an input of the same command.
+TEST_F(BadInputMatrix, OutputSafety) {
+  const std::string loops_two =
+      "operating_point: {speed: 1.5}\nloops:\n  - {name: depth, subsystem: diving, track: z}\n"
+      "  - {name: Depth, subsystem: steering, track: psi}\nscenarios: [descent]\n";
+  const std::string csv = trial_csv();
+  expect_refused({
+      {"design_summary_json_is_no_proof",
+       {{"d.yaml", design_spec("1.5")},
+        {"out/summary.json", "{}"},
+        {"out/thesis.tex", "years of work"}},
+       "design @/d.yaml --out @/out",
+       2,
+       {"output folder '", "out': not empty and has no marker"}},
+      {"design_loop_name_escapes",
+       {{"d.yaml", with_line(design_spec("1.5"), 3,
+                             "  - {name: ../../../victim, subsystem: diving, track: z}")},
+        {"victim.json", "precious"}},
+       "design @/d.yaml --out @/out",
+       2,
+       {"d.yaml: line 3: loops[0].name: '../../../victim' cannot be a file name: contains a "
+        "path separator"}},
+      {"design_loop_name_nul",
+       {{"d.yaml",
+         with_line(design_spec("1.5"), 3, "  - {name: \"a\\0b\", subsystem: diving, track: z}")}},
+       "design @/d.yaml --out @/out",
+       2,
+       {"loops[0].name: 'a\\x00b' cannot be a file name: contains a NUL byte"}},
+      {"design_loop_name_dot_dot",
+       {{"d.yaml",
+         with_line(design_spec("1.5"), 3, "  - {name: .., subsystem: diving, track: z}")}},
+       "design @/d.yaml --out @/out",
+       2,
+       {"loops[0].name: '..' cannot be a file name"}},
+      {"design_scenario_label_escapes",
+       {{"d.yaml", with_line(design_spec("1.5"), 4, "scenarios: [../../victim]")}},
+       "design @/d.yaml --out @/out",
+       2,
+       {"d.yaml: line 4: scenarios[0]: '../../victim' cannot be a file name"}},
+      {"design_loops_same_name",
+       {{"d.yaml", loops_two}},
+       "design @/d.yaml --out @/out",
+       2,
+       {"d.yaml: line 4: loops[1].name: 'Depth' is also the name of loops[0].name ('depth', line "
+        "3)"}},
+      {"design_scenarios_same_base_name",
+       {{"d.yaml",
+         with_line(design_spec("1.5"), 4, "scenarios: [a/descent.yaml, b/descent.yaml]")}},
+       "design @/d.yaml --out @/out",
+       2,
+       {"scenarios[1]: 'descent' is also the name of scenarios[0]"}},
+      {"design_out_is_a_file",
+       {{"d.yaml", design_spec("1.5")}, {"out", "a file of the user's"}},
+       "design @/d.yaml --out @/out",
+       2,
+       {"exists and is not a folder"}},
+      {"identify_output_is_its_data",
+       trial(csv, with_line(captive_spec("Yvv, Yuv, Yur"), 4, "output: data.csv")),
+       "identify @/spec.yaml",
+       2,
+       {"refusing to write '", "data.csv': it is an input of this command"}},
+      {"identify_output_is_its_spec",
+       trial(csv, with_line(captive_spec("Yvv, Yuv, Yur"), 4, "output: ./spec.yaml")),
+       "identify @/spec.yaml",
+       2,
+       {"spec.yaml': it is an input of this command"}},
+      // The same file under another name (a link would be the same): compared by identity.
+      {"trim_out_is_its_vehicle",
+       {{"v.yaml", slurp(std::string(KEELSON_SOURCE_DIR) + "/modeling/vehicles/remus100.yaml")}},
+       "trim @/v.yaml --speed 1.5 --out @/../trim_out_is_its_vehicle/./v.yaml",
+       2,
+       {"v.yaml': it is an input of this command"}},
   });
 }
 

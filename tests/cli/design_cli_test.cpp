@@ -156,7 +156,7 @@ TEST_F(DesignCli, BadSpecsNameLineAndFieldAndWriteNothing) {
   std::ofstream(dir_ / "precious" / "thesis.tex") << "years of work";
   const CliResult keep = run_cli("design --out " + (dir_ / "precious").string());
   EXPECT_EQ(keep.exit_code, 2);
-  EXPECT_NE(keep.err.find("is not an earlier keelson design output"), std::string::npos)
+  EXPECT_NE(keep.err.find("keelson replaces only folders it wrote itself"), std::string::npos)
       << keep.err;
   EXPECT_TRUE(fs::exists(dir_ / "precious" / "thesis.tex"));
   refused("typo.yaml", base + "sampletime: 0.1\n", "line 5");

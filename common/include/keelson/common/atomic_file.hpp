@@ -9,8 +9,9 @@
 //   was; the temporary ".NAME.keelson-tmp-XXXXXX" is removed unless the process was killed.
 // - a symbolic link to a regular file: the file it points to is replaced as above, the link
 //   stays. A link to nothing is refused (keelson does not create files through links).
-// - "-", a character device or a FIFO (/dev/null, /dev/stdout, a pipe): written through, never
-//   renamed over; a failed write is still an error. A folder, block device or socket: refused.
+// - "-", a character device or a FIFO (/dev/null, /dev/stdout, a pipe), or the file standard
+//   output or error goes to: written through, never renamed over; a failed write is still an
+//   error. A folder, block device or socket: refused.
 // - a file this process read as an input (file_identity.hpp): refused.
 // Refusals and failures are InputError naming the path (exit 2).
 #pragma once

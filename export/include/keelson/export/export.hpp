@@ -76,8 +76,9 @@ ExportResult export_controller(const nlohmann::json& j, const std::string& conte
                                const ExportOptions& options);
 ExportResult export_controller_file(const std::string& path, const ExportOptions& options);
 
-// Writes every file into `dir` (created if missing), each atomically: a failure leaves no
-// partial file behind.
+// Writes every file into `dir` (created if missing), all or none (write_files_atomically: every
+// file written and synced before the first is renamed into place), so a full disk never leaves a
+// header without its self-test.
 void write_export(const ExportResult& result, const std::filesystem::path& dir);
 
 // The steps of export_controller, for tests: the controller the code is generated from, and the
