@@ -178,7 +178,7 @@ std::optional<keelson::waves::PiersonMoskowitzFilter> read_waves(const SpecFile&
   set("d", f.d);
   if (!(f.significant_height > 0.0))
     throw s.error(node["significant_height"], "waves.significant_height", "must be positive");
-  if (node["seed"]) seed = static_cast<std::uint64_t>(s.integer(node["seed"], "waves.seed"));
+  if (node["seed"]) seed = static_cast<std::uint64_t>(s.integer(node["seed"], "waves.seed", 0));
   return f;
 }
 
@@ -209,7 +209,7 @@ Study read_study(const SpecFile& s, const std::string& vehicle_override,
   const YAML::Node& root = s.root();
   s.check_keys(root,
                {"vehicle", "operating_point", "sample_time", "dt", "controllers", "loops",
-                "scenarios", "waves", "current", "export"},
+                "scenarios", "waves", "current", "export", "limits"},
                "");
   Study st;
   if (root["vehicle"]) {
@@ -224,12 +224,17 @@ Study read_study(const SpecFile& s, const std::string& vehicle_override,
   const YAML::Node op = root["operating_point"];
   if (!op || !op["speed"]) throw s.error(op, "operating_point.speed", "missing");
   s.check_keys(op, {"speed", "depth"}, "operating_point");
-  st.op.speed = s.number(op["speed"], "operating_point.speed");
+  st.op.speed =
+      s.number(op["speed"], "operating_point.speed", keelson::modeling::Range::positive());
   if (op["depth"]) st.op.depth = s.number(op["depth"], "operating_point.depth");
   if (root["sample_time"]) st.Ts = s.number(root["sample_time"], "sample_time");
   if (root["dt"]) st.dt = s.number(root["dt"], "dt");
   if (!(st.Ts > 0.0) || !(st.dt > 0.0))
     throw s.error(root["sample_time"], "sample_time", "sample_time and dt must be positive");
+  if (st.dt > st.Ts)
+    throw s.error(
+        root["dt"], "dt",
+        "the integration step must not exceed sample_time (" + format_double(st.Ts) + " s)");
   const auto& registered = keelson::cli::design_kinds();
   // Without `controllers:`, the two kinds that need no tuning of their own: LQR and MPC.
   const std::vector<std::string> kinds = root["controllers"]
@@ -250,9 +255,18 @@ Study read_study(const SpecFile& s, const std::string& vehicle_override,
     throw s.error(root["loops"], "loops", "expected a list of loops");
   if (root["scenarios"]) st.scenarios = s.names(root["scenarios"], "scenarios");
   if (st.scenarios.empty()) throw s.error(root["scenarios"], "scenarios", "expected a list");
+  const double max_steps = keelson::cli::read_limits(s).steps;
   for (const auto& name : st.scenarios) {
     const fs::path p(name);
     st.labels.push_back(p.has_extension() ? p.stem().string() : name);
+    // Every controller runs each scenario at dt and keeps each step's state: refused before any
+    // design work if that is beyond the limit.
+    const double duration = s.with_context(root["scenarios"], "scenarios", [&] {
+      const fs::path file = s.resolve(name);
+      return keelson::guidance::load_scenario(fs::exists(file) ? file.string() : name).duration;
+    });
+    keelson::cli::check_resource(s, root["dt"] ? root["dt"] : root, "dt", duration / st.dt,
+                                 max_steps, "steps", "integration steps for scenario " + name);
   }
   st.sea = read_waves(s, root["waves"], st.seed);
   if (root["current"]) {

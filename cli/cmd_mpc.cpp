@@ -91,16 +91,23 @@ std::vector<int> integers(const SpecFile& spec, const YAML::Node& node, const st
 
 syn::MpcSpec parse_spec(const SpecFile& spec) {
   const YAML::Node& root = spec.root();
-  spec.check_keys(root,
-                  {"plant", "Ts", "horizon", "control_horizon", "move_blocks", "weights", "bounds",
-                   "soft_penalty", "terminal", "disturbance", "form", "max_iterations", "evaluate"},
-                  "");
+  spec.check_keys(
+      root,
+      {"plant", "Ts", "horizon", "control_horizon", "move_blocks", "weights", "bounds",
+       "soft_penalty", "terminal", "disturbance", "form", "max_iterations", "evaluate", "limits"},
+      "");
   constexpr double inf = std::numeric_limits<double>::infinity();
   syn::MpcSpec s;
   s.plant = load_plant(spec);
-  if (root["horizon"]) s.horizon = spec.integer(root["horizon"], "horizon");
+  if (root["horizon"]) s.horizon = spec.integer(root["horizon"], "horizon", 1);
   if (root["control_horizon"])
-    s.control_horizon = spec.integer(root["control_horizon"], "control_horizon");
+    s.control_horizon = spec.integer(root["control_horizon"], "control_horizon", 1, s.horizon);
+  const double Nc = s.control_horizon > 0 ? s.control_horizon : s.horizon;
+  keelson::cli::check_resource(
+      spec, root["horizon"] ? root["horizon"] : root, "horizon",
+      keelson::cli::mpc_memory_mb(s.plant.num_states(), s.plant.num_inputs(), s.plant.num_outputs(),
+                                  s.horizon, Nc),
+      keelson::cli::read_limits(spec).memory_mb, "memory_mb", "MB for the prediction matrices");
   if (root["move_blocks"]) s.move_blocks = integers(spec, root["move_blocks"], "move_blocks");
   if (const YAML::Node w = root["weights"]) {
     spec.check_keys(w, {"output", "input", "input_rate"}, "weights");
@@ -138,7 +145,7 @@ syn::MpcSpec parse_spec(const SpecFile& spec) {
                           {{"condensed", syn::QpForm::Condensed}, {"sparse", syn::QpForm::Sparse}},
                           syn::QpForm::Condensed);
   if (root["max_iterations"])
-    s.max_iterations = spec.integer(root["max_iterations"], "max_iterations");
+    s.max_iterations = spec.integer(root["max_iterations"], "max_iterations", 1);
   return s;
 }
 
@@ -154,8 +161,9 @@ json evaluate(const SpecFile& spec, syn::MpcController& mpc, const YAML::Node& n
         std::to_string(x.size()) + " values for " + std::to_string(p.num_states()) + " states");
   Eigen::VectorXd r = vector_of(spec, node["reference"], "evaluate.reference", 0.0);
   if (r.size() == 0) r = Eigen::VectorXd::Zero(p.num_outputs());
-  const int steps = node["steps"] ? spec.integer(node["steps"], "evaluate.steps") : 100;
-  if (steps < 1) throw spec.error(node["steps"], "evaluate.steps", "must be >= 1");
+  const int steps = node["steps"] ? spec.integer(node["steps"], "evaluate.steps", 1) : 100;
+  keelson::cli::check_resource(spec, node["steps"], "evaluate.steps", steps,
+                               keelson::cli::read_limits(spec).steps, "steps", "closed-loop steps");
   Eigen::VectorXd u = Eigen::VectorXd::Zero(p.num_inputs());
   double sq_error = 0.0, effort = 0.0, violation = 0.0;
   int max_iterations = 0, not_optimal = 0;

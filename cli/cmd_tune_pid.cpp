@@ -149,6 +149,24 @@ syn::PidStructure structure_of(const SpecFile& spec, const YAML::Node& n, const 
   throw spec.error(n, f, "'" + s + "' is not PI or PID");
 }
 
+// Tuning budgets: one evaluation simulates the loop for `samples` steps; 10^6 of them is hours
+// (docs/tune-pid.md, "Limits").
+constexpr int kMaxEvaluations = 1'000'000;
+
+// The valid range of a tuning setting given in a spec. An omitted setting takes its default
+// (pid.hpp); one that is given must be meaningful, never a silent "<= 0: the default".
+keelson::modeling::Range tuning_range(const std::string& key) {
+  using keelson::modeling::Range;
+  // (A bound on M_S or M_T below 1 is positive but infeasible: the tuner says so, exit 1.)
+  if (key == "load_weight" || key == "setpoint_weight" || key == "max_overshoot")
+    return Range::non_negative();
+  if (key == "Tf" || key == "t_final" || key == "decay_margin" || key == "max_control_effort" ||
+      key == "decoupler_bound" || key == "max_peak_sensitivity" ||
+      key == "max_peak_complementary_sensitivity" || key == "min_gain_margin")
+    return Range::positive();
+  return Range::any();
+}
+
 // The cascade keys of loop i: `inner` (the inner measured output), its structure, M_S bound and
 // reference limit; the other settings apply to both loops.
 void read_cascade(const SpecFile& spec, const YAML::Node& n, size_t i, Loop& l) {
@@ -167,7 +185,8 @@ void read_cascade(const SpecFile& spec, const YAML::Node& n, size_t i, Loop& l) 
         structure_of(spec, n["inner_structure"], field_of(i, "inner_structure"));
   if (n["inner_max_peak_sensitivity"])
     l.inner_options.max_peak_sensitivity =
-        spec.number(n["inner_max_peak_sensitivity"], field_of(i, "inner_max_peak_sensitivity"));
+        spec.number(n["inner_max_peak_sensitivity"], field_of(i, "inner_max_peak_sensitivity"),
+                    tuning_range("max_peak_sensitivity"));
   if (n["inner_limit"]) {
     l.inner_limit = spec.number(n["inner_limit"], field_of(i, "inner_limit"));
     if (!(l.inner_limit > 0.0))
@@ -224,10 +243,12 @@ Loop read_loop(const SpecFile& spec, const YAML::Node& n, const YAML::Node& defa
     throw spec.error(n["actuator"], field_of(i, "actuator"),
                      "the plant's input is '" + l.actuator + "'");
   auto num = [&](const char* key, double& target) {
-    if (n[key]) target = spec.number(n[key], field_of(i, key));
+    if (n[key]) target = spec.number(n[key], field_of(i, key), tuning_range(key));
   };
   auto count = [&](const char* key, int& target) {
-    if (n[key]) target = spec.integer(n[key], field_of(i, key));
+    // 0 global evaluations skips the global stage; a local stage needs at least one.
+    const int least = std::string(key) == "global_evaluations" ? 0 : 1;
+    if (n[key]) target = spec.integer(n[key], field_of(i, key), least, kMaxEvaluations);
   };
   if (n["structure"])
     l.options.structure = structure_of(spec, n["structure"], field_of(i, "structure"));
@@ -291,10 +312,11 @@ Loop read_mimo_loop(const SpecFile& spec, const YAML::Node& n, const keelson::cl
   if (std::find(inputs.begin(), inputs.end(), l.actuator) == inputs.end())
     throw spec.error(n["actuator"], field_of(i, "actuator"),
                      "the plant has no input '" + l.actuator + "'");
-  if (n["Tf"]) l.options.Tf = spec.number(n["Tf"], field_of(i, "Tf"));
+  if (n["Tf"]) l.options.Tf = spec.number(n["Tf"], field_of(i, "Tf"), tuning_range("Tf"));
   if (n["step"]) l.step = spec.number(n["step"], field_of(i, "step"));
   if (n["max_overshoot"])
-    l.max_overshoot = spec.number(n["max_overshoot"], field_of(i, "max_overshoot"));
+    l.max_overshoot = spec.number(n["max_overshoot"], field_of(i, "max_overshoot"),
+                                  tuning_range("max_overshoot"));
   if (l.step == 0.0) throw spec.error(n["step"], field_of(i, "step"), "must be nonzero");
   if (n["weight"]) {
     l.weight = spec.number(n["weight"], field_of(i, "weight"));
@@ -384,7 +406,7 @@ Mimo read_mimo(const SpecFile& spec, const YAML::Node& n, const std::vector<Loop
   }
   syn::MultiloopPidOptions& o = m.options;
   auto num = [&](const char* key, double& target) {
-    if (n[key]) target = spec.number(n[key], std::string("mimo.") + key);
+    if (n[key]) target = spec.number(n[key], std::string("mimo.") + key, tuning_range(key));
   };
   if (n["structure"]) o.structure = structure_of(spec, n["structure"], "mimo.structure");
   if (n["objective"]) {
@@ -403,11 +425,9 @@ Mimo read_mimo(const SpecFile& spec, const YAML::Node& n, const std::vector<Loop
   num("t_final", o.t_final);
   num("decay_margin", o.decay_margin);
   num("decoupler_bound", o.decoupler_bound);
-  if (n["local_evaluations"]) {
-    o.local_evaluations = spec.integer(n["local_evaluations"], "mimo.local_evaluations");
-    if (o.local_evaluations < 1)
-      throw spec.error(n["local_evaluations"], "mimo.local_evaluations", "must be >= 1");
-  }
+  if (n["local_evaluations"])
+    o.local_evaluations =
+        spec.integer(n["local_evaluations"], "mimo.local_evaluations", 1, kMaxEvaluations);
   if (n["seed"]) o.seed = static_cast<unsigned>(spec.integer(n["seed"], "mimo.seed"));
   o.tune_decoupler = m.kind == DecouplerKind::joint;
   std::vector<std::string> measurements, actuators;

@@ -69,7 +69,10 @@ DesignedPart design_mpc(const DesignLoop& l, const DesignContext& c) {
   spec.plant.C = G.C.row(l.track_index);
   spec.plant.D = Eigen::MatrixXd::Zero(1, m);
   spec.plant.outputs = {l.track};
-  spec.horizon = node["horizon"] ? c.spec.integer(node["horizon"], field + ".horizon") : 20;
+  spec.horizon = node["horizon"] ? c.spec.integer(node["horizon"], field + ".horizon", 1) : 20;
+  check_resource(c.spec, node["horizon"], field + ".horizon",
+                 mpc_memory_mb(n, m, 1, spec.horizon, spec.horizon), read_limits(c.spec).memory_mb,
+                 "memory_mb", "MB for the prediction matrices");
   spec.output_weight = Eigen::VectorXd::Constant(1, number("output_weight", 1.0));
   spec.input_weight = Eigen::VectorXd::Constant(m, number("input_weight", 1.0));
   spec.input_rate_weight = Eigen::VectorXd::Constant(m, number("input_rate_weight", 0.0));

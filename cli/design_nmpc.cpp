@@ -95,10 +95,14 @@ DesignedPart design_nmpc(const DesignLoop& l, const DesignContext& c) {
     throw c.spec.error(
         node["sample_time"], field + ".sample_time",
         "must be a positive multiple of the study's sample_time " + std::to_string(c.Ts) + " s");
-  spec.horizon = node["horizon"] ? c.spec.integer(node["horizon"], field + ".horizon") : 12;
+  spec.horizon = node["horizon"] ? c.spec.integer(node["horizon"], field + ".horizon", 1) : 12;
+  // The NLP has N (n + m) unknowns; its dense KKT system is the square of that, in doubles.
+  const double unknowns = spec.horizon * static_cast<double>(n + m);
+  check_resource(c.spec, node["horizon"], field + ".horizon",
+                 8.0 * unknowns * unknowns / (1024.0 * 1024.0), read_limits(c.spec).memory_mb,
+                 "memory_mb", "MB for the optimisation problem");
   const int iterations =
-      node["iterations"] ? c.spec.integer(node["iterations"], field + ".iterations") : 3;
-  if (iterations < 0) throw c.spec.error(node["iterations"], field + ".iterations", "must be >= 0");
+      node["iterations"] ? c.spec.integer(node["iterations"], field + ".iterations", 0, 1000) : 3;
   spec.real_time_iteration = iterations > 0;
   spec.rti_iterations = iterations;
   const double terminal =

@@ -168,7 +168,12 @@ Settings read_settings(const DesignLoop& l, const DesignContext& c) {
 
   syn::PidTuningOptions& o = s.options;
   auto number = [&](const char* key, double& target) {
-    if (node[key]) target = c.spec.number(node[key], field + "." + key);
+    // A bound that is given is a bound (> 0), never the "<= 0: none" of the library.
+    if (node[key])
+      target =
+          c.spec.number(node[key], field + "." + key,
+                        std::string(key) == "min_phase_margin" ? modeling::Range::non_negative()
+                                                               : modeling::Range::positive());
   };
   s.default_peak = !node["max_peak_sensitivity"];
   number("max_peak_sensitivity", o.max_peak_sensitivity);
@@ -180,9 +185,8 @@ Settings read_settings(const DesignLoop& l, const DesignContext& c) {
                        "must be in [0, 180) deg");
   o.min_phase_margin = pm_deg * M_PI / 180.0;
   if (node["evaluations"]) {
-    o.global_evaluations = c.spec.integer(node["evaluations"], field + ".evaluations");
-    if (o.global_evaluations < 0)
-      throw c.spec.error(node["evaluations"], field + ".evaluations", "must be >= 0");
+    o.global_evaluations =
+        c.spec.integer(node["evaluations"], field + ".evaluations", 0, 1'000'000);
   }
   return s;
 }

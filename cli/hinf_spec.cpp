@@ -29,7 +29,7 @@ bool is_specification(const YAML::Node& node, const std::set<std::string>& keys)
 const std::set<std::string> kPerformanceKeys = {"M_S", "w_BS", "A_S", "order"};
 
 int order_of(const SpecFile& spec, const YAML::Node& node, const std::string& field) {
-  return node["order"] ? spec.integer(node["order"], join(field, "order")) : 1;
+  return node["order"] ? spec.integer(node["order"], join(field, "order"), 1, 10) : 1;
 }
 
 double required(const SpecFile& spec, const YAML::Node& map, const std::string& key,
@@ -144,17 +144,22 @@ HinfSettings read_hinf_settings(const SpecFile& spec, const YAML::Node& node,
     s.selection = default_selection;
     s.selection->w_min = required(spec, sel, "w_min", sf);
     s.selection->w_max = required(spec, sel, "w_max", sf);
+    if (!(s.selection->w_min > 0.0 && s.selection->w_max > s.selection->w_min))
+      throw spec.error(sel, sf, "needs 0 < w_min < w_max [rad/s]");
   }
   if (node["reduce_order"])
-    s.reduced_order = spec.integer(node["reduce_order"], join(field, "reduce_order"));
+    s.reduced_order = spec.integer(node["reduce_order"], join(field, "reduce_order"), 1);
   if (node["pole_shift"]) {
-    s.options.plant_pole_shift = spec.number(node["pole_shift"], join(field, "pole_shift"));
+    s.options.plant_pole_shift =
+        spec.number(node["pole_shift"], join(field, "pole_shift"), modeling::Range::non_negative());
     s.pole_shift_given = true;
   }
   if (node["tolerance"])
-    s.options.relative_tolerance = spec.number(node["tolerance"], join(field, "tolerance"));
+    s.options.relative_tolerance =
+        spec.number(node["tolerance"], join(field, "tolerance"), {0.0, 1.0, true, true});
   if (node["max_iterations"])
-    s.options.max_iterations = spec.integer(node["max_iterations"], join(field, "max_iterations"));
+    s.options.max_iterations =
+        spec.integer(node["max_iterations"], join(field, "max_iterations"), 1, 1'000'000);
   return s;
 }
 

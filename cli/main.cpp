@@ -3,8 +3,11 @@
 #include <cmath>
 #include <iostream>
 
+#include <glog/logging.h>
+
 #include "commands.hpp"
 #include "keelson/common/error.hpp"
+#include "keelson/common/input_text.hpp"
 
 namespace keelson::cli {
 
@@ -69,6 +72,9 @@ namespace {
 
 // Parses the command line and runs the chosen command; every documented failure is an exit code.
 int run(int argc, char** argv) {
+  // Ceres logs through glog (warnings from line searches, bounds, non-finite residuals): keelson
+  // reports every outcome itself, in one message, so nothing below FATAL reaches stderr.
+  FLAGS_minloglevel = google::GLOG_FATAL;
   CLI::App app{"keelson: optimisation and control design for marine craft"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "keelson 0.1.0");
@@ -88,10 +94,10 @@ int run(int argc, char** argv) {
     std::cerr << "keelson: " << e.what() << "\n";
     return keelson::kExitBadInput;
   } catch (const keelson::InputError& e) {
-    std::cerr << "keelson: error: " << e.what() << "\n";
+    std::cerr << "keelson: error: " << keelson::bounded_message(e.what()) << "\n";
     return keelson::kExitBadInput;
   } catch (const keelson::NumericalError& e) {
-    std::cerr << "keelson: numerical failure: " << e.what() << "\n";
+    std::cerr << "keelson: numerical failure: " << keelson::bounded_message(e.what()) << "\n";
     return keelson::kExitNumerical;
   } catch (const std::exception& e) {
     std::cerr << "keelson: internal error: " << e.what() << "\n";

@@ -6,10 +6,14 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "keelson/common/format.hpp"
+#include "keelson/common/input_text.hpp"
+
 #include "keelson/linearize/linearization.hpp"
 #include "keelson/linearize/lti_json.hpp"
 #include "keelson/modeling/model.hpp"
 #include "keelson/modeling/vehicle.hpp"
+#include "keelson/modeling/yaml_input.hpp"
 
 namespace keelson::cli {
 
@@ -23,27 +27,17 @@ std::string join(const std::vector<std::string>& items) {
   return out;
 }
 
-// Every scalar of a spec (keys too) must be UTF-8 text, and every key a scalar: strings from the
-// spec end up in JSON (inline models, names in the results), whose serialiser throws on invalid
-// UTF-8 (nlohmann type_error 316, found by the mpc_spec and hinf_spec fuzzers). Checked once,
-// at load, with the offending node's line.
-void check_document(const YAML::Node& node, const std::string& path) {
-  auto fail = [&](const YAML::Node& at, const std::string& what) {
-    throw SpecError(path + ": line " + std::to_string(at.Mark().line + 1) + ": " + what);
-  };
-  if (node.IsScalar()) {
-    try {
-      (void)nlohmann::json(node.Scalar()).dump();
-    } catch (const nlohmann::json::type_error&) {
-      fail(node, "not valid UTF-8 text (a spec file must be UTF-8)");
-    }
-  } else if (node.IsSequence()) {
-    for (const auto& item : node) check_document(item, path);
+// Every key of a spec must be a scalar (YAML allows "? [a, b]"; no spec field is one). The text
+// itself (UTF-8, alias expansion, duplicate keys) is checked by the loader.
+void check_keys_are_names(const YAML::Node& node, const std::string& path) {
+  if (node.IsSequence()) {
+    for (const auto& item : node) check_keys_are_names(item, path);
   } else if (node.IsMap()) {
     for (const auto& kv : node) {
-      if (!kv.first.IsScalar()) fail(kv.first, "a key must be a name, not a list or mapping");
-      check_document(kv.first, path);
-      check_document(kv.second, path);
+      if (!kv.first.IsScalar())
+        throw SpecError(path + ": line " + std::to_string(kv.first.Mark().line + 1) +
+                        ": a key must be a name, not a list or mapping");
+      check_keys_are_names(kv.second, path);
     }
   }
 }
@@ -52,14 +46,14 @@ void check_document(const YAML::Node& node, const std::string& path) {
 
 SpecFile::SpecFile(const std::string& path) : path_(path) {
   try {
-    root_ = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw SpecError(path + ": cannot read the file");
-  } catch (const YAML::Exception& e) {
-    throw SpecError(path + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    root_ = modeling::load_yaml_file(path);
+  } catch (const SpecError&) {
+    throw;
+  } catch (const InputError& e) {
+    throw SpecError(e.what());
   }
   if (!root_.IsMap()) throw SpecError(path + ": expected a mapping of spec keys");
-  check_document(root_, path);
+  check_keys_are_names(root_, path);
 }
 
 std::string SpecFile::resolve(const std::string& relative) const {
@@ -72,7 +66,7 @@ std::string SpecFile::where(const YAML::Node& node, const std::string& field) co
   // A missing key (an invalid or undefined node) has no position in the file.
   if (node.IsDefined() && node.Mark().line >= 0)
     out += "line " + std::to_string(node.Mark().line + 1) + ": ";
-  if (!field.empty()) out += field + ": ";
+  if (!field.empty()) out += echo(field) + ": ";
   return out;
 }
 
@@ -88,25 +82,28 @@ void SpecFile::check_keys(const YAML::Node& map, const std::set<std::string>& al
     const std::string key = kv.first.as<std::string>();
     if (!allowed.count(key))
       throw error(kv.first, field.empty() ? key : field + "." + key,
-                  "unknown key '" + key + "' (allowed: " +
+                  "unknown key '" + echo(key) + "' (allowed: " +
                       join(std::vector<std::string>(allowed.begin(), allowed.end())) + ")");
   }
 }
 
-double SpecFile::number(const YAML::Node& node, const std::string& field) const {
+double SpecFile::number(const YAML::Node& node, const std::string& field,
+                        const modeling::Range& range) const {
   if (!node.IsScalar()) throw error(node, field, "expected a number");
-  const std::string value = node.Scalar();
-  char* end = nullptr;
-  const double v = std::strtod(value.c_str(), &end);
-  if (value.empty() || *end != '\0' || !std::isfinite(v))
-    throw error(node, field, "'" + value + "' is not a finite number");
-  return v;
+  const std::optional<double> v = modeling::scalar_number(node);
+  if (!v) throw error(node, field, "'" + echo(node.Scalar()) + "' is not a finite number");
+  if (const auto bad = modeling::range_violation(*v, range)) throw error(node, field, *bad);
+  return *v;
 }
 
-int SpecFile::integer(const YAML::Node& node, const std::string& field) const {
+int SpecFile::integer(const YAML::Node& node, const std::string& field, int lo, int hi) const {
   const double v = number(node, field);
   if (v != std::floor(v) || std::abs(v) > 1e9)
-    throw error(node, field, "expected an integer, got " + node.Scalar());
+    throw error(node, field, "expected an integer, got " + echo(node.Scalar()));
+  if (v < lo || v > hi)
+    throw error(node, field,
+                "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (got " +
+                    echo(node.Scalar()) + ")");
   return static_cast<int>(v);
 }
 
@@ -122,6 +119,34 @@ std::vector<std::string> SpecFile::names(const YAML::Node& node, const std::stri
   for (size_t i = 0; i < node.size(); ++i)
     out.push_back(text(node[i], field + "[" + std::to_string(i) + "]"));
   return out;
+}
+
+ResourceLimits read_limits(const SpecFile& spec) {
+  ResourceLimits limits;
+  const YAML::Node node = spec.root()["limits"];
+  if (!node) return limits;
+  spec.check_keys(node, {"memory_mb", "steps"}, "limits");
+  if (node["memory_mb"])
+    limits.memory_mb =
+        spec.number(node["memory_mb"], "limits.memory_mb", modeling::Range::positive());
+  if (node["steps"])
+    limits.steps = spec.number(node["steps"], "limits.steps", modeling::Range::at_least(1.0));
+  return limits;
+}
+
+void check_resource(const SpecFile& spec, const YAML::Node& node, const std::string& field,
+                    double needed, double limit, const std::string& key, const std::string& what) {
+  if (needed <= limit) return;
+  throw spec.error(node, field,
+                   "needs about " + format_double(std::ceil(needed)) + " " + what +
+                       ", more than limits." + key + " = " + format_double(limit) +
+                       "; lower it, or raise limits." + key + " to allow it");
+}
+
+double mpc_memory_mb(double n, double m, double p, double N, double Nc) {
+  // (The controller builds the condensed matrices whichever QP form it solves.)
+  const double condensed = (m * Nc) * (m * Nc) + N * (n + p) * (m * Nc);
+  return 8.0 * condensed / (1024.0 * 1024.0);
 }
 
 nlohmann::json yaml_to_json(const YAML::Node& node) {

@@ -37,6 +37,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/linearize/state_space.hpp"
 #include "keelson/linearize/trim.hpp"
+#include "keelson/modeling/yaml_input.hpp"
 #include "keelson/synthesis/robustness.hpp"
 
 namespace keelson::cli {
@@ -67,9 +68,12 @@ class SpecFile {
   void check_keys(const YAML::Node& map, const std::set<std::string>& allowed,
                   const std::string& field) const;
 
-  // Typed reads with the field in the message; `node` must be defined.
-  double number(const YAML::Node& node, const std::string& field) const;
-  int integer(const YAML::Node& node, const std::string& field) const;
+  // Typed reads with the field in the message; `node` must be defined. A number outside its
+  // field's valid range (modeling/yaml_input.hpp), an integer outside [lo, hi], is refused.
+  double number(const YAML::Node& node, const std::string& field,
+                const modeling::Range& range = modeling::Range::any()) const;
+  int integer(const YAML::Node& node, const std::string& field, int lo = -1'000'000'000,
+              int hi = 1'000'000'000) const;
   std::string text(const YAML::Node& node, const std::string& field) const;
   std::vector<std::string> names(const YAML::Node& node, const std::string& field) const;
 
@@ -93,6 +97,28 @@ class SpecFile {
   std::string path_;
   YAML::Node root_;
 };
+
+// Resource limits of a spec: what a run may cost, estimated from the spec before any work, and
+// refused beyond (exit 2). Raised by the spec's own `limits:` key (docs/design-specs.md,
+// "Limits"):
+//   limits: {memory_mb: 8192, steps: 1e8}
+struct ResourceLimits {
+  double memory_mb = 2048.0;  // the largest matrix set a design may allocate (estimated)
+  double steps = 1e7;         // integration / controller steps of one run
+};
+
+// The spec's `limits:` (defaults above for an omitted key); InputError for a bad value.
+ResourceLimits read_limits(const SpecFile& spec);
+
+// SpecError "PATH: line L: FIELD: needs about X <unit> (<what>), more than limits.<key> = Y;
+// raise limits.<key> to allow it" if `needed` > `limit`.
+void check_resource(const SpecFile& spec, const YAML::Node& node, const std::string& field,
+                    double needed, double limit, const std::string& key, const std::string& what);
+
+// Estimated memory [MB] of a linear MPC with n states, m inputs, p outputs, horizon N and Nc
+// free moves: the condensed Hessian (m Nc)^2 and prediction matrices N (n + p) x m Nc, in
+// doubles (Maciejowski 2002, sec. 3.2), which the controller builds for either QP form.
+double mpc_memory_mb(double n, double m, double p, double N, double Nc);
 
 // YAML -> JSON (numbers, null, strings, sequences, maps), e.g. to hand an inline model to
 // lti::lti_from_json.

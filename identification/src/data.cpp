@@ -8,6 +8,7 @@
 
 #include "keelson/common/error.hpp"
 #include "keelson/common/format.hpp"
+#include "keelson/modeling/units.hpp"
 
 namespace keelson::identification {
 
@@ -84,36 +85,15 @@ void Table::set(const std::string& name, const Eigen::VectorXd& data) {
   values.col(values.cols() - 1) = data;
 }
 
-double unit_factor(const std::string& unit, const std::string& context) {
-  static const std::map<std::string, double> factors = {{"", 1.0},
-                                                        {"1", 1.0},
-                                                        {"-", 1.0},
-                                                        {"s", 1.0},
-                                                        {"m", 1.0},
-                                                        {"rad", 1.0},
-                                                        {"rad/s", 1.0},
-                                                        {"m/s", 1.0},
-                                                        {"N", 1.0},
-                                                        {"N m", 1.0},
-                                                        {"rps", 1.0},
-                                                        {"rpm", 1.0},
-                                                        {"deg", M_PI / 180},
-                                                        {"deg/s", M_PI / 180},
-                                                        {"knots", 1852.0 / 3600.0},
-                                                        {"kN", 1e3},
-                                                        {"kN m", 1e3},
-                                                        {"mm", 1e-3},
-                                                        {"cm", 1e-2},
-                                                        {"ms", 1e-3}};
-  const auto it = factors.find(unit);
-  if (it == factors.end()) {
-    std::string known;
-    for (const auto& [name, f] : factors)
-      if (!name.empty()) known += (known.empty() ? "" : ", ") + name;
-    throw InputError(context + ": unknown unit '" + unit + "' (known: " + known +
-                     "; rps and rpm are passed through unchanged, as the vehicle input's unit)");
-  }
-  return it->second;
+double unit_factor(const ColumnDescription& col, const std::string& context) {
+  if (col.unit.empty()) return 1.0;
+  const modeling::Unit& from = modeling::unit_named(col.unit, context);
+  if (!col.target_unit.empty())
+    return modeling::conversion_factor(from, modeling::unit_named(col.target_unit, context),
+                                       context + " (into the vehicle's " + col.target_unit + ")");
+  const modeling::Quantity* q = modeling::signal_quantity(col.signal);
+  return modeling::conversion_factor(from, modeling::si_unit(q ? *q : from.quantity),
+                                     context + " (signal " + col.signal + ")");
 }
 
 Table parse_table(const std::string& text, const DataDescription& d, const std::string& source) {
@@ -158,8 +138,7 @@ Table parse_table(const std::string& text, const DataDescription& d, const std::
   table.source = source;
   for (const auto& col : d.columns) table.names.push_back(col.signal);
   std::vector<double> factor;
-  for (const auto& col : d.columns)
-    factor.push_back(unit_factor(col.unit, source + ": " + col.signal));
+  for (const auto& col : d.columns) factor.push_back(unit_factor(col, source + ": " + col.signal));
 
   std::vector<std::vector<double>> rows;
   std::vector<int> row_line;

@@ -196,6 +196,8 @@ Estimate solve_linear_regression(const Eigen::MatrixXd& A, const Eigen::VectorXd
       problem.AddResidualBlock(new LinearRows(A.row(i), b[i]), make_loss(loss, loss_scale),
                                c.data());
     ceres::Solver::Options so;
+    so.logging_type = ceres::SILENT;  // keelson reports the outcome itself
+    so.minimizer_progress_to_stdout = false;
     so.linear_solver_type = ceres::DENSE_QR;
     so.max_num_iterations = 200;
     so.function_tolerance = 1e-14;

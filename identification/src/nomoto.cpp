@@ -94,6 +94,8 @@ Estimate fit_nomoto(const std::vector<SteeringRun>& runs, const std::vector<doub
   }
   for (int j = 1; j < size; ++j) problem.SetParameterLowerBound(p.data(), j, 1e-3);
   ceres::Solver::Options so;
+  so.logging_type = ceres::SILENT;  // keelson reports the outcome itself
+  so.minimizer_progress_to_stdout = false;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = 200;
   so.function_tolerance = 1e-14;

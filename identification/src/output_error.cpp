@@ -275,6 +275,8 @@ Solution solve(const Model& model, const std::vector<Trial>& trials,
   }
 
   ceres::Solver::Options so;
+  so.logging_type = ceres::SILENT;  // keelson reports the outcome itself
+  so.minimizer_progress_to_stdout = false;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   so.max_num_iterations = options.max_iterations;

@@ -11,12 +11,15 @@
 
 #include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
+#include "keelson/common/input_text.hpp"
 #include "keelson/identification/captive.hpp"
 #include "keelson/identification/data.hpp"
 #include "keelson/identification/nomoto.hpp"
 #include "keelson/identification/output_error.hpp"
 #include "keelson/identification/preprocess.hpp"
+#include "keelson/modeling/units.hpp"
 #include "keelson/modeling/vehicle.hpp"
+#include "keelson/modeling/yaml_input.hpp"
 
 namespace keelson::identification {
 
@@ -24,6 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using modeling::Model;
+using modeling::Range;
 using nlohmann::json;
 
 // Spec-file access with messages that name the file, line and key.
@@ -33,8 +37,8 @@ struct Reader {
   [[noreturn]] void fail(const YAML::Node& node, const std::string& field,
                          const std::string& message) const {
     const int line = node.IsDefined() ? node.Mark().line + 1 : 0;
-    throw InputError(file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + field +
-                     ": " + message);
+    throw InputError(file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " +
+                     echo(field) + ": " + message);
   }
   // A mapping key under `field`: YAML allows a list or a mapping as a key ("? [a]"), no spec
   // field does.
@@ -64,19 +68,34 @@ struct Reader {
       }
     }
   }
-  double number(const YAML::Node& node, const std::string& field) const {
-    try {
-      const double v = node.as<double>();
-      if (!std::isfinite(v)) fail(node, field, "must be finite");
-      return v;
-    } catch (const YAML::Exception&) {
-      fail(node, field, "expected a number");
-    }
+  // The number at `node`, which must lie in `range` (yaml_input.hpp).
+  double number(const YAML::Node& node, const std::string& field,
+                const Range& range = Range::any()) const {
+    if (!node.IsDefined()) fail(node, field, "required number is missing");
+    const std::optional<double> v = modeling::scalar_number(node);
+    double parsed = 0.0;  // YAML's .nan and .inf are numbers, but not finite ones
+    if (!v && node.IsScalar() && YAML::convert<double>::decode(node, parsed))
+      fail(node, field, "must be finite (got '" + echo(node.Scalar()) + "')");
+    if (!v)
+      fail(node, field,
+           "expected a finite number" +
+               (node.IsScalar() ? " (got '" + echo(node.Scalar()) + "')" : std::string()));
+    if (const auto bad = modeling::range_violation(*v, range)) fail(node, field, *bad);
+    return *v;
   }
   double number(const YAML::Node& parent, const std::string& key, const std::string& field,
-                double fallback) const {
+                double fallback, const Range& range = Range::any()) const {
     const YAML::Node n = parent[key];
-    return n ? number(n, field + key) : fallback;
+    return n ? number(n, field + key, range) : fallback;
+  }
+  // A whole number in [lo, hi] (hi bounds the work it asks for, e.g. iterations).
+  int count(const YAML::Node& parent, const std::string& key, const std::string& field,
+            int fallback, int lo, int hi) const {
+    const YAML::Node n = parent[key];
+    if (!n) return fallback;
+    const double v = number(n, field + key, Range::between(lo, hi));
+    if (v != std::floor(v)) fail(n, field + key, "must be a whole number");
+    return static_cast<int>(v);
   }
   std::string text(const YAML::Node& parent, const std::string& key, const std::string& field,
                    const std::string& fallback) const {
@@ -121,7 +140,7 @@ void check_free_coefficients(const Reader& r, const YAML::Node& free,
     if (std::none_of(coefficients.begin(), coefficients.end(),
                      [&](const auto& c) { return c.name == item.Scalar(); }))
       r.fail(item, "free",
-             "'" + item.Scalar() + "' is not a coefficient of vehicle " + vehicle.name);
+             "'" + echo(item.Scalar()) + "' is not a coefficient of vehicle " + vehicle.name);
   }
 }
 
@@ -168,17 +187,32 @@ const std::vector<std::string> kSpecKeys = {"vehicle",
                                             "continuity_weight"};
 
 // Reads one data entry and applies its preprocessing.
-Table load_data(const Reader& r, const YAML::Node& e, const fs::path& dir,
-                const std::string& field) {
+// The unit of a data column: known (units.hpp), of the signal's quantity, and converted to what
+// the model reads, the vehicle's declared unit for an input (rpm or rps for a shaft speed), SI
+// otherwise. Checked here, where the spec line is known.
+void check_column_unit(const Reader& r, const YAML::Node& node, const std::string& field,
+                       ColumnDescription& c, const modeling::Vehicle& vehicle) {
+  if (const modeling::Input* in = vehicle.find_input(c.signal)) c.target_unit = in->unit;
+  if (c.unit.empty()) return;
+  try {
+    unit_factor(c, field);
+  } catch (const InputError& e) {
+    r.fail(node["unit"], field + ".unit", e.what());
+  }
+}
+
+Table load_data(const Reader& r, const YAML::Node& e, const fs::path& dir, const std::string& field,
+                const modeling::Vehicle& vehicle) {
   r.check_keys(e, field, kDataKeys);
   DataDescription d;
   d.delimiter = r.text(e, "delimiter", field + ".", ",");
-  d.skip_lines = static_cast<int>(r.number(e, "skip_lines", field + ".", 0));
+  d.skip_lines = r.count(e, "skip_lines", field + ".", 0, 0, 1'000'000'000);
   d.header = r.flag(e, "header", field + ".", true);
   d.time = r.text(e, "time", field + ".", "");
-  d.max_gap_factor = r.number(e, "max_gap_factor", field + ".", 3.0);
-  d.rho = r.number(e, "rho", field + ".", 0.0);
-  d.reference_length = r.number(e, "reference_length", field + ".", 0.0);
+  d.max_gap_factor = r.number(e, "max_gap_factor", field + ".", 3.0, Range::at_least(1.0));
+  // 0: not given (primed columns then name the missing one); given, it must be physical.
+  d.rho = r.number(e, "rho", field + ".", 0.0, Range::positive());
+  d.reference_length = r.number(e, "reference_length", field + ".", 0.0, Range::positive());
   d.speed_signal = r.text(e, "speed_signal", field + ".", "U");
   if (const YAML::Node s = e["select"]) {
     r.check_keys(s, field + ".select", {"column", "value"});
@@ -194,11 +228,13 @@ Table load_data(const Reader& r, const YAML::Node& e, const fs::path& dir,
     ColumnDescription c;
     c.signal = signal;
     c.column = r.text(kv.second, "column", cf + ".", "");
-    c.index = static_cast<int>(r.number(kv.second, "index", cf + ".", 0));
+    c.index = r.count(kv.second, "index", cf + ".", 0, 1, 1'000'000);
     if (c.column.empty() && c.index <= 0)
       r.fail(kv.second, cf, "give column (header name) or index");
     c.unit = r.text(kv.second, "unit", cf + ".", "");
+    check_column_unit(r, kv.second, cf, c, vehicle);
     c.scale = r.number(kv.second, "scale", cf + ".", 1.0);
+    if (c.scale == 0.0) r.fail(kv.second["scale"], cf + ".scale", "must be nonzero");
     c.offset = r.number(kv.second, "offset", cf + ".", 0.0);
     if (kv.second["normalisation"])
       c.normalisation = normalisation(r, kv.second["normalisation"], cf + ".normalisation");
@@ -207,7 +243,8 @@ Table load_data(const Reader& r, const YAML::Node& e, const fs::path& dir,
   Table t = read_table(resolve(dir, r.required_text(e, "file", field + ".")), d);
   if (e["resample"] || e["velocities"] || e["trim_start"])
     if (d.time.empty()) r.fail(e, field + ".time", "preprocessing needs the time signal");
-  if (e["resample"]) t = resample(t, d.time, r.number(e["resample"], field + ".resample"));
+  if (e["resample"])
+    t = resample(t, d.time, r.number(e["resample"], field + ".resample", Range::positive()));
   if (const YAML::Node v = e["velocities"]) {
     r.check_keys(v, field + ".velocities", {"window", "reference_point"});
     Eigen::Vector2d point = Eigen::Vector2d::Zero();
@@ -216,9 +253,12 @@ Table load_data(const Reader& r, const YAML::Node& e, const fs::path& dir,
       if (!p.IsSequence() || p.size() != 2) r.fail(p, f, "expected [x, y] in body axes [m]");
       point = {r.number(p[0], f), r.number(p[1], f)};
     }
-    add_body_velocities(t, d.time, r.number(v, "window", field + ".velocities.", 2.0), point);
+    add_body_velocities(
+        t, d.time, r.number(v, "window", field + ".velocities.", 2.0, Range::positive()), point);
   }
-  if (e["trim_start"]) t = trim_start(t, d.time, r.number(e["trim_start"], field + ".trim_start"));
+  if (e["trim_start"])
+    t = trim_start(t, d.time,
+                   r.number(e["trim_start"], field + ".trim_start", Range::non_negative()));
   return t;
 }
 
@@ -327,14 +367,7 @@ void require_identifiable(const Estimate& e) {
 }  // namespace
 
 IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrides& overrides) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(spec_path);
-  } catch (const YAML::BadFile&) {
-    throw InputError("cannot read spec file '" + spec_path + "'");
-  } catch (const YAML::Exception& e) {
-    throw InputError(spec_path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  YAML::Node root = modeling::load_yaml_file(spec_path);
   const Reader r{spec_path};
   r.check_keys(root, "", kSpecKeys);
   for (const auto& [key, value] :
@@ -354,8 +387,10 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
   IdentifiabilityOptions id;
   if (const YAML::Node n = root["identifiability"]) {
     r.check_keys(n, "identifiability", {"max_condition", "max_correlation"});
-    id.max_condition = r.number(n, "max_condition", "identifiability.", id.max_condition);
-    id.max_correlation = r.number(n, "max_correlation", "identifiability.", id.max_correlation);
+    id.max_condition =
+        r.number(n, "max_condition", "identifiability.", id.max_condition, Range::at_least(1.0));
+    id.max_correlation = r.number(n, "max_correlation", "identifiability.", id.max_correlation,
+                                  {0.0, 1.0, true, false});
   }
   const YAML::Node data = root["data"];
   if (!data || !data.IsSequence() || data.size() == 0)
@@ -379,10 +414,11 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
       opt.loss = Loss::kCauchy;
     else if (loss != "none")
       r.fail(root["loss"], "loss", "expected none, huber or cauchy");
-    opt.loss_scale = r.number(root, "loss_scale", "", 1.0);
+    opt.loss_scale = r.number(root, "loss_scale", "", 1.0, Range::positive());
     std::vector<CaptiveSample> samples;
     for (size_t k = 0; k < data.size(); ++k) {
-      const Table t = load_data(r, data[k], dir, "data[" + std::to_string(k) + "]");
+      const Table t =
+          load_data(r, data[k], dir, "data[" + std::to_string(k) + "]", model.vehicle());
       for (const auto& s : captive_samples(model, t)) samples.push_back(s);
     }
     CaptiveFit fit = fit_captive(model, samples, opt);
@@ -422,28 +458,32 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
     opt.identifiability = id;
     opt.fix_unidentifiable = fix;
     opt.measured = r.names(root, "measured", "");
-    opt.segment_samples = static_cast<int>(r.number(root, "segment_samples", "", 20));
-    opt.substeps = static_cast<int>(r.number(root, "substeps", "", 1));
-    opt.max_iterations = static_cast<int>(r.number(root, "max_iterations", "", 100));
-    opt.continuity_weight = r.number(root, "continuity_weight", "", opt.continuity_weight);
-    auto map_of_numbers = [&](const char* key) {
+    // Upper bounds: the work a fit may ask for (docs/identification.md, "Limits").
+    opt.segment_samples = r.count(root, "segment_samples", "", 20, 2, 1'000'000);
+    opt.substeps = r.count(root, "substeps", "", 1, 1, 1000);
+    opt.max_iterations = r.count(root, "max_iterations", "", 100, 1, 100'000);
+    opt.continuity_weight =
+        r.number(root, "continuity_weight", "", opt.continuity_weight, Range::positive());
+    auto map_of_numbers = [&](const char* key, const Range& range) {
       std::map<std::string, double> m;
       if (const YAML::Node n = root[key])
         for (const auto& kv : r.mapping(n, key)) {
           const std::string name = r.key(kv.first, key);
-          m[name] = r.number(kv.second, std::string(key) + "." + name);
+          m[name] = r.number(kv.second, std::string(key) + "." + name, range);
         }
       return m;
     };
-    opt.sigma = map_of_numbers("sigma");
-    opt.start = map_of_numbers("start");
+    opt.sigma = map_of_numbers("sigma", Range::positive());  // a standard deviation
+    opt.start = map_of_numbers("start", Range::any());
     if (const YAML::Node n = root["bounds"])
       for (const auto& kv : r.mapping(n, "bounds")) {
         const std::string name = r.key(kv.first, "bounds");
         const std::string f = "bounds." + name;
         if (!kv.second.IsSequence() || kv.second.size() != 2)
           r.fail(kv.second, f, "expected [lower, upper]");
-        opt.bounds[name] = {r.number(kv.second[0], f), r.number(kv.second[1], f)};
+        opt.bounds[name] = {r.number(kv.second[0], f + "[0]"), r.number(kv.second[1], f + "[1]")};
+        if (!(opt.bounds[name].first < opt.bounds[name].second))
+          r.fail(kv.second, f, "the lower bound must be below the upper");
       }
     if (const YAML::Node n = root["priors_from"]) {
       // Bayesian / regularised output error: every free coefficient that carries a standard
@@ -464,13 +504,14 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
         const std::string f = "priors." + name;
         r.check_keys(kv.second, f, {"mean", "standard_deviation"});
         opt.priors[name] = {r.number(kv.second["mean"], f + ".mean"),
-                            r.number(kv.second["standard_deviation"], f + ".standard_deviation")};
+                            r.number(kv.second["standard_deviation"], f + ".standard_deviation",
+                                     Range::positive())};
       }
     auto trials_of = [&](const YAML::Node& list, const std::string& field) {
       std::vector<Trial> trials;
       for (size_t k = 0; k < list.size(); ++k) {
         const std::string f = field + "[" + std::to_string(k) + "]";
-        const Table t = load_data(r, list[k], dir, f);
+        const Table t = load_data(r, list[k], dir, f, model.vehicle());
         const std::string time = r.text(list[k], "time", f + ".", "");
         if (time.empty()) r.fail(list[k], f + ".time", "output-error data need a time signal");
         trials.push_back(
@@ -515,7 +556,7 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
     std::vector<SteeringRun> runs;
     for (size_t k = 0; k < data.size(); ++k) {
       const std::string f = "data[" + std::to_string(k) + "]";
-      Table t = load_data(r, data[k], dir, f);
+      Table t = load_data(r, data[k], dir, f, model.vehicle());
       const std::string time = r.text(data[k], "time", f + ".", "");
       if (time.empty()) r.fail(data[k], f + ".time", "Nomoto data need a time signal");
       const Eigen::VectorXd tt = t.signal(time);
@@ -543,7 +584,7 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
     return {out, text.str()};  // a Nomoto model is not a vehicle file
   } else {
     r.fail(root["method"], "method",
-           "expected captive, output-error or nomoto, got '" + method + "'");
+           "expected captive, output-error or nomoto, got '" + echo(method) + "'");
   }
 
   const std::string output = r.text(root, "output", "", "");

@@ -171,10 +171,12 @@ bool Scenario::within_bounds(double t, double z) const {
 
 namespace {
 
+// Each wave component costs a sine per time step and state evaluation; 10^5 is beyond any
+// spectrum's need (docs/waves.md uses a few hundred) and bounds the work of a run.
+constexpr double kMaxWaveComponents = 1e5;
+
 double positive(const Field& f) {
-  const double v = f.as_double();
-  if (!(v > 0.0)) f.fail("must be positive (got " + f.node.Scalar() + ")");
-  return v;
+  return f.as_double(modeling::Range::positive());
 }
 
 // depth_profile / heading_profile: {max_rate[_deg], setpoints: [{t, depth | heading_deg}]}.
@@ -218,12 +220,15 @@ SeaSpec read_sea(const Field& f) {
   if (sea.spectrum != "pierson-moskowitz") {
     sea.period = positive(f.required("period", "give T1 (ittc) or T_p (jonswap) in s"));
   }
-  if (f.has("gamma")) sea.gamma = f.child("gamma").as_double();
+  // JONSWAP peak enhancement: gamma = 1 is Pierson-Moskowitz (DNV-RP-C205 3.5.5: 1 to 7).
+  if (f.has("gamma")) sea.gamma = f.child("gamma").as_double(modeling::Range::at_least(1.0));
   if (f.has("direction_deg"))
     sea.options.direction = f.child("direction_deg").as_double() * kPi / 180.0;
   if (f.has("components"))
-    sea.options.components = static_cast<int>(positive(f.child("components")));
-  if (f.has("seed")) sea.options.seed = static_cast<std::uint64_t>(f.child("seed").as_double());
+    sea.options.components =
+        static_cast<int>(f.child("components").as_whole(1.0, kMaxWaveComponents));
+  if (f.has("seed"))
+    sea.options.seed = static_cast<std::uint64_t>(f.child("seed").as_whole(0.0, 0x1p53));
   try {
     sea.spectrum_model();
   } catch (const InputError& e) {

@@ -5,6 +5,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/modeling/model_impl.hpp"
 #include "keelson/modeling/rigid_body.hpp"
+#include "keelson/modeling/units.hpp"
 #include "vehicle_symbols.hpp"
 
 namespace keelson::modeling {
@@ -60,10 +61,13 @@ Model::Model(Vehicle vehicle) : vehicle_(std::move(vehicle)) {
     const auto it = std::find(symbols.begin(), symbols.end(), p.input);
     propeller_symbol_.push_back(static_cast<int>(it - symbols.begin()));
     const Input* in = v.find_input(p.input);
-    // K_T tables take n in rev/s; an input given in rpm is converted.
-    const bool rpm = in && in->unit == "rpm";
-    propeller_speed_scale_.push_back(p.model == Propeller::Model::kKtTable && rpm ? 1.0 / 60.0
-                                                                                  : 1.0);
+    // K_T tables take n in rev/s; an input given in rpm (or rad/s) is converted (units.hpp).
+    const Unit* unit = in ? find_unit(in->unit) : nullptr;
+    const bool rate = unit && unit->quantity == Quantity::kAngularRate;
+    propeller_speed_scale_.push_back(
+        p.model == Propeller::Model::kKtTable && rate
+            ? conversion_factor(*unit, *find_unit("rps"), v.name + ": " + p.name)
+            : 1.0);
   }
   for (const Motor& m : v.motors) {
     int driven = -1;

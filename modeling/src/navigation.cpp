@@ -349,7 +349,7 @@ SensorKind read_kind(const Field& f) {
   for (const auto& [key, kind] : kinds) {
     if (key == name) return kind;
   }
-  f.fail("unknown sensor kind '" + name +
+  f.fail("unknown sensor kind '" + echo(name) +
          "'; use ins, dvl_bottom, dvl_water, em_log or depth_gauge");
 }
 
@@ -359,7 +359,7 @@ ChannelError read_error(const Field& f) {
   if (f.has("scale_factor")) e.scale_factor = f.child("scale_factor").as_double();
   if (f.has("bias")) e.bias = f.child("bias").as_double();
   if (f.has("noise_std")) e.noise_std = f.child("noise_std").as_double();
-  if (e.noise_std < 0.0) f.child("noise_std").fail("must not be negative");
+  if (f.has("noise_std")) f.child("noise_std").as_double(modeling::Range::non_negative());
   return e;
 }
 
@@ -401,9 +401,7 @@ SensorConfig parse_sensor_config(const std::string& text, const std::string& ori
   if (o.has("height")) config.origin.height = o.child("height").as_double();
   if (root.has("seed")) {
     const Field seed = root.child("seed");
-    const double v = seed.as_double();
-    if (v < 0.0 || v != std::floor(v)) seed.fail("must be a non-negative integer");
-    config.seed = static_cast<std::uint64_t>(v);
+    config.seed = static_cast<std::uint64_t>(seed.as_whole(0.0, 0x1p53));
   }
   const Field list = root.required("sensors", "list the sensors, e.g. - kind: ins");
   if (!list.node.IsSequence() || list.size() == 0) list.fail("must be a non-empty list of sensors");

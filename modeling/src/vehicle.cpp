@@ -13,8 +13,11 @@
 
 #include "keelson/common/error.hpp"
 #include "keelson/common/format.hpp"
+#include "keelson/common/input_text.hpp"
 #include "keelson/modeling/expression.hpp"
 #include "keelson/modeling/rigid_body.hpp"
+#include "keelson/modeling/units.hpp"
+#include "keelson/modeling/yaml_input.hpp"
 #include "vehicle_symbols.hpp"
 
 namespace keelson::modeling {
@@ -57,7 +60,7 @@ class Reader {
     std::string where = source_;
     if (node.IsDefined() && node.Mark().line >= 0)
       where += ":" + std::to_string(node.Mark().line + 1);
-    throw InputError(where + ": " + field + ": " + what);
+    throw InputError(where + ": " + echo(field) + ": " + what);
   }
 
   // The name of a mapping key under `field`. YAML allows a list or a mapping as a key ("? [a]");
@@ -89,26 +92,30 @@ class Reader {
     return parent.empty() ? key : parent + "." + key;
   }
 
-  double number(const YAML::Node& node, const std::string& field) const {
+  // The number at `node`, which must lie in `range` (yaml_input.hpp).
+  double number(const YAML::Node& node, const std::string& field,
+                const Range& range = Range::any()) const {
     if (!node.IsScalar()) fail(node, field, "expected a number");
-    double value = 0.0;
-    try {
-      value = node.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(node, field, "'" + node.Scalar() + "' is not a number");
+    const std::optional<double> value = scalar_number(node);
+    if (!value) {
+      double v = 0.0;  // YAML's .nan and .inf are numbers, but not finite ones
+      if (YAML::convert<double>::decode(node, v))
+        fail(node, field, "must be finite, got '" + echo(node.Scalar()) + "'");
+      fail(node, field, "'" + echo(node.Scalar()) + "' is not a number");
     }
-    if (!std::isfinite(value)) fail(node, field, "must be finite, got '" + node.Scalar() + "'");
-    return value;
+    if (const auto bad = range_violation(*value, range)) fail(node, field, *bad);
+    return *value;
   }
 
   double number(const YAML::Node& map, const std::string& key, const std::string& parent,
-                std::optional<double> fallback = std::nullopt) const {
+                std::optional<double> fallback = std::nullopt,
+                const Range& range = Range::any()) const {
     const YAML::Node node = map[key];
     if (!node) {
       if (fallback) return *fallback;
       fail(map, join(parent, key), "required field is missing");
     }
-    return number(node, join(parent, key));
+    return number(node, join(parent, key), range);
   }
 
   std::string text(const YAML::Node& map, const std::string& key, const std::string& parent,
@@ -156,7 +163,8 @@ int dof_from_name(const Reader& r, const YAML::Node& node, const std::string& fi
   for (int i = 0; i < 6; ++i)
     if (name == kDofNames[static_cast<size_t>(i)]) return i;
   r.fail(node, field,
-         "unknown degree of freedom '" + name + "' (known: surge, sway, heave, roll, pitch, yaw)");
+         "unknown degree of freedom '" + echo(name) +
+             "' (known: surge, sway, heave, roll, pitch, yaw)");
 }
 
 // Added-mass derivative name, e.g. "Zqdot" -> (row 2, column 4).
@@ -177,7 +185,12 @@ void read_header(const Reader& r, const YAML::Node& root, Vehicle& v) {
   v.source = r.text(root, "source", "", std::string());
   if (const YAML::Node notes = root["notes"]) {
     if (!notes.IsSequence()) r.fail(notes, "notes", "expected a list of text lines");
-    for (const auto& n : notes) v.notes.push_back(n.Scalar());
+    for (const auto& n : notes) {
+      // "- Speed: 2 m/s" is a mapping in YAML, not the text it looks like.
+      if (!n.IsScalar())
+        r.fail(n, "notes", "each note must be one line of text; quote a note that holds ': '");
+      v.notes.push_back(n.Scalar());
+    }
   }
   if (const YAML::Node dofs = root["dofs"]) {
     if (!dofs.IsSequence() || dofs.size() == 0)
@@ -199,12 +212,13 @@ void read_header(const Reader& r, const YAML::Node& root, Vehicle& v) {
       r.fail(root["kinematics"], "kinematics",
              "quaternion kinematics needs all six degrees of freedom");
   } else {
-    r.fail(root["kinematics"], "kinematics", "expected 'euler' or 'quaternion', got '" + kin + "'");
+    r.fail(root["kinematics"], "kinematics",
+           "expected 'euler' or 'quaternion', got '" + echo(kin) + "'");
   }
   if (const YAML::Node c = root["constants"]) {
     r.check_keys(c, "constants", {"rho", "g"});
-    v.rho = r.number(c, "rho", "constants", 1025.0);
-    v.g = r.number(c, "g", "constants", 9.81);
+    v.rho = r.number(c, "rho", "constants", 1025.0, Range::positive());
+    v.g = r.number(c, "g", "constants", 9.81, Range::positive());
   }
   if (const YAML::Node ref = root["reference"]) {
     r.check_keys(ref, "reference", {"L", "U"});
@@ -224,8 +238,7 @@ void read_mass(const Reader& r, const YAML::Node& root, Vehicle& v) {
   const YAML::Node mass = root["mass"];
   if (!mass) r.fail(root, "mass", "required section is missing");
   r.check_keys(mass, "mass", {"m", "inertia", "r_G", "r_B", "W", "B"});
-  v.m = r.number(mass, "m", "mass");
-  if (v.m <= 0.0) r.fail(mass["m"], "mass.m", "must be positive");
+  v.m = r.number(mass, "m", "mass", std::nullopt, Range::positive());
   const YAML::Node I = mass["inertia"];
   if (!I) r.fail(mass, "mass.inertia", "required field is missing");
   r.check_keys(I, "mass.inertia", {"Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz"});
@@ -240,8 +253,8 @@ void read_mass(const Reader& r, const YAML::Node& root, Vehicle& v) {
     r.fail(I, "mass.inertia", "the inertia tensor is not positive definite");
   v.r_G = r.vector3(mass, "r_G", "mass");
   v.r_B = r.vector3(mass, "r_B", "mass");
-  v.W = r.number(mass, "W", "mass", v.m * v.g);
-  v.B = r.number(mass, "B", "mass", v.W);
+  v.W = r.number(mass, "W", "mass", v.m * v.g, Range::positive());
+  v.B = r.number(mass, "B", "mass", v.W, Range::non_negative());
 }
 
 double primed_added_mass_scale(const Vehicle& v, int row, int col) {
@@ -315,9 +328,32 @@ void read_coefficients(const Reader& r, const YAML::Node& root, Vehicle& v) {
     c.value = r.number(kv.second, "value", field);
     c.term = r.text(kv.second, "term", field);
     if (kv.second["standard_error"])
-      c.standard_error = r.number(kv.second, "standard_error", field);
+      c.standard_error =
+          r.number(kv.second, "standard_error", field, std::nullopt, Range::non_negative());
     v.coefficients.push_back(c);
   }
+}
+
+// The input's `unit` (default rad) from the closed list of units.hpp. A shaft speed stays in
+// its declared rps or rpm (the thrust coefficients are per rps^2 or rpm^2); any other unit is
+// converted to SI, with the limits: `unit: deg, max: 25` is stored as max 25 pi / 180 rad.
+// Returns the factor applied (for the rate limit, in the same unit per second).
+double read_input_unit(const Reader& r, const YAML::Node& node, const std::string& field,
+                       Input& in) {
+  const std::string name = r.text(node, "unit", field, std::string("rad"));
+  const YAML::Node at = node["unit"] ? node["unit"] : node;
+  const Unit* unit = find_unit(name);
+  if (!unit) r.fail(at, field + ".unit", unknown_unit_message(name));
+  if (name == "rps" || name == "rpm") {
+    in.unit = name;
+    return 1.0;
+  }
+  const Unit& si = si_unit(unit->quantity);
+  const double factor = conversion_factor(*unit, si, field);
+  in.min *= factor;
+  in.max *= factor;
+  in.unit = si.name;
+  return factor;
 }
 
 void read_inputs(const Reader& r, const YAML::Node& root, Vehicle& v) {
@@ -333,21 +369,28 @@ void read_inputs(const Reader& r, const YAML::Node& root, Vehicle& v) {
     in.min = r.number(kv.second, "min", field);
     in.max = r.number(kv.second, "max", field);
     if (!(in.min < in.max)) r.fail(kv.second, field, "min must be below max");
-    in.unit = r.text(kv.second, "unit", field, std::string("rad"));
+    const double factor = read_input_unit(r, kv.second, field, in);
     if (const YAML::Node a = kv.second["actuator"]) {
       r.check_keys(a, field + ".actuator", {"time_constant", "rate_limit"});
       Actuator act;
-      act.time_constant = r.number(a, "time_constant", field + ".actuator");
-      if (act.time_constant <= 0.0)
-        r.fail(a["time_constant"], field + ".actuator.time_constant", "must be positive");
+      act.time_constant =
+          r.number(a, "time_constant", field + ".actuator", std::nullopt, Range::positive());
       act.rate_limit =
-          r.number(a, "rate_limit", field + ".actuator", std::numeric_limits<double>::infinity());
-      if (act.rate_limit <= 0.0)
-        r.fail(a["rate_limit"], field + ".actuator.rate_limit", "must be positive");
+          factor * r.number(a, "rate_limit", field + ".actuator",
+                            std::numeric_limits<double>::infinity(), Range::positive());
       in.actuator = act;
     }
     v.inputs.push_back(in);
   }
+}
+
+// A sign factor (roll_sign, deflection_sign): exactly 1 or -1.
+double sign(const Reader& r, const YAML::Node& map, const std::string& key,
+            const std::string& parent, double fallback) {
+  const double s = r.number(map, key, parent, fallback);
+  if (s != 1.0 && s != -1.0)
+    r.fail(map[key], Reader::join(parent, key), "must be 1 or -1 (got " + format_double(s) + ")");
+  return s;
 }
 
 void read_propellers(const Reader& r, const YAML::Node& root, Vehicle& v) {
@@ -372,8 +415,7 @@ void read_propellers(const Reader& r, const YAML::Node& root, Vehicle& v) {
       pr.Q_nVa = r.number(p, "Q_nVa", field, 0.0);
     } else if (model == "kt_table") {
       pr.model = Propeller::Model::kKtTable;
-      pr.diameter = r.number(p, "diameter", field);
-      if (pr.diameter <= 0.0) r.fail(p["diameter"], field + ".diameter", "must be positive");
+      pr.diameter = r.number(p, "diameter", field, std::nullopt, Range::positive());
       pr.J = r.numbers(p, "J", field);
       pr.KT = r.numbers(p, "KT", field);
       pr.KQ = r.numbers(p, "KQ", field);
@@ -384,9 +426,9 @@ void read_propellers(const Reader& r, const YAML::Node& root, Vehicle& v) {
     } else {
       r.fail(p["model"], field + ".model", "expected 'bilinear' or 'kt_table'");
     }
-    pr.wake_fraction = r.number(p, "wake_fraction", field, 0.0);
-    pr.thrust_deduction = r.number(p, "thrust_deduction", field, 0.0);
-    pr.roll_sign = r.number(p, "roll_sign", field, -1.0);
+    pr.wake_fraction = r.number(p, "wake_fraction", field, 0.0, Range::from_below(0.0, 1.0));
+    pr.thrust_deduction = r.number(p, "thrust_deduction", field, 0.0, Range::from_below(0.0, 1.0));
+    pr.roll_sign = sign(r, p, "roll_sign", field, -1.0);
     pr.position = r.vector3(p, "position", field);
     v.propellers.push_back(pr);
   }
@@ -414,10 +456,12 @@ void read_fins(const Reader& r, const YAML::Node& root, Vehicle& v) {
       r.fail(f["axis"], field + ".axis",
              "expected 'horizontal' (stern planes, lift along z) or 'vertical' (rudder, along y)");
     }
-    fin.area = r.number(f, "area", field);
-    fin.CL_alpha = r.number(f, "CL_alpha", field);
-    fin.count = r.number(f, "count", field, 1.0);
-    fin.deflection_sign = r.number(f, "deflection_sign", field, 1.0);
+    fin.area = r.number(f, "area", field, std::nullopt, Range::positive());
+    fin.CL_alpha = r.number(f, "CL_alpha", field, std::nullopt, Range::positive());
+    fin.count = r.number(f, "count", field, 1.0, Range::at_least(1.0));
+    if (fin.count != std::floor(fin.count))
+      r.fail(f["count"], field + ".count", "must be a whole number of fins");
+    fin.deflection_sign = sign(r, f, "deflection_sign", field, 1.0);
     fin.position = r.vector3(f, "position", field);
     v.fins.push_back(fin);
   }
@@ -428,13 +472,17 @@ void read_cross_flow(const Reader& r, const YAML::Node& root, Vehicle& v) {
   if (!cf) return;
   r.check_keys(cf, "cross_flow", {"Cd", "x", "b"});
   CrossFlow c;
-  c.Cd = r.number(cf, "Cd", "cross_flow");
+  c.Cd = r.number(cf, "Cd", "cross_flow", std::nullopt, Range::non_negative());
   c.x = r.numbers(cf, "x", "cross_flow");
   c.b = r.numbers(cf, "b", "cross_flow");
   if (c.x.size() < 2 || c.x.size() != c.b.size())
     r.fail(cf, "cross_flow", "x and b must be lists of the same length (at least 2 stations)");
   for (size_t k = 1; k < c.x.size(); ++k)
     if (!(c.x[k] > c.x[k - 1])) r.fail(cf["x"], "cross_flow.x", "must be strictly increasing");
+  for (size_t k = 0; k < c.b.size(); ++k)
+    if (c.b[k] < 0.0)
+      r.fail(cf["b"][k], "cross_flow.b[" + std::to_string(k) + "]",
+             "a breadth must be >= 0 [m] (got " + format_double(c.b[k]) + ")");
   v.cross_flow = c;
 }
 
@@ -455,24 +503,19 @@ std::vector<NormalForceSurface> read_surfaces(const Reader& r, const YAML::Node&
     f.name = r.text(n, "name", field, section + std::to_string(i + 1));
     f.input = r.text(n, "input", field);
     if (!v.find_input(f.input))
-      r.fail(n["input"], field + ".input", "'" + f.input + "' is not one of the inputs");
-    f.area = r.number(n, "area", field);
-    if (f.area <= 0.0) r.fail(n["area"], field + ".area", "must be positive [m^2]");
-    f.aspect_ratio = r.number(n, "aspect_ratio", field);
-    if (f.aspect_ratio <= 0.0)
-      r.fail(n["aspect_ratio"], field + ".aspect_ratio", "must be positive (span^2 / area)");
-    f.wake_fraction = r.number(n, "wake_fraction", field, 0.0);
-    if (f.wake_fraction < 0.0 || f.wake_fraction >= 1.0)
-      r.fail(n["wake_fraction"], field + ".wake_fraction", "must be in [0, 1)");
-    f.flow_straightening = r.number(n, "flow_straightening", field, 1.0);
-    f.hull_interaction = r.number(n, "hull_interaction", field, 0.0);
+      r.fail(n["input"], field + ".input", "'" + echo(f.input) + "' is not one of the inputs");
+    f.area = r.number(n, "area", field, std::nullopt, Range::positive());
+    f.aspect_ratio = r.number(n, "aspect_ratio", field, std::nullopt, Range::positive());
+    f.wake_fraction = r.number(n, "wake_fraction", field, 0.0, Range::from_below(0.0, 1.0));
+    f.flow_straightening = r.number(n, "flow_straightening", field, 1.0, Range::non_negative());
+    f.hull_interaction = r.number(n, "hull_interaction", field, 0.0, Range::non_negative());
     f.propeller = r.text(n, "propeller", field, std::string());
-    f.slipstream_factor = r.number(n, "slipstream_factor", field, 0.0);
+    f.slipstream_factor = r.number(n, "slipstream_factor", field, 0.0, Range::non_negative());
     if (!f.propeller.empty()) {
       const int k = v.find_propeller(f.propeller);
       if (k < 0)
         r.fail(n["propeller"], field + ".propeller",
-               "'" + f.propeller + "' is not the name of one of the propellers");
+               "'" + echo(f.propeller) + "' is not the name of one of the propellers");
       if (v.propellers[static_cast<size_t>(k)].diameter <= 0.0)
         r.fail(n["propeller"], field + ".propeller",
                "the slipstream needs the propeller diameter: give propeller '" + f.propeller +
@@ -493,15 +536,11 @@ void read_wind(const Reader& r, const YAML::Node& root, Vehicle& v) {
   r.check_keys(w, "wind", {"rho_air", "A_front", "A_lateral", "L", "H", "CX", "CY", "CK", "CN"});
   Wind wind;
   const Wind defaults;
-  wind.rho_air = r.number(w, "rho_air", "wind", defaults.rho_air);
-  wind.A_front = r.number(w, "A_front", "wind");
-  wind.A_lateral = r.number(w, "A_lateral", "wind");
-  wind.L = r.number(w, "L", "wind");
+  wind.rho_air = r.number(w, "rho_air", "wind", defaults.rho_air, Range::positive());
+  wind.A_front = r.number(w, "A_front", "wind", std::nullopt, Range::positive());
+  wind.A_lateral = r.number(w, "A_lateral", "wind", std::nullopt, Range::positive());
+  wind.L = r.number(w, "L", "wind", std::nullopt, Range::positive());
   wind.H = r.number(w, "H", "wind");
-  for (const char* key : {"rho_air", "A_front", "A_lateral", "L"}) {
-    const double value = r.number(w, key, "wind", 1.0);
-    if (value <= 0.0) r.fail(w[key], std::string("wind.") + key, "must be positive");
-  }
   wind.CX = r.number(w, "CX", "wind", defaults.CX);
   wind.CY = r.number(w, "CY", "wind", defaults.CY);
   wind.CK = r.number(w, "CK", "wind", defaults.CK);
@@ -522,13 +561,12 @@ void read_motors(const Reader& r, const YAML::Node& root, Vehicle& v) {
     m.input = r.text(mo, "input", field);
     m.speed = r.text(mo, "speed", field);
     m.current = r.text(mo, "current", field, "i_a");
-    m.La = r.number(mo, "La", field);
-    m.Ra = r.number(mo, "Ra", field);
-    m.KM = r.number(mo, "KM", field);
-    m.Jm = r.number(mo, "Jm", field);
-    if (m.La <= 0.0 || m.Jm <= 0.0) r.fail(mo, field, "La and Jm must be positive");
+    m.La = r.number(mo, "La", field, std::nullopt, Range::positive());
+    m.Ra = r.number(mo, "Ra", field, std::nullopt, Range::non_negative());
+    m.KM = r.number(mo, "KM", field, std::nullopt, Range::positive());
+    m.Jm = r.number(mo, "Jm", field, std::nullopt, Range::positive());
     if (!v.find_input(m.input))
-      r.fail(mo["input"], field + ".input", "'" + m.input + "' is not one of the inputs");
+      r.fail(mo["input"], field + ".input", "'" + echo(m.input) + "' is not one of the inputs");
     v.motors.push_back(m);
   }
 }
@@ -542,11 +580,11 @@ void check_references(const Reader& r, const YAML::Node& root, const Vehicle& v)
   for (size_t i = 0; i < v.propellers.size(); ++i)
     if (!is_signal(v.propellers[i].input))
       r.fail(root["propellers"][i]["input"], "propellers[" + std::to_string(i) + "].input",
-             "'" + v.propellers[i].input + "' is neither an input nor a motor speed state");
+             "'" + echo(v.propellers[i].input) + "' is neither an input nor a motor speed state");
   for (size_t i = 0; i < v.fins.size(); ++i)
     if (!v.find_input(v.fins[i].input))
       r.fail(root["fins"][i]["input"], "fins[" + std::to_string(i) + "].input",
-             "'" + v.fins[i].input + "' is not one of the inputs");
+             "'" + echo(v.fins[i].input) + "' is not one of the inputs");
   // (A file without a hydrodynamics section has no coefficients; indexing its absent node would
   // throw yaml-cpp's InvalidNode.)
   const YAML::Node cs =
@@ -570,13 +608,7 @@ void check_references(const Reader& r, const YAML::Node& root, const Vehicle& v)
 }  // namespace
 
 Vehicle parse_vehicle(const std::string& yaml_text, const std::string& source_name) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(source_name + ":" + std::to_string(e.mark.line + 1) +
-                     ": malformed YAML: " + e.msg);
-  }
+  const YAML::Node root = load_yaml(yaml_text, source_name);
   Reader r(source_name);
   if (!root.IsMap()) throw InputError(source_name + ": a vehicle file is a YAML mapping");
   r.check_keys(root, "",
@@ -612,7 +644,7 @@ const std::string& builtin_vehicle_text(const std::string& name) {
   if (it == files.end()) {
     std::string list;
     for (const auto& [n, text] : files) list += (list.empty() ? "" : ", ") + n;
-    throw InputError("'" + name + "' is neither a built-in vehicle (" + list +
+    throw InputError("'" + echo(name) + "' is neither a built-in vehicle (" + list +
                      ") nor a readable file");
   }
   return it->second;
@@ -622,13 +654,9 @@ Vehicle load_vehicle(const std::string& name_or_path) {
   const auto& files = detail::builtin_vehicle_files();
   if (files.count(name_or_path))
     return parse_vehicle(files.at(name_or_path), name_or_path + " (built-in)");
-  std::ifstream in(name_or_path, std::ios::binary);
-  if (!in) {
+  if (!std::ifstream(name_or_path, std::ios::binary))
     builtin_vehicle_text(name_or_path);  // throws the message listing the built-ins
-  }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parse_vehicle(buffer.str(), name_or_path);
+  return parse_vehicle(read_input_file(name_or_path), name_or_path);
 }
 
 }  // namespace keelson::modeling

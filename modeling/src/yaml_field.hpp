@@ -15,6 +15,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "keelson/common/error.hpp"
+#include "keelson/common/input_text.hpp"
+#include "keelson/modeling/yaml_input.hpp"
 
 namespace keelson::modeling::detail {
 
@@ -28,7 +30,8 @@ struct Field {
   int line = 0;
 
   [[noreturn]] void fail(const std::string& message) const {
-    throw InputError(origin + ":" + std::to_string(line) + ": field '" + path + "': " + message);
+    throw InputError(origin + ":" + std::to_string(line) + ": field '" + echo(path) +
+                     "': " + message);
   }
 
   bool has(const std::string& key) const { return node.IsMap() && node[key]; }
@@ -51,13 +54,21 @@ struct Field {
     return c;
   }
 
-  double as_double() const {
+  // The number at this node, which must lie in `range` (yaml_input.hpp).
+  double as_double(const Range& range = Range::any()) const {
     if (!node.IsScalar()) fail("must be a number");
-    double value = 0.0;
-    if (!YAML::convert<double>::decode(node, value) || !std::isfinite(value)) {
-      fail("must be a finite number (got '" + node.Scalar() + "')");
-    }
-    return value;
+    const std::optional<double> value = scalar_number(node);
+    if (!value) fail("must be a finite number (got '" + echo(node.Scalar()) + "')");
+    if (const auto bad = range_violation(*value, range)) fail(*bad);
+    return *value;
+  }
+
+  // A whole number in [lo, hi] (counts, seeds); hi keeps it exact in a double and in range of
+  // the integer it is cast to.
+  double as_whole(double lo, double hi) const {
+    const double v = as_double(Range::between(lo, hi));
+    if (v != std::floor(v)) fail("must be a whole number (got " + echo(node.Scalar()) + ")");
+    return v;
   }
 
   std::string as_string() const {
@@ -75,15 +86,10 @@ struct Field {
   std::size_t size() const { return node.IsSequence() ? node.size() : 0; }
 };
 
-// Parses `text`; a syntax error becomes an InputError naming origin and line.
+// Parses `text` through the checked loader (yaml_input.hpp: UTF-8, alias expansion, duplicate
+// keys); a syntax error becomes an InputError naming origin and line.
 inline Field parse_root(const std::string& text, const std::string& origin) {
-  try {
-    const YAML::Node root = YAML::Load(text);
-    return {root, origin, "", 1};
-  } catch (const YAML::ParserException& e) {
-    throw InputError(origin + ":" + std::to_string(e.mark.line + 1) +
-                     ": YAML syntax error: " + e.msg);
-  }
+  return {load_yaml(text, origin), origin, "", 1};
 }
 
 // "a, b, c": the names of the built-ins, sorted.
@@ -103,14 +109,11 @@ inline SourceText read_builtin_or_file(const std::map<std::string, std::string>&
                                        const std::string& name_or_path, const std::string& kind) {
   if (const auto it = builtins.find(name_or_path); it != builtins.end())
     return {it->second, name_or_path + " (built-in)"};
-  std::ifstream in(name_or_path, std::ios::binary);
-  if (!in) {
-    throw InputError("'" + name_or_path + "' is neither a built-in " + kind + " (" +
+  if (!std::ifstream(name_or_path, std::ios::binary)) {
+    throw InputError("'" + echo(name_or_path) + "' is neither a built-in " + kind + " (" +
                      joined_names(builtins) + ") nor a readable file");
   }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return {buffer.str(), name_or_path};
+  return {read_input_file(name_or_path), name_or_path};
 }
 
 // Names of the built-ins, sorted.

@@ -8,6 +8,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -204,7 +205,7 @@ TEST_F(BadInputMatrix, VehicleFilesAndTerms) {
        {{"v.yaml", "name: bad\nmass:\n  m: 10\n   inertia: {Ixx: 1, Iyy: 1, Izz: 1}\n"}},
        "show @/v.yaml",
        2,
-       {"v.yaml:4: malformed YAML"}},
+       {"v.yaml:4: YAML syntax error"}},
       {"unknown_key",
        {{"v.yaml", kVehicleHead + "  colour: red\n"}},
        "linearize @/v.yaml --speed 1 --out @/plant.json",
@@ -586,7 +587,7 @@ TEST_F(BadInputMatrix, MpcBoundsAndSpecs) {
        {{"m.yaml", mpc_spec_not_utf8()}},
        "mpc @/m.yaml --out @/k.json",
        2,
-       {"m.yaml: line 1: not valid UTF-8 text"}},
+       {"m.yaml:1: not valid UTF-8 text"}},
       {"spec_key_not_a_name",
        {{"m.yaml", mpc_spec("{u_max: [0.5]}") + "? [a, b]\n: 1\n"}},
        "mpc @/m.yaml --out @/k.json",
@@ -683,6 +684,26 @@ TEST_F(BadInputMatrix, ExportTargets) {
   });
 }
 
+// issue #20, inputs: "billion laughs", nine levels of ten aliases each (10^9 nodes expanded) in
+// under 700 bytes of YAML.
+std::string alias_bomb() {
+  std::string text = "l0: &l0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int k = 1; k <= 9; ++k) {
+    const std::string level = std::to_string(k), prev = std::to_string(k - 1);
+    text += "l";  // piece by piece: GCC 12 -O3 warns falsely on "lit" + string (bug 105329)
+    text += level;
+    text += ": &l";
+    text += level;
+    text += " [";
+    for (int i = 0; i < 10; ++i) {
+      text += i ? ", *l" : "*l";
+      text += prev;
+    }
+    text += "]\n";
+  }
+  return text;
+}
+
 TEST_F(BadInputMatrix, SimulationAndTuning) {
   expect_refused({
       // A term that blows up as soon as the vehicle moves sideways: reported, nothing written.
@@ -714,7 +735,153 @@ TEST_F(BadInputMatrix, SimulationAndTuning) {
        "tune-pid @/s.yaml --out @/k.json",
        2,
        {"s.yaml: line 5: loops[0].Kq: unknown key 'Kq'"}},
+      // issue #20, inputs: every YAML file goes through one checked loader (alias expansion,
+      // duplicate keys, UTF-8); units from one table; values in their field's range; work and
+      // memory estimated from the spec and refused beyond limits: (exit 2, file, line, field).
+      {"yaml_alias_bomb_vehicle",
+       {{"v.yaml", kVehicleHead + alias_bomb()}},
+       "show @/v.yaml",
+       2,
+       {"v.yaml:", "expands to more than 1000000 YAML nodes"}},
+      {"yaml_alias_bomb_spec",
+       {{"m.yaml", mpc_spec("{u_max: [0.5]}") + alias_bomb()}},
+       "mpc @/m.yaml --out @/k.json",
+       2,
+       {"m.yaml:", "expands to more than 1000000 YAML nodes"}},
+      {"yaml_alias_bomb_scenario",
+       {{"d.yaml", with_line(design_spec("1.5"), 4, "scenarios: [s.yaml]")},
+        {"s.yaml", "name: s\nspeed: 1.5\nduration: 10\ninitial: {depth: 5}\n" + alias_bomb()}},
+       "design @/d.yaml --out @/out",
+       2,
+       {"s.yaml:", "expands to more than 1000000 YAML nodes"}},
+      {"duplicate_key_vehicle_mass",
+       {{"v.yaml", kVehicleHead + "  m: 20\n"}},
+       "show @/v.yaml",
+       2,
+       {"v.yaml:5: duplicate key 'm' (first given at line 3)"}},
+      {"duplicate_key_vehicle_added_mass",
+       {{"v.yaml", kVehicleHead + "added_mass:\n  derivatives:\n    Xudot: -1\n    Xudot: -2\n"}},
+       "show @/v.yaml",
+       2,
+       {"v.yaml:8: duplicate key 'Xudot' (first given at line 7)"}},
+      {"duplicate_key_mpc_horizon",
+       {{"m.yaml", mpc_spec("{u_max: [0.5]}") + "horizon: 5\n"}},
+       "mpc @/m.yaml --out @/k.json",
+       2,
+       {"m.yaml:7: duplicate key 'horizon' (first given at line 3)"}},
+      {"duplicate_key_scenario",
+       {{"d.yaml", with_line(design_spec("1.5"), 4, "scenarios: [s.yaml]")},
+        {"s.yaml", "name: s\nspeed: 1.5\nduration: 10\nduration: 20\ninitial: {depth: 5}\n"}},
+       "design @/d.yaml --out @/out",
+       2,
+       {"s.yaml:4: duplicate key 'duration' (first given at line 3)"}},
+      {"unit_unknown_vehicle_input",
+       {{"v.yaml", kVehicleHead + "inputs:\n  d: {min: -1, max: 1, unit: furlongs}\n"}},
+       "show @/v.yaml",
+       2,
+       {"v.yaml:6: inputs.d.unit: unknown unit 'furlongs'"}},
+      {"unit_unknown_identify_column",
+       trial(trial_csv(), with_line(captive_spec("Yvv, Yuv, Yur"), 12,
+                                    "      r: {column: \"r [deg/s]\", unit: furlongs}")),
+       "identify @/spec.yaml",
+       2,
+       {"spec.yaml:12: data[0].columns.r.unit", "unknown unit 'furlongs'"}},
+      {"unit_wrong_quantity_identify_column",
+       trial(trial_csv(), with_line(captive_spec("Yvv, Yuv, Yur"), 12,
+                                    "      r: {column: \"r [deg/s]\", unit: m/s}")),
+       "identify @/spec.yaml",
+       2,
+       {"spec.yaml:12: data[0].columns.r.unit", "unit 'm/s' is velocity"}},
+      {"vehicle_negative_weight",
+       {{"v.yaml", kVehicleHead + "  W: -98.1\n"}},
+       "show @/v.yaml",
+       2,
+       {"v.yaml:5: mass.W: must be > 0 (got -98.1)"}},
+      {"vehicle_rho_zero",
+       {{"v.yaml", kVehicleHead + "constants: {rho: 0}\n"}},
+       "show @/v.yaml",
+       2,
+       {"v.yaml:5: constants.rho: must be > 0 (got 0)"}},
+      {"vehicle_g_negative",
+       {{"v.yaml", kVehicleHead + "constants: {g: -9.81}\n"}},
+       "show @/v.yaml",
+       2,
+       {"v.yaml:5: constants.g: must be > 0 (got -9.81)"}},
+      {"vehicle_note_with_colon",
+       {{"v.yaml", kVehicleHead + "notes:\n  - Speed: 2 m/s\n"}},
+       "show @/v.yaml",
+       2,
+       {"v.yaml:6: notes: each note must be one line of text; quote a note that holds ': '"}},
+      {"vehicle_name_not_utf8",
+       {{"v.yaml", "name: b\xff\nmass:\n  m: 10\n  inertia: {Ixx: 1, Iyy: 1, Izz: 1}\n"}},
+       "trim @/v.yaml --speed 0 --json",
+       2,
+       {"v.yaml:1: not valid UTF-8 text"}},
+      {"pid_tf_negative",
+       {{"g.json", R"({"num":[1],"den":[1,4,6,4,1]})"},
+        {"s.yaml", "Ts: 0.05\nplant: g.json\nloops:\n  - name: x\n    Tf: -1\n"}},
+       "tune-pid @/s.yaml --out @/k.json",
+       2,
+       {"s.yaml: line 5: loops[0].Tf: must be > 0 (got -1)"}},
+      {"pid_t_final_zero",
+       {{"g.json", R"({"num":[1],"den":[1,4,6,4,1]})"},
+        {"s.yaml", "Ts: 0.05\nplant: g.json\nloops:\n  - name: x\n    t_final: 0\n"}},
+       "tune-pid @/s.yaml --out @/k.json",
+       2,
+       {"s.yaml: line 5: loops[0].t_final: must be > 0 (got 0)"}},
+      {"pid_decay_margin_negative",
+       {{"g.json", R"({"num":[1],"den":[1,4,6,4,1]})"},
+        {"s.yaml", "Ts: 0.05\nplant: g.json\nloops:\n  - name: x\n    decay_margin: -0.1\n"}},
+       "tune-pid @/s.yaml --out @/k.json",
+       2,
+       {"s.yaml: line 5: loops[0].decay_margin: must be > 0 (got -0.1)"}},
+      {"pid_global_evaluations_negative",
+       {{"g.json", R"({"num":[1],"den":[1,4,6,4,1]})"},
+        {"s.yaml", "Ts: 0.05\nplant: g.json\nloops:\n  - name: x\n    global_evaluations: -1\n"}},
+       "tune-pid @/s.yaml --out @/k.json",
+       2,
+       {"s.yaml: line 5: loops[0].global_evaluations: must be in [0, 1000000] (got -1)"}},
+      {"mpc_horizon_memory",
+       {{"m.yaml", with_line(mpc_spec("{u_max: [0.5]}"), 3, "horizon: 1000000")}},
+       "mpc @/m.yaml --out @/k.json",
+       2,
+       {"m.yaml: line 3: horizon: needs about", "more than limits.memory_mb = 2048"}},
+      {"mpc_horizon_unbounded",
+       {{"m.yaml", with_line(mpc_spec("{u_max: [0.5]}"), 3, "horizon: 1e9")}},
+       "mpc @/m.yaml --out @/k.json",
+       2,
+       {"m.yaml: line 3: horizon: needs about", "limits.memory_mb"}},
+      {"mpc_horizon_user_limit",
+       {{"m.yaml",
+         with_line(mpc_spec("{u_max: [0.5]}"), 3, "horizon: 400\nlimits: {memory_mb: 1}")}},
+       "mpc @/m.yaml --out @/k.json",
+       2,
+       {"m.yaml: line 3: horizon: needs about 5 MB", "more than limits.memory_mb = 1"}},
+      {"design_dt_steps",
+       {{"d.yaml", design_spec("1.5", "dt: 0.00001\n")}},
+       "design @/d.yaml --out @/out",
+       2,
+       {"d.yaml: line 5: dt: needs about 20000000 integration steps for scenario descent",
+        "limits.steps = 10000000"}},
   });
+}
+
+// issue #20, inputs: a huge value is echoed in a bounded length, and a failed trim prints
+// keelson's message only (Ceres logged 177 lines before it).
+TEST_F(BadInputMatrix, MessagesAreBounded) {
+  const std::string v =
+      write("huge.yaml", kVehicleHead + "kinematics: " + std::string(5'000'000, 'k') + "\n");
+  CliResult r = run_cli("show " + v);
+  EXPECT_EQ(r.exit_code, 2) << r.err.substr(0, 500);
+  EXPECT_LT(r.err.size(), 1000u);
+  EXPECT_NE(r.err.find("kinematics: expected 'euler' or 'quaternion', got 'kkk"), std::string::npos)
+      << r.err.substr(0, 500);
+  EXPECT_NE(r.err.find("(5000000 bytes)"), std::string::npos) << r.err.substr(0, 500);
+  r = run_cli("trim remus100 --speed 4");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.err.rfind("keelson: numerical failure: ", 0), 0u) << r.err;
+  EXPECT_EQ(r.err.find("ceres"), std::string::npos) << r.err;
+  EXPECT_LT(std::count(r.err.begin(), r.err.end(), '\n'), 10) << r.err;
 }
 
 // Same inputs and seed: byte-identical trajectory and sensor streams; another seed: different

@@ -203,7 +203,7 @@ TEST(Scenario, LoaderErrorsNameFileLineAndField) {
   EXPECT_EQ(error_of("name: m\nduration: 100\n"),
             "mission.yaml:1: field 'speed': missing; give the surge speed reference in m/s");
   EXPECT_EQ(error_of("name: m\nspeed: -1\nduration: 100\n"),
-            "mission.yaml:2: field 'speed': must be positive (got -1)");
+            "mission.yaml:2: field 'speed': must be > 0 (got -1)");
   EXPECT_EQ(
       error_of(head + "depth_profile:\n  max_rate: 0.3\n  setpoints:\n    - {t: 10, depth: 20}\n"
                       "    - {t: 5, depth: 30}\n"),

@@ -314,7 +314,7 @@ TEST(VehicleSections, BadSurfacesAndWindNameTheField) {
   expect_error("rudders:\n  - {input: delta_x, area: 0.3, aspect_ratio: 2}\n",
                "rudders[0].input: 'delta_x' is not one of the inputs");
   expect_error("rudders:\n  - {input: delta_r, area: -0.3, aspect_ratio: 2}\n",
-               "rudders[0].area: must be positive");
+               "rudders[0].area: must be > 0 (got -0.3)");
   expect_error("trim_tabs:\n  - {input: delta_r, area: 0.3}\n",
                "trim_tabs[0].aspect_ratio: required field is missing");
   expect_error("rudders:\n  - {input: delta_r, area: 0.3, aspect_ratio: 2, propeller: q}\n",
@@ -330,7 +330,7 @@ TEST(VehicleSections, BadSurfacesAndWindNameTheField) {
   expect_error("wind: {A_front: 10, A_lateral: 40, H: 2}\n", "wind.L: required field is missing");
   expect_error("wind: {A_front: 10, A_lateral: 40, L: 15, H: 2, Cz: 1}\n", "wind.Cz: unknown key");
   expect_error("wind: {A_front: -10, A_lateral: 40, L: 15, H: 2}\n",
-               "wind.A_front: must be positive");
+               "wind.A_front: must be > 0 (got -10)");
 }
 
 }  // namespace

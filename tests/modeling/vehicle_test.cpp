@@ -80,7 +80,7 @@ TEST(Vehicle, ErrorsNameFileLineAndField) {
   expect_error(replace(kMinimal, "name: box", "name: box\ndofs: [surge, twist]"),
                "unknown degree of freedom 'twist'");
   expect_error(replace(kMinimal, "Izz: 20}", "Izz: -20}"), "not positive definite");
-  expect_error(replace(kMinimal, "  m: 100", "  m: 100\n  m: [1"), "malformed YAML");
+  expect_error(replace(kMinimal, "  m: 100", "  m: [1"), "YAML syntax error");
   expect_error(replace(kMinimal, "name: box", "name: box\nadded_mass: {derivatives: {Xudot: 500}}"),
                "M_RB + M_A is not positive definite");
   expect_error(replace(kMinimal, "name: box", "name: box\nadded_mass: {derivatives: {Xfoo: 1}}"),
@@ -133,6 +133,79 @@ TEST(Vehicle, PrimedCoefficientsScaleBySnameRule) {
   EXPECT_NEAR(f[1], 0.5 * rho * L * L * U * -0.3 * 0.4, 1e-9);
   // N = 1/2 rho L^3 U^2 N'r r L / U = 1/2 rho L^4 U N'r r.
   EXPECT_NEAR(f[5], 0.5 * rho * std::pow(L, 4) * U * -0.05 * 0.1, 1e-9);
+}
+
+// Issue #20: values that parse but mean nothing physically are refused by file, line and field.
+TEST(Vehicle, PhysicallyMeaninglessValuesAreRefused) {
+  expect_error(replace(kMinimal, "  m: 100", "  m: 100\n  W: -981"),
+               "box.yaml:4: mass.W: must be > 0 (got -981)");
+  expect_error(replace(kMinimal, "  m: 100", "  m: 100\n  B: -1"), "mass.B: must be >= 0");
+  expect_error(replace(kMinimal, "name: box", "name: box\nconstants: {rho: 0}"),
+               "box.yaml:2: constants.rho: must be > 0 (got 0)");
+  expect_error(replace(kMinimal, "name: box", "name: box\nconstants: {g: -9.81}"),
+               "constants.g: must be > 0 (got -9.81)");
+  expect_error(replace(kMinimal, "  m: 100", "  m: 0"), "box.yaml:3: mass.m: must be > 0 (got 0)");
+  expect_error(replace(kMinimal, "term: \"u*abs(u)\"}", "term: \"u*abs(u)\", standard_error: -1}"),
+               "standard_error: must be >= 0");
+  expect_error(replace(kMinimal, "max: 0.3}", "max: 0.3, actuator: {time_constant: 0}}"),
+               "inputs.delta_r.actuator.time_constant: must be > 0");
+  const std::string fin =
+      "\nfins: [{input: delta_r, axis: vertical, area: 0.02, CL_alpha: 3.0, count: 2}]\n";
+  expect_error(std::string(kMinimal) + replace(fin, "area: 0.02", "area: -0.02"),
+               "fins[0].area: must be > 0");
+  expect_error(std::string(kMinimal) + replace(fin, "count: 2", "count: 1.5"),
+               "fins[0].count: must be a whole number");
+  expect_error(std::string(kMinimal) + replace(fin, "count: 2", "count: 2, deflection_sign: 3"),
+               "fins[0].deflection_sign: must be 1 or -1");
+  const std::string prop = "\npropellers: [{input: delta_r, T_nn: 1, wake_fraction: 1.2}]\n";
+  expect_error(std::string(kMinimal) + prop, "propellers[0].wake_fraction: must be in [0, 1)");
+}
+
+// "- Speed: 2 m/s" is a one-entry mapping in YAML; read as text it became "".
+TEST(Vehicle, NoteThatParsesAsAMappingIsRefused) {
+  expect_error(replace(kMinimal, "name: box", "name: box\nnotes:\n  - fine\n  - Speed: 2 m/s"),
+               "box.yaml:4: notes: each note must be one line of text; quote a note");
+  const Vehicle v =
+      parse_vehicle(replace(kMinimal, "name: box", "name: box\nnotes: [\"Speed: 2 m/s\"]"), "q");
+  ASSERT_EQ(v.notes.size(), 1u);
+  EXPECT_EQ(v.notes[0], "Speed: 2 m/s");
+}
+
+// Duplicate keys: yaml-cpp keeps both entries, a lookup saw the first (mass.m), a loop over the
+// entries the last (Xudot). Both lines are named.
+TEST(Vehicle, DuplicateKeysAreRefusedWithBothLines) {
+  expect_error(replace(kMinimal, "  m: 100", "  m: 100\n  m: 200"),
+               "box.yaml:4: duplicate key 'm' (first given at line 3)");
+  expect_error(replace(kMinimal, "name: box",
+                       "name: box\nadded_mass:\n  derivatives:\n    Xudot: -1\n    Xudot: -2"),
+               "box.yaml:5: duplicate key 'Xudot' (first given at line 4)");
+  expect_error(std::string(kMinimal) + "name: other\n",
+               "box.yaml:10: duplicate key 'name' (first given at line 1)");
+}
+
+// Units come from the closed table of units.hpp and are converted to SI on read (a shaft speed
+// stays in its rps or rpm); the oracle is the exact factor pi / 180.
+TEST(Vehicle, InputUnitsAreCheckedAndConverted) {
+  expect_error(replace(kMinimal, "max: 0.3}", "max: 0.3, unit: furlongs}"),
+               "box.yaml:9: inputs.delta_r.unit: unknown unit 'furlongs' (known: ");
+  const Vehicle v = parse_vehicle(
+      replace(kMinimal, "{min: -0.3, max: 0.3}",
+              "{min: -13.6, max: 13.6, unit: deg, actuator: {time_constant: 0.1, rate_limit: 30}}"),
+      "deg.yaml");
+  const Input& in = *v.find_input("delta_r");
+  EXPECT_EQ(in.unit, "rad");
+  EXPECT_DOUBLE_EQ(in.max, 13.6 * M_PI / 180.0);
+  EXPECT_DOUBLE_EQ(in.min, -13.6 * M_PI / 180.0);
+  EXPECT_DOUBLE_EQ(in.actuator->rate_limit, 30.0 * M_PI / 180.0);
+  const Vehicle rpm = parse_vehicle(
+      std::string(kMinimal) + "  n: {min: -1500, max: 1500, unit: rpm}\n", "rpm.yaml");
+  EXPECT_EQ(rpm.find_input("n")->unit, "rpm");
+  EXPECT_EQ(rpm.find_input("n")->max, 1500.0);
+}
+
+TEST(Vehicle, NonUtf8TextIsRefusedWithItsLine) {
+  expect_error(replace(kMinimal, "name: box", "name: box\ndescription: caf\xE9"),
+               "box.yaml:2: not valid UTF-8 text");
 }
 
 }  // namespace

@@ -40,10 +40,14 @@ struct ColumnDescription {
   std::string signal;   // keelson's name for it, e.g. "t", "psi", "delta_r", "Y"
   std::string column;   // header name in the file (surrounding blanks ignored), or
   int index = 0;        // 1-based column number (for files without a header); used when > 0
-  std::string unit;     // unit in the file: deg, deg/s, knots, kN, kN m, mm, cm; SI units unchanged
+  std::string unit;     // unit in the file (modeling/units.hpp: deg, rpm, knots, kN, ...); empty:
+                        // already in target_unit
   double scale = 1.0;   // extra factor after the unit, e.g. -1 for a port-positive rudder
   double offset = 0.0;  // added last (SI)
   Normalisation normalisation = Normalisation::kNone;
+  // The unit the signal is wanted in: a vehicle input's declared unit (rpm or rps for a shaft
+  // speed); empty: SI.
+  std::string target_unit = "";
 };
 
 struct DataDescription {
@@ -75,8 +79,10 @@ struct Table {
   void set(const std::string& name, const Eigen::VectorXd& data);  // adds or replaces
 };
 
-// Unit factor to SI for the units listed at ColumnDescription::unit; throws InputError otherwise.
-double unit_factor(const std::string& unit, const std::string& context);
+// Factor from the column's unit to its target unit (SI if none). InputError naming `context`
+// for a unit that is not in modeling/units.hpp, or that is not of the signal's quantity
+// (SNAME names: rpm for psi, m for r).
+double unit_factor(const ColumnDescription& column, const std::string& context);
 
 Table read_table(const std::string& path, const DataDescription& description);
 // The same on text already in memory; `source` names it in messages.

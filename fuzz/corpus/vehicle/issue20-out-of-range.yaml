@@ -1,0 +1,10 @@
+name: box
+mass: {m: 100, inertia: {Ixx: 10, Iyy: 20, Izz: 20}, r_G: [0, 0, 0.02], W: -981, B: -1}
+hydrodynamics:
+  coefficients:
+    Xuu: {value: -3.9, term: "u*abs(u)"}
+inputs:
+  delta_r: {min: -0.24, max: 0.24, unit: rad}
+constants: {rho: 0, g: -9.81}
+notes:
+  - Speed: 2 m/s
