@@ -458,7 +458,7 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
     opt.identifiability = id;
     opt.fix_unidentifiable = fix;
     opt.measured = r.names(root, "measured", "");
-    // Upper bounds: the work a fit may ask for (docs/identification.md, "Limits").
+    // Upper bounds: the work a fit may ask for (docs/identification.md, "Column units and limits").
     opt.segment_samples = r.count(root, "segment_samples", "", 20, 2, 1'000'000);
     opt.substeps = r.count(root, "substeps", "", 1, 1, 1000);
     opt.max_iterations = r.count(root, "max_iterations", "", 100, 1, 100'000);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "keelson/common/input_text.hpp"
 #include "keelson/common/json_file.hpp"
 #include "keelson/linearize/lti.hpp"
 #include "lti_internal.hpp"
@@ -18,7 +19,7 @@ using Eigen::MatrixXd;
 using nlohmann::json;
 
 double number(const json& j, const std::string& where) {
-  if (!j.is_number()) throw InputError(where + " is not a number (got " + j.dump() + ")");
+  if (!j.is_number()) throw InputError(where + " is not a number (got " + echo(j.dump()) + ")");
   return j.get<double>();
 }
 

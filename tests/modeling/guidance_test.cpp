@@ -227,5 +227,23 @@ TEST(Scenario, LoaderErrorsNameFileLineAndField) {
   EXPECT_THROW(load_scenario("/nonexistent/scenario.yaml"), InputError);
 }
 
+// Issue #20: counts, seeds and shape factors in their ranges (a cast of 1e12 to int, or of -1
+// to an unsigned seed, was silent), duplicate keys and aliases through the checked loader.
+TEST(Scenario, WaveSettingsAndKeysAreChecked) {
+  const std::string head = "name: m\nspeed: 1.5\nduration: 100\ninitial: {depth: 5}\n";
+  const std::string sea = "waves: {spectrum: jonswap, significant_height: 2, period: 8, ";
+  EXPECT_EQ(error_of(head + sea + "components: 1e12}\n"),
+            "mission.yaml:5: field 'waves.components': must be in [1, 100000] (got 1000000000000)");
+  EXPECT_EQ(error_of(head + sea + "seed: -1}\n")
+                .find("mission.yaml:5: field 'waves.seed': must be in [0, "),
+            0u);
+  EXPECT_EQ(error_of(head + sea + "seed: 1.5}\n"),
+            "mission.yaml:5: field 'waves.seed': must be a whole number (got 1.5)");
+  EXPECT_EQ(error_of(head + sea + "gamma: 0.5}\n"),
+            "mission.yaml:5: field 'waves.gamma': must be >= 1 (got 0.5)");
+  EXPECT_EQ(error_of(head + "speed: 2\n"),
+            "mission.yaml:5: duplicate key 'speed' (first given at line 2); give each key once");
+}
+
 }  // namespace
 }  // namespace keelson::guidance

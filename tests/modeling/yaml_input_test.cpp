@@ -80,6 +80,8 @@ TEST(YamlInput, NonUtf8AndOversizedTextAreRefused) {
   EXPECT_EQ(error_of("name: caf\xC3\xA9\n"), "(accepted)");
   EXPECT_TRUE(has(error_of("a: 12345\n", {.max_bytes = 4}), "more than the 4"));
   EXPECT_TRUE(has(error_of("a: [1\n"), "t.yaml:2: YAML syntax error"));
+  // Nesting deeper than yaml-cpp's guard (2000 levels) is a syntax error, not a stack overflow.
+  EXPECT_TRUE(has(error_of("a: " + std::string(100'000, '[')), "t.yaml:1: YAML syntax error"));
 }
 
 TEST(YamlInput, RangesDescribeTheViolation) {
