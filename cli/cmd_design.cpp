@@ -232,9 +232,9 @@ Study read_study(const SpecFile& s, const std::string& vehicle_override,
   if (!(st.Ts > 0.0) || !(st.dt > 0.0))
     throw s.error(root["sample_time"], "sample_time", "sample_time and dt must be positive");
   if (st.dt > st.Ts)
-    throw s.error(
-        root["dt"], "dt",
-        "the integration step must not exceed sample_time (" + format_double(st.Ts) + " s)");
+    throw s.error(root["dt"], "dt",
+                  "the integration step must not exceed sample_time (" +
+                      keelson::format_double(st.Ts) + " s)");
   const auto& registered = keelson::cli::design_kinds();
   // Without `controllers:`, the two kinds that need no tuning of their own: LQR and MPC.
   const std::vector<std::string> kinds = root["controllers"]

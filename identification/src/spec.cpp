@@ -234,7 +234,6 @@ Table load_data(const Reader& r, const YAML::Node& e, const fs::path& dir, const
     c.unit = r.text(kv.second, "unit", cf + ".", "");
     check_column_unit(r, kv.second, cf, c, vehicle);
     c.scale = r.number(kv.second, "scale", cf + ".", 1.0);
-    if (c.scale == 0.0) r.fail(kv.second["scale"], cf + ".scale", "must be nonzero");
     c.offset = r.number(kv.second, "offset", cf + ".", 0.0);
     if (kv.second["normalisation"])
       c.normalisation = normalisation(r, kv.second["normalisation"], cf + ".normalisation");

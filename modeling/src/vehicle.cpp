@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <set>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
@@ -314,12 +313,10 @@ void read_coefficients(const Reader& r, const YAML::Node& root, Vehicle& v) {
   const YAML::Node cs = hd["coefficients"];
   if (!cs) return;
   if (!cs.IsMap()) r.fail(cs, "hydrodynamics.coefficients", "expected a mapping of coefficients");
-  std::set<std::string> seen;
   for (const auto& kv : cs) {
     Coefficient c;
     c.name = r.key(kv.first, "hydrodynamics.coefficients");
     const std::string field = "hydrodynamics.coefficients." + c.name;
-    if (!seen.insert(c.name).second) r.fail(kv.first, field, "coefficient listed twice");
     if (c.equation() < 0)
       r.fail(
           kv.first, field,
@@ -364,7 +361,6 @@ void read_inputs(const Reader& r, const YAML::Node& root, Vehicle& v) {
     Input in;
     in.name = r.key(kv.first, "inputs");
     const std::string field = "inputs." + in.name;
-    if (v.find_input(in.name)) r.fail(kv.first, field, "input listed twice");
     r.check_keys(kv.second, field, {"min", "max", "unit", "actuator"});
     in.min = r.number(kv.second, "min", field);
     in.max = r.number(kv.second, "max", field);
@@ -644,7 +640,7 @@ const std::string& builtin_vehicle_text(const std::string& name) {
   if (it == files.end()) {
     std::string list;
     for (const auto& [n, text] : files) list += (list.empty() ? "" : ", ") + n;
-    throw InputError("'" + echo(name) + "' is neither a built-in vehicle (" + list +
+    throw InputError("'" + name + "' is neither a built-in vehicle (" + list +
                      ") nor a readable file");
   }
   return it->second;

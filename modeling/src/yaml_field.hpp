@@ -110,7 +110,7 @@ inline SourceText read_builtin_or_file(const std::map<std::string, std::string>&
   if (const auto it = builtins.find(name_or_path); it != builtins.end())
     return {it->second, name_or_path + " (built-in)"};
   if (!std::ifstream(name_or_path, std::ios::binary)) {
-    throw InputError("'" + echo(name_or_path) + "' is neither a built-in " + kind + " (" +
+    throw InputError("'" + name_or_path + "' is neither a built-in " + kind + " (" +
                      joined_names(builtins) + ") nor a readable file");
   }
   return {read_input_file(name_or_path), name_or_path};

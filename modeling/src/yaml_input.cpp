@@ -146,7 +146,7 @@ YAML::Node load_yaml(const std::string& text, const std::string& origin, const Y
 
 std::string read_input_file(const std::string& path, std::size_t max_bytes) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read '" + echo(path) + "'");
+  if (!in) throw InputError("cannot read '" + path + "'");
   in.seekg(0, std::ios::end);
   const std::streamoff size = in.tellg();
   if (size > 0 && static_cast<std::size_t>(size) > max_bytes)
@@ -155,7 +155,7 @@ std::string read_input_file(const std::string& path, std::size_t max_bytes) {
   in.seekg(0, std::ios::beg);
   std::stringstream buffer;
   buffer << in.rdbuf();
-  if (in.bad()) throw InputError("cannot read '" + echo(path) + "'");
+  if (in.bad()) throw InputError("cannot read '" + path + "'");
   return buffer.str();
 }
 

@@ -220,7 +220,7 @@ TEST_F(BadInputMatrix, VehicleFilesAndTerms) {
        {{"v.yaml", vehicle_with_term("v") + "    Yv: {value: -2, term: \"v\"}\n"}},
        "show @/v.yaml",
        2,
-       {"v.yaml:8: hydrodynamics.coefficients.Yv: coefficient listed twice"}},
+       {"v.yaml:8: duplicate key 'Yv' (first given at line 7)"}},
       {"term_unknown_symbol",
        {{"v.yaml", vehicle_with_term("u*abs(uu)")}},
        "simulate @/v.yaml --t-final 1 --out @/run.csv",

@@ -96,7 +96,8 @@ TEST_F(IdentifyCli, BadSpecExitsTwoNamingTheKey) {
   EXPECT_NE(r.err.find("methd: unknown key"), std::string::npos) << r.err;
   r = run_cli("identify " + (dir_ / "missing.yaml").string());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("cannot read spec file"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("cannot read '" + (dir_ / "missing.yaml").string() + "'"), std::string::npos)
+      << r.err;
   r = run_cli("identify " + spec("Yxx"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("spec.yaml:3: free: 'Yxx' is not a coefficient of vehicle remus100"),

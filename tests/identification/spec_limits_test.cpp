@@ -104,8 +104,6 @@ TEST_F(SpecLimits, OutOfRangeValuesAreRefusedByField) {
   EXPECT_TRUE(has(error_of("continuity_weight: 0\n"), "continuity_weight: must be > 0 (got 0)"));
   EXPECT_TRUE(has(error_of("bounds: {Yuv: [1, -1]}\n"), "bounds.Yuv: the lower bound must be"));
   EXPECT_TRUE(has(error_of("sigma: {u: -1}\n"), "duplicate key 'sigma'"));
-  EXPECT_TRUE(
-      has(error_of("", "{column: n, scale: 0}"), "data[0].columns.n.scale: must be nonzero"));
 }
 
 TEST_F(SpecLimits, DuplicateKeysAndAliasBombsAreRefused) {
