@@ -180,7 +180,12 @@ std::map<std::string, Vector6d> Model::force_breakdown(const Eigen::VectorXd& x,
 }
 
 Model load_model(const std::string& name_or_path) {
-  return Model(load_vehicle(name_or_path));
+  Vehicle v = load_vehicle(name_or_path);  // its errors name the file, line and field
+  try {
+    return Model(std::move(v));
+  } catch (const InputError& e) {  // e.g. too many inputs: name the file too
+    throw InputError(name_or_path + ": " + e.what());
+  }
 }
 
 template void Model::derivative<double>(const double*, const double*, const Environment&,

@@ -203,6 +203,24 @@ TEST(Vehicle, InputUnitsAreCheckedAndConverted) {
   EXPECT_EQ(rpm.find_input("n")->max, 1500.0);
 }
 
+// A vehicle the model cannot hold (more symbols than kMaxModelSymbols) names its file.
+TEST(Vehicle, ModelErrorsNameTheFile) {
+  std::string text = kMinimal;
+  for (int k = 0; k < kMaxModelSymbols; ++k) {
+    text += "  d";
+    text += std::to_string(k);
+    text += ": {min: -1, max: 1}\n";
+  }
+  const std::string path = ::testing::TempDir() + "many-inputs.yaml";
+  std::ofstream(path) << text;
+  try {
+    load_model(path);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(path + ": box: too many inputs", 0), 0u) << e.what();
+  }
+}
+
 TEST(Vehicle, NonUtf8TextIsRefusedWithItsLine) {
   expect_error(replace(kMinimal, "name: box", "name: box\ndescription: caf\xE9"),
                "box.yaml:2: not valid UTF-8 text");
