@@ -203,7 +203,7 @@ TEST(Scenario, LoaderErrorsNameFileLineAndField) {
   EXPECT_EQ(error_of("name: m\nduration: 100\n"),
             "mission.yaml:1: field 'speed': missing; give the surge speed reference in m/s");
   EXPECT_EQ(error_of("name: m\nspeed: -1\nduration: 100\n"),
-            "mission.yaml:2: field 'speed': must be positive (got -1)");
+            "mission.yaml:2: field 'speed': must be > 0 (got -1)");
   EXPECT_EQ(
       error_of(head + "depth_profile:\n  max_rate: 0.3\n  setpoints:\n    - {t: 10, depth: 20}\n"
                       "    - {t: 5, depth: 30}\n"),
@@ -225,6 +225,24 @@ TEST(Scenario, LoaderErrorsNameFileLineAndField) {
       "mission.yaml:6: field 'depth_profile.max_rate': missing; give the depth rate limit in m/s");
   EXPECT_NE(error_of("name: [oops\n").find("mission.yaml:"), std::string::npos);
   EXPECT_THROW(load_scenario("/nonexistent/scenario.yaml"), InputError);
+}
+
+// Issue #20: counts, seeds and shape factors in their ranges (a cast of 1e12 to int, or of -1
+// to an unsigned seed, was silent), duplicate keys and aliases through the checked loader.
+TEST(Scenario, WaveSettingsAndKeysAreChecked) {
+  const std::string head = "name: m\nspeed: 1.5\nduration: 100\ninitial: {depth: 5}\n";
+  const std::string sea = "waves: {spectrum: jonswap, significant_height: 2, period: 8, ";
+  EXPECT_EQ(error_of(head + sea + "components: 1e12}\n"),
+            "mission.yaml:5: field 'waves.components': must be in [1, 100000] (got 1000000000000)");
+  EXPECT_EQ(error_of(head + sea + "seed: -1}\n")
+                .find("mission.yaml:5: field 'waves.seed': must be in [0, "),
+            0u);
+  EXPECT_EQ(error_of(head + sea + "seed: 1.5}\n"),
+            "mission.yaml:5: field 'waves.seed': must be a whole number (got 1.5)");
+  EXPECT_EQ(error_of(head + sea + "gamma: 0.5}\n"),
+            "mission.yaml:5: field 'waves.gamma': must be >= 1 (got 0.5)");
+  EXPECT_EQ(error_of(head + "speed: 2\n"),
+            "mission.yaml:5: duplicate key 'speed' (first given at line 2); give each key once");
 }
 
 }  // namespace
