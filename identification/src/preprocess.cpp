@@ -79,7 +79,7 @@ Eigen::VectorXd unwrap_angle(const Eigen::VectorXd& angle) {
 }
 
 Table resample(const Table& table, const std::string& time, double dt) {
-  if (!(dt > 0.0)) throw InputError("resample: dt must be positive");
+  if (!(dt > 0.0)) throw InputError(table.source + ": resample: dt must be positive");
   const Eigen::VectorXd t = table.signal(time);
   // Interpolation needs an interval; a one-sample record has none.
   if (t.size() < 2)
@@ -132,9 +132,17 @@ void add_body_velocities(Table& table, const std::string& time, double window,
   const double dt = uniform_step(t, table.source);
   const int half = std::max(2, static_cast<int>(std::lround(0.5 * window / dt)));
   const Eigen::VectorXd psi = unwrap_angle(table.signal("psi"));
-  const Eigen::VectorXd xd = savitzky_golay(table.signal("x"), dt, half, 3, 1);
-  const Eigen::VectorXd yd = savitzky_golay(table.signal("y"), dt, half, 3, 1);
-  const Eigen::VectorXd r = savitzky_golay(psi, dt, half, 3, 1);
+  // The filter's own messages do not know the record: named here.
+  const auto derivative = [&](const Eigen::VectorXd& y) {
+    try {
+      return savitzky_golay(y, dt, half, 3, 1);
+    } catch (const InputError& e) {
+      throw InputError(table.source + ": body velocities: " + e.what());
+    }
+  };
+  const Eigen::VectorXd xd = derivative(table.signal("x"));
+  const Eigen::VectorXd yd = derivative(table.signal("y"));
+  const Eigen::VectorXd r = derivative(psi);
   const Eigen::ArrayXd c = psi.array().cos(), s = psi.array().sin();
   const double xp = reference_point.x(), yp = reference_point.y();
   table.set("psi", psi);

@@ -71,6 +71,130 @@ TEST(Data, BadValuesAreNamedWithFileLineAndColumn) {
   EXPECT_NE(m.find("needs reference_length and rho"), std::string::npos) << m;
 }
 
+// Issue 20: the file's bytes as a spreadsheet, editor or logger writes them. A UTF-8 byte-order
+// mark before the header is dropped (it made the first column "\u{FEFF}t [s]", "no column 't
+// [s]'"); CR LF and CR line ends read as LF.
+TEST(Data, ByteOrderMarkAndLineEndsAreRead) {
+  const DataDescription d = captive_description();
+  const std::string lf =
+      "Run No.,beta(deg),delta(deg),Speed(m/s),Y',N'\n1,10,5,1.2,0.001,-0.0005\n"
+      "2,-4,0,1.0,0.002,0.0001\n";
+  const Table expected = parse_table(lf, d, "run.csv");
+  auto with_ends = [&](const std::string& end) {
+    std::string out;
+    for (char c : lf) out += c == '\n' ? end : std::string(1, c);
+    return out;
+  };
+  for (const std::string& text : {"\xEF\xBB\xBF" + lf, with_ends("\r\n"), with_ends("\r"),
+                                  "\xEF\xBB\xBF" + with_ends("\r\n")}) {
+    const Table t = parse_table(text, d, "run.csv");
+    EXPECT_EQ(t.names, expected.names);
+    EXPECT_EQ(t.values, expected.values);
+  }
+  // Line numbers count CR-only line ends too.
+  const std::string m = expect_input_error(with_ends("\r") + "3,1,1,x,1,1\r", d);
+  EXPECT_NE(m.find("run.csv:4: column 4 (U): 'x' is not a number"), std::string::npos) << m;
+}
+
+// Issue 20: a NUL byte (or anything else) after the digits was cut off by strtod on the C
+// string, "1.5\0" read as 1.5. Every number is parsed over its whole field.
+TEST(Data, ANumberIsTheWholeField) {
+  const DataDescription d = captive_description();
+  const std::string head = "Run No.,beta(deg),delta(deg),Speed(m/s),Y',N'\n";
+  std::string m = expect_input_error(head + "1,2,3,1.0,0.1" + std::string(1, '\0') + ",0\n", d);
+  EXPECT_NE(m.find("run.csv:2: column 5 (Y): '0.1\\u{0000}' is not a number: byte 4 "
+                   "('\\u{0000}') is not part of it"),
+            std::string::npos)
+      << m;
+  m = expect_input_error(head + "1,2,3,1.0,0.1 0.2,0\n", d);
+  EXPECT_NE(m.find("run.csv:2: column 5 (Y): '0.1 0.2' is not a number: byte 4"), std::string::npos)
+      << m;
+  for (const char* bad : {"0x1p3", "1.5e", "--1", "+-1",
+                          "\xEF\xBB\xBF"
+                          "1"}) {
+    m = expect_input_error(head + "1,2,3,1.0," + bad + ",0\n", d);
+    EXPECT_NE(m.find("run.csv:2: column 5 (Y): '"), std::string::npos) << bad << ": " << m;
+    EXPECT_NE(m.find("is not a number"), std::string::npos) << bad << ": " << m;
+  }
+  m = expect_input_error(head + "1,2,3,1.0,1e400,0\n", d);
+  EXPECT_NE(m.find("run.csv:2: column 5 (Y): '1e400' is outside the range"), std::string::npos)
+      << m;
+  // Blanks around a field and a leading + are fine.
+  const Table t = parse_table(head + "1, +2 ,3,\t1.0 ,-1e-3,0\n", d, "run.csv");
+  EXPECT_DOUBLE_EQ(t.signal("beta")[0], 2 * M_PI / 180);
+  EXPECT_DOUBLE_EQ(t.signal("U")[0], 1.0);
+}
+
+// Issue 20: the header is text the spec's names must match, so it must be UTF-8 and free of
+// characters that print as nothing; the title lines skip_lines skips are not read (the HSVA
+// zig-zag files have a Latin-1 degree sign there).
+TEST(Data, HeaderMustBeVisibleUtf8) {
+  const DataDescription d = captive_description();
+  const std::string rest = ",delta(deg),Speed(m/s),Y',N'\n1,2,3,1.0,0.1,0\n";
+  std::string m = expect_input_error("Run No.,beta(\xB0)" + rest, d);
+  EXPECT_NE(m.find("run.csv:1: column 2 of the header: 'beta(\\xB0)' is not valid UTF-8 (byte 6)"),
+            std::string::npos)
+      << m;
+  m = expect_input_error(
+      "Run No.,\xEF\xBB\xBF"
+      "beta(deg)" +
+          rest,
+      d);
+  EXPECT_NE(m.find("run.csv:1: column 2 of the header: '\\u{FEFF}beta(deg)' holds an invisible "
+                   "character at 1 (a byte-order mark"),
+            std::string::npos)
+      << m;
+  m = expect_input_error("Run No.,beta\xE2\x80\x8B(deg)" + rest, d);  // zero-width space
+  EXPECT_NE(m.find("column 2 of the header: 'beta\\u{200B}(deg)' holds an invisible"),
+            std::string::npos)
+      << m;
+  m = expect_input_error("\xFF\xFER\0u\0n\0", d);
+  EXPECT_NE(m.find("run.csv: the file is UTF-16"), std::string::npos) << m;
+  DataDescription titled = d;
+  titled.skip_lines = 1;
+  EXPECT_EQ(parse_table("Z10\xB0/5\xB0\nRun No.,beta(deg)" + rest, titled, "run.csv").rows(), 1);
+  // A column the description uses must be there once.
+  m = expect_input_error("Run No.,beta(deg),beta(deg)" + rest, d);
+  EXPECT_NE(m.find("run.csv: signal 'beta': column 'beta(deg)' appears twice in the header "
+                   "(columns 2 and 3)"),
+            std::string::npos)
+      << m;
+}
+
+// Issue 20: a 1 MB field or a header of 100 000 columns is not echoed whole to stderr; empty and
+// header-only files, and a delimiter that splits nothing, are refused by name.
+TEST(Data, MessagesAreBoundedAndEmptyFilesNamed) {
+  const DataDescription d = captive_description();
+  const std::string head = "Run No.,beta(deg),delta(deg),Speed(m/s),Y',N'\n";
+  std::string m = expect_input_error(head + "1,2,3,1.0," + std::string(1000000, '7') + "x,0\n", d);
+  EXPECT_LT(m.size(), 400u) << m.size();
+  EXPECT_NE(m.find("run.csv:2: column 5 (Y): '777"), std::string::npos) << m.substr(0, 200);
+  EXPECT_NE(m.find("... (1000001 bytes)"), std::string::npos) << m;
+  std::string wide = "Run No.";
+  for (int k = 0; k < 100000; ++k) wide += ",c" + std::to_string(k);
+  m = expect_input_error(wide + "\n1\n", d);
+  EXPECT_LT(m.size(), 800u) << m.size();
+  EXPECT_NE(m.find("no column 'beta(deg)' in the header (columns: Run No., c0, c1,"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("... (100001 columns)"), std::string::npos) << m;
+  m = expect_input_error("", d);
+  EXPECT_NE(m.find("run.csv: the file is empty"), std::string::npos) << m;
+  m = expect_input_error("\xEF\xBB\xBF", d);
+  EXPECT_NE(m.find("run.csv: no header line"), std::string::npos) << m;
+  m = expect_input_error(head, d);
+  EXPECT_NE(m.find("run.csv: no data rows (the file ends at line 1)"), std::string::npos) << m;
+  DataDescription none = d;
+  none.delimiter = "";
+  m = expect_input_error(head + "1,2,3,1.0,0.1,0\n", none);
+  EXPECT_NE(m.find("run.csv: delimiter must be"), std::string::npos) << m;
+  DataDescription skip = d;
+  skip.skip_lines = 5;
+  m = expect_input_error(head, skip);
+  EXPECT_NE(m.find("run.csv: the file has 1 lines, fewer than skip_lines = 5"), std::string::npos)
+      << m;
+}
+
 TEST(Data, TimeMustIncreaseWithoutGaps) {
   DataDescription d;
   d.delimiter = "whitespace";

@@ -15,10 +15,14 @@
 //   Table t = read_table("captive.csv", d);
 //   Eigen::VectorXd Y = t.signal("Y");               // N
 //
-// WARNING: every value is checked: NaN or Inf, a non-number, a missing column, time that does not
-// increase, or a gap in time (a step larger than max_gap_factor times the median step) is an
-// InputError naming file, line and column. Resample or split such a record yourself; it is never
-// silently interpolated across.
+// WARNING: every value is checked: NaN or Inf, a field that is not one decimal number as a whole
+// (a NUL or any byte after the digits included), a missing column, time that does not increase,
+// or a gap in time (a step larger than max_gap_factor times the median step) is an InputError
+// naming file, line and column. Resample or split such a record yourself; it is never silently
+// interpolated across. Text: lines end in LF, CR LF or CR; a UTF-8 byte-order mark at the start
+// is dropped, a UTF-16 file refused; the header must be UTF-8 without invisible characters (a
+// used name must appear once); lines skipped by skip_lines are not read. File text quoted in a
+// message is cut to 60 characters, invisible characters and non-UTF-8 bytes shown escaped.
 #pragma once
 
 #include <string>
