@@ -28,7 +28,8 @@
 // runs/<kind>-<scenario>.csv (trajectory at the controller samples, with the references),
 // runs/step-<kind>-<loop>.csv (small steps, nonlinear vs linear), code/<kind>-<loop>/ (the
 // dependency-free C++ of keelson export, with its self-test), table.md and summary.json (the
-// comparison), report.ipynb (the design report, design_report.hpp).
+// comparison), report.ipynb (the design report, design_report.hpp), timings.json (wall time by
+// stage, controller step times: the only file that differs between two runs of one spec).
 #include <unistd.h>
 
 #include <chrono>
@@ -321,6 +322,18 @@ std::string cell(double v) {
   return s.str();
 }
 
+// The controllers' step times (timings.json) as printed after the tables; not in table.md.
+std::string timings_text(const json& step_times) {
+  std::ostringstream text;
+  text << "\nController step time (median / max [us], measured; timings.json):\n\n"
+       << "| controller | scenario | median [us] | max [us] |\n|---|---|---|---|\n";
+  for (const json& t : step_times)
+    text << "| " << t["controller"].get<std::string>() << " | " << t["scenario"].get<std::string>()
+         << " | " << cell(t["step_time_median"].get<double>() * 1e6) << " | "
+         << cell(t["step_time_max"].get<double>() * 1e6) << " |\n";
+  return text.str();
+}
+
 json tracking_json(const ver::TrackingMetrics& m) {
   return {{"signal", m.signal},
           {"iae", m.iae},
@@ -581,8 +594,10 @@ void run(const std::string& spec_arg, const std::string& out_dir, const std::str
   Study st = read_study(spec, vehicle, owned);
   const keelson::modeling::Model* model = owned.get();
   say("trim at " + keelson::format_double(st.op.speed) + " m/s");
-  // Wall time by stage (summary.json "stage_seconds"; docs/performance.md).
-  json stage_seconds = json::object();
+  // Wall time by stage and the controllers' step times: measured, so they differ run to run and
+  // go to timings.json only; every other output is byte-identical for the same spec and --out
+  // (tests/cli/design_determinism_test.cpp; docs/performance.md).
+  json stage_seconds = json::object(), step_times = json::array();
   auto t_lap = std::chrono::steady_clock::now();
   auto lap = [&](const std::string& stage) {
     const auto now = std::chrono::steady_clock::now();
@@ -659,8 +674,8 @@ void run(const std::string& spec_arg, const std::string& out_dir, const std::str
   for (const DesignLoop& l : st.loops)
     table << " IAE " << l.track << " | max |e| " << l.track << " |";
   for (const auto& u : whole.commanded) table << " sat " << u << " [s] |";
-  table << " bound violation [s] | step time median/max [us] |\n|---|---|";
-  for (size_t i = 0; i < 2 * st.loops.size() + whole.commanded.size() + 2; ++i) table << "---|";
+  table << " bound violation [s] |\n|---|---|";
+  for (size_t i = 0; i < 2 * st.loops.size() + whole.commanded.size() + 1; ++i) table << "---|";
   table << "\n";
 
   for (size_t si = 0; si < st.scenarios.size(); ++si) {
@@ -722,9 +737,11 @@ void run(const std::string& spec_arg, const std::string& out_dir, const std::str
                   {"tracking", json::array()},
                   {"inputs", json::array()},
                   {"bound_violation_time", bound_time},
-                  {"bound_violation_max", bound_worst},
-                  {"step_time_median", run.median_step_time},
-                  {"step_time_max", run.max_step_time}};
+                  {"bound_violation_max", bound_worst}};
+      step_times.push_back({{"controller", kind},
+                            {"scenario", label},
+                            {"step_time_median", run.median_step_time},
+                            {"step_time_max", run.max_step_time}});
       table << "| " << kind << " | " << label << " |";
       for (const auto& m : run.tracking) {
         row["tracking"].push_back(tracking_json(m));
@@ -737,8 +754,7 @@ void run(const std::string& spec_arg, const std::string& out_dir, const std::str
                                  {"saturation_time", m.saturation_time}});
         table << " " << cell(m.saturation_time) << " |";
       }
-      table << " " << cell(bound_time) << " | " << cell(run.median_step_time * 1e6) << " / "
-            << cell(run.max_step_time * 1e6) << " |\n";
+      table << " " << cell(bound_time) << " |\n";
       rows.push_back(row);
     }
   }
@@ -764,12 +780,16 @@ void run(const std::string& spec_arg, const std::string& out_dir, const std::str
                         {"margins", margins},
                         {"exports", exports},
                         {"steps", steps},
-                        {"stage_seconds", stage_seconds},
                         {"missing", st.missing}};
+  const json timings = {{"stage_seconds", stage_seconds}, {"runs", step_times}};
   out.add("table.md", report);
   out.add("summary.json", summary.dump(2) + "\n");
+  out.add("timings.json", timings.dump(2) + "\n");
   write_outputs(out, out_dir);
-  keelson::cli::print_result(summary, report + "\nwritten to " + out_dir + "/\n", as_json);
+  json printed = summary;
+  printed["timings"] = timings;
+  keelson::cli::print_result(
+      printed, report + timings_text(step_times) + "\nwritten to " + out_dir + "/\n", as_json);
 }
 
 struct Options {

@@ -69,10 +69,11 @@ TEST_F(DesignCli, DefaultStudyIsStableAndItsTableIsRecomputedFromTheRuns) {
       EXPECT_LT(worst, bound) << name << " " << s;
     }
   }
-  // The wall time of every stage is reported (docs/performance.md).
+  // The wall time of every stage is reported, in timings.json (docs/performance.md).
+  const json timings = json::parse(std::ifstream(out / "timings.json"));
   for (const char* stage : {"trim and linearise", "design lqr", "design pid", "scenarios mpc",
                             "step responses", "report"})
-    EXPECT_GE(summary["stage_seconds"].value(stage, -1.0), 0.0) << stage;
+    EXPECT_GE(timings["stage_seconds"].value(stage, -1.0), 0.0) << stage;
   // LQR's guaranteed robustness at the plant input (Kalman inequality |1 + L| >= 1): M_S = 1,
   // phase margin >= 60 deg, for every loop, integrators included.
   int lqr_loops = 0;
