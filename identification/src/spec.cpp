@@ -167,13 +167,25 @@ const std::vector<std::string> kSpecKeys = {"vehicle",
                                             "max_iterations",
                                             "continuity_weight"};
 
+// A line or column count of a data entry: a whole number in [least, 1e9] (a cast of 1e300 to int
+// is undefined, of 2.5 silently 2).
+int count(const Reader& r, const YAML::Node& parent, const std::string& key,
+          const std::string& field, int least) {
+  const YAML::Node n = parent[key];
+  if (!n) return 0;
+  const double v = r.number(n, field + key);
+  if (!(v >= least && v <= 1e9 && v == std::floor(v)))
+    r.fail(n, field + key, "must be a whole number from " + std::to_string(least) + " to 1e9");
+  return static_cast<int>(v);
+}
+
 // Reads one data entry and applies its preprocessing.
 Table load_data(const Reader& r, const YAML::Node& e, const fs::path& dir,
                 const std::string& field) {
   r.check_keys(e, field, kDataKeys);
   DataDescription d;
   d.delimiter = r.text(e, "delimiter", field + ".", ",");
-  d.skip_lines = static_cast<int>(r.number(e, "skip_lines", field + ".", 0));
+  d.skip_lines = count(r, e, "skip_lines", field + ".", 0);
   d.header = r.flag(e, "header", field + ".", true);
   d.time = r.text(e, "time", field + ".", "");
   d.max_gap_factor = r.number(e, "max_gap_factor", field + ".", 3.0);
@@ -194,7 +206,7 @@ Table load_data(const Reader& r, const YAML::Node& e, const fs::path& dir,
     ColumnDescription c;
     c.signal = signal;
     c.column = r.text(kv.second, "column", cf + ".", "");
-    c.index = static_cast<int>(r.number(kv.second, "index", cf + ".", 0));
+    c.index = count(r, kv.second, "index", cf + ".", 1);
     if (c.column.empty() && c.index <= 0)
       r.fail(kv.second, cf, "give column (header name) or index");
     c.unit = r.text(kv.second, "unit", cf + ".", "");
@@ -222,24 +234,40 @@ Table load_data(const Reader& r, const YAML::Node& e, const fs::path& dir,
   return t;
 }
 
+// One sample per table row. The columns are looked up once, not per row and signal: Table::signal
+// copies its column, and a copy per row made reading N rows cost N^2 (1e5 rows: 7 s).
 std::vector<CaptiveSample> captive_samples(const Model& model, const Table& t) {
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(t.names.begin(), t.names.end(), name);
+    return it == t.names.end() ? Eigen::Index{-1} : it - t.names.begin();
+  };
+  const auto columns = [&](const auto& names) {
+    std::vector<Eigen::Index> out;
+    for (const auto& name : names) out.push_back(column(name));
+    return out;
+  };
+  const std::vector<Eigen::Index> state = columns(model.state_names());
+  const std::vector<Eigen::Index> input = columns(model.input_names());
+  const std::vector<Eigen::Index> force = columns(modeling::kForceNames);
+  const Eigen::Index U = column("U"), beta = column("beta");
+  const bool by_drift = column("u") < 0 && U >= 0 && beta >= 0;
   std::vector<CaptiveSample> out;
-  const bool by_drift = !t.has("u") && t.has("U") && t.has("beta");
-  for (int i = 0; i < t.rows(); ++i) {
+  out.reserve(static_cast<size_t>(t.rows()));
+  for (Eigen::Index i = 0; i < t.values.rows(); ++i) {
     CaptiveSample s;
     s.x = model.rest_state();
     s.u = Eigen::VectorXd::Zero(model.num_inputs());
-    for (int k = 0; k < model.num_states(); ++k)
-      if (t.has(model.state_names()[k])) s.x[k] = t.signal(model.state_names()[k])[i];
+    for (size_t k = 0; k < state.size(); ++k)
+      if (state[k] >= 0) s.x[static_cast<Eigen::Index>(k)] = t.values(i, state[k]);
     if (by_drift) {  // SNAME / MMG drift angle beta = atan(-v/u)
-      const double U = t.signal("U")[i], beta = t.signal("beta")[i];
-      s.x[model.state_index("u")] = U * std::cos(beta);
-      if (model.state_index("v") >= 0) s.x[model.state_index("v")] = -U * std::sin(beta);
+      s.x[model.state_index("u")] = t.values(i, U) * std::cos(t.values(i, beta));
+      if (model.state_index("v") >= 0)
+        s.x[model.state_index("v")] = -t.values(i, U) * std::sin(t.values(i, beta));
     }
-    for (int k = 0; k < model.num_inputs(); ++k)
-      if (t.has(model.input_names()[k])) s.u[k] = t.signal(model.input_names()[k])[i];
-    for (int d = 0; d < 6; ++d)
-      if (t.has(modeling::kForceNames[d])) s.force[d] = t.signal(modeling::kForceNames[d])[i];
+    for (size_t k = 0; k < input.size(); ++k)
+      if (input[k] >= 0) s.u[static_cast<Eigen::Index>(k)] = t.values(i, input[k]);
+    for (size_t d = 0; d < 6; ++d)
+      if (force[d] >= 0) s.force[static_cast<Eigen::Index>(d)] = t.values(i, force[d]);
     out.push_back(s);
   }
   return out;
@@ -383,7 +411,8 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
     std::vector<CaptiveSample> samples;
     for (size_t k = 0; k < data.size(); ++k) {
       const Table t = load_data(r, data[k], dir, "data[" + std::to_string(k) + "]");
-      for (const auto& s : captive_samples(model, t)) samples.push_back(s);
+      const std::vector<CaptiveSample> more = captive_samples(model, t);
+      samples.insert(samples.end(), more.begin(), more.end());
     }
     CaptiveFit fit = fit_captive(model, samples, opt);
     // As the output-error fit does: fix the last implicated coefficient and refit, until the

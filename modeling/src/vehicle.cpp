@@ -547,15 +547,19 @@ void check_references(const Reader& r, const YAML::Node& root, const Vehicle& v)
     if (!v.find_input(v.fins[i].input))
       r.fail(root["fins"][i]["input"], "fins[" + std::to_string(i) + "].input",
              "'" + v.fins[i].input + "' is not one of the inputs");
-  // (A file without a hydrodynamics section has no coefficients; indexing its absent node would
-  // throw yaml-cpp's InvalidNode.)
-  const YAML::Node cs =
-      v.coefficients.empty() ? YAML::Node() : root["hydrodynamics"]["coefficients"];
-  for (const Coefficient& c : v.coefficients) {
-    const YAML::Node node = cs[c.name]["term"];
-    const std::string context = r.source() + ":" + std::to_string(node.Mark().line + 1) +
-                                ": hydrodynamics.coefficients." + c.name + ".term";
-    Expression(c.term, symbols, context);  // throws on a bad term
+  // The coefficients are in the order of the file's mapping (read_coefficients), so its entries
+  // are walked alongside: looking each name up in the YAML mapping is a linear search, N^2 for N
+  // coefficients (20 000: 11 s). (A file without a hydrodynamics section has no coefficients;
+  // indexing its absent node would throw yaml-cpp's InvalidNode.)
+  if (!v.coefficients.empty()) {
+    size_t k = 0;
+    for (const auto& kv : root["hydrodynamics"]["coefficients"]) {
+      const Coefficient& c = v.coefficients[k++];
+      const std::string context = r.source() + ":" +
+                                  std::to_string(kv.second["term"].Mark().line + 1) +
+                                  ": hydrodynamics.coefficients." + c.name + ".term";
+      Expression(c.term, symbols, context);  // throws on a bad term
+    }
   }
   // The generalised mass must be invertible on the modelled degrees of freedom.
   const Matrix6d M = rigid_body_mass(v.m, v.inertia, v.r_G) + v.M_A;
