@@ -2,14 +2,20 @@
 // zig-zags and a turn, six free coefficients from a 30 % perturbed start); on the SIMMAN 2008
 // KVLCC2 data (skipped with a message where ../shared/data is absent) the HMRI captive
 // regression, the six-run HSVA zig-zag output-error fit with the captive priors (total and per
-// Ceres iteration) and the fit over all 13 zig-zag runs.
+// Ceres iteration) and the fit over all 13 zig-zag runs. Scaling over the record length N (issue
+// 20: both must be linear): reading a CSV table, and `keelson identify` on a captive record of N
+// rows from file to fitted coefficients.
+#include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "keelson/identification/data.hpp"
 #include "keelson/identification/output_error.hpp"
 #include "keelson/identification/spec.hpp"
 #include "keelson/modeling/simulation.hpp"
@@ -126,6 +132,82 @@ void run_fit(benchmark::State& state, const std::string& path) {
   }
   std::filesystem::remove(path);
 }
+
+// A captive sway-force record of n rows as tests/cli/bad_input_matrix_test.cpp writes it: Y of
+// seed 002's REMUS 100 sway model at u = 1.54 m/s over a sweep of v and r, a sample every 0.5 s.
+std::string captive_csv(int n) {
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "t [s],v [m/s],r [deg/s],Y [N]\n";
+  for (int k = 0; k < n; ++k) {
+    const double u = 1.54, v = -0.2 + 0.4 * (k % 101) / 100.0, r_deg = -10.0 + (k % 37) * 20.0 / 36;
+    const double r = r_deg * M_PI / 180;
+    csv << 0.5 * k << "," << v << "," << r_deg << ","
+        << (-1310 * v * std::fabs(v) - 28.6 * u * v + 5.22 * u * r + 0.632 * r * std::fabs(r))
+        << "\n";
+  }
+  return csv.str();
+}
+
+identification::DataDescription captive_description() {
+  identification::DataDescription d;
+  for (const auto& [signal, column, unit] : {std::array<const char*, 3>{"t", "t [s]", ""},
+                                             {"u", "v [m/s]", ""},
+                                             {"v", "v [m/s]", ""},
+                                             {"r", "r [deg/s]", "deg/s"},
+                                             {"Y", "Y [N]", ""}}) {
+    identification::ColumnDescription c;
+    c.signal = signal;
+    c.column = column;
+    c.unit = unit;
+    d.columns.push_back(c);
+  }
+  d.time = d.columns[0].signal;
+  d.columns[1].scale = 0.0;  // u = 1.54 m/s throughout, as the spec's scale: 0, offset: 1.54
+  d.columns[1].offset = 1.54;
+  return d;
+}
+
+// Text to table: split, numbers parsed in full, units, time checks.
+void BM_ParseCaptiveTable(benchmark::State& state) {
+  const std::string text = captive_csv(static_cast<int>(state.range(0)));
+  const identification::DataDescription d = captive_description();
+  for (auto _ : state)
+    benchmark::DoNotOptimize(identification::parse_table(text, d, "captive.csv").values.data());
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_ParseCaptiveTable)
+    ->RangeMultiplier(10)
+    ->Range(10000, 1000000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
+
+// The spec run of `keelson identify` (read, samples, regression of Yvv, Yuv, Yur, covariance);
+// no output file.
+void BM_IdentifyCaptiveRows(benchmark::State& state) {
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string data = (dir / "keelson-bench-captive-rows.csv").string();
+  std::ofstream(data) << captive_csv(static_cast<int>(state.range(0)));
+  const std::string spec = write_spec(
+      "keelson-bench-captive-rows.yaml",
+      "vehicle: remus100\nmethod: captive\nfree: [Yvv, Yuv, Yur]\ndata:\n  - file: " + data +
+          "\n    time: t\n    columns:\n      t: {column: \"t [s]\"}\n"
+          "      u: {column: \"v [m/s]\", scale: 0, offset: 1.54}\n"
+          "      v: {column: \"v [m/s]\"}\n      r: {column: \"r [deg/s]\", unit: deg/s}\n"
+          "      Y: {column: \"Y [N]\"}\n");
+  for (auto _ : state) benchmark::DoNotOptimize(identification::run_identify_spec(spec));
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+  state.SetComplexityN(state.range(0));
+  std::filesystem::remove(spec);
+  std::filesystem::remove(data);
+}
+BENCHMARK(BM_IdentifyCaptiveRows)
+    ->RangeMultiplier(10)
+    ->Range(10000, 1000000)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Complexity(benchmark::oN);
 
 void BM_Kvlcc2CaptiveRegression(benchmark::State& state) {
   if (!have_kvlcc2(state)) return;

@@ -1,5 +1,8 @@
 // Model evaluation and simulation speed (issue 2): derivative evaluations per second for REMUS 100
-// in double, Jacobian cost, and the wall time of a 600 s RK4 simulation at dt = 0.01 s.
+// in double, Jacobian cost, and the wall time of a 600 s RK4 simulation at dt = 0.01 s. Reading a
+// vehicle file of N coefficients, and writing it back (issue 20: linear in N).
+#include <string>
+
 #include <benchmark/benchmark.h>
 
 #include <ceres/jet.h>
@@ -58,6 +61,47 @@ void BM_Remus600sRk4(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Remus600sRk4)->Unit(benchmark::kMillisecond);
+
+// A vehicle file with n hydrodynamic coefficients (terms in u, v, r and their products).
+std::string vehicle_with_coefficients(int n) {
+  static const char* const terms[] = {"v", "r", "u*v", "u*r", "v*abs(v)", "r*abs(r)", "v*r*r"};
+  std::string text =
+      "name: many\nmass:\n  m: 10\n  inertia: {Ixx: 1, Iyy: 1, Izz: 1}\n"
+      "hydrodynamics:\n  coefficients:\n";
+  for (int k = 0; k < n; ++k)
+    text += "    " + std::string(1, "XYN"[k % 3]) + "c" + std::to_string(k) + ": {value: -" +
+            std::to_string(k % 97 + 1) + "e-3, term: \"" + terms[k % 7] + "\"}\n";
+  return text;
+}
+
+void BM_ParseVehicleCoefficients(benchmark::State& state) {
+  const std::string text = vehicle_with_coefficients(static_cast<int>(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(parse_vehicle(text, "many.yaml"));
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_ParseVehicleCoefficients)
+    ->Arg(1000)
+    ->Arg(5000)
+    ->Arg(20000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
+
+// Parse, build the model (every term compiled) and write the canonical file: `keelson show`.
+void BM_ShowVehicleCoefficients(benchmark::State& state) {
+  const std::string text = vehicle_with_coefficients(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    const Vehicle v = parse_vehicle(text, "many.yaml");
+    const Model model(v);
+    benchmark::DoNotOptimize(vehicle_to_yaml(model.vehicle()));
+  }
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_ShowVehicleCoefficients)
+    ->Arg(1000)
+    ->Arg(5000)
+    ->Arg(20000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
 
 }  // namespace
 
