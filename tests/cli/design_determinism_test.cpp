@@ -1,7 +1,8 @@
 // `keelson design` is deterministic: two runs of one spec into one --out write byte-identical
 // folders, every file but timings.json (wall time by stage and the controllers' measured step
-// times, which no other file holds). The spec is small (one loop, LQR and MPC, a 30 s scenario)
-// but takes the seeded-wave, export and report paths of the default study.
+// times, which no other file holds). The spec is small (the heading loop, a 30 s scenario; about
+// 2 s CPU a run) but takes every kind (NLopt's seeded global search of PID included) and the
+// seeded-wave, export and report paths of the default study.
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -38,11 +39,13 @@ TEST_F(DesignDeterminism, TwoRunsWriteIdenticalFilesExceptTimings) {
   write("short.yaml",
         "name: short\nspeed: 1.5\nduration: 30\ninitial: {depth: 5, heading_deg: 0}\n"
         "depth_profile:\n  max_rate: 0.3\n  setpoints:\n    - {t: 2, depth: 8}\n"
-        "heading_profile:\n  max_rate_deg: 3\n  setpoints:\n    - {t: 0, heading_deg: 0}\n");
+        "heading_profile:\n  max_rate_deg: 3\n  setpoints:\n    - {t: 2, heading_deg: 10}\n");
   const std::string spec =
       write("study.yaml",
-            "operating_point: {speed: 1.5, depth: 10}\ncontrollers: [lqr, mpc]\n"
-            "loops:\n  - {name: depth, subsystem: diving, track: z}\nscenarios: [short.yaml]\n"
+            "operating_point: {speed: 1.5, depth: 10}\ncontrollers: [lqr, mpc, pid, hinf]\n"
+            "loops:\n  - name: heading\n    subsystem: steering\n    track: psi\n"
+            "    hinf: {weights: {W_S: {M_S: 2, w_BS: 1, A_S: 1e-4}, W_U: {max_gain: 4}}}\n"
+            "scenarios: [short.yaml]\n"
             "waves: {significant_height: 2, seed: 5, a: 0.2, b: -0.5, c: 0.08, d: -0.2}\n");
   const fs::path out = dir_ / "out";
   const CliResult first = run_cli("design " + spec + " --out " + out.string() + " --json");
@@ -54,7 +57,7 @@ TEST_F(DesignDeterminism, TwoRunsWriteIdenticalFilesExceptTimings) {
 
   ASSERT_TRUE(a.count("timings.json") && b.count("timings.json"));
   ASSERT_TRUE(a.count("summary.json") && a.count("table.md") && a.count("report.ipynb"));
-  ASSERT_TRUE(a.count("runs/lqr-short.csv") && a.count("code/lqr-depth/keelson_lqr_depth.hpp"));
+  ASSERT_TRUE(a.count("runs/lqr-short.csv") && a.count("code/pid-heading/keelson_pid_heading.hpp"));
   std::map<std::string, std::string> a_rest = a, b_rest = b;
   a_rest.erase("timings.json");
   b_rest.erase("timings.json");
@@ -66,7 +69,7 @@ TEST_F(DesignDeterminism, TwoRunsWriteIdenticalFilesExceptTimings) {
   // The measured quantities are in timings.json, and only there.
   const nlohmann::json timings = nlohmann::json::parse(a.at("timings.json"));
   EXPECT_GE(timings["stage_seconds"].value("scenarios mpc", -1.0), 0.0) << timings;
-  ASSERT_EQ(timings["runs"].size(), 2u);
+  ASSERT_EQ(timings["runs"].size(), 4u);
   EXPECT_GT(timings["runs"][0]["step_time_max"].get<double>(), 0.0);
   for (const auto& [path, content] : a_rest) {
     EXPECT_EQ(content.find("step_time"), std::string::npos) << path;
