@@ -274,6 +274,35 @@ void check_time(const Table& table, const DataDescription& d, const std::vector<
                        format_double(median) + " s; split the run at the gap");
 }
 
+// The lines of the file after skip_lines; a UTF-8 byte-order mark at the start is dropped.
+Lines open_text(const std::string& text, const DataDescription& d, const std::string& source) {
+  if (text.empty()) throw InputError(source + ": the file is empty");
+  std::string_view body(text);
+  if (body.substr(0, kBom.size()) == kBom) body.remove_prefix(kBom.size());
+  if (body.substr(0, 2) == "\xFF\xFE" || body.substr(0, 2) == "\xFE\xFF")
+    throw InputError(source +
+                     ": the file is UTF-16 (it starts with a UTF-16 byte-order mark); "
+                     "save it as UTF-8 or ASCII text");
+  Lines lines(body);
+  std::string_view line;
+  for (int k = 0; k < d.skip_lines; ++k)
+    if (!lines.next(line))
+      throw InputError(source + ": the file has " + std::to_string(lines.number()) +
+                       " lines, fewer than skip_lines = " + std::to_string(d.skip_lines));
+  return lines;
+}
+
+// The file column (0-based) of each described signal: its index, or its name in the header.
+std::vector<int> file_columns(const std::vector<std::string_view>& header, const DataDescription& d,
+                              const std::string& source) {
+  std::vector<int> out;
+  for (const ColumnDescription& col : d.columns)
+    out.push_back(col.index > 0
+                      ? col.index - 1
+                      : header_column(header, col.column, "signal '" + col.signal + "'", source));
+  return out;
+}
+
 }  // namespace
 
 bool Table::has(const std::string& name) const {
@@ -338,20 +367,8 @@ Table parse_table(const std::string& text, const DataDescription& d, const std::
     throw InputError(source +
                      ": delimiter must be a character such as ',' or ';', or "
                      "'whitespace'");
-  if (text.empty()) throw InputError(source + ": the file is empty");
-  std::string_view body(text);
-  if (body.substr(0, kBom.size()) == kBom) body.remove_prefix(kBom.size());  // UTF-8 BOM: dropped
-  if (body.substr(0, 2) == "\xFF\xFE" || body.substr(0, 2) == "\xFE\xFF")
-    throw InputError(source +
-                     ": the file is UTF-16 (it starts with a UTF-16 byte-order mark); "
-                     "save it as UTF-8 or ASCII text");
-  Lines lines(body);
+  Lines lines = open_text(text, d, source);
   std::string_view line;
-  for (int k = 0; k < d.skip_lines; ++k)
-    if (!lines.next(line))
-      throw InputError(source + ": the file has " + std::to_string(lines.number()) +
-                       " lines, fewer than skip_lines = " + std::to_string(d.skip_lines));
-
   std::vector<std::string_view> header;
   if (d.header) {
     if (!lines.next(line))
@@ -359,13 +376,7 @@ Table parse_table(const std::string& text, const DataDescription& d, const std::
                        ")");
     header = read_header(line, lines.number(), d.delimiter, source);
   }
-  std::vector<int> file_column(d.columns.size(), -1);
-  for (size_t c = 0; c < d.columns.size(); ++c) {
-    const ColumnDescription& col = d.columns[c];
-    file_column[c] = col.index > 0
-                         ? col.index - 1
-                         : header_column(header, col.column, "signal '" + col.signal + "'", source);
-  }
+  const std::vector<int> file_column = file_columns(header, d, source);
   const int select = d.select_column.empty()
                          ? -1
                          : header_column(header, d.select_column, "select column", source);
