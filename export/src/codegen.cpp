@@ -2,45 +2,13 @@
 #include "codegen.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <set>
 #include <sstream>
 
-#include "keelson/common/error.hpp"
 #include "keelson/common/format.hpp"
 
 namespace keelson::exporting::detail {
-
-std::string identifier(const std::string& name) {
-  std::string out;
-  for (char c : name) out += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-  if (out.empty() || std::isdigit(static_cast<unsigned char>(out[0]))) out = "s_" + out;
-  return out;
-}
-
-void check_namespace(const std::string& ns) {
-  static const std::set<std::string> keywords = {
-      "alignas",  "alignof",  "and",      "asm",      "auto",    "bool",      "break",
-      "case",     "catch",    "char",     "class",    "const",   "constexpr", "continue",
-      "default",  "delete",   "do",       "double",   "else",    "enum",      "explicit",
-      "export",   "extern",   "false",    "float",    "for",     "friend",    "goto",
-      "if",       "inline",   "int",      "long",     "mutable", "namespace", "new",
-      "noexcept", "not",      "nullptr",  "operator", "or",      "private",   "protected",
-      "public",   "return",   "short",    "signed",   "sizeof",  "static",    "struct",
-      "switch",   "template", "this",     "throw",    "true",    "try",       "typedef",
-      "typename", "union",    "unsigned", "using",    "virtual", "void",      "volatile",
-      "while",    "std"};
-  const std::string why = "--namespace '" + ns +
-                          "' is not a C++ identifier usable as a namespace and file name "
-                          "(letters, digits, '_'; not a keyword), e.g. depth_controller";
-  if (ns.empty() || std::isdigit(static_cast<unsigned char>(ns[0])) || ns[0] == '_' ||
-      keywords.count(ns) || ns.find("__") != std::string::npos)
-    throw InputError(why);
-  for (char c : ns)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) throw InputError(why);
-}
 
 std::string scalar_literal(double value) {
   return "Scalar(" + format_double(value) + ")";
@@ -74,6 +42,7 @@ std::string banner(const std::string& what, const std::vector<std::string>& line
 }
 
 std::string in_namespace(const std::string& ns, const std::string& body) {
+  check_namespace(ns);
   return "namespace " + ns + " {\n\n" + body + "\n}  // namespace " + ns + "\n";
 }
 
@@ -146,6 +115,7 @@ std::string tolerance_text(double value) {
 }  // namespace
 
 std::string selftest(const std::string& ns, const Recording& r, const std::string& apply) {
+  check_namespace(ns);
   std::ostringstream t;
   t << banner(
            ns + "_selftest.cpp: replays sequences recorded from the keelson library "

@@ -7,13 +7,9 @@
 
 #include <Eigen/Dense>
 
+#include "identifiers.hpp"
+
 namespace keelson::exporting::detail {
-
-// "delta_s" -> "delta_s", "e-z 1" -> "e_z_1": a C++ identifier fragment from a signal name.
-std::string identifier(const std::string& name);
-
-// Throws InputError unless `ns` is a plain C++ identifier (it is also the file-name stem).
-void check_namespace(const std::string& ns);
 
 // A round-trip double literal wrapped for the generated scalar: "Scalar(0.25)".
 std::string scalar_literal(double value);

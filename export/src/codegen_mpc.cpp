@@ -153,14 +153,6 @@ std::string int_array(const std::string& name, const std::vector<int>& v) {
   return s.str();
 }
 
-std::string signal_names(const std::string& prefix, const std::vector<std::string>& names) {
-  std::ostringstream s;
-  for (size_t i = 0; i < names.size(); ++i)
-    s << "  static constexpr int " << prefix << detail::identifier(names[i]) << " = " << i
-      << ";  // " << names[i] << "\n";
-  return s.str();
-}
-
 // The dual active-set QP of synthesis/qp.hpp (Goldfarb & Idnani, Math. Programming 27, 1983) on
 // fixed-size storage; comments there. Same statements in the same order, so that double runs
 // take the library's path.
@@ -648,8 +640,9 @@ std::string mpc_header(const MpcLoop& loop, const ExportOptions& options) {
        << "  static constexpr int kNumRows = " << z.m << ";       // QP rows A z >= b\n"
        << "  static constexpr int kMaxIterations = " << s.max_iterations << ";\n"
        << "  static constexpr double kSampleTime = " << format_double(s.plant.Ts) << ";  // [s]\n"
-       << signal_names("kState_", s.plant.states) << signal_names("kInput_", s.plant.inputs)
-       << signal_names("kOutput_", s.plant.outputs)
+       << detail::signal_constants("states", "kState_", s.plant.states, false)
+       << detail::signal_constants("inputs", "kInput_", s.plant.inputs, false)
+       << detail::signal_constants("outputs", "kOutput_", s.plant.outputs, false)
        << "  using State = std::array<Scalar, kNumStates>;\n"
           "  using Input = std::array<Scalar, kNumInputs>;\n"
           "  using Reference = std::array<Scalar, kNumOutputs>;\n"

@@ -64,13 +64,6 @@ std::string vector_array(const std::string& name, const VectorXd& v) {
   return detail::constexpr_array(name, MatrixXd(v.transpose()), "  ");
 }
 
-std::string names_of(const std::string& prefix, const std::vector<std::string>& names) {
-  std::ostringstream s;
-  for (size_t i = 0; i < names.size(); ++i)
-    s << "  static constexpr int " << prefix << detail::identifier(names[i]) << " = " << i << ";\n";
-  return s.str();
-}
-
 // x clipped to [lo, hi] (an infinite bound: no test), setting `status` if `flag`.
 std::string clamp_one(const std::string& x, double lo, double hi, bool flag,
                       const std::string& indent) {
@@ -314,11 +307,13 @@ constexpr const char* kStatusBits =
     "inline constexpr unsigned kStatusNonFiniteInput = 2u;   // NaN/inf input: held\n"
     "inline constexpr unsigned kStatusNonFiniteOutput = 4u;  // output overflow: held\n";
 
-// One loop in the header's opening comment.
-std::string loop_fact(const synthesis::PidLoop& l) {
-  return "  loop " + l.name + ": " + l.measurement + " -> " + l.output + ", Kp " +
-         format_double(l.pid.Kp) + ", Ki " + format_double(l.pid.Ki) + ", Kd " +
-         format_double(l.pid.Kd) + ", Tf " + format_double(l.pid.Tf) + " s";
+// One loop in the header's opening comment; `where` names the loop in the file ("loops[0]").
+std::string loop_fact(const synthesis::PidLoop& l, const std::string& where) {
+  return "  loop " + detail::code_text(where + ".name", l.name) + ": " +
+         detail::code_text(where + ".measurement", l.measurement) + " -> " +
+         detail::code_text(where + ".output", l.output) + ", Kp " + format_double(l.pid.Kp) +
+         ", Ki " + format_double(l.pid.Ki) + ", Kd " + format_double(l.pid.Kd) + ", Tf " +
+         format_double(l.pid.Tf) + " s";
 }
 
 std::vector<std::string> loop_names(const PidControllerConfig& cfg) {
@@ -328,9 +323,10 @@ std::vector<std::string> loop_names(const PidControllerConfig& cfg) {
 }
 
 // The controller class `name` (a template on Scalar, default `scalar`): PidController::step,
-// reset() and transfer() of `cfg` on std::array storage, status bits as kStatusBits.
+// reset() and transfer() of `cfg` on std::array storage, status bits as kStatusBits. `where`
+// prefixes the file's field names in an error ("" or "outer: ").
 std::string pid_class(const PidControllerConfig& cfg, const std::string& name,
-                      const std::string& scalar) {
+                      const std::string& scalar, const std::string& where) {
   const LoopConstants k = loop_constants(cfg);
   VectorXd lo, hi;
   actuator_limits(cfg, lo, hi);
@@ -343,7 +339,8 @@ std::string pid_class(const PidControllerConfig& cfg, const std::string& name,
        << "  static constexpr int kNumLoops = " << cfg.loops.size() << ";\n"
        << "  static constexpr int kNumActuators = " << lo.size() << ";\n"
        << "  static constexpr double kSampleTime = " << format_double(cfg.Ts) << ";  // [s]\n"
-       << names_of("kLoop_", loop_names(cfg)) << names_of("kActuator_", cfg.actuators)
+       << detail::signal_constants(where + "loops[].name", "kLoop_", loop_names(cfg), false)
+       << detail::signal_constants(where + "actuators", "kActuator_", cfg.actuators, false)
        << "  using Loops = std::array<Scalar, kNumLoops>;          // references, measurements\n"
           "  using Actuators = std::array<Scalar, kNumActuators>;  // commands\n"
        << (dd ? "  static constexpr int kNumDecouplerStates = " + std::to_string(dd->num_states()) +
@@ -423,7 +420,8 @@ std::string pid_header(const PidControllerConfig& cfg, const ExportOptions& opti
             "realise."
           : "back-calculation / clamping anti-windup on the realised loop output D^+ sat(D v).",
       "A non-finite reference, measurement or output holds the last output and sets a status bit."};
-  for (const auto& l : cfg.loops) facts.push_back(loop_fact(l));
+  for (size_t i = 0; i < cfg.loops.size(); ++i)
+    facts.push_back(loop_fact(cfg.loops[i], "loops[" + std::to_string(i) + "]"));
   std::string out =
       detail::banner(options.name_space + ".hpp: PID controller exported by keelson.", facts);
   out +=
@@ -431,8 +429,9 @@ std::string pid_header(const PidControllerConfig& cfg, const ExportOptions& opti
       "#pragma once\n\n#include <array>\n#include <cmath>\n";
   if (cfg.dynamic_decoupler) out += "#include <limits>\n";
   out += "\n";
-  out += detail::in_namespace(options.name_space, kStatusBits + std::string("\n") +
-                                                      pid_class(cfg, "Controller", options.scalar));
+  out += detail::in_namespace(
+      options.name_space,
+      kStatusBits + std::string("\n") + pid_class(cfg, "Controller", options.scalar, ""));
   return out;
 }
 
@@ -467,7 +466,8 @@ void PidReference::transfer(const VectorXd& r, const VectorXd& y, const VectorXd
 std::string pid_selftest(const PidControllerConfig& cfg, const ExportOptions& options) {
   // Rows: [event, r (n), y (n), manual u (a)]; event 1: reset() before the step, 2: transfer()
   // to the manual u before the step. References and measurements are random levels held for 8
-  // samples, large enough to saturate; a NaN measurement and an infinite reference in between.
+  // samples, large enough to saturate; a NaN measurement and an infinite reference in between,
+  // a spike of 1e20 in a measurement near the end.
   PidReference ref(cfg);
   const int n = ref.pid().num_loops(), a = ref.pid().num_actuators(), N = options.selftest_samples;
   VectorXd lo, hi;
@@ -486,6 +486,9 @@ std::string pid_selftest(const PidControllerConfig& cfg, const ExportOptions& op
     VectorXd rk = r, yk = y;
     if (k == N / 2) yk[0] = std::numeric_limits<double>::quiet_NaN();
     if (k == N / 2 + 1) rk[n - 1] = std::numeric_limits<double>::infinity();
+    // A finite spike, where every command is limited (else it would set the float check's
+    // scale, each output's peak): the same law in float and double.
+    if (k == N - 3 && lo.allFinite() && hi.allFinite()) yk[0] = 1e20;
     if (event == 2)
       for (int i = 0; i < a; ++i)
         manual[i] = std::isfinite(hi[i]) ? 0.5 * hi[i] : 0.3;  // a hand-set command
@@ -541,8 +544,10 @@ std::string cascade_class(const synthesis::PidCascadeConfig& cfg, const std::str
        "  static constexpr int kNumActuators = 1;\n"
        "  static constexpr double kSampleTime = "
     << format_double(cfg.inner.Ts) << ";  // [s]\n"
-    << names_of("kMeasurement_", {o.measurement, i.measurement})
-    << names_of("kActuator_", cfg.inner.actuators)
+    << detail::signal_constants(
+           std::vector<std::string>{"outer: loops[0].measurement", "inner: loops[0].measurement"},
+           "kMeasurement_", {o.measurement, i.measurement}, false)
+    << detail::signal_constants("inner: actuators", "kActuator_", cfg.inner.actuators, false)
     << "  using Measurements = std::array<Scalar, kNumMeasurements>;\n"
        "  using Actuators = std::array<Scalar, kNumActuators>;\n\n"
        "  // One sample: the reference r of the outer measurement, the measurements y (outer,\n"
@@ -621,8 +626,11 @@ std::string pid_cascade_header(const synthesis::PidCascadeConfig& cfg,
   const synthesis::PidLoop &o = stage_loop(cfg.outer), &i = stage_loop(cfg.inner);
   const bool tustin = cfg.inner.discretisation == synthesis::Discretisation::tustin;
   std::vector<std::string> facts = {
-      "PID cascade, Ts = " + format_double(cfg.inner.Ts) + " s: " + o.measurement + " -> " +
-          o.output + " (outer), " + i.measurement + " -> " + cfg.inner.actuators[0] + " (inner), " +
+      "PID cascade, Ts = " + format_double(cfg.inner.Ts) +
+          " s: " + detail::code_text("outer: loops[0].measurement", o.measurement) + " -> " +
+          detail::code_text("outer: loops[0].output", o.output) + " (outer), " +
+          detail::code_text("inner: loops[0].measurement", i.measurement) + " -> " +
+          detail::code_text("inner: actuators[0]", cfg.inner.actuators[0]) + " (inner), " +
           (tustin ? "Tustin" : "backward Euler") + " discretisation.",
       "As keelson::synthesis::PidCascadeController (pid_cascade_controller.hpp): the outer PID",
       "on its measurement gives the inner setpoint, limited to the outer loop's limits with the",
@@ -630,8 +638,8 @@ std::string pid_cascade_header(const synthesis::PidCascadeConfig& cfg,
       "keelson::synthesis::PidController (pid_controller.hpp; Astrom & Hagglund, Advanced PID",
       "Control, 2006, sec. 3.5 and ch. 13).",
       "A non-finite reference, measurement or output holds the last output and sets a status bit.",
-      loop_fact(o) + ", " + limits_text(o),
-      loop_fact(i) + ", " + limits_text(i)};
+      loop_fact(o, "outer: loops[0]") + ", " + limits_text(o),
+      loop_fact(i, "inner: loops[0]") + ", " + limits_text(i)};
   std::string out =
       detail::banner(options.name_space + ".hpp: PID cascade exported by keelson.", facts);
   out +=
@@ -643,9 +651,9 @@ std::string pid_cascade_header(const synthesis::PidCascadeConfig& cfg,
           std::string("inline constexpr unsigned kStatusSetpointLimited = 32u;  // inner "
                       "setpoint clipped\n\n// The outer loop: ") +
           o.measurement + " -> the inner setpoint " + o.output + ".\n" +
-          pid_class(cfg.outer, "OuterLoop", options.scalar) +
+          pid_class(cfg.outer, "OuterLoop", options.scalar, "outer: ") +
           "\n// The inner loop: " + i.measurement + " -> " + cfg.inner.actuators[0] + ".\n" +
-          pid_class(cfg.inner, "InnerLoop", options.scalar) + "\n" +
+          pid_class(cfg.inner, "InnerLoop", options.scalar, "inner: ") + "\n" +
           cascade_class(cfg, options.scalar));
   return out;
 }
@@ -684,10 +692,13 @@ std::string pid_cascade_selftest(const synthesis::PidCascadeConfig& cfg,
                                  const ExportOptions& options) {
   // Rows: [event, r, y_outer, y_inner, manual u], outputs [u, inner setpoint]; events as in
   // pid_selftest. Levels held for 8 samples, large enough to hit both limits; non-finite
-  // samples in each input.
+  // samples in each input, a spike of 1e20 in the outer measurement near the end.
   PidCascadeReference ref(cfg);
   const int N = options.selftest_samples;
   const double hi = stage_loop(cfg.inner).u_max;
+  const synthesis::PidLoop &outer = stage_loop(cfg.outer), &inner = stage_loop(cfg.inner);
+  const bool limited = std::isfinite(outer.u_min) && std::isfinite(outer.u_max) &&
+                       std::isfinite(inner.u_min) && std::isfinite(inner.u_max);
   std::mt19937 rng(20261213u);
   std::uniform_real_distribution<double> level(-1.0, 1.0);
   double r = 0.0, y_outer = 0.0, y_inner = 0.0, manual = 0.0;
@@ -703,6 +714,7 @@ std::string pid_cascade_selftest(const synthesis::PidCascadeConfig& cfg,
     if (k == N / 2) yo = std::numeric_limits<double>::quiet_NaN();
     if (k == N / 2 + 1) rk = std::numeric_limits<double>::infinity();
     if (k == N / 2 + 2) yi = -std::numeric_limits<double>::infinity();
+    if (k == N - 3 && limited) yo = -1e20;  // a finite spike, as in pid_selftest
     if (event == 2) manual = std::isfinite(hi) ? 0.5 * hi : 0.3;  // a hand-set command
     if (event == 1) ref.reset();
     if (event == 2) ref.transfer(rk, yo, yi, manual);

@@ -7,6 +7,7 @@
 #include <limits>
 #include <random>
 #include <sstream>
+#include <utility>
 
 #include "codegen.hpp"
 #include "keelson/common/format.hpp"
@@ -40,9 +41,15 @@ std::vector<std::string> header_facts(const DiscreteController& c) {
                                                      : " (plain saturation)") +
           ".",
       "A non-finite measurement or output holds the last output and sets a status bit."};
+  if (c.conditioned) {
+    lines.insert(lines.begin() + 2,
+                 "  evaluated as x+ = A x + L w_r (B = L D), w_r = D e where realised, u - C x "
+                 "where clipped.");
+  }
   if (!c.integrated.empty()) {
     std::string names;
-    for (const auto& x : c.integrated) names += (names.empty() ? "" : ", ") + x;
+    for (const auto& x : c.integrated)
+      names += (names.empty() ? "" : ", ") + detail::code_text("inputs (integrated)", x);
     lines.push_back("Integral action on " + names + " (the gain's int_ inputs): inputs <X>_ref,");
     lines.push_back(
         c.discretisation.was_continuous
@@ -52,15 +59,39 @@ std::vector<std::string> header_facts(const DiscreteController& c) {
   return lines;
 }
 
-std::string signal_constants(const std::string& prefix, const std::vector<std::string>& names) {
-  std::ostringstream s;
-  for (size_t i = 0; i < names.size(); ++i)
-    s << "  static constexpr int " << prefix << detail::identifier(names[i]) << " = " << i
-      << ";  // " << names[i] << "\n";
-  s << "  static constexpr std::array<const char*, " << names.size() << "> " << prefix << "names{{";
-  for (size_t i = 0; i < names.size(); ++i) s << (i ? ", " : "") << '"' << names[i] << '"';
-  s << "}};\n";
-  return s.str();
+bool has_anti_windup(const DiscreteController& c) {
+  return c.anti_windup.size() > 0 && c.anti_windup.cwiseAbs().maxCoeff() > 0.0;
+}
+
+// The state update of controller.hpp into `next`: x+ = A x + L w_r when B = L D (conditioned),
+// else x+ = A x + B e + L (u - v); a state that overflows holds (kStatusNonFiniteOutput).
+std::string state_update(const DiscreteController& c) {
+  const bool aw = has_anti_windup(c);
+  std::ostringstream b;
+  if (c.conditioned)
+    b << "    // w_r: D e where the output is realised, u - C x where it was clipped (the clipped\n"
+         "    // share of D e never enters: no cancellation of a spike against itself).\n"
+         "    Output w_r{};\n"
+         "    for (int i = 0; i < kNumOutputs; ++i) w_r[i] = u[i] != v[i] ? u[i] - cx[i] : w[i];\n";
+  b << "    State next{};\n"
+       "    for (int i = 0; i < kNumStates; ++i) {\n"
+       "      Scalar sum = Scalar(0);\n"
+       "      for (int k = 0; k < kNumStates; ++k) sum += kA[i * kNumStates + k] * x_[k];\n";
+  if (c.conditioned)
+    b << "      for (int k = 0; k < kNumOutputs; ++k) sum += kL[i * kNumOutputs + k] * w_r[k];\n";
+  else
+    b << "      for (int k = 0; k < kNumInputs; ++k) sum += kB[i * kNumInputs + k] * e[k];\n";
+  if (aw && !c.conditioned)
+    b << "      for (int k = 0; k < kNumOutputs; ++k)\n"
+         "        sum += kL[i * kNumOutputs + k] * (u[k] - v[k]);\n";
+  b << "      if (!std::isfinite(sum)) {\n"
+       "        status_ = kStatusNonFiniteOutput;\n"
+       "        return u_;\n"
+       "      }\n"
+       "      next[i] = sum;\n"
+       "    }\n"
+       "    x_ = next;\n";
+  return b.str();
 }
 
 // Body of step(): the sample of controller.hpp.
@@ -74,44 +105,32 @@ std::string step_body(const DiscreteController& c) {
        "        return u_;\n"
        "      }\n"
        "    }\n"
-       "    Output v{};\n"
-       "    for (int i = 0; i < kNumOutputs; ++i) {\n"
-       "      Scalar sum = Scalar(0);\n";
+       "    Output cx{}, w{}, v{};  // C x, D e, C x + D e\n"
+       "    for (int i = 0; i < kNumOutputs; ++i) {\n";
   if (has_states)
-    b << "      for (int k = 0; k < kNumStates; ++k) sum += kC[i * kNumStates + k] * x_[k];\n";
-  b << "      for (int k = 0; k < kNumInputs; ++k) sum += kD[i * kNumInputs + k] * e[k];\n"
-       "      if (!std::isfinite(sum)) {\n"
+    b << "      for (int k = 0; k < kNumStates; ++k) cx[i] += kC[i * kNumStates + k] * x_[k];\n";
+  b << "      for (int k = 0; k < kNumInputs; ++k) w[i] += kD[i * kNumInputs + k] * e[k];\n"
+       "      v[i] = cx[i] + w[i];\n"
+       "      if (!std::isfinite(v[i])) {\n"
        "        status_ = kStatusNonFiniteOutput;\n"
        "        return u_;\n"
        "      }\n"
-       "      v[i] = sum;\n"
        "    }\n"
        "    unsigned status = 0u;\n"
-       "    u_ = v;\n";
+       "    Output u = v;\n";
   for (int i = 0; i < s.num_outputs(); ++i) {
     if (std::isfinite(c.u_min[i]))
-      b << "    if (u_[" << i << "] < " << detail::scalar_literal(c.u_min[i]) << ") {\n      u_["
-        << i << "] = " << detail::scalar_literal(c.u_min[i])
+      b << "    if (u[" << i << "] < " << detail::scalar_literal(c.u_min[i]) << ") {\n      u[" << i
+        << "] = " << detail::scalar_literal(c.u_min[i])
         << ";\n      status = kStatusSaturated;\n    }\n";
     if (std::isfinite(c.u_max[i]))
-      b << "    if (u_[" << i << "] > " << detail::scalar_literal(c.u_max[i]) << ") {\n      u_["
-        << i << "] = " << detail::scalar_literal(c.u_max[i])
+      b << "    if (u[" << i << "] > " << detail::scalar_literal(c.u_max[i]) << ") {\n      u[" << i
+        << "] = " << detail::scalar_literal(c.u_max[i])
         << ";\n      status = kStatusSaturated;\n    }\n";
   }
-  if (has_states) {
-    b << "    State next{};\n"
-         "    for (int i = 0; i < kNumStates; ++i) {\n"
-         "      Scalar sum = Scalar(0);\n"
-         "      for (int k = 0; k < kNumStates; ++k) sum += kA[i * kNumStates + k] * x_[k];\n"
-         "      for (int k = 0; k < kNumInputs; ++k) sum += kB[i * kNumInputs + k] * e[k];\n";
-    if (c.anti_windup.cwiseAbs().maxCoeff() > 0.0)
-      b << "      for (int k = 0; k < kNumOutputs; ++k)\n"
-           "        sum += kL[i * kNumOutputs + k] * (u_[k] - v[k]);\n";
-    b << "      next[i] = sum;\n"
-         "    }\n"
-         "    x_ = next;\n";
-  }
-  b << "    status_ = status;\n"
+  if (has_states) b << state_update(c);
+  b << "    u_ = u;\n"
+       "    status_ = status;\n"
        "    return u_;\n";
   return b.str();
 }
@@ -123,6 +142,23 @@ std::string initial_output(const DiscreteController& c) {
     s += (i ? ", " : "") + detail::scalar_literal(u0);
   }
   return s;
+}
+
+// An input and the sign of a spike on it that drives every output it reaches through D into a
+// finite limit, for a conditioned (Hanus) controller, whose state then does not depend on the
+// spike; -1 none.
+std::pair<int, double> spike_input(const DiscreteController& c) {
+  if (!c.conditioned) return {-1, 0.0};
+  const MatrixXd& D = c.sys.D;
+  for (int j = 0; j < D.cols(); ++j)
+    for (const double sign : {1.0, -1.0}) {
+      bool all = true;
+      for (int i = 0; i < D.rows(); ++i)
+        if (D(i, j) != 0.0 && !std::isfinite(D(i, j) * sign > 0.0 ? c.u_max[i] : c.u_min[i]))
+          all = false;
+      if (all) return {j, sign};
+    }
+  return {-1, 0.0};
 }
 
 }  // namespace
@@ -143,7 +179,8 @@ std::string state_space_header(const DiscreteController& c, const ExportOptions&
        << "  static constexpr int kNumOutputs = " << s.num_outputs() << ";  // commands u\n"
        << "  static constexpr int kNumStates = " << s.num_states() << ";\n"
        << "  static constexpr double kSampleTime = " << format_double(s.Ts) << ";  // [s]\n"
-       << signal_constants("kInput_", s.inputs) << signal_constants("kOutput_", s.outputs)
+       << detail::signal_constants("inputs", "kInput_", s.inputs, true)
+       << detail::signal_constants("outputs", "kOutput_", s.outputs, true)
        << "  using Input = std::array<Scalar, kNumInputs>;\n"
           "  using Output = std::array<Scalar, kNumOutputs>;\n"
           "  using State = std::array<Scalar, kNumStates>;\n\n"
@@ -165,10 +202,10 @@ std::string state_space_header(const DiscreteController& c, const ExportOptions&
           "  const State& state() const noexcept { return x_; }\n\n"
           " private:\n";
   if (has_states) {
-    body << detail::constexpr_array("kA", s.A, "  ") << detail::constexpr_array("kB", s.B, "  ")
-         << detail::constexpr_array("kC", s.C, "  ");
-    if (c.anti_windup.cwiseAbs().maxCoeff() > 0.0)
-      body << detail::constexpr_array("kL", c.anti_windup, "  ");
+    body << detail::constexpr_array("kA", s.A, "  ");
+    if (!c.conditioned) body << detail::constexpr_array("kB", s.B, "  ");
+    body << detail::constexpr_array("kC", s.C, "  ");
+    if (has_anti_windup(c)) body << detail::constexpr_array("kL", c.anti_windup, "  ");
   }
   body << detail::constexpr_array("kD", s.D, "  ")
        << "  State x_{};\n"
@@ -193,7 +230,8 @@ std::string state_space_selftest(const DiscreteController& c, const ExportOption
   const StateSpace& s = c.sys;
   const int m = s.num_inputs(), p = s.num_outputs(), N = options.selftest_samples;
   // Inputs: random levels held for 8 samples, scaled so that limited outputs reach about twice
-  // their limit (the saturation path is exercised), with a NaN and an infinity in the middle.
+  // their limit (the saturation path is exercised), with a NaN and an infinity in the middle
+  // and, for Hanus, a spike.
   std::mt19937 rng(20260913u);
   std::uniform_real_distribution<double> level(-1.0, 1.0);
   std::vector<Eigen::VectorXd> e(static_cast<size_t>(N), Eigen::VectorXd::Zero(m));
@@ -221,6 +259,10 @@ std::string state_space_selftest(const DiscreteController& c, const ExportOption
     e[N / 2][0] = std::numeric_limits<double>::quiet_NaN();
     e[N / 2 + 1][m - 1] = std::numeric_limits<double>::infinity();
   }
+  // A one-sample spike of 1e20 where it saturates every output it reaches through D: with Hanus
+  // the state must come out as (A - L C) x + L u, in float as in double (controller.hpp).
+  const auto [spiked, sign] = spike_input(c);
+  if (spiked >= 0 && N > 8) e[N / 2 + 4][spiked] = sign * 1e20;
   StateSpaceController ref(c);
   std::ostringstream in, out, st;
   for (int k = 0; k < N; ++k) {

@@ -151,6 +151,11 @@ DiscreteController prepare(const StateSpace& controller, const VectorXd& u_min,
       throw InputError(context + ": limits of output '" + c.sys.outputs[i] +
                        "' must satisfy u_min < u_max");
   choose_anti_windup(c, anti_windup, given_gain, context);
+  // Hanus: B = L D by construction (L = B D^-1); a given L may be that gain too.
+  const double residual = (c.sys.B - c.anti_windup * c.sys.D).norm();
+  c.conditioned = c.anti_windup_kind == AntiWindup::Hanus ||
+                  (c.anti_windup.size() > 0 && c.anti_windup.norm() > 0.0 &&
+                   residual <= 1e-12 * c.sys.B.norm());
   return c;
 }
 
@@ -169,14 +174,29 @@ VectorXd StateSpaceController::step(const VectorXd& e) {
     status_ = kStatusNonFiniteInput;
     return u_;
   }
-  const VectorXd v = c_.sys.C * x_ + c_.sys.D * e;
+  const VectorXd cx = c_.sys.C * x_, w = c_.sys.D * e, v = cx + w;
   if (!v.allFinite()) {
     status_ = kStatusNonFiniteOutput;
     return u_;
   }
-  u_ = v.cwiseMax(c_.u_min).cwiseMin(c_.u_max);
-  status_ = (u_.array() != v.array()).any() ? kStatusSaturated : 0u;
-  x_ = c_.sys.A * x_ + c_.sys.B * e + c_.anti_windup * (u_ - v);
+  const VectorXd u = v.cwiseMax(c_.u_min).cwiseMin(c_.u_max);
+  VectorXd next = c_.sys.A * x_;
+  if (c_.conditioned) {
+    // w_r: what D e would have been for the applied u (see the top of controller.hpp).
+    VectorXd w_r = w;
+    for (Eigen::Index i = 0; i < u.size(); ++i)
+      if (u[i] != v[i]) w_r[i] = u[i] - cx[i];
+    next += c_.anti_windup * w_r;
+  } else {
+    next += c_.sys.B * e + c_.anti_windup * (u - v);
+  }
+  if (!next.allFinite()) {
+    status_ = kStatusNonFiniteOutput;
+    return u_;
+  }
+  u_ = u;
+  status_ = (u.array() != v.array()).any() ? kStatusSaturated : 0u;
+  x_ = next;
   return u_;
 }
 

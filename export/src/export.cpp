@@ -192,6 +192,20 @@ void check_mpc_options(const synthesis::MpcController& mpc, const ExportOptions&
                      "constraints: change u_min/u_max in the design and redesign)");
 }
 
+// The header and the self-test. The generators refuse text that may not reach code
+// (identifiers.hpp: InputError naming the field and the name) without knowing the file, which is
+// named here; nothing is written before every file is generated.
+template <class Header, class Selftest>
+void add_code(ExportResult& r, const json& names, const std::string& context, Header header,
+              Selftest selftest) {
+  try {
+    r.files.push_back({names[0], header()});
+    r.files.push_back({names[1], selftest()});
+  } catch (const InputError& e) {
+    throw InputError(context + ": " + e.what());
+  }
+}
+
 }  // namespace
 
 StateSpace integral_action(const StateSpace& gain, std::vector<std::string>& integrated) {
@@ -280,25 +294,29 @@ ExportResult export_controller(const json& j, const std::string& context,
   if (kind == "mpc") {
     const MpcLoop loop = read_mpc_loop(j, context);
     check_mpc_options(loop.mpc, options, context);
-    r.files.push_back({names[0], mpc_header(loop, options)});
-    r.files.push_back({names[1], mpc_selftest(loop, options)});
+    add_code(
+        r, names, context, [&] { return mpc_header(loop, options); },
+        [&] { return mpc_selftest(loop, options); });
     r.report = report_of(loop, options);
   } else if (kind == "pid") {
     const auto cfg = synthesis::pid_controller_config_from_json(j, context);
     synthesis::PidController validated(cfg);  // InputError for what the JSON check leaves
-    r.files.push_back({names[0], pid_header(cfg, options)});
-    r.files.push_back({names[1], pid_selftest(cfg, options)});
+    add_code(
+        r, names, context, [&] { return pid_header(cfg, options); },
+        [&] { return pid_selftest(cfg, options); });
     r.report = report_of(cfg, options);
   } else if (kind == "pid_cascade") {
     const auto cfg = synthesis::pid_cascade_config_from_json(j, context);
     synthesis::PidCascadeController validated(cfg);  // InputError for what the JSON leaves
-    r.files.push_back({names[0], pid_cascade_header(cfg, options)});
-    r.files.push_back({names[1], pid_cascade_selftest(cfg, options)});
+    add_code(
+        r, names, context, [&] { return pid_cascade_header(cfg, options); },
+        [&] { return pid_cascade_selftest(cfg, options); });
     r.report = report_of(cfg, options);
   } else {
     const DiscreteController c = read_state_space_controller(j, context, options);
-    r.files.push_back({names[0], state_space_header(c, options)});
-    r.files.push_back({names[1], state_space_selftest(c, options)});
+    add_code(
+        r, names, context, [&] { return state_space_header(c, options); },
+        [&] { return state_space_selftest(c, options); });
     r.report = report_of(c, options);
   }
   r.files.push_back({names[2], r.report.dump(2) + "\n"});

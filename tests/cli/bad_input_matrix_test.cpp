@@ -717,6 +717,58 @@ TEST_F(BadInputMatrix, SimulationAndTuning) {
   });
 }
 
+// issue #20, codegen: text from a controller file that would change the generated code (a quote
+// ending a literal, a newline or backslash escaping a comment, names that collide once mapped
+// to identifiers or with a generated symbol) is refused naming the field, nothing written.
+const std::string kPidTheta =
+    R"({"type":"pid","Ts":0.05,"discretisation":"tustin","actuators":["delta_s"],"loops":[)"
+    R"({"name":"NAME","measurement":"theta","reference":"theta_ref","output":"delta_s","Kp":-0.5,)"
+    R"("Ki":-0.28,"Kd":0,"Tf":0,"u_min":-0.24,"u_max":0.24,"anti_windup":"clamping"}]})";
+
+std::string pi_with_names(const std::string& inputs, const std::string& outputs) {
+  return cat({R"({"A":[[1]],"B":[[)", inputs.find(',') == std::string::npos ? "0.1" : "0.1, 0.1",
+              R"(]],"C":[[2]],"D":[[)", inputs.find(',') == std::string::npos ? "0.5" : "0.5, 0.5",
+              R"(]],"Ts":0.1,"inputs":[)", inputs, R"(],"outputs":[)", outputs,
+              R"(],"u_min":[-1],"u_max":[1]})"});
+}
+
+TEST_F(BadInputMatrix, ExportNamesThatWouldChangeTheCode) {
+  std::string pid_backslash = kPidTheta;
+  pid_backslash.replace(pid_backslash.find("NAME"), 4, R"(pitch\\)");
+  expect_refused({
+      {"export_injected_input_name",
+       {{"k.json", pi_with_names(R"("e\"}}; int injected = 42; //")", R"("delta_s")")}},
+       "export @/k.json --out @/code",
+       2,
+       {"k.json: inputs[0] \"e\\\"}}; int injected = 42; //\"", "contains '\"' or '\\'"}},
+      {"export_newline_in_name",
+       {{"k.json", pi_with_names(R"("e_z")", R"("delta_s\nint injected = 42;")")}},
+       "export @/k.json --out @/code",
+       2,
+       {"k.json: outputs[0] \"delta_s\\nint injected = 42;\"", "not printable ASCII"}},
+      {"export_names_colliding_as_identifiers",
+       {{"k.json", pi_with_names(R"("e-z", "e_z")", R"("delta_s")")}},
+       "export @/k.json --out @/code",
+       2,
+       {"k.json: inputs[1] \"e_z\": maps to kInput_e_z like inputs[0] \"e-z\""}},
+      {"export_name_is_a_generated_symbol",
+       {{"k.json", pi_with_names(R"("names")", R"("delta_s")")}},
+       "export @/k.json --out @/code",
+       2,
+       {"k.json: inputs[0] \"names\": maps to kInput_names, a generated symbol"}},
+      {"export_pid_loop_name_backslash",
+       {{"k.json", pid_backslash}},
+       "export @/k.json --out @/code",
+       2,
+       {"k.json: loops[0].name \"pitch\\\\\"", "contains '\"' or '\\'"}},
+      {"export_namespace_macro",
+       {{"k.json", pi_with_names(R"("e_z")", R"("delta_s")")}},
+       "export @/k.json --out @/code --namespace errno",
+       2,
+       {"--namespace 'errno' is not a C++ identifier usable as a namespace"}},
+  });
+}
+
 // Same inputs and seed: byte-identical trajectory and sensor streams; another seed: different
 // ones (so the comparison sees the seeded waves at all).
 class Determinism : public keelson::testing::ScratchDirTest {};

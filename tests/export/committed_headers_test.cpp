@@ -1,9 +1,9 @@
 // The generated headers committed under tests/export/generated/ for the benchmarks
 // (benchmarks/export_bench.cpp) are what the exporter writes now from the committed controller
-// files: the MPC `keelson design` writes for the REMUS 100 depth loop (without, and as the
-// built-in default spec now writes it, with the offset-free observer and the reference preview),
-// decoupled PID loops (a static and an inverted dynamic decoupler), and the depth PID cascade of
-// `keelson design`.
+// files: the REMUS 100 depth state-space controller, the MPC `keelson design` writes for the
+// REMUS 100 depth loop (without, and as the built-in default spec now writes it, with the
+// offset-free observer and the reference preview), decoupled PID loops (a static and an inverted
+// dynamic decoupler), and the depth PID cascade of `keelson design`.
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -29,6 +29,10 @@ void expect_committed(const std::string& controller, const std::string& ns) {
   EXPECT_EQ(committed.str(), r.files[0].content)
       << "regenerate: keelson export tests/export/" << controller
       << " --out tests/export/generated --namespace " << ns;
+}
+
+TEST(CommittedHeaders, RemusDepthStateSpaceIsWhatTheExporterWrites) {
+  expect_committed("remus_depth_controller.json", "remus_depth");
 }
 
 TEST(CommittedHeaders, DesignDepthMpcIsWhatTheExporterWrites) {

@@ -31,8 +31,8 @@ class OuterLoop {
   static constexpr int kNumLoops = 1;
   static constexpr int kNumActuators = 1;
   static constexpr double kSampleTime = 0.05;  // [s]
-  static constexpr int kLoop_depth_outer = 0;
-  static constexpr int kActuator_theta_ref = 0;
+  static constexpr int kLoop_depth_outer = 0;  // depth_outer
+  static constexpr int kActuator_theta_ref = 0;  // theta_ref
   using Loops = std::array<Scalar, kNumLoops>;          // references, measurements
   using Actuators = std::array<Scalar, kNumActuators>;  // commands
 
@@ -145,8 +145,8 @@ class InnerLoop {
   static constexpr int kNumLoops = 1;
   static constexpr int kNumActuators = 1;
   static constexpr double kSampleTime = 0.05;  // [s]
-  static constexpr int kLoop_depth_inner = 0;
-  static constexpr int kActuator_delta_s = 0;
+  static constexpr int kLoop_depth_inner = 0;  // depth_inner
+  static constexpr int kActuator_delta_s = 0;  // delta_s
   using Loops = std::array<Scalar, kNumLoops>;          // references, measurements
   using Actuators = std::array<Scalar, kNumActuators>;  // commands
 
@@ -258,9 +258,9 @@ class Controller {
   static constexpr int kNumMeasurements = 2;  // outer, inner
   static constexpr int kNumActuators = 1;
   static constexpr double kSampleTime = 0.05;  // [s]
-  static constexpr int kMeasurement_z = 0;
-  static constexpr int kMeasurement_theta = 1;
-  static constexpr int kActuator_delta_s = 0;
+  static constexpr int kMeasurement_z = 0;  // z
+  static constexpr int kMeasurement_theta = 1;  // theta
+  static constexpr int kActuator_delta_s = 0;  // delta_s
   using Measurements = std::array<Scalar, kNumMeasurements>;
   using Actuators = std::array<Scalar, kNumActuators>;
 

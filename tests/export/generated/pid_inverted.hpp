@@ -28,10 +28,10 @@ class Controller {
   static constexpr int kNumLoops = 2;
   static constexpr int kNumActuators = 2;
   static constexpr double kSampleTime = 0.05;  // [s]
-  static constexpr int kLoop_depth = 0;
-  static constexpr int kLoop_pitch = 1;
-  static constexpr int kActuator_delta_s = 0;
-  static constexpr int kActuator_delta_b = 1;
+  static constexpr int kLoop_depth = 0;  // depth
+  static constexpr int kLoop_pitch = 1;  // pitch
+  static constexpr int kActuator_delta_s = 0;  // delta_s
+  static constexpr int kActuator_delta_b = 1;  // delta_b
   using Loops = std::array<Scalar, kNumLoops>;          // references, measurements
   using Actuators = std::array<Scalar, kNumActuators>;  // commands
   static constexpr int kNumDecouplerStates = 2;

@@ -47,25 +47,24 @@ class Controller {
         return u_;
       }
     }
-    Output v{};
+    Output cx{}, w{}, v{};  // C x, D e, C x + D e
     for (int i = 0; i < kNumOutputs; ++i) {
-      Scalar sum = Scalar(0);
-      for (int k = 0; k < kNumStates; ++k) sum += kC[i * kNumStates + k] * x_[k];
-      for (int k = 0; k < kNumInputs; ++k) sum += kD[i * kNumInputs + k] * e[k];
-      if (!std::isfinite(sum)) {
+      for (int k = 0; k < kNumStates; ++k) cx[i] += kC[i * kNumStates + k] * x_[k];
+      for (int k = 0; k < kNumInputs; ++k) w[i] += kD[i * kNumInputs + k] * e[k];
+      v[i] = cx[i] + w[i];
+      if (!std::isfinite(v[i])) {
         status_ = kStatusNonFiniteOutput;
         return u_;
       }
-      v[i] = sum;
     }
     unsigned status = 0u;
-    u_ = v;
-    if (u_[0] < Scalar(-0.23736477827122882)) {
-      u_[0] = Scalar(-0.23736477827122882);
+    Output u = v;
+    if (u[0] < Scalar(-0.23736477827122882)) {
+      u[0] = Scalar(-0.23736477827122882);
       status = kStatusSaturated;
     }
-    if (u_[0] > Scalar(0.23736477827122882)) {
-      u_[0] = Scalar(0.23736477827122882);
+    if (u[0] > Scalar(0.23736477827122882)) {
+      u[0] = Scalar(0.23736477827122882);
       status = kStatusSaturated;
     }
     State next{};
@@ -74,10 +73,15 @@ class Controller {
       for (int k = 0; k < kNumStates; ++k) sum += kA[i * kNumStates + k] * x_[k];
       for (int k = 0; k < kNumInputs; ++k) sum += kB[i * kNumInputs + k] * e[k];
       for (int k = 0; k < kNumOutputs; ++k)
-        sum += kL[i * kNumOutputs + k] * (u_[k] - v[k]);
+        sum += kL[i * kNumOutputs + k] * (u[k] - v[k]);
+      if (!std::isfinite(sum)) {
+        status_ = kStatusNonFiniteOutput;
+        return u_;
+      }
       next[i] = sum;
     }
     x_ = next;
+    u_ = u;
     status_ = status;
     return u_;
   }

@@ -6,7 +6,14 @@
 //   Eigen::VectorXd u = ref.step(e);       // ref.status(): kStatusSaturated, ...
 //
 // One sample: v = C x + D e, u = sat(v), x+ = A x + B e + L (u - v). The anti-windup gain L keeps
-// the controller state consistent with the input the actuator really receives:
+// the controller state consistent with the input the actuator really receives. When B = L D
+// (Hanus, or a given L with B - L D below 1e-12 |B|: `conditioned`) the update is evaluated as
+// x+ = A x + L w_r, w_r = D e where the output was realised and u - C x where it was clipped: the
+// same law, but the clipped share of D e never enters, where B e + L (u - v) would cancel a
+// measurement spike against itself (1e20 in double, 1e8 in float) and leave its rounding,
+// eps |B e|, as the new state; with every output clipped the state is (A - L C) x + L u exactly.
+// For the other forms B e - L D e has no such cancellation (the law makes the state follow e)
+// and the update is evaluated as written.
 //  - Hanus: L = B D^-1, the "conditioned" controller of Hanus, Kinnaert & Henrotte (1987,
 //    Automatica 23(6), 729-739): it behaves as if driven by the realisable error
 //    e_r = e + D^-1 (u - v), for which C x + D e_r = u. Needs D square and invertible and
@@ -19,8 +26,9 @@
 //  - Given: L from the controller file ("anti_windup_gain"), e.g. the plant's B for an LQG
 //    controller, which then feeds the applied input to its estimator.
 //  - None: L = 0 (plain saturation).
-// A sample whose measurement (or computed output) is not finite holds the last output, leaves the
-// state unchanged and sets kStatusNonFiniteInput (kStatusNonFiniteOutput).
+// A sample whose measurement is not finite holds the last output, leaves the state unchanged and
+// sets kStatusNonFiniteInput; one whose finite input overflows (C x + D e or the next state not
+// finite in the scalar type) does the same with kStatusNonFiniteOutput.
 #pragma once
 
 #include <string>
@@ -61,6 +69,7 @@ struct DiscreteController {
   StateSpace sys;                // discrete, inputs e (measurements), outputs u
   Eigen::VectorXd u_min, u_max;  // per output; +-infinity = unbounded
   Eigen::MatrixXd anti_windup;   // L, states x outputs
+  bool conditioned = false;      // B = L D: the update x+ = A x + L w_r (above)
   AntiWindup anti_windup_kind = AntiWindup::None;
   DiscretisationRecord discretisation;
   // Tracked states X integrated inside the controller (inputs X_ref), from a gain file's int_X

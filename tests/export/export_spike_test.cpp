@@ -1,0 +1,173 @@
+// One huge finite measurement (a sensor glitch: 1e20 in double, 1e8 in float) through the
+// exported state-space controller (controller.hpp): the state update x+ = A x + B e + L (u - v)
+// of a Hanus controller, evaluated as A x + L w_r, must not cancel the spike against itself.
+// Oracles in long double from the law's other forms: Hanus with every output clipped, x+ = (A - L
+// C) x + L u, i.e. x+ = A x + B e_r with the realisable error e_r solving C x + D e_r = u (Hanus,
+// Kinnaert & Henrotte 1987, eq. for the conditioned controller); observer form with D = 0, whose v
+// does not see e, x+ = A x + B e + L (u - C x) term by term. The generated code's self-test replays
+// the same kind of spike in float and double (codegen_state_space.cpp, spike_input).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "keelson/export/export.hpp"
+#include "keelson/synthesis/pid_controller.hpp"
+
+namespace keelson::exporting {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using Real = long double;
+
+const double kInf = std::numeric_limits<double>::infinity();
+
+// Discrete PI x+ = x + Ts Ki e, u = x + Kp e (Ts 0.1, Ki 2, Kp 0.5) within [-1, 1]: Hanus.
+DiscreteController hanus_pi() {
+  StateSpace pi;
+  pi.A = MatrixXd::Ones(1, 1);
+  pi.B = MatrixXd::Constant(1, 1, 0.2);
+  pi.C = MatrixXd::Ones(1, 1);
+  pi.D = MatrixXd::Constant(1, 1, 0.5);
+  pi.Ts = 0.1;
+  return prepare(pi, VectorXd::Constant(1, -1.0), VectorXd::Constant(1, 1.0), AntiWindup::Auto, {},
+                 {}, 0.0, "pi");
+}
+
+TEST(ExportSpike, HanusPiStateAfterASpikeIsTheConditionedUpdate) {
+  for (const double spike : {1e20, -1e20, 1e8, 1e300}) {
+    StateSpaceController k(hanus_pi());
+    ASSERT_EQ(k.controller().anti_windup_kind, AntiWindup::Hanus);
+    for (int i = 0; i < 10; ++i) k.step(VectorXd::Constant(1, 0.1));  // x = 0.2, unsaturated
+    const Real x = k.state()[0], L = k.controller().anti_windup(0, 0);
+    const Real u = spike > 0 ? 1.0L : -1.0L;
+    const Real expected = (1.0L - L) * x + L * u;  // (A - L C) x + L u
+    EXPECT_EQ(k.step(VectorXd::Constant(1, spike))[0], static_cast<double>(u));
+    EXPECT_EQ(k.status(), kStatusSaturated);
+    EXPECT_NEAR(k.state()[0], static_cast<double>(expected), 1e-15) << spike;
+    // The next ordinary sample continues from there: no thrown integrator.
+    const double after = k.step(VectorXd::Constant(1, 0.1))[0];
+    EXPECT_NEAR(after, static_cast<double>(expected + 0.05L), 1e-15) << spike;
+  }
+}
+
+TEST(ExportSpike, MimoHanusWithEveryReachedOutputClippedFollowsTheRealisableError) {
+  // 2x2 PI + lead (export_state_space_test's pi_lead), Tustin at 0.05 s, Hanus; a spike on
+  // either input. An output it drives to a limit is realised as u, the others keep D e.
+  StateSpace k;
+  k.A = (MatrixXd(3, 3) << 0, 0, 0, 0, 0, 0, 0, 0, -5).finished();
+  k.B = (MatrixXd(3, 2) << 1, 0, 0, 1, 1, 0.5).finished();
+  k.C = (MatrixXd(2, 3) << 0.8, 0, -2, 0.1, 0.5, 0).finished();
+  k.D = (MatrixXd(2, 2) << 2, 0.3, 0, 1.5).finished();
+  const VectorXd lo = (VectorXd(2) << -0.4, -kInf).finished(), hi = VectorXd::Constant(2, 0.4);
+  DiscretisationOptions o;
+  o.Ts = 0.05;
+  const DiscreteController c = prepare(k, lo, hi, AntiWindup::Hanus, {}, o, 0.0, "pi_lead");
+  for (const int input : {0, 1}) {
+    StateSpaceController ref(c);
+    for (int i = 0; i < 20; ++i) ref.step((VectorXd(2) << 0.05, -0.02).finished());
+    const VectorXd x = ref.state();
+    VectorXd e = (VectorXd(2) << 0.05, -0.02).finished();
+    e[input] = 1e20;
+    const VectorXd u = ref.step(e);
+    // The realisable error: the outputs the spike reaches are at their limits, the others
+    // keep their D e row: solve D e_r = w_r (2x2, Cramer) and x+ = A x + B e_r in long double.
+    const auto& s = c.sys;
+    Real w_r[2];
+    for (int i = 0; i < 2; ++i) {
+      Real cx = 0, de = 0;
+      for (int j = 0; j < 3; ++j) cx += static_cast<Real>(s.C(i, j)) * x[j];
+      for (int j = 0; j < 2; ++j) de += static_cast<Real>(s.D(i, j)) * e[j];
+      const bool clipped = u[i] == lo[i] || u[i] == hi[i];
+      w_r[i] = clipped ? u[i] - cx : de;
+    }
+    const Real det =
+        static_cast<Real>(s.D(0, 0)) * s.D(1, 1) - static_cast<Real>(s.D(0, 1)) * s.D(1, 0);
+    const Real e_r[2] = {(w_r[0] * s.D(1, 1) - w_r[1] * s.D(0, 1)) / det,
+                         (w_r[1] * s.D(0, 0) - w_r[0] * s.D(1, 0)) / det};
+    for (int i = 0; i < 3; ++i) {
+      Real next = 0;
+      for (int j = 0; j < 3; ++j) next += static_cast<Real>(s.A(i, j)) * x[j];
+      for (int j = 0; j < 2; ++j) next += static_cast<Real>(s.B(i, j)) * e_r[j];
+      EXPECT_NEAR(ref.state()[i], static_cast<double>(next),
+                  1e-12 * std::max(1.0, std::fabs(static_cast<double>(next))))
+          << input << " " << i;
+    }
+  }
+}
+
+TEST(ExportSpike, ObserverFormTakesTheSpikeExactlyWhereTheLawDoes) {
+  // D = 0: v = C x does not see e, the spike enters only through B e (the estimator's own
+  // response, linear in e: the state is large because the law says so), computed exactly.
+  StateSpace k;
+  k.A = (MatrixXd(2, 2) << 0.9, 0.1, 0, 0.8).finished();
+  k.B = (MatrixXd(2, 1) << 0, 0.3).finished();
+  k.C = (MatrixXd(1, 2) << 4, 1.5).finished();
+  k.D = MatrixXd::Zero(1, 1);
+  k.Ts = 0.1;
+  const DiscreteController c = prepare(k, VectorXd::Constant(1, -0.2), VectorXd::Constant(1, 0.2),
+                                       AntiWindup::Observer, {}, {}, 0.0, "sp");
+  StateSpaceController ref(c);
+  for (int i = 0; i < 30; ++i) ref.step(VectorXd::Constant(1, 0.5));  // saturated
+  const VectorXd x = ref.state();
+  ref.step(VectorXd::Constant(1, -1e20));
+  for (int i = 0; i < 2; ++i) {
+    Real cx = 0;
+    for (int j = 0; j < 2; ++j) cx += static_cast<Real>(c.sys.C(0, j)) * x[j];
+    const Real u = std::fmax(-0.2L, std::fmin(0.2L, cx));
+    Real next = static_cast<Real>(c.sys.B(i, 0)) * -1e20L +
+                static_cast<Real>(c.anti_windup(i, 0)) * (u - cx);
+    for (int j = 0; j < 2; ++j) next += static_cast<Real>(c.sys.A(i, j)) * x[j];
+    EXPECT_NEAR(ref.state()[i], static_cast<double>(next),
+                1e-12 * std::fabs(static_cast<double>(next)) + 1e-12)
+        << i;
+  }
+}
+
+TEST(ExportSpike, AFiniteInputWhoseProductOverflowsHoldsTheOutput) {
+  // 1e308 through a gain of 4 overflows the scalar: the output is held, kStatusNonFiniteOutput.
+  StateSpace g = StateSpace::gain(MatrixXd::Constant(1, 1, 4.0), 0.1);
+  StateSpaceController k(prepare(g, VectorXd::Constant(1, -kInf), VectorXd::Constant(1, kInf),
+                                 AntiWindup::None, {}, {}, 0.0, "g"));
+  EXPECT_EQ(k.step(VectorXd::Constant(1, 0.25))[0], 1.0);
+  EXPECT_EQ(k.step(VectorXd::Constant(1, 1e308))[0], 1.0);
+  EXPECT_EQ(k.status(), kStatusNonFiniteOutput);
+}
+
+// PID loops (synthesis::PidController, which the generated PID code reproduces; its self-test
+// replays a 1e20 measurement spike in float and double): back-calculation is the anti-windup
+// x+ = x + B e + L (v_sat - v) with L = Ts/Tt, not the Hanus gain, so its law answers a spike
+// Y with an integral proportional to Y. Hand-computed for a PI (Kp 0.5, Ki 2, Ts 0.1, backward
+// Euler, Tt = Ti = 0.25 s, r = 0, I = 0): I+ = -Ki Ts Y - (Ts/Tt) (v - v_sat) with
+// v = -(Kp + Ki Ts) Y, i.e. ((Ts/Tt) (Kp + Ki Ts) - Ki Ts) Y - (Ts/Tt) = 0.08 Y - 0.4 for a clip at
+// -1; clamping leaves the integral where it was. (docs/reliability-codegen.md: bounding the
+// back-calculated state is a change of the control law, not done.)
+synthesis::PidController spike_pi(const std::string& anti_windup) {
+  const nlohmann::json j = nlohmann::json::parse(
+      R"({"type":"pid","Ts":0.1,"discretisation":"backward_euler","actuators":["delta_s"],)"
+      R"("loops":[{"name":"depth","measurement":"z","reference":"z_ref","output":"delta_s",)"
+      R"("Kp":0.5,"Ki":2,"Kd":0,"Tf":0,"u_min":-1,"u_max":1,"Tt":0.25,"anti_windup":")" +
+      anti_windup + "\"}]}");
+  return synthesis::PidController(synthesis::pid_controller_config_from_json(j, "spike_pi"));
+}
+
+TEST(ExportSpike, PidBackCalculationFollowsItsLawAndClampingHolds) {
+  const VectorXd zero = VectorXd::Zero(1);
+  for (const double Y : {1e20, 1e8}) {
+    synthesis::PidController bc = spike_pi("back_calculation");
+    bc.step(zero, zero);
+    EXPECT_EQ(bc.step(zero, VectorXd::Constant(1, Y))[0], -1.0);
+    const Real expected = 0.08L * Y - 0.4L;
+    EXPECT_NEAR(bc.integrators()[0], static_cast<double>(expected), 1e-14 * Y) << Y;
+    synthesis::PidController cl = spike_pi("clamping");
+    cl.step(zero, VectorXd::Constant(1, 0.1));
+    const double before = cl.integrators()[0];
+    cl.step(zero, VectorXd::Constant(1, Y));
+    EXPECT_EQ(cl.integrators()[0], before) << Y;
+  }
+}
+
+}  // namespace
+}  // namespace keelson::exporting
