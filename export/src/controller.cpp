@@ -180,15 +180,15 @@ VectorXd StateSpaceController::step(const VectorXd& e) {
     return u_;
   }
   const VectorXd u = v.cwiseMax(c_.u_min).cwiseMin(c_.u_max);
-  VectorXd next = c_.sys.A * x_;
+  VectorXd next;
   if (c_.conditioned) {
     // w_r: what D e would have been for the applied u (see the top of controller.hpp).
     VectorXd w_r = w;
     for (Eigen::Index i = 0; i < u.size(); ++i)
       if (u[i] != v[i]) w_r[i] = u[i] - cx[i];
-    next += c_.anti_windup * w_r;
+    next = c_.sys.A * x_ + c_.anti_windup * w_r;
   } else {
-    next += c_.sys.B * e + c_.anti_windup * (u - v);
+    next = c_.sys.A * x_ + c_.sys.B * e + c_.anti_windup * (u - v);
   }
   if (!next.allFinite()) {
     status_ = kStatusNonFiniteOutput;

@@ -8,7 +8,9 @@
 // the same kind of spike in float and double (codegen_state_space.cpp, spike_input).
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <limits>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -166,6 +168,30 @@ TEST(ExportSpike, PidBackCalculationFollowsItsLawAndClampingHolds) {
     const double before = cl.integrators()[0];
     cl.step(zero, VectorXd::Constant(1, Y));
     EXPECT_EQ(cl.integrators()[0], before) << Y;
+  }
+}
+
+// MPC with the offset-free observer (`keelson design`'s depth loop, the reference the generated
+// MPC reproduces): a 1e20 measurement moves the estimate by L y (the filter is linear: Kalman's
+// law), the QP keeps the command within its hard bounds, every sample stays finite.
+TEST(ExportSpike, MpcWithObserverKeepsItsCommandWithinTheBounds) {
+  std::ifstream in(std::string(KEELSON_SOURCE_DIR) +
+                   "/tests/export/mpc_observer_depth_controller.json");
+  const MpcLoop loop = read_mpc_loop(nlohmann::json::parse(in), "mpc");
+  ASSERT_TRUE(loop.observer.has_value());
+  const auto& s = loop.mpc.spec();
+  const auto measurements = loop.observer->gain().cols();
+  MpcReference ref(loop);
+  const VectorXd r = VectorXd::Zero(s.plant.num_outputs());
+  for (int k = 0; k < 30; ++k) {
+    VectorXd y = VectorXd::Constant(measurements, 0.1);
+    if (k == 10) y[0] = 1e20;
+    const VectorXd u = ref.step(y, r);
+    ASSERT_TRUE(u.allFinite()) << k;
+    for (Eigen::Index i = 0; i < u.size(); ++i) {
+      EXPECT_GE(u[i], s.u_min[i]) << k;
+      EXPECT_LE(u[i], s.u_max[i]) << k;
+    }
   }
 }
 
