@@ -41,7 +41,9 @@ TEST_F(ExportCli, WritesHeaderSelfTestAndReport) {
   const std::string header((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(header.find("template <typename Scalar = float>"), std::string::npos);
   EXPECT_NE(header.find("kD{{\n      Scalar(0.6)}}"), std::string::npos) << header;
-  EXPECT_NE(header.find("kB{{\n      Scalar(0.1)}}"), std::string::npos) << header;
+  // Hanus (B = L D): the update is x+ = A x + L w_r, L = B D^-1 = 0.1 / 0.6; no kB.
+  EXPECT_EQ(header.find("kB{{"), std::string::npos) << header;
+  EXPECT_NE(header.find("kL{{\n      Scalar(0.1666666666666666"), std::string::npos) << header;
   EXPECT_NE(header.find("kC{{\n      Scalar(2)}}"), std::string::npos) << header;
   const auto zoh = run_json("export " + k + " --out " + (dir_ / "zoh").string() +
                             " --Ts 0.1 --discretisation zoh");
