@@ -54,14 +54,15 @@ class FdBuffer : public std::streambuf {
   int error_ = 0;
 };
 
-// Whether `st` is the file standard output or standard error writes to (`--out /dev/stdout >
-// file`, `--out file > file`): written through, a rename would cut the stream off from it.
-bool is_standard_stream(const struct stat& st) {
+// The descriptor, standard output or error, that already writes to the file `st` (`--out
+// /dev/stdout > file`, `--out file > file`), or -1. Written through that descriptor: a rename
+// would cut the stream off from the file, and a second open would write from offset 0 over it.
+int standard_stream(const struct stat& st) {
   for (int fd : {STDOUT_FILENO, STDERR_FILENO}) {
     struct stat s {};
-    if (::fstat(fd, &s) == 0 && s.st_dev == st.st_dev && s.st_ino == st.st_ino) return true;
+    if (::fstat(fd, &s) == 0 && s.st_dev == st.st_dev && s.st_ino == st.st_ino) return fd;
   }
-  return false;
+  return -1;
 }
 
 [[noreturn]] void refuse(const fs::path& path, const std::string& why) {
@@ -121,6 +122,16 @@ struct AtomicFile::State {
       detail::throw_io_error("write", path, errno);
   }
 
+  // Writes through standard output or error, after what the process printed there so far.
+  void use_stream(int stream) {
+    std::cout.flush();
+    std::cerr.flush();
+    std::fflush(nullptr);
+    through = true;
+    owns_fd = false;
+    fd = stream;
+  }
+
   void open_through() {
     through = true;
     fd = ::open(path.c_str(), O_WRONLY | O_NOCTTY | O_CLOEXEC);
@@ -129,14 +140,7 @@ struct AtomicFile::State {
 
   // Decides what `path` is (see the header) and opens the temporary or the file written through.
   void open() {
-    if (path == "-") {
-      std::cout.flush();
-      std::fflush(stdout);
-      through = true;
-      owns_fd = false;
-      fd = STDOUT_FILENO;
-      return;
-    }
+    if (path == "-") return use_stream(STDOUT_FILENO);
     struct stat st {};
     if (::lstat(path.c_str(), &st) == 0) {
       if (S_ISLNK(st.st_mode)) {
@@ -147,7 +151,8 @@ struct AtomicFile::State {
       if (S_ISDIR(st.st_mode)) refuse(path, "it is a folder");
       if (S_ISBLK(st.st_mode) || S_ISSOCK(st.st_mode))
         refuse(path, "a block device or socket (keelson writes files, character devices, FIFOs)");
-      if (!S_ISREG(st.st_mode) || is_standard_stream(st)) return open_through();
+      if (const int stream = standard_stream(st); stream >= 0) return use_stream(stream);
+      if (!S_ISREG(st.st_mode)) return open_through();
       if (const auto input = noted_input(path))
         refuse(path, "it is an input of this command ('" + *input + "')");
       mode = static_cast<unsigned>(st.st_mode & 07777);

@@ -786,9 +786,9 @@ TEST_F(BadInputMatrix, OutputSafety) {
        2,
        {"spec.yaml': it is an input of this command"}},
       // The same file under another name (a link would be the same): compared by identity.
-      {"trim_out_is_its_vehicle",
+      {"linearize_out_is_its_vehicle",
        {{"v.yaml", slurp(std::string(KEELSON_SOURCE_DIR) + "/modeling/vehicles/remus100.yaml")}},
-       "trim @/v.yaml --speed 1.5 --out @/../trim_out_is_its_vehicle/./v.yaml",
+       "linearize @/v.yaml --speed 1.5 --out @/../linearize_out_is_its_vehicle/./v.yaml",
        2,
        {"v.yaml': it is an input of this command"}},
   });

@@ -142,7 +142,8 @@ TEST_F(OutputSafetyCli, AResultThatCannotReachStandardOutputIsAnError) {
 TEST_F(OutputSafetyCli, AFifoIsWrittenThroughAndStaysAFifo) {
   ASSERT_EQ(::mkfifo((dir_ / "fifo").c_str(), 0600), 0);
   const CliResult r = run_shell(
-      "cat fifo > got & KEELSON trim remus100 --speed 1.5 --out fifo > /dev/null; code=$?; wait; "
+      "timeout 60 cat fifo > got & KEELSON linearize remus100 --speed 1.5 --out fifo > /dev/null; "
+      "code=$?; wait; "
       "exit $code");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::is_fifo(fs::symlink_status(dir_ / "fifo")));
@@ -153,13 +154,13 @@ TEST_F(OutputSafetyCli, AFifoIsWrittenThroughAndStaysAFifo) {
 TEST_F(OutputSafetyCli, ALinkIsKeptAndItsFileReplacedALinkToNothingRefused) {
   write("real.json", "old");
   fs::create_symlink("real.json", dir_ / "link.json");
-  CliResult r = run_shell("KEELSON trim remus100 --speed 1.5 --out link.json");
+  CliResult r = run_shell("KEELSON linearize remus100 --speed 1.5 --out link.json");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir_ / "link.json")));
   EXPECT_NE(slurp(dir_ / "real.json").find("\"A\""), std::string::npos);
 
   fs::create_symlink(dir_ / "elsewhere" / "victim.json", dir_ / "dangling.json");
-  r = run_shell("KEELSON trim remus100 --speed 1.5 --out dangling.json");
+  r = run_shell("KEELSON linearize remus100 --speed 1.5 --out dangling.json");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("a symbolic link to nothing"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "elsewhere"));
@@ -170,16 +171,16 @@ TEST_F(OutputSafetyCli, ALinkIsKeptAndItsFileReplacedALinkToNothingRefused) {
 // could ever replace the machine's /dev/stdout): written through, to a pipe and to a file.
 TEST_F(OutputSafetyCli, StandardOutputAsTheOutFileIsWrittenThrough) {
   fs::create_symlink("/proc/self/fd/1", dir_ / "stdout");
-  CliResult r = run_shell("KEELSON trim remus100 --speed 1.5 --out stdout --json");
+  CliResult r = run_shell("KEELSON linearize remus100 --speed 1.5 --out stdout --json");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\"A\""), std::string::npos);
-  EXPECT_NE(r.out.find("\"active_limits\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"eigenvalues\""), std::string::npos) << r.out;
   // Standard output to a file: the file gets both, the stream is not cut off by a rename.
-  r = run_shell("KEELSON trim remus100 --speed 1.5 --out stdout --json > got.txt");
+  r = run_shell("KEELSON linearize remus100 --speed 1.5 --out stdout --json > got.txt");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   const std::string got = slurp(dir_ / "got.txt");
   EXPECT_NE(got.find("\"A\""), std::string::npos);
-  EXPECT_NE(got.find("\"active_limits\""), std::string::npos) << got;
+  EXPECT_NE(got.find("\"eigenvalues\""), std::string::npos) << got;
   EXPECT_TRUE(fs::is_symlink(fs::symlink_status(dir_ / "stdout")));
   EXPECT_EQ(entries(), (std::vector<std::string>{"got.txt", "stdout"}));
 }
