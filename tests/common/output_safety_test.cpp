@@ -90,9 +90,8 @@ class OutputSafetyTest : public ::testing::Test {
                : fs::temp_directory_path();
   }
   void SetUp() override {
-    dir_ = scratch_root() /
-           ("keelson_outsafe_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = scratch_root() / ("keelson_outsafe_" + std::to_string(::getpid()) + "_" +
+                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
