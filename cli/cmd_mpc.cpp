@@ -172,6 +172,9 @@ json evaluate(const SpecFile& spec, syn::MpcController& mpc, const YAML::Node& n
     max_iterations = std::max(max_iterations, step.iterations);
     u = step.u;
     x = p.A * x + p.B * u;
+    if (!x.allFinite())  // no step is counted, optimal or not, on an overflowed state
+      throw keelson::NumericalError("the closed-loop state overflows double precision at step " +
+                                    std::to_string(k) + "; no results were written");
     const Eigen::VectorXd y = p.C * x;
     sq_error += (y - r.head(p.num_outputs())).squaredNorm();
     effort += u.squaredNorm();
@@ -179,6 +182,11 @@ json evaluate(const SpecFile& spec, syn::MpcController& mpc, const YAML::Node& n
         std::max({violation, (y - mpc.spec().y_max).maxCoeff(), (mpc.spec().y_min - y).maxCoeff()});
   }
   const Eigen::VectorXd y = p.C * x;
+  if (!std::isfinite(sq_error) || !std::isfinite(effort) || !std::isfinite(violation) ||
+      !y.allFinite())
+    throw keelson::NumericalError(
+        "the closed-loop figures overflow double precision (tracking error, effort or output "
+        "beyond 1e154); scale the model or x0 to the operating range; no results were written");
   return {{"steps", steps},
           {"rms_tracking_error", std::sqrt(sq_error / steps)},
           {"rms_input", std::sqrt(effort / steps)},

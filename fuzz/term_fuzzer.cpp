@@ -1,6 +1,6 @@
 // The term expression language of vehicle files (modeling/expression.hpp): parse over the symbols
-// a vehicle model knows, then evaluate at an arbitrary state (a non-finite value is allowed, a
-// crash or an out-of-bounds stack access is not).
+// a vehicle model knows, then evaluate at an arbitrary state (a NumericalError for a point outside
+// the term's domain is allowed, a crash or an out-of-bounds stack access is not).
 #include <vector>
 
 #include "fuzz_input.hpp"

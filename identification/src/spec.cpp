@@ -324,6 +324,29 @@ void require_identifiable(const Estimate& e) {
                        "fix_unidentifiable: true; no vehicle file was written");
 }
 
+// A value or standard error that overflowed (data near the double range: 1.7e308, or 1e160
+// whose square is the normal-equation scale) is a numerical failure, never a fitted vehicle.
+void require_finite(const Estimate& e) {
+  for (Eigen::Index k = 0; k < e.values.size(); ++k) {
+    const double se = k < e.standard_errors.size() ? e.standard_errors[k] : 0.0;
+    if (std::isfinite(e.values[k]) && std::isfinite(se)) continue;
+    throw NumericalError("the fit of " + e.names[static_cast<size_t>(k)] +
+                         " is not finite (value " + fmt(e.values[k]) + ", standard error " +
+                         fmt(se) +
+                         "): the data overflow double precision; rescale the data (units) or "
+                         "remove the outlying samples; no vehicle file was written");
+  }
+  if (!std::isfinite(e.residual_rms))
+    throw NumericalError("the fit residual is not finite (RMS " + fmt(e.residual_rms) +
+                         "): the data overflow double precision; no vehicle file was written");
+}
+
+// Identifiable and finite: what may be written into a vehicle file.
+void require_usable(const Estimate& e) {
+  require_identifiable(e);
+  require_finite(e);
+}
+
 }  // namespace
 
 IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrides& overrides) {
@@ -404,7 +427,7 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
                                    first_warnings.end());
       for (const auto& n : fixed) fit.estimate.warnings.push_back(n + " fixed at its file value");
     }
-    require_identifiable(fit.estimate);
+    require_usable(fit.estimate);
     identified = fit.vehicle;
     out.update(fit.estimate.to_json());
     out["fixed"] = fixed;
@@ -481,7 +504,7 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
     };
     const std::vector<Trial> trials = trials_of(data, "data");
     const OutputErrorFit fit = fit_output_error(model, trials, opt);
-    require_identifiable(fit.estimate);
+    require_usable(fit.estimate);
     identified = fit.vehicle;
     out.update(fit.estimate.to_json());
     out["fixed"] = fit.fixed;
@@ -536,7 +559,7 @@ IdentifyResult run_identify_spec(const std::string& spec_path, const SpecOverrid
       start = {1.0, 10.0};
     }
     const Estimate e = fit_nomoto(runs, start);
-    require_identifiable(e);
+    require_usable(e);
     out.update(e.to_json());
     out["fit"] = {{"channels", json::array({{{"name", "r"}, {"rmse", e.residual_rms}}})}};
     text << estimate_text(e) << "fit: yaw-rate RMSE " << fmt(e.residual_rms) << " rad/s\n";

@@ -17,14 +17,22 @@ using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 using cd = std::complex<double>;
 
-// C (x I - A)^-1 B + D at a complex point x (s or z), on the balanced realisation: the
-// conditioning test below then judges the model, not the scaling of its states.
+// C (x I - A)^-1 B + D at a complex point x (s or z), on the balanced realisation, solved with
+// the rows and columns of (x I - A) scaled to unit max-norm (LAPACK xGEEQU's equilibration): the
+// conditioning test below then judges the model, not the scaling of its states or equations (a
+// pole at -1e-8 beside one at -1e8, rcond 1e-16 unscaled, is exact on the diagonal).
 MatrixXcd evaluate(const StateSpace& unscaled, cd x, const std::string& where) {
   const StateSpace sys = detail::balanced(unscaled);
   const Eigen::Index n = sys.num_states();
   if (n == 0) return sys.D.cast<cd>();
   MatrixXcd M = -sys.A.cast<cd>();
   M.diagonal().array() += x;
+  auto inverse_or_one = [](double v) { return v > 0.0 && std::isfinite(v) ? 1.0 / v : 1.0; };
+  const Eigen::VectorXd row = M.cwiseAbs().rowwise().maxCoeff().unaryExpr(inverse_or_one);
+  M = row.asDiagonal() * M;
+  const Eigen::VectorXd col =
+      M.cwiseAbs().colwise().maxCoeff().transpose().unaryExpr(inverse_or_one);
+  M = M * col.asDiagonal();
   const Eigen::PartialPivLU<MatrixXcd> lu(M);
   // LU with partial pivoting is backward stable: the response is that of a model perturbed in the
   // last digits of the balanced (x I - A), the best any method can give. Only a matrix singular
@@ -35,7 +43,14 @@ MatrixXcd evaluate(const StateSpace& unscaled, cd x, const std::string& where) {
                          std::to_string(x.real()) + (x.imag() < 0 ? " - " : " + ") +
                          std::to_string(std::abs(x.imag())) +
                          "i, so the response there is infinite");
-  return sys.C.cast<cd>() * lu.solve(sys.B.cast<cd>()) + sys.D.cast<cd>();
+  const MatrixXcd G =
+      sys.C.cast<cd>() * (col.asDiagonal() * lu.solve(row.asDiagonal() * sys.B.cast<cd>())) +
+      sys.D.cast<cd>();
+  if (!G.allFinite())
+    throw NumericalError(where + ": the response at " + std::to_string(x.real()) +
+                         (x.imag() < 0 ? " - " : " + ") + std::to_string(std::abs(x.imag())) +
+                         "i overflows double precision");
+  return G;
 }
 
 // The continuous-time eigenvalue s of a mode: s itself, or log(z)/Ts for a discrete model.

@@ -42,6 +42,13 @@ BalancedReduction balred(const StateSpace& input, int order) {
     throw InputError("balred: order " + std::to_string(order) + " is outside [0, " +
                      std::to_string(n) + "] (the model has " + std::to_string(n) + " states)");
   detail::require_stable(sys, "balred");
+  if (n == 0) {  // a static gain is its own reduction (and Eigen's SVD is not called on 0 x 0)
+    BalancedReduction out;
+    out.reduced = sys;
+    out.hankel_singular_values = Eigen::VectorXd(0);
+    out.error_bound = 0.0;
+    return out;
+  }
   const MatrixXd Lc = square_root_factor(gramian(sys, sys.A, sys.B * sys.B.transpose()));
   const MatrixXd Lo =
       square_root_factor(gramian(sys, sys.A.transpose(), sys.C.transpose() * sys.C));

@@ -1,11 +1,19 @@
 // Discretisation c2d and its inverse d2c (lti.hpp).
 //
-// The matrix exponential and logarithm come from Eigen's MatrixFunctions module (Pade
-// approximation with scaling and squaring; inverse scaling and squaring for the logarithm).
+// The matrix exponential is computed on the complex Schur form, where the scaling and squaring
+// of Al-Mohy & Higham ("A new scaling and squaring algorithm for the matrix exponential", SIAM
+// J. Matrix Anal. Appl. 31(3), 2009, section 2, Code Fragment 2.1) recomputes the diagonal and
+// the first superdiagonal exactly after every squaring. Plain scaling and squaring (Eigen's
+// MatrixFunctions, Higham 2005) squares away what it cannot represent: exp(-1e-8 * 0.1) after 24
+// squarings of 1 - 6e-17 becomes the pole -1.16e-8 beside a pole at -1e8, and A = [[-1, 1e20],
+// [0, -2]] gave Phi_00 = 6.6e-112 for exp(-0.1) = 0.905. The logarithm (d2c) is Eigen's inverse
+// scaling and squaring.
 #include <cmath>
+#include <complex>
 #include <numbers>
 #include <string>
 
+#include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "keelson/linearize/lti.hpp"
@@ -25,14 +33,73 @@ struct HoldIntegrals {
   MatrixXd Phi, Gamma1, Gamma2;
 };
 
+double norm_1(const MatrixXd& M) {
+  return M.size() == 0 ? 0.0 : M.cwiseAbs().colwise().sum().maxCoeff();
+}
+
+using Complex = std::complex<double>;
+
+// (e^x - e^y) / (x - y), e^x at x = y: the (1, 2) entry of exp([[x, 1], [0, y]]). Close
+// arguments use e^((x+y)/2) sinh((x-y)/2) / ((x-y)/2), which has no cancellation (Higham,
+// Functions of Matrices, 2008, eq. 10.42); far apart (sinh would overflow) the difference has
+// none either.
+Complex exp_divided_difference(Complex x, Complex y) {
+  const Complex half = 0.5 * (x - y);
+  if (std::abs(half.real()) > 700.0) return (std::exp(x) - std::exp(y)) / (x - y);
+  const Complex sinhc = std::abs(half) == 0.0 ? Complex(1.0) : std::sinh(half) / half;
+  return std::exp(0.5 * (x + y)) * sinhc;
+}
+
+// The diagonal and first superdiagonal of exp(h T), exactly (Al-Mohy & Higham 2009, eq. 2.2).
+void set_exact_bidiagonal(Eigen::MatrixXcd& X, const Eigen::MatrixXcd& T, double h) {
+  const Eigen::Index N = T.rows();
+  for (Eigen::Index i = 0; i < N; ++i) X(i, i) = std::exp(h * T(i, i));
+  for (Eigen::Index i = 0; i + 1 < N; ++i)
+    X(i, i + 1) = h * T(i, i + 1) * exp_divided_difference(h * T(i, i), h * T(i + 1, i + 1));
+}
+
+// exp(T) of an upper triangular T: Pade (Eigen) of T / 2^s with ||T / 2^s||_1 <= 1/2, then s
+// squarings, each followed by the exact bidiagonal of exp(T / 2^j).
+Eigen::MatrixXcd triangular_exp(const Eigen::MatrixXcd& T) {
+  const double norm = T.rows() == 0 ? 0.0 : T.cwiseAbs().colwise().sum().maxCoeff();
+  if (!std::isfinite(norm))
+    throw NumericalError("c2d: A Ts or B Ts has an entry beyond the double range");
+  const int s = norm > 0.5 ? static_cast<int>(std::ceil(std::log2(norm / 0.5))) : 0;
+  Eigen::MatrixXcd X = (T * std::ldexp(1.0, -s)).exp();
+  X.triangularView<Eigen::StrictlyLower>().setZero();
+  set_exact_bidiagonal(X, T, std::ldexp(1.0, -s));
+  for (int j = s - 1; j >= 0; --j) {
+    X = (X.triangularView<Eigen::Upper>() * X).eval();
+    set_exact_bidiagonal(X, T, std::ldexp(1.0, -j));
+  }
+  return X;
+}
+
+// exp(A Ts) with the blocks above, through A = U T U^H: in that basis the augmented matrix
+// [[T Ts, U^H B Ts, 0], [0, 0, I], [0, 0, 0]] is upper triangular.
 HoldIntegrals hold_integrals(const MatrixXd& A, const MatrixXd& B, double Ts) {
   const Eigen::Index n = A.rows(), m = B.cols();
-  MatrixXd M = MatrixXd::Zero(n + 2 * m, n + 2 * m);
-  M.topLeftCorner(n, n) = A * Ts;
-  M.block(0, n, n, m) = B * Ts;
+  Eigen::MatrixXcd U = Eigen::MatrixXcd::Identity(n, n), T = A.cast<Complex>();
+  if (n > 0 && !A.isUpperTriangular(0.0)) {  // a triangular A is its own Schur form
+    const Eigen::ComplexSchur<Eigen::MatrixXcd> schur(T);
+    if (schur.info() != Eigen::Success)
+      throw NumericalError("c2d: the Schur decomposition of A did not converge");
+    U = schur.matrixU();
+    T = schur.matrixT();
+  }
+  Eigen::MatrixXcd M = Eigen::MatrixXcd::Zero(n + 2 * m, n + 2 * m);
+  M.topLeftCorner(n, n) = T * Ts;
+  M.block(0, n, n, m) = U.adjoint() * B.cast<Complex>() * Ts;
   M.block(n, n + m, m, m).setIdentity();
-  const MatrixXd E = M.exp();
-  return {E.topLeftCorner(n, n), E.block(0, n, n, m), E.block(0, n + m, n, m)};
+  const Eigen::MatrixXcd E = triangular_exp(M);
+  HoldIntegrals h{(U * E.topLeftCorner(n, n) * U.adjoint()).real(),
+                  (U * E.block(0, n, n, m)).real(), (U * E.block(0, n + m, n, m)).real()};
+  if (!h.Phi.allFinite() || !h.Gamma1.allFinite() || !h.Gamma2.allFinite())
+    throw NumericalError(
+        "c2d: exp(A Ts) is not representable in double precision (an entry overflows; "
+        "||A Ts||_1 = " +
+        std::to_string(norm_1(A) * Ts) + "); scale the states or shorten Ts");
+  return h;
 }
 
 void require_continuous(const StateSpace& sys, double Ts) {

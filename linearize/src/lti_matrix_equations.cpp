@@ -36,6 +36,15 @@ void require_finite(const MatrixXd& M, const char* name, const char* function) {
     throw InputError(std::string(function) + ": " + name + " has a NaN or infinite entry");
 }
 
+// A solution that overflowed (data near the double range, or a nearly singular equation that
+// passed the pivot test) is a numerical failure, never a result.
+void require_finite_result(const MatrixXd& X, const char* function) {
+  if (!X.allFinite())
+    throw NumericalError(std::string(function) +
+                         ": the solution is not finite (it overflows the double range; the "
+                         "equation is nearly singular or its data too large)");
+}
+
 std::string format_complex(cd z) {
   std::ostringstream out;
   out.precision(6);
@@ -43,17 +52,27 @@ std::string format_complex(cd z) {
   return out.str();
 }
 
-// A tiny pivot relative to the size of the problem: the equation is (numerically) singular.
-// The threshold, n * eps * scale, is the backward error of the Schur forms (Golub & Van Loan,
-// Matrix Computations, 4th ed., the Schur decomposition section).
-bool is_singular_pivot(cd pivot, double scale, Eigen::Index n) {
-  return std::abs(pivot) <= static_cast<double>(n) * std::numeric_limits<double>::epsilon() * scale;
+// A tiny pivot relative to the eigenvalues that form it: the equation is (numerically) singular.
+// Two sources of error decide "tiny": the rounding of the pivot itself, n eps |magnitude| with
+// magnitude the size of its terms, and the perturbation of the eigenvalues by the backward error
+// `delta` of the Schur forms (measured, so 0 for a triangular matrix, which is its own Schur
+// form). A threshold relative to ||A|| alone called the pole at -1e-8 of a diagonal model that
+// also has a pole at -1e8 "symmetric about the imaginary axis".
+bool is_singular_pivot(cd pivot, double magnitude, double delta, Eigen::Index n) {
+  const double k = static_cast<double>(n);
+  return std::abs(pivot) <= k * std::numeric_limits<double>::epsilon() * magnitude + k * delta;
+}
+
+// Backward error ||A - U T U^H||_F of a complex Schur form, measured.
+double schur_residual(const MatrixXd& A, const Eigen::ComplexSchur<MatrixXd>& schur) {
+  const MatrixXcd& U = schur.matrixU();
+  return (A.cast<cd>() - U * schur.matrixT() * U.adjoint()).norm();
 }
 
 // Solves TA Y + Y TB = F for upper-triangular TA (n x n) and TB (m x m): column j of Y follows
 // from (TA + TB(j,j) I) y_j = f_j - sum_{k<j} y_k TB(k,j) (Bartels & Stewart 1972, eq. 2.4).
 MatrixXcd solve_triangular_sylvester(const MatrixXcd& TA, const MatrixXcd& TB, const MatrixXcd& F,
-                                     double scale, const char* function) {
+                                     double delta, const char* function) {
   const Eigen::Index n = TA.rows(), m = TB.rows();
   MatrixXcd Y(n, m);
   for (Eigen::Index j = 0; j < m; ++j) {
@@ -62,7 +81,7 @@ MatrixXcd solve_triangular_sylvester(const MatrixXcd& TA, const MatrixXcd& TB, c
     MatrixXcd T = TA;
     T.diagonal().array() += TB(j, j);
     for (Eigen::Index i = 0; i < n; ++i) {
-      if (is_singular_pivot(T(i, i), scale, n + m))
+      if (is_singular_pivot(T(i, i), std::abs(TA(i, i)) + std::abs(TB(j, j)), delta, n + m))
         throw NumericalError(
             std::string(function) + ": the equation is singular: eigenvalues " +
             format_complex(TA(i, i)) + " and " + format_complex(TB(j, j)) +
@@ -86,12 +105,16 @@ MatrixXd solve_sylvester(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C
   if (A.size() == 0 || B.size() == 0) return MatrixXd::Zero(A.rows(), B.rows());
   // A = U TA U^H, B = V TB V^H; then TA Y + Y TB = U^H C V with X = U Y V^H.
   const Eigen::ComplexSchur<MatrixXd> sa(A), sb(B);
+  if (sa.info() != Eigen::Success || sb.info() != Eigen::Success)
+    throw NumericalError(std::string(function) + ": the Schur decomposition did not converge");
   const MatrixXcd& U = sa.matrixU();
   const MatrixXcd& V = sb.matrixU();
-  const double scale = A.norm() + B.norm();
+  const double delta = schur_residual(A, sa) + schur_residual(B, sb);
   const MatrixXcd F = U.adjoint() * C.cast<cd>() * V;
-  const MatrixXcd Y = solve_triangular_sylvester(sa.matrixT(), sb.matrixT(), F, scale, function);
-  return (U * Y * V.adjoint()).real();
+  const MatrixXcd Y = solve_triangular_sylvester(sa.matrixT(), sb.matrixT(), F, delta, function);
+  const MatrixXd X = (U * Y * V.adjoint()).real();
+  require_finite_result(X, function);
+  return X;
 }
 
 }  // namespace
@@ -135,10 +158,12 @@ MatrixXd dlyap(const MatrixXd& A, const MatrixXd& Q) {
   // column j needs the columns k > j: (conj(T(j,j)) T - I) y_j = -f_j - T sum_{k>j} y_k
   // conj(T(j,k)) (the Stein-equation analogue of Bartels-Stewart; Barraud 1977, IEEE TAC 22(5)).
   const Eigen::ComplexSchur<MatrixXd> schur(A);
+  if (schur.info() != Eigen::Success)
+    throw NumericalError("dlyap: the Schur decomposition of A did not converge");
   const MatrixXcd& U = schur.matrixU();
   const MatrixXcd& T = schur.matrixT();
   const MatrixXcd F = U.adjoint() * Q.cast<cd>() * U;
-  const double scale = 1.0 + A.squaredNorm();
+  const double delta = schur_residual(A, schur);
   MatrixXcd Y = MatrixXcd::Zero(n, n);
   for (Eigen::Index j = n - 1; j >= 0; --j) {
     Eigen::VectorXcd rhs = -F.col(j);
@@ -147,7 +172,10 @@ MatrixXd dlyap(const MatrixXd& A, const MatrixXd& Q) {
     MatrixXcd M = std::conj(T(j, j)) * T;
     M.diagonal().array() -= 1.0;
     for (Eigen::Index i = 0; i < n; ++i) {
-      if (is_singular_pivot(M(i, i), scale, 2 * n))
+      // The pivot conj(l_j) l_i - 1: rounding relative to 1 + |l_i l_j|, and the eigenvalue
+      // perturbation delta times |l_i| + |l_j|.
+      const double li = std::abs(T(i, i)), lj = std::abs(T(j, j));
+      if (is_singular_pivot(M(i, i), 1.0 + li * lj, delta * (1.0 + li + lj), 2 * n))
         throw NumericalError("dlyap: the equation is singular: eigenvalues " +
                              format_complex(T(i, i)) + " and " + format_complex(T(j, j)) +
                              " of A have a product of 1 (an eigenvalue on or mirrored about the "
@@ -156,6 +184,7 @@ MatrixXd dlyap(const MatrixXd& A, const MatrixXd& Q) {
     Y.col(j) = M.triangularView<Eigen::Upper>().solve(rhs);
   }
   const MatrixXd X = (U * Y * U.adjoint()).real();
+  require_finite_result(X, "dlyap");
   return 0.5 * (X + X.transpose());
 }
 

@@ -27,27 +27,46 @@ struct Quadruple {
   MatrixXd A, B, C, D;
 };
 
+// Row compression U^T M = [M1; 0] with M1 of full row rank (returned): U and the rank. An
+// empty M (no rows or no columns) has rank 0 and U = I; Eigen's SVD is not called on it.
+struct Compression {
+  MatrixXd basis;
+  Eigen::Index rank = 0;
+};
+
+Compression row_compression(const MatrixXd& M, double tol) {
+  if (M.rows() == 0 || M.cols() == 0) return {MatrixXd::Identity(M.rows(), M.rows()), 0};
+  const Eigen::JacobiSVD<MatrixXd> svd(M, Eigen::ComputeFullU);
+  return {svd.matrixU(), detail::numerical_rank(svd.singularValues(), tol, 1.0)};
+}
+
+// Column compression M W = [M1, 0] with M1 of full column rank: W and the rank.
+Compression column_compression(const MatrixXd& M, double tol) {
+  return row_compression(M.transpose(), tol);
+}
+
 // Step 1: while D lacks full row rank, the rows of [C D] that D cannot reach (after a row
 // compression of D) pin a subspace of the state to zero at any zero s; those states are
-// removed and their state equations 0 = A21 x1 + B2 u become outputs.
+// removed and their state equations 0 = A21 x1 + B2 u become outputs. Each pass removes rho >= 1
+// states or returns, so there are at most n passes.
 Quadruple reduce_to_full_row_rank(Quadruple q, double tol) {
-  while (true) {
+  for (Eigen::Index pass = 0, passes = q.A.rows(); pass <= passes; ++pass) {
     const Eigen::Index n = q.A.rows(), p = q.C.rows();
     if (p == 0) return q;
-    // Row compression of D: U^T D = [D1; 0] (SVD; D1 has full row rank sigma).
-    const Eigen::JacobiSVD<MatrixXd> svd_d(q.D, Eigen::ComputeFullU);
-    const Eigen::Index sigma = detail::numerical_rank(svd_d.singularValues(), tol, 1.0);
-    const MatrixXd Ut = svd_d.matrixU().transpose();
+    // Row compression of D: U^T D = [D1; 0] (D1 has full row rank sigma).
+    const Compression rows = row_compression(q.D, tol);
+    const Eigen::Index sigma = rows.rank;
+    const MatrixXd Ut = rows.basis.transpose();
     const MatrixXd D1 = (Ut * q.D).topRows(sigma);
     const MatrixXd C1 = (Ut * q.C).topRows(sigma);
     const MatrixXd C2 = (Ut * q.C).bottomRows(p - sigma);
     if (sigma == p) return q;
     if (n == 0) return {q.A, q.B, C1, D1};
     // Column compression of C2: C2 W = [C21, 0] with C21 of full column rank rho.
-    const Eigen::JacobiSVD<MatrixXd> svd_c(C2, Eigen::ComputeFullV);
-    const Eigen::Index rho = detail::numerical_rank(svd_c.singularValues(), tol, 1.0);
+    const Compression cols = column_compression(C2, tol);
+    const Eigen::Index rho = cols.rank;
     if (rho == 0) return {q.A, q.B, C1, D1};  // zero rows of the pencil: drop them
-    const MatrixXd& W = svd_c.matrixV();
+    const MatrixXd& W = cols.basis;
     const MatrixXd A = W.transpose() * q.A * W;
     const MatrixXd B = W.transpose() * q.B;
     const MatrixXd C = C1 * W;
@@ -61,6 +80,7 @@ Quadruple reduce_to_full_row_rank(Quadruple q, double tol) {
     next.D << D1, B.topRows(rho);
     q = next;
   }
+  throw NumericalError("transmission_zeros: the reduction to full row rank did not terminate");
 }
 
 Quadruple dual(const Quadruple& q) {
@@ -85,11 +105,8 @@ Eigen::VectorXcd transmission_zeros(const StateSpace& input) {
   MatrixXd CD(q.C.rows(), n + m);
   CD << q.C, q.D;
   MatrixXd V = MatrixXd::Identity(n + m, n + m);
-  if (CD.rows() > 0) {
-    const Eigen::JacobiSVD<MatrixXd> svd(CD, Eigen::ComputeFullV);
-    // Singular vectors of the zero singular values first: CD * V.leftCols(n) = 0.
-    V = svd.matrixV().rowwise().reverse();
-  }
+  if (CD.rows() > 0)  // singular vectors of the zero singular values first: CD V.leftCols(n) = 0
+    V = column_compression(CD, tol).basis.rowwise().reverse();
   MatrixXd AB(n, n + m);
   AB << q.A, q.B;
   const MatrixXd Af = (AB * V).leftCols(n);

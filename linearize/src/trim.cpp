@@ -258,7 +258,13 @@ struct CeresFunctor {
   const TrimProblem* problem;
   template <typename T>
   bool operator()(T const* const* parameters, T* residuals) const {
-    problem->residuals(parameters[0], residuals);
+    // A term outside its domain (sqrt of a negative argument, ...) at a trial point: Ceres
+    // shortens the step. At the final point the same error surfaces from evaluate() below.
+    try {
+      problem->residuals(parameters[0], residuals);
+    } catch (const NumericalError&) {
+      return false;
+    }
     return true;
   }
 };
@@ -335,8 +341,12 @@ class MinimumEffortNlp : public Ipopt::TNLP {
   }
   bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index,
               Ipopt::Number* g) override {
-    const Eigen::VectorXd r = evaluate(pr_, Eigen::Map<const Eigen::VectorXd>(x, n));
-    for (int k = 0; k < r.size(); ++k) g[k] = r[k];
+    try {  // a term outside its domain at a trial point: Ipopt backtracks (as for NaN)
+      const Eigen::VectorXd r = evaluate(pr_, Eigen::Map<const Eigen::VectorXd>(x, n));
+      for (int k = 0; k < r.size(); ++k) g[k] = r[k];
+    } catch (const NumericalError&) {
+      return false;
+    }
     return true;
   }
   bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Index,

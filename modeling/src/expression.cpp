@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "keelson/common/error.hpp"
+#include "keelson/common/format.hpp"
 
 namespace keelson::modeling {
 
@@ -21,10 +22,10 @@ constexpr int kMaxExpressionNesting = 64;
 
 const std::map<std::string, std::pair<Op, int>>& functions() {
   static const std::map<std::string, std::pair<Op, int>> table = {
-      {"abs", {Op::kAbs, 1}},    {"sqrt", {Op::kSqrt, 1}}, {"sign", {Op::kSign, 1}},
-      {"sin", {Op::kSin, 1}},    {"cos", {Op::kCos, 1}},   {"tan", {Op::kTan, 1}},
-      {"atan", {Op::kAtan, 1}},  {"exp", {Op::kExp, 1}},   {"tanh", {Op::kTanh, 1}},
-      {"atan2", {Op::kAtan2, 2}}};
+      {"abs", {Op::kAbs, 1}},     {"sqrt", {Op::kSqrt, 1}},      {"sign", {Op::kSign, 1}},
+      {"sin", {Op::kSin, 1}},     {"cos", {Op::kCos, 1}},        {"tan", {Op::kTan, 1}},
+      {"atan", {Op::kAtan, 1}},   {"exp", {Op::kExp, 1}},        {"tanh", {Op::kTanh, 1}},
+      {"atan2", {Op::kAtan2, 2}}, {"sqrtpos", {Op::kSqrtPos, 1}}};
   return table;
 }
 
@@ -279,7 +280,7 @@ int stack_depth(const std::vector<Instruction>& code) {
 
 Expression::Expression(const std::string& text, const std::vector<std::string>& symbols,
                        const std::string& context)
-    : text_(text) {
+    : text_(text), context_(context) {
   program_ = Parser(text_, symbols, context).parse();
   max_depth_ = stack_depth(program_);
   if (max_depth_ > kMaxExpressionDepth) {
@@ -291,6 +292,16 @@ Expression::Expression(const std::string& text, const std::vector<std::string>& 
       used_.push_back(ins.index);
   }
   std::sort(used_.begin(), used_.end());
+  for (int i : used_) used_names_.push_back(symbols[static_cast<size_t>(i)]);
+}
+
+void Expression::throw_domain_error(const char* what, double argument,
+                                    const std::vector<double>& used_values) const {
+  std::string at;
+  for (size_t k = 0; k < used_values.size(); ++k)
+    at += (k == 0 ? " at " : ", ") + used_names_[k] + " = " + format_double(used_values[k]);
+  throw NumericalError(context_ + ": term '" + text_ + "': " + what + " (" +
+                       format_double(argument) + ")" + at);
 }
 
 }  // namespace keelson::modeling

@@ -428,9 +428,36 @@ CondensedQp MpcController::condensed_qp(const Eigen::VectorXd& x, const Eigen::V
   return qp;
 }
 
+namespace {
+
+void require_finite_vector(const Eigen::VectorXd& v, const char* what) {
+  if (!v.allFinite()) throw InputError(std::string("mpc step: ") + what + " is not finite");
+}
+
+void require_finite_step_data(const Eigen::VectorXd& x, const Eigen::VectorXd& u_prev,
+                              const Eigen::VectorXd& reference, const Eigen::VectorXd& d_hat) {
+  require_finite_vector(x, "the state x");
+  require_finite_vector(u_prev, "the previous input");
+  require_finite_vector(reference, "the reference");
+  require_finite_vector(d_hat, "the disturbance estimate");
+}
+
+// A QP whose data overflowed (a state near the double range, x = 1e308, makes the gradient
+// infinite) returns NaN moves that no status flags: a numerical failure, never an input.
+MpcStep checked_step(MpcStep step) {
+  if (!step.z.allFinite() || !step.u.allFinite())
+    throw NumericalError(
+        "mpc step: the QP solution is not finite (the state, reference or bounds overflow "
+        "double precision in the QP data; scale the model to the operating range)");
+  return step;
+}
+
+}  // namespace
+
 MpcStep MpcController::step(const Eigen::VectorXd& x, const Eigen::VectorXd& u_prev,
                             const Eigen::VectorXd& reference, const Eigen::VectorXd& d_hat) {
-  if (spec_.form == QpForm::Sparse) return sparse_step(x, u_prev, reference, d_hat);
+  require_finite_step_data(x, u_prev, reference, d_hat);
+  if (spec_.form == QpForm::Sparse) return checked_step(sparse_step(x, u_prev, reference, d_hat));
   fill_gradient_and_rhs(x, u_prev, reference, d_hat, g_, b_);
   MpcStep out;
   out.status = qp_.solve(g_.data(), A_.data(), b_.data(), hint_.data(),
@@ -446,7 +473,7 @@ MpcStep MpcController::step(const Eigen::VectorXd& x, const Eigen::VectorXd& u_p
     const int shifted = shifted_row_[qp_.active_set()[k]];
     if (shifted >= 0) hint_.push_back(shifted);
   }
-  return out;
+  return checked_step(out);
 }
 
 MpcStep MpcController::sparse_step(const Eigen::VectorXd& x, const Eigen::VectorXd& u_prev,

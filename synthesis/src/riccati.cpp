@@ -190,6 +190,7 @@ struct StableSubspace {
   MatrixXcd basis;        // N x n, orthonormal, spans the invariant subspace of the n
                           // eigenvalues with the smallest real parts
   VectorXcd eigenvalues;  // all N eigenvalues, selected ones first
+  double backward_error;  // ||M - U T U^H||_F of the Schur form, measured
 };
 
 // Ordered complex Schur form M = U T U^H with the n eigenvalues of smallest real part first.
@@ -199,6 +200,7 @@ StableSubspace ordered_schur_basis(const MatrixXcd& M, Eigen::Index n) {
     throw NumericalError("Riccati: the Schur decomposition of the Hamiltonian did not converge");
   MatrixXcd T = schur.matrixT();
   MatrixXcd U = schur.matrixU();
+  const double backward_error = (M - U * T * U.adjoint()).norm();
   const Eigen::Index N = M.rows();
   std::vector<Eigen::Index> order(N);
   std::iota(order.begin(), order.end(), 0);
@@ -212,7 +214,23 @@ StableSubspace ordered_schur_basis(const MatrixXcd& M, Eigen::Index n) {
     for (Eigen::Index i = j; i > placed; --i) swap_adjacent(T, U, i - 1);
     ++placed;
   }
-  return {U.leftCols(n), T.diagonal()};
+  return {U.leftCols(n), T.diagonal(), backward_error};
+}
+
+// Eigenvalues of A with the backward error of their Schur form (0 for a triangular A, which is
+// its own Schur form): the perturbation a mode test must allow on top of its relative tolerance.
+struct Modes {
+  VectorXcd values;
+  double backward_error;
+};
+
+Modes modes_of(const MatrixXd& A) {
+  const Eigen::ComplexSchur<MatrixXd> schur(A);
+  if (schur.info() != Eigen::Success)
+    throw NumericalError("Riccati: the Schur decomposition of A did not converge");
+  const MatrixXcd& U = schur.matrixU();
+  return {schur.matrixT().diagonal(),
+          (A.cast<Complex>() - U * schur.matrixT() * U.adjoint()).norm()};
 }
 
 bool is_positive_semidefinite(const MatrixXd& M) {
@@ -228,15 +246,17 @@ RiccatiSolution regulator_conditions(const Problem& p, Time time) {
   RiccatiSolution result;
   const Reduced r = reduce(p);
   if (!is_positive_semidefinite(p.R) || !is_positive_semidefinite(r.Qr)) return result;
-  const VectorXcd lambda = Eigen::EigenSolver<MatrixXd>(p.A).eigenvalues();
-  const VectorXcd lambda_r = Eigen::EigenSolver<MatrixXd>(r.Ar).eigenvalues();
+  // Mode tests relative to the mode (a pole at -1e-8 is stable beside one at -1e8), widened by
+  // the measured backward error of the eigenvalues.
+  const Modes lambda = modes_of(p.A), lambda_r = modes_of(r.Ar);
   const double kModeTol = 1e-8, kRankTol = 1e-10;
   const bool discrete = time == Time::kDiscrete;
   const char* region = discrete ? "|z| >= 1" : "Re(s) >= 0";
   const char* var = discrete ? "z" : "s";
-  for (Complex l : lambda) {
-    const bool unstable = discrete ? std::abs(l) >= 1.0 - kModeTol
-                                   : l.real() >= -kModeTol * std::max(1.0, std::abs(l));
+  for (Complex l : lambda.values) {
+    const double slack = kModeTol * std::abs(l) + lambda.backward_error;
+    const bool unstable =
+        discrete ? std::abs(l) >= 1.0 - kModeTol - lambda.backward_error : l.real() >= -slack;
     if (unstable && pbh_margin(p.A, p.B, l, false) < kRankTol) {
       result.status = RiccatiStatus::kNotStabilisable;
       result.message = std::string("not stabilisable: the mode at ") + var + " = " +
@@ -246,9 +266,10 @@ RiccatiSolution regulator_conditions(const Problem& p, Time time) {
       return result;
     }
   }
-  for (Complex l : lambda_r) {
-    const bool on_boundary = discrete ? std::abs(std::abs(l) - 1.0) <= kModeTol
-                                      : std::abs(l.real()) <= kModeTol * std::max(1.0, std::abs(l));
+  for (Complex l : lambda_r.values) {
+    const bool on_boundary =
+        discrete ? std::abs(std::abs(l) - 1.0) <= kModeTol + lambda_r.backward_error
+                 : std::abs(l.real()) <= kModeTol * std::abs(l) + lambda_r.backward_error;
     if (on_boundary && pbh_margin(r.Ar, r.Qr, l, true) < kRankTol) {
       result.status = RiccatiStatus::kNotDetectable;
       result.message = std::string("not detectable: the mode at ") + var + " = " +
@@ -379,11 +400,19 @@ RiccatiSolution schur_solve(const Problem& original, Time time, const RiccatiOpt
   const MatrixXcd M = subspace_matrix(p, time);
   const StableSubspace sub = ordered_schur_basis(M, n);
 
-  // Eigenvalues on the boundary: the n-th and (n+1)-th real parts straddle zero within rounding.
-  const double tol = 1e-10 * std::max(1.0, M.cwiseAbs().colwise().sum().maxCoeff());
-  const double last_selected = sub.eigenvalues.head(n).real().maxCoeff();
-  const double first_rest = sub.eigenvalues.tail(M.rows() - n).real().minCoeff();
-  if (last_selected > -tol || first_rest < tol) {
+  // Eigenvalues on the boundary: the n-th and (n+1)-th real parts straddle zero within rounding,
+  // relative to each eigenvalue plus the measured backward error of the Schur form (a threshold
+  // relative to ||M|| put the Hamiltonian eigenvalues of a mode at -1e-8 "on the axis" when the
+  // plant also has a pole at -1e8).
+  auto near_axis = [&](Complex l) {
+    return std::abs(l.real()) <= 1e-10 * std::abs(l) + 10.0 * sub.backward_error;
+  };
+  Eigen::Index last = 0, first = n;
+  sub.eigenvalues.head(n).real().maxCoeff(&last);
+  sub.eigenvalues.tail(M.rows() - n).real().minCoeff(&first);
+  const Complex last_selected = sub.eigenvalues(last), first_rest = sub.eigenvalues(n + first);
+  if (last_selected.real() > 0.0 || first_rest.real() < 0.0 || near_axis(last_selected) ||
+      near_axis(first_rest)) {
     return failure(RiccatiStatus::kBoundaryEigenvalues,
                    who +
                        (time == Time::kContinuous

@@ -717,6 +717,45 @@ TEST_F(BadInputMatrix, SimulationAndTuning) {
   });
 }
 
+// issue #20, numerics: numerical failures that used to crash (exit 139), hang, or exit 0 with a
+// wrong or non-finite result.
+TEST_F(BadInputMatrix, NumericalFailuresAreNamed) {
+  const std::string csv = trial_csv();
+  std::string mpc = mpc_spec("{u_max: [0.5]}");
+  mpc.replace(mpc.find("x0: [0, 0]"), 10, "x0: [1e308, 1e308]");
+  expect_refused({
+      // exp(1e4): not representable; refused with the size of A Ts, never a matrix of inf.
+      {"c2d_overflow",
+       {{"p.json", R"({"A":[[1e4]],"B":[[1]],"C":[[1]],"D":[[0]]})"}},
+       "c2d @/p.json --ts 1 --method zoh",
+       1,
+       {"c2d: exp(A Ts) is not representable", "||A Ts||_1"}},
+      // One sample of 1.7e308: the fit overflows; nothing is written (out/fitted.yaml).
+      {"identify_overflow",
+       trial(with_line(csv, 5, "1.5,-0.1,-10,1.7e308")),
+       "identify @/spec.yaml",
+       1,
+       {"not finite", "no vehicle file was written"}},
+      {"identify_overflow_when_squared",
+       trial(with_line(csv, 5, "1.5,-0.1,-10,1e160")),
+       "identify @/spec.yaml",
+       1,
+       {"no vehicle file was written"}},
+      {"mpc_x0_overflow", {{"s.yaml", mpc}}, "mpc @/s.yaml --out @/k.json", 1, {"not finite"}},
+      // sqrt of a negative argument returned 0 silently.
+      {"term_sqrt_negative",
+       {{"v.yaml", vehicle_with_term("u*sqrt(v)")}},
+       "simulate @/v.yaml --state u=1 --state v=-0.5 --t-final 1 --dt 0.5 --out @/run.csv",
+       1,
+       {"bad: Yv: term 'u*sqrt(v)': sqrt of a negative argument (-0.5)", "v = -0.5"}},
+      {"term_division_by_zero",
+       {{"v.yaml", vehicle_with_term("u/v")}},
+       "simulate @/v.yaml --state u=1 --t-final 1 --dt 0.5 --out @/run.csv",
+       1,
+       {"term 'u/v': division by zero"}},
+  });
+}
+
 // Same inputs and seed: byte-identical trajectory and sensor streams; another seed: different
 // ones (so the comparison sees the seeded waves at all).
 class Determinism : public keelson::testing::ScratchDirTest {};

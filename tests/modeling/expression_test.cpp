@@ -114,3 +114,45 @@ TEST(Expression, ValidTermsParse) {
 
 }  // namespace
 }  // namespace keelson::modeling
+
+// issue #20: outside its domain a term is an error naming the term and the symbol values, for
+// every scalar type (sqrt(-0.2) silently returned 0 before). The guarded form is asked for by
+// name: sqrtpos(x) = sqrt(max(x, 0)).
+TEST(Expression, OutsideItsDomainATermIsANumericalError) {
+  const std::vector<double> x = {1.5, -0.2, 0.0, 0.1};
+  auto message = [&](const std::string& text) -> std::string {
+    try {
+      eval(text, x);
+    } catch (const NumericalError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  const std::string m = message("u*sqrt(v)");
+  EXPECT_NE(m.find("test: term 'u*sqrt(v)': sqrt of a negative argument (-0.2)"), std::string::npos)
+      << m;
+  EXPECT_NE(m.find("u = 1.5, v = -0.2"), std::string::npos) << m;
+  EXPECT_NE(message("u/w").find("division by zero"), std::string::npos);
+  EXPECT_NE(message("w^-2").find("division by zero"), std::string::npos);
+  EXPECT_NE(message("w^(-0.5)").find("division by zero"), std::string::npos);
+  EXPECT_NE(message("v^1.5").find("negative base to a fractional power"), std::string::npos);
+  EXPECT_NE(message("exp(1000*u)").find("not finite"), std::string::npos);
+  EXPECT_NE(message("tan(w)/w").find("division by zero"), std::string::npos);
+  // Inside the domain, and at the guarded boundary, values are as before.
+  EXPECT_DOUBLE_EQ(eval("sqrt(w)", x), 0.0);
+  EXPECT_DOUBLE_EQ(eval("sqrtpos(v)", x), 0.0);
+  EXPECT_DOUBLE_EQ(eval("sqrtpos(u)", x), std::sqrt(1.5));
+  EXPECT_DOUBLE_EQ(eval("w^1.5", x), 0.0);
+
+  // The same for the Jet (exact Jacobians) and complex-step instantiations.
+  using Jet = ceres::Jet<double, 4>;
+  const Expression e("sqrt(v)", kSymbols, "jet");
+  std::vector<Jet> xj = {Jet(1.5, 0), Jet(-0.2, 1), Jet(0.0, 2), Jet(0.1, 3)};
+  EXPECT_THROW(e.evaluate(xj.data()), NumericalError);
+  std::vector<std::complex<double>> xc = {1.5, {-0.2, 1e-30}, 0.0, 0.1};
+  EXPECT_THROW(e.evaluate(xc.data()), NumericalError);
+  const Expression g("sqrtpos(v)", kSymbols, "jet");
+  const Jet f = g.evaluate(xj.data());
+  EXPECT_EQ(f.a, 0.0);
+  EXPECT_EQ(f.v[1], 0.0);  // zero derivative below 0, as the guard promises
+}

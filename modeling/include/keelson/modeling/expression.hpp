@@ -18,12 +18,15 @@
 //   factor  := ('-' | '+') factor | power
 //   power   := primary ('^' exponent)?        exponent: a number, optionally signed/parenthesised
 //   primary := number | symbol | function '(' expr (',' expr)* ')' | '(' expr ')'
-//   functions: abs sqrt sign sin cos tan atan atan2 exp tanh
+//   functions: abs sqrt sqrtpos sign sin cos tan atan atan2 exp tanh
 //
 // WARNING: abs, sqrt and atan2 are the guarded forms of scalar.hpp (exact zero derivative at 0),
-// so terms such as v*sqrt(v^2 + w^2) stay differentiable at rest. A division by a constant zero is
-// rejected when parsing; a division by a symbol that is zero at run time yields a non-finite value
-// that the model reports.
+// so terms such as v*sqrt(v^2 + w^2) stay differentiable at rest. Outside its domain a term is an
+// error, never a quiet number: evaluate throws NumericalError naming the term and the symbol
+// values for sqrt of a negative argument, a division by zero (also 0^-k), a negative base to a
+// fractional power, and a non-finite value. sqrtpos(x) = sqrt(max(x, 0)) is the guarded form a
+// file asks for when a negative argument means zero. A division by a constant zero is rejected
+// when parsing.
 #pragma once
 
 #include <cstdint>
@@ -42,7 +45,8 @@ class Expression {
   Expression(const std::string& text, const std::vector<std::string>& symbols,
              const std::string& context);
 
-  // The value of the expression with symbol i equal to values[i].
+  // The value of the expression with symbol i equal to values[i]. Throws NumericalError outside
+  // the domain (see above).
   template <typename T>
   T evaluate(const T* values) const;
 
@@ -69,7 +73,8 @@ class Expression {
     kAtan,
     kExp,
     kTanh,
-    kAtan2
+    kAtan2,
+    kSqrtPos
   };
   struct Instruction {
     Op op;
@@ -78,7 +83,15 @@ class Expression {
   };
 
  private:
+  // Throws the NumericalError "<context>: term '<text>': <what> (<argument>) at u = .., v = ..".
+  template <typename T>
+  [[noreturn]] void domain_error(const char* what, double argument, const T* values) const;
+  [[noreturn]] void throw_domain_error(const char* what, double argument,
+                                       const std::vector<double>& used_values) const;
+
   std::string text_;
+  std::string context_;
+  std::vector<std::string> used_names_;
   std::vector<Instruction> program_;  // reverse Polish
   std::vector<int> used_;
   int max_depth_ = 0;
@@ -118,6 +131,7 @@ T Expression::evaluate(const T* values) const {
         break;
       case Op::kDiv:
         --top;
+        if (value_of(stack[top + 1]) == 0.0) domain_error("division by zero", 0.0, values);
         stack[top] = stack[top] / stack[top + 1];
         break;
       case Op::kNeg:
@@ -126,18 +140,29 @@ T Expression::evaluate(const T* values) const {
       case Op::kPowInt: {
         // Integer powers by repeated multiplication: exact for every scalar and sign.
         const T base = stack[top];
+        if (ins.index < 0 && value_of(base) == 0.0)
+          domain_error("division by zero (0 to a negative power)", 0.0, values);
         T result(1.0);
         for (int k = 0; k < (ins.index < 0 ? -ins.index : ins.index); ++k) result = result * base;
         stack[top] = ins.index < 0 ? T(1.0) / result : result;
         break;
       }
       case Op::kPowReal:
+        if (value_of(stack[top]) < 0.0)
+          domain_error("negative base to a fractional power", value_of(stack[top]), values);
+        if (value_of(stack[top]) == 0.0 && ins.value < 0.0)
+          domain_error("division by zero (0 to a negative power)", 0.0, values);
         stack[top] = safe_pow(stack[top], ins.value);
         break;
       case Op::kAbs:
         stack[top] = safe_abs(stack[top]);
         break;
       case Op::kSqrt:
+        if (value_of(stack[top]) < 0.0)
+          domain_error("sqrt of a negative argument", value_of(stack[top]), values);
+        stack[top] = safe_sqrt(stack[top]);
+        break;
+      case Op::kSqrtPos:  // sqrt(max(x, 0)): the guarded form, asked for by name
         stack[top] = safe_sqrt(stack[top]);
         break;
       case Op::kSign:
@@ -167,7 +192,16 @@ T Expression::evaluate(const T* values) const {
         break;
     }
   }
+  if (!std::isfinite(value_of(stack[0])))
+    domain_error("the value is not finite", value_of(stack[0]), values);
   return stack[0];
+}
+
+template <typename T>
+void Expression::domain_error(const char* what, double argument, const T* values) const {
+  std::vector<double> used_values;
+  for (int i : used_) used_values.push_back(value_of(values[i]));
+  throw_domain_error(what, argument, used_values);
 }
 
 }  // namespace keelson::modeling
