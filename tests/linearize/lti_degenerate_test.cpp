@@ -168,7 +168,7 @@ TEST(LtiDegenerate, C2dOfAStiffDiagonalKeepsEveryPole) {
     const StateSpace d = c2d(s, T, m);
     for (int i = 0; i < n; ++i) {
       SCOPED_TRACE(i);
-      EXPECT_NEAR(d.A(i, i) / std::exp(a(i) * T), 1.0, 1e-15);
+      EXPECT_NEAR(d.A(i, i), std::exp(a(i) * T), 1e-15 * std::exp(a(i) * T));  // 0 for -1e7
       // The continuous pole back from the sampled one: log(z)/T = a to 1e-6 relative (exp(-1e7)
       // underflows to 0: no pole to take back).
       if (d.A(i, i) > 0.0) {
