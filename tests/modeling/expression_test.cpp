@@ -112,9 +112,6 @@ TEST(Expression, ValidTermsParse) {
   EXPECT_NO_THROW(Expression("  u * ( v + w ) ", kSymbols, "x"));
 }
 
-}  // namespace
-}  // namespace keelson::modeling
-
 // issue #20: outside its domain a term is an error naming the term and the symbol values, for
 // every scalar type (sqrt(-0.2) silently returned 0 before). The guarded form is asked for by
 // name: sqrtpos(x) = sqrt(max(x, 0)).
@@ -156,3 +153,6 @@ TEST(Expression, OutsideItsDomainATermIsANumericalError) {
   EXPECT_EQ(f.a, 0.0);
   EXPECT_EQ(f.v[1], 0.0);  // zero derivative below 0, as the guard promises
 }
+
+}  // namespace
+}  // namespace keelson::modeling
