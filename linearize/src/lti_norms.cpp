@@ -132,9 +132,14 @@ double h2_norm(const StateSpace& input) {
   if (sys.num_states() == 0) return sys.D.norm();
   // ||G||_2^2 = trace(C Wc C^T) (+ trace(D D^T) discrete), Wc the controllability gramian
   // (Zhou, Doyle & Glover, Robust and Optimal Control, 1996, ch. 4).
-  const MatrixXd BBt = sys.B * sys.B.transpose();
-  const MatrixXd Wc = sys.is_discrete() ? dlyap(sys.A, BBt) : lyap(sys.A, BBt);
-  const double squared = (sys.C * Wc * sys.C.transpose()).trace() + sys.D.squaredNorm();
+  // On the balanced realisation (the norm is invariant under state scaling): a 1e200 coupling
+  // becomes entries near 1e66, whose gramian still fits in double precision.
+  const StateSpace bal = detail::balanced(sys);
+  const MatrixXd BBt = bal.B * bal.B.transpose();
+  const MatrixXd Wc = bal.is_discrete() ? dlyap(bal.A, BBt) : lyap(bal.A, BBt);
+  const double squared = (bal.C * Wc * bal.C.transpose()).trace() + bal.D.squaredNorm();
+  if (!std::isfinite(squared))
+    throw NumericalError("h2_norm: the squared H2 norm overflows double precision (above 1e308)");
   return std::sqrt(std::max(squared, 0.0));
 }
 

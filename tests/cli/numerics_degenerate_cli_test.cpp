@@ -65,8 +65,11 @@ TEST_F(NumericsDegenerateCli, LtiCommandsOverDegenerateModels) {
   EXPECT_EQ(ends_cleanly("zeros " + (dir_ / "b_zero.json").string()).exit_code, 0);
   EXPECT_EQ(ends_cleanly("zeros " + (dir_ / "c_zero.json").string()).exit_code, 0);
   EXPECT_EQ(ends_cleanly("zeros " + (dir_ / "tf_zero_numerator.json").string()).exit_code, 0);
-  // norm of the huge off-diagonal never returned; the peak 1e200/2 is finite.
-  EXPECT_EQ(ends_cleanly("norm " + (dir_ / "huge_off_diagonal.json").string()).exit_code, 0);
+  // norm of the huge off-diagonal never returned. Its H-infinity norm 1e200/2 is finite, its
+  // squared H2 norm 1e400/12 is not: a named numerical failure.
+  const CliResult huge = ends_cleanly("norm " + (dir_ / "huge_off_diagonal.json").string());
+  EXPECT_EQ(huge.exit_code, 1);
+  EXPECT_NE(huge.err.find("squared H2 norm overflows"), std::string::npos) << huge.err;
   // A stable stiff plant has finite norms (lyap called the pole at -1e-8 "symmetric").
   EXPECT_EQ(ends_cleanly("norm " + (dir_ / "stiff_diagonal.json").string()).exit_code, 0);
 }
