@@ -745,7 +745,7 @@ TEST_F(BadInputMatrix, NumericalFailuresAreNamed) {
       // sqrt of a negative argument returned 0 silently.
       {"term_sqrt_negative",
        {{"v.yaml", vehicle_with_term("u*sqrt(v)")}},
-       "simulate @/v.yaml --state u=1 --state v=-0.5 --t-final 1 --dt 0.5 --out @/run.csv",
+       "simulate @/v.yaml --state v=-0.5 --t-final 1 --dt 0.5 --out @/run.csv",
        1,
        {"bad: Yv: term 'u*sqrt(v)': sqrt of a negative argument (-0.5)", "v = -0.5"}},
       {"term_division_by_zero",
