@@ -85,13 +85,13 @@ TEST_F(NumericsDegenerateCli, HinfAndTunePidDegenerateOptions) {
   const std::string head =
       "plant: {num: [200], den: [0.025, 1.0025, 10.1, 1]}\nweights:\n"
       "  W_S: {M_S: 1.5, w_BS: 10, A_S: 1e-4}\n  W_U: {max_gain: 1}\n";
-  for (const std::string& extra :
+  for (const std::string extra :
        {"reduce_order: 0\n", "pole_shift: 1e300\n", "pole_shift: 1e30\n", "reduce_order: 1\n"}) {
     SCOPED_TRACE(extra);
     ends_cleanly("hinf " + write("h.yaml", head + extra));
   }
   write("g.json", R"({"num":[1],"den":[1,4,6,4,1]})");
-  for (const std::string& Ts : {"1e-8", "1e-12", "1e3"}) {
+  for (const std::string Ts : {"1e-8", "1e-12", "1e3"}) {
     SCOPED_TRACE(Ts);
     ends_cleanly("tune-pid " +
                  write("s.yaml", "Ts: " + Ts + "\nplant: g.json\nloops:\n  - name: x\n") +
