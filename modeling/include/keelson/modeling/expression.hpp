@@ -24,9 +24,10 @@
 // so terms such as v*sqrt(v^2 + w^2) stay differentiable at rest. Outside its domain a term is an
 // error, never a quiet number: evaluate throws NumericalError naming the term and the symbol
 // values for sqrt of a negative argument, a division by zero (also 0^-k), a negative base to a
-// fractional power, and a non-finite value. sqrtpos(x) = sqrt(max(x, 0)) is the guarded form a
-// file asks for when a negative argument means zero. A division by a constant zero is rejected
-// when parsing.
+// fractional power, and a non-finite value (double and Jet; the complex-step instantiation keeps
+// the guarded values, its real part being perturbed by the step). sqrtpos(x) = sqrt(max(x, 0)) is
+// the guarded form a file asks for when a negative argument means zero. A division by a constant
+// zero is rejected when parsing.
 #pragma once
 
 #include <cstdint>
@@ -83,9 +84,10 @@ class Expression {
   };
 
  private:
-  // Throws the NumericalError "<context>: term '<text>': <what> (<argument>) at u = .., v = ..".
+  // Throws the NumericalError "<context>: term '<text>': <what> (<argument>) at u = .., v = ..";
+  // returns for the complex step (see its definition), which keeps the guarded values.
   template <typename T>
-  [[noreturn]] void domain_error(const char* what, double argument, const T* values) const;
+  void domain_error(const char* what, double argument, const T* values) const;
   [[noreturn]] void throw_domain_error(const char* what, double argument,
                                        const std::vector<double>& used_values) const;
 
@@ -197,8 +199,12 @@ T Expression::evaluate(const T* values) const {
   return stack[0];
 }
 
+// The complex-step instantiation (a derivative check) is exempt: its real part carries the
+// O(h^2) term of the step (w = 0 + 1e-30 i gives Re w^2 = -1e-60), so a sign test on it would
+// call v^2 + w^2 at rest negative. double and Jet values are exact.
 template <typename T>
 void Expression::domain_error(const char* what, double argument, const T* values) const {
+  if constexpr (std::is_same_v<T, std::complex<double>>) return;
   std::vector<double> used_values;
   for (int i : used_) used_values.push_back(value_of(values[i]));
   throw_domain_error(what, argument, used_values);
