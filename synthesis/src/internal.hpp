@@ -21,11 +21,8 @@ inline std::string format_complex(std::complex<double> z) {
 }
 
 // Smallest singular value of [A - lambda I, B] (B has A's rows) or [A - lambda I; C] (C has
-// A's columns) after scaling every row and column to unit norm: the Popov-Belevitch-Hautus test
-// of controllability / observability of the mode lambda (zero: the mode is lost). Scaling rows
-// (equations) and columns (states, inputs) by nonzero factors leaves the rank unchanged; without
-// it the margin was measured against the largest entry, and the mode at -1e-8 of a plant with a
-// pole at -1e8 looked uncontrollable. The margin is in [0, 1].
+// A's columns), relative to the norm of the matrix: the Popov-Belevitch-Hautus test of
+// controllability / observability of the mode lambda (zero: the mode is lost).
 inline double pbh_margin(const Eigen::MatrixXd& A, const Eigen::MatrixXd& BC,
                          std::complex<double> lambda, bool stacked) {
   using Eigen::MatrixXcd;
@@ -33,12 +30,8 @@ inline double pbh_margin(const Eigen::MatrixXd& A, const Eigen::MatrixXd& BC,
   const MatrixXcd shifted = A.cast<std::complex<double>>() - lambda * MatrixXcd::Identity(n, n);
   MatrixXcd M = stacked ? MatrixXcd(n + BC.rows(), n) : MatrixXcd(n, n + BC.cols());
   M << shifted, BC.cast<std::complex<double>>();  // the comma initialiser stacks by shape
-  if (M.size() == 0) return 1.0;
-  for (Eigen::Index i = 0; i < M.rows(); ++i)
-    if (const double r = M.row(i).norm(); r > 0.0) M.row(i) /= r;
-  for (Eigen::Index j = 0; j < M.cols(); ++j)
-    if (const double c = M.col(j).norm(); c > 0.0) M.col(j) /= c;
-  return Eigen::JacobiSVD<MatrixXcd>(M).singularValues().minCoeff();
+  const double scale = std::max(1.0, M.norm());
+  return Eigen::JacobiSVD<MatrixXcd>(M).singularValues().minCoeff() / scale;
 }
 
 // Trapezoid integral of t^power |e(t)| over the samples (power 0: IAE, 1: ITAE).

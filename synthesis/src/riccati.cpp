@@ -221,7 +221,7 @@ StableSubspace ordered_schur_basis(const MatrixXcd& M, Eigen::Index n) {
 // its own Schur form): the perturbation a mode test must allow on top of its relative tolerance.
 struct Modes {
   VectorXcd values;
-  double backward_error;
+  double backward_error;  // the eigenvalue allowance it implies
 };
 
 Modes modes_of(const MatrixXd& A) {
@@ -229,8 +229,10 @@ Modes modes_of(const MatrixXd& A) {
   if (schur.info() != Eigen::Success)
     throw NumericalError("Riccati: the Schur decomposition of A did not converge");
   const MatrixXcd& U = schur.matrixU();
-  return {schur.matrixT().diagonal(),
-          (A.cast<Complex>() - U * schur.matrixT() * U.adjoint()).norm()};
+  // A defective eigenvalue (a Jordan block: an integrator chain) moves by sqrt(delta ||A||) for
+  // a backward error delta, so that is the allowance (0 for a triangular A).
+  const double delta = (A.cast<Complex>() - U * schur.matrixT() * U.adjoint()).norm();
+  return {schur.matrixT().diagonal(), std::sqrt(delta * A.norm())};
 }
 
 bool is_positive_semidefinite(const MatrixXd& M) {
