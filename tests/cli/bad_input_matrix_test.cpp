@@ -482,12 +482,12 @@ TEST_F(BadInputMatrix, TrimAndRiccati) {
        {{"v.yaml", vehicle_with_term("u/v")}},
        "linearize @/v.yaml --speed 1 --out @/plant.json",
        1,
-       {"no trim at this operating point", "not finite"}},
+       {"term 'u/v': division by zero", "v = 0"}},
       {"derivative_non_finite",
        {{"v.yaml", vehicle_with_term("u/v")}},
        "derivative @/v.yaml --state u=1",
        1,
-       {"_dot is not finite at this state"}},
+       {"term 'u/v': division by zero"}},
       {"trim_negative_speed",
        {},
        "trim remus100 --speed -1",
@@ -755,7 +755,7 @@ TEST_F(BadInputMatrix, SimulationAndTuning) {
        {{"v.yaml", vehicle_with_term("exp(exp(exp(v)))*1e300", "1")}},
        "simulate @/v.yaml --state v=3 --t-final 1 --dt 0.5 --out @/run.csv --sensors @/nav.csv",
        1,
-       {"simulation diverged", "is not finite at t = "}},
+       {"term 'exp(exp(exp(v)))*1e300': the value is not finite", "v = 3"}},
       {"simulate_infinite_duration",
        {},
        "simulate remus100 --t-final inf --out @/run.csv",
@@ -1054,6 +1054,45 @@ TEST_F(BadInputMatrix, ExportNamesThatWouldChangeTheCode) {
        "export @/k.json --out @/code --namespace errno",
        2,
        {"--namespace 'errno' is not a C++ identifier usable as a namespace"}},
+  });
+}
+
+// issue #20, numerics: numerical failures that used to crash (exit 139), hang, or exit 0 with a
+// wrong or non-finite result.
+TEST_F(BadInputMatrix, NumericalFailuresAreNamed) {
+  const std::string csv = trial_csv();
+  std::string mpc = mpc_spec("{u_max: [0.5]}");
+  mpc.replace(mpc.find("x0: [0, 0]"), 10, "x0: [1e308, 1e308]");
+  expect_refused({
+      // exp(1e4): not representable; refused with the size of A Ts, never a matrix of inf.
+      {"c2d_overflow",
+       {{"p.json", R"({"A":[[1e4]],"B":[[1]],"C":[[1]],"D":[[0]]})"}},
+       "c2d @/p.json --ts 1 --method zoh",
+       1,
+       {"c2d: exp(A Ts) is not representable", "||A Ts||_1"}},
+      // One sample of 1.7e308: the fit overflows; nothing is written (out/fitted.yaml).
+      {"identify_overflow",
+       trial(with_line(csv, 5, "1.5,-0.1,-10,1.7e308")),
+       "identify @/spec.yaml",
+       1,
+       {"not finite", "no vehicle file was written"}},
+      {"identify_overflow_when_squared",
+       trial(with_line(csv, 5, "1.5,-0.1,-10,1e160")),
+       "identify @/spec.yaml",
+       1,
+       {"no vehicle file was written"}},
+      {"mpc_x0_overflow", {{"s.yaml", mpc}}, "mpc @/s.yaml --out @/k.json", 1, {"not finite"}},
+      // sqrt of a negative argument returned 0 silently.
+      {"term_sqrt_negative",
+       {{"v.yaml", vehicle_with_term("u*sqrt(v)")}},
+       "simulate @/v.yaml --state v=-0.5 --t-final 1 --dt 0.5 --out @/run.csv",
+       1,
+       {"bad: Yv: term 'u*sqrt(v)': sqrt of a negative argument (-0.5)", "v = -0.5"}},
+      {"term_division_by_zero",
+       {{"v.yaml", vehicle_with_term("u/v")}},
+       "simulate @/v.yaml --state u=1 --t-final 1 --dt 0.5 --out @/run.csv",
+       1,
+       {"term 'u/v': division by zero"}},
   });
 }
 
