@@ -21,6 +21,7 @@
 #include <gtest/gtest.h>
 
 #include "cli/cli_runner.hpp"
+#include "support/hostile_inputs.hpp"
 
 namespace {
 
@@ -728,25 +729,7 @@ TEST_F(BadInputMatrix, ExportTargets) {
   });
 }
 
-// issue #20, inputs: "billion laughs", nine levels of ten aliases each (10^9 nodes expanded) in
-// under 700 bytes of YAML.
-std::string alias_bomb() {
-  std::string text = "l0: &l0 [x, x, x, x, x, x, x, x, x, x]\n";
-  for (int k = 1; k <= 9; ++k) {
-    const std::string level = std::to_string(k), prev = std::to_string(k - 1);
-    text += "l";  // piece by piece: GCC 12 -O3 warns falsely on "lit" + string (bug 105329)
-    text += level;
-    text += ": &l";
-    text += level;
-    text += " [";
-    for (int i = 0; i < 10; ++i) {
-      text += i ? ", *l" : "*l";
-      text += prev;
-    }
-    text += "]\n";
-  }
-  return text;
-}
+using keelson::testing::alias_bomb;
 
 TEST_F(BadInputMatrix, SimulationAndTuning) {
   expect_refused({

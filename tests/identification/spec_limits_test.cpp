@@ -12,6 +12,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/identification/data.hpp"
 #include "keelson/identification/spec.hpp"
+#include "support/hostile_inputs.hpp"
 
 namespace keelson::identification {
 namespace {
@@ -109,20 +110,7 @@ TEST_F(SpecLimits, OutOfRangeValuesAreRefusedByField) {
 TEST_F(SpecLimits, DuplicateKeysAndAliasBombsAreRefused) {
   std::string e = error_of("method: captive\n");
   EXPECT_TRUE(has(e, "spec.yaml:6: duplicate key 'method' (first given at line 2)")) << e;
-  std::string bomb = "l0: &l0 [x, x, x, x, x, x, x, x, x, x]\n";
-  for (int k = 1; k <= 9; ++k) {
-    const std::string level = std::to_string(k), prev = std::to_string(k - 1);
-    bomb += "l";  // piece by piece: GCC 12 -O3 warns falsely on "lit" + string (bug 105329)
-    bomb += level;
-    bomb += ": &l";
-    bomb += level;
-    bomb += " [";
-    for (int i = 0; i < 10; ++i) {
-      bomb += i ? ", *l" : "*l";
-      bomb += prev;
-    }
-    bomb += "]\n";
-  }
+  const std::string bomb = keelson::testing::alias_bomb();
   e = error_of(bomb);
   EXPECT_TRUE(has(e, "spec.yaml:") && has(e, "expands to more than 1000000 YAML nodes")) << e;
 }

@@ -16,6 +16,7 @@
 #include "keelson/linearize/norms.hpp"
 #include "keelson/linearize/transfer_function.hpp"
 #include "lti_test_systems.hpp"
+#include "support/hostile_inputs.hpp"
 
 namespace keelson::lti {
 namespace {
@@ -57,16 +58,7 @@ std::vector<Named> degenerate_models() {
   return out;
 }
 
-// Runs f; only the two documented error types may leave it.
-void survives(const std::string& what, const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError&) {
-  } catch (const NumericalError&) {
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << what << ": unexpected exception " << e.what();
-  }
-}
+using keelson::testing::survives;
 
 TEST(LtiDegenerate, EveryEntryPointReturnsOrThrowsADocumentedError) {
   for (const Named& m : degenerate_models()) {

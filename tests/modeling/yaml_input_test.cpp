@@ -8,6 +8,7 @@
 #include "keelson/common/input_text.hpp"
 #include "keelson/modeling/units.hpp"
 #include "keelson/modeling/yaml_input.hpp"
+#include "support/hostile_inputs.hpp"
 
 namespace keelson::modeling {
 namespace {
@@ -25,25 +26,7 @@ bool has(const std::string& text, const std::string& fragment) {
   return text.find(fragment) != std::string::npos;
 }
 
-// "Billion laughs": each level lists the previous one ten times, so level k expands to about
-// 10^k nodes while the text grows by one line.
-std::string alias_bomb(int levels) {
-  std::string text = "l0: &l0 [x, x, x, x, x, x, x, x, x, x]\n";
-  for (int k = 1; k <= levels; ++k) {
-    const std::string level = std::to_string(k), prev = std::to_string(k - 1);
-    text += "l";  // piece by piece: GCC 12 -O3 warns falsely on "lit" + string (bug 105329)
-    text += level;
-    text += ": &l";
-    text += level;
-    text += " [";
-    for (int i = 0; i < 10; ++i) {
-      text += i ? ", *l" : "*l";
-      text += prev;
-    }
-    text += "]\n";
-  }
-  return text;
-}
+using keelson::testing::alias_bomb;
 
 // The count is exact: the root mapping (1), key a (1), its list (1) with 2 items, key b (1), its
 // list (1) with two aliases of 3 nodes each: 13 nodes.

@@ -16,6 +16,7 @@
 #include "keelson/synthesis/lqr.hpp"
 #include "keelson/synthesis/mpc.hpp"
 #include "keelson/synthesis/riccati.hpp"
+#include "support/hostile_inputs.hpp"
 
 namespace keelson::synthesis {
 namespace {
@@ -94,15 +95,7 @@ StateSpace sp_plant() {
                                        Eigen::Vector4d(0.025, 1.0025, 10.1, 1.0)});
 }
 
-void survives(const std::string& what, const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError&) {
-  } catch (const NumericalError&) {
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << what << ": unexpected exception " << e.what();
-  }
-}
+using keelson::testing::survives;
 
 // reduce_order: 0 and pole_shift: 1e300 crashed keelson hinf (exit 139). Order 0 is a static
 // gain controller; whatever it achieves, the result is finite and verified or an error.
