@@ -299,6 +299,9 @@ Study read_study(const SpecFile& s, const std::string& vehicle_override,
     const std::string field = "scenarios[" + std::to_string(i) + "]";
     check_file_name(s, root["scenarios"][i], field, st.labels.back());
     labels.push_back({root["scenarios"][i], field, st.labels.back()});
+  }
+  check_unique_names(s, labels, "scenario");
+  for (const std::string& name : st.scenarios) {
     // Every controller runs each scenario at dt and keeps each step's state: refused before any
     // design work if that is beyond the limit.
     const double duration = s.with_context(root["scenarios"], "scenarios", [&] {
@@ -308,7 +311,6 @@ Study read_study(const SpecFile& s, const std::string& vehicle_override,
     keelson::cli::check_resource(s, root["dt"] ? root["dt"] : root, "dt", duration / st.dt,
                                  max_steps, "steps", "integration steps for scenario " + name);
   }
-  check_unique_names(s, labels, "scenario");
   st.sea = read_waves(s, root["waves"], st.seed);
   if (root["current"]) {
     st.current = numbers(s, root["current"], "current", 3);

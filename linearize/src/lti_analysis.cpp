@@ -3,6 +3,7 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <optional>
 
 #include <Eigen/Eigenvalues>
 
@@ -17,16 +18,14 @@ using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 using cd = std::complex<double>;
 
-// C (x I - A)^-1 B + D at a complex point x (s or z), on the balanced realisation, solved with
-// the rows and columns of (x I - A) scaled to unit max-norm (LAPACK xGEEQU's equilibration): the
-// conditioning test below then judges the model, not the scaling of its states or equations (a
-// pole at -1e-8 beside one at -1e8, rcond 1e-16 unscaled, is exact on the diagonal).
-MatrixXcd evaluate(const StateSpace& unscaled, cd x, const std::string& where) {
-  const StateSpace sys = detail::balanced(unscaled);
-  const Eigen::Index n = sys.num_states();
-  if (n == 0) return sys.D.cast<cd>();
-  MatrixXcd M = -sys.A.cast<cd>();
-  M.diagonal().array() += x;
+std::string point_text(cd x) {
+  return std::to_string(x.real()) + (x.imag() < 0 ? " - " : " + ") +
+         std::to_string(std::abs(x.imag())) + "i";
+}
+
+// (x I - A)^-1 B with the rows and columns of (x I - A) scaled to unit max-norm (LAPACK xGEEQU's
+// equilibration), or nullopt if even that is singular to working precision.
+std::optional<MatrixXcd> equilibrated_solve(MatrixXcd M, const MatrixXcd& B) {
   auto inverse_or_one = [](double v) { return v > 0.0 && std::isfinite(v) ? 1.0 / v : 1.0; };
   const Eigen::VectorXd row = M.cwiseAbs().rowwise().maxCoeff().unaryExpr(inverse_or_one);
   M = row.asDiagonal() * M;
@@ -34,22 +33,38 @@ MatrixXcd evaluate(const StateSpace& unscaled, cd x, const std::string& where) {
       M.cwiseAbs().colwise().maxCoeff().transpose().unaryExpr(inverse_or_one);
   M = M * col.asDiagonal();
   const Eigen::PartialPivLU<MatrixXcd> lu(M);
+  if (!(lu.rcond() > 10 * std::numeric_limits<double>::epsilon())) return std::nullopt;
+  return col.asDiagonal() * lu.solve(row.asDiagonal() * B);
+}
+
+// C (x I - A)^-1 B + D at a complex point x (s or z), on the balanced realisation: the
+// conditioning test then judges the model, not the scaling of its states.
+MatrixXcd evaluate(const StateSpace& unscaled, cd x, const std::string& where) {
+  const StateSpace sys = detail::balanced(unscaled);
+  const Eigen::Index n = sys.num_states();
+  if (n == 0) return sys.D.cast<cd>();
+  MatrixXcd M = -sys.A.cast<cd>();
+  M.diagonal().array() += x;
+  const MatrixXcd B = sys.B.cast<cd>();
   // LU with partial pivoting is backward stable: the response is that of a model perturbed in the
   // last digits of the balanced (x I - A), the best any method can give. Only a matrix singular
   // to working precision (x on a pole) is refused; ill-conditioned points (an integrator beside a
-  // 1e7 rad/s weight pole, rcond ~ 1e-14) are answered.
-  if (!(lu.rcond() > 10 * std::numeric_limits<double>::epsilon()))
-    throw NumericalError(where + ": the model has a pole at (or numerically at) " +
-                         std::to_string(x.real()) + (x.imag() < 0 ? " - " : " + ") +
-                         std::to_string(std::abs(x.imag())) +
-                         "i, so the response there is infinite");
-  const MatrixXcd G =
-      sys.C.cast<cd>() * (col.asDiagonal() * lu.solve(row.asDiagonal() * sys.B.cast<cd>())) +
-      sys.D.cast<cd>();
+  // 1e7 rad/s weight pole, rcond ~ 1e-14) are answered. A matrix that only looks singular
+  // because its rows differ in scale (a pole at -1e-8 beside one at -1e8: rcond 1e-16, yet
+  // exact on the diagonal) is solved again equilibrated; ordinary points keep the plain solve.
+  const Eigen::PartialPivLU<MatrixXcd> lu(M);
+  std::optional<MatrixXcd> X;
+  if (lu.rcond() > 10 * std::numeric_limits<double>::epsilon())
+    X = lu.solve(B);
+  else
+    X = equilibrated_solve(M, B);
+  if (!X)
+    throw NumericalError(where + ": the model has a pole at (or numerically at) " + point_text(x) +
+                         ", so the response there is infinite");
+  const MatrixXcd G = sys.C.cast<cd>() * *X + sys.D.cast<cd>();
   if (!G.allFinite())
-    throw NumericalError(where + ": the response at " + std::to_string(x.real()) +
-                         (x.imag() < 0 ? " - " : " + ") + std::to_string(std::abs(x.imag())) +
-                         "i overflows double precision");
+    throw NumericalError(where + ": the response at " + point_text(x) +
+                         " overflows double precision");
   return G;
 }
 

@@ -70,7 +70,4 @@ inline void require_stable(const StateSpace& sys, const std::string& function) {
 // the same transfer function, better conditioned frequency responses and Hamiltonians.
 StateSpace balanced(const StateSpace& sys);
 
-// The scaling of `balanced`: x = diag(f) z, every f_i a power of 2.
-Eigen::VectorXd balancing_scaling(const StateSpace& sys);
-
 }  // namespace keelson::lti::detail

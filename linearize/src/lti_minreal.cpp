@@ -5,12 +5,6 @@
 // "The generalized eigenstructure problem in linear system theory", IEEE TAC 26(1)). Projecting
 // on it removes the uncontrollable part; the same on the dual (A^T, C^T) removes the
 // unobservable part. Both projections are orthogonal, so they are backward stable.
-//
-// The rank decisions are made on the balanced model (lti_balance.cpp) and each Krylov block is
-// judged against the norm of what produced it (B for the first, A for the others), as in the
-// staircase algorithm of Varga ("Minimal realization procedures based on balancing and related
-// techniques", 1991): a companion form of 1/(1e-10 s^2 + s + 1) has |A| = 1e10 beside B = e_1,
-// and a tolerance times max(|A|, |B|) called B itself zero (0 states, D = 0).
 #include <vector>
 
 #include "keelson/linearize/lti.hpp"
@@ -25,12 +19,11 @@ using Eigen::MatrixXd;
 // Orthonormal basis of span[B, A B, A^2 B, ...].
 MatrixXd controllable_basis(const MatrixXd& A, const MatrixXd& B, double tol) {
   const Eigen::Index n = A.rows();
-  const double a_norm = A.norm();
+  const double scale = std::max(A.norm(), B.norm());
   MatrixXd V(n, 0);
   MatrixXd W = B;
-  double scale = B.norm();  // of the block W came from: B, then A times orthonormal columns
-  while (V.cols() < n && scale > 0.0 && W.cols() > 0) {  // each pass adds >= 1 column
-    W -= V * (V.transpose() * W);                        // the part not yet in the basis
+  while (V.cols() < n && scale > 0.0) {
+    W -= V * (V.transpose() * W);  // the part not yet in the basis
     const Eigen::JacobiSVD<MatrixXd> svd(W, Eigen::ComputeThinU);
     const Eigen::Index r = detail::numerical_rank(svd.singularValues(), tol, scale);
     if (r == 0) break;
@@ -38,18 +31,8 @@ MatrixXd controllable_basis(const MatrixXd& A, const MatrixXd& B, double tol) {
     grown << V, svd.matrixU().leftCols(r);
     V = grown;
     W = A * svd.matrixU().leftCols(r);
-    scale = a_norm;
   }
   return V;
-}
-
-// The basis of the same subspace in the unbalanced coordinates x = diag(f) z (orthonormalised;
-// for the dual, x = diag(f)^-1 z).
-MatrixXd unbalanced_basis(const MatrixXd& V, const Eigen::VectorXd& f) {
-  if (V.cols() == 0) return V;
-  const MatrixXd scaled = f.asDiagonal() * V;
-  const Eigen::HouseholderQR<MatrixXd> qr(scaled);
-  return qr.householderQ() * MatrixXd::Identity(V.rows(), V.cols());
 }
 
 // If the basis spans coordinate axes only (every row of V has norm 0 or 1), the indices of
@@ -92,19 +75,9 @@ StateSpace project(const StateSpace& sys, const MatrixXd& V) {
 StateSpace minreal(const StateSpace& input, double tol) {
   const StateSpace sys = detail::checked(input, "minreal");
   if (!(tol > 0.0)) throw InputError("minreal: tol must be positive, got " + std::to_string(tol));
-  if (sys.num_states() == 0) return sys;
-  // Controllable part: the Krylov space of the balanced (A, B), mapped back to x = diag(f) z.
-  const Eigen::VectorXd f = detail::balancing_scaling(sys);
-  const StateSpace bal = detail::balanced(sys);
-  const StateSpace controllable =
-      project(sys, unbalanced_basis(controllable_basis(bal.A, bal.B, tol), f));
-  if (controllable.num_states() == 0) return controllable;
-  // Observable part of that: the Krylov space of the balanced (A^T, C^T); in the dual the
-  // scaling acts inversely, x = diag(g)^-1 z.
-  const Eigen::VectorXd g = detail::balancing_scaling(controllable);
-  const StateSpace cb = detail::balanced(controllable);
-  const MatrixXd observable = unbalanced_basis(
-      controllable_basis(cb.A.transpose(), cb.C.transpose(), tol), g.cwiseInverse());
+  const StateSpace controllable = project(sys, controllable_basis(sys.A, sys.B, tol));
+  const MatrixXd observable =
+      controllable_basis(controllable.A.transpose(), controllable.C.transpose(), tol);
   return project(controllable, observable);
 }
 

@@ -58,9 +58,12 @@ TEST_F(DesignDeterminism, TwoRunsWriteIdenticalFilesExceptTimings) {
   ASSERT_TRUE(a.count("timings.json") && b.count("timings.json"));
   ASSERT_TRUE(a.count("summary.json") && a.count("table.md") && a.count("report.ipynb"));
   ASSERT_TRUE(a.count("runs/lqr-short.csv") && a.count("code/pid-heading/keelson_pid_heading.hpp"));
+  // Not compared: timings.json, and the ownership marker, which names the writing process and
+  // hashes every file, timings.json included (common/output_folder.hpp).
   std::map<std::string, std::string> a_rest = a, b_rest = b;
-  a_rest.erase("timings.json");
-  b_rest.erase("timings.json");
+  for (const char* measured : {"timings.json", ".keelson-output.json"}) {
+    ASSERT_TRUE(a_rest.erase(measured) && b_rest.erase(measured)) << measured;
+  }
   ASSERT_EQ(a_rest.size(), b_rest.size());
   for (const auto& [path, content] : a_rest) {
     ASSERT_TRUE(b_rest.count(path)) << path << " only in the first run";

@@ -128,6 +128,7 @@ Table zigzag_record(const std::string& run) {
                {"delta_r", "", 9, "deg"},
                {"u_log", "", 2, "m"},
                {"n", "", 10, "rps"}};
+  d.columns.back().target_unit = "rps";  // the template's n is in rps (SI would be rad/s)
   return read_table(kData + "/hsva_zigzag/HSVA_CPMC_KVLCC2_Z_" + run + ".dat", d);
 }
 

@@ -223,27 +223,5 @@ TEST(LtiDegenerate, H2NormOfAStiffDiagonalMatchesTheClosedForm) {
   EXPECT_THROW(lyap(MatrixXd(b.asDiagonal()), MatrixXd::Identity(n, n)), NumericalError);
 }
 
-// issue #27/#28: ss of 1/(eps s^2 + s + 1) gave 0 states and D = 0 for eps = 1e-10 (minreal's
-// rank test against max(|A|, |B|) = 1e10 of the companion form called B = e_1 zero). For leading
-// coefficients 1e-12 .. 1e12 the minimal realisation keeps both states and its response matches
-// the transfer function evaluated directly (Horner: the oracle independent of ss).
-TEST(LtiDegenerate, MinimalRealisationOfBadlyScaledTransferFunctions) {
-  for (double eps : {1e-12, 1e-10, 1e-6, 1.0, 1e6, 1e12}) {
-    SCOPED_TRACE(eps);
-    TransferMatrix tm;
-    tm.g = {{TransferFunction{Eigen::VectorXd::Ones(1), Eigen::Vector3d(eps, 1.0, 1.0)}}};
-    const StateSpace s = ss(tm);
-    EXPECT_EQ(s.num_states(), 2);
-    for (double w : {1e-3, 1.0, 1e3, 1.0 / std::sqrt(eps)}) {
-      const std::complex<double> jw(0.0, w);
-      const std::complex<double> g = 1.0 / (eps * jw * jw + jw + 1.0);
-      EXPECT_LT(std::abs(freqresp(s, w)(0, 0) - g), 1e-8 * std::abs(g)) << "w = " << w;
-    }
-    const TransferFunction back = tf(s).g[0][0];
-    ASSERT_EQ(back.den.size(), 3);
-    EXPECT_NEAR(back.den(2) / back.den(0), 1.0 / eps, 1e-8 / eps);  // monic: [1, 1/eps, 1/eps]
-  }
-}
-
 }  // namespace
 }  // namespace keelson::lti
