@@ -45,6 +45,16 @@ void require_finite_result(const MatrixXd& X, const char* function) {
                          "equation is nearly singular or its data too large)");
 }
 
+// Eigen's ComplexSchur squares entries when it forms its shifts: beyond about 1e150 they
+// overflow, and the iteration then indexes out of bounds (a libFuzzer finding: A = [[-1, 1e200],
+// [0, -2]] with B = 0, which balancing cannot scale). Such data is refused, never iterated on.
+void require_schur_range(const MatrixXd& M, const char* name, const char* function) {
+  if (M.size() > 0 && !(M.cwiseAbs().maxCoeff() <= 1e150))
+    throw NumericalError(std::string(function) + ": " + name +
+                         " has an entry beyond 1e150, where the Schur iteration overflows; "
+                         "rescale the model");
+}
+
 std::string format_complex(cd z) {
   std::ostringstream out;
   out.precision(6);
@@ -104,6 +114,8 @@ MatrixXd solve_sylvester(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C
                          const char* function) {
   if (A.size() == 0 || B.size() == 0) return MatrixXd::Zero(A.rows(), B.rows());
   // A = U TA U^H, B = V TB V^H; then TA Y + Y TB = U^H C V with X = U Y V^H.
+  require_schur_range(A, "A", function);
+  require_schur_range(B, "B", function);
   const Eigen::ComplexSchur<MatrixXd> sa(A), sb(B);
   if (sa.info() != Eigen::Success || sb.info() != Eigen::Success)
     throw NumericalError(std::string(function) + ": the Schur decomposition did not converge");
@@ -157,6 +169,7 @@ MatrixXd dlyap(const MatrixXd& A, const MatrixXd& Q) {
   // A = U T U^H, Y = U^H X U: T Y T^H - Y = -F with F = U^H Q U. T^H is lower triangular, so
   // column j needs the columns k > j: (conj(T(j,j)) T - I) y_j = -f_j - T sum_{k>j} y_k
   // conj(T(j,k)) (the Stein-equation analogue of Bartels-Stewart; Barraud 1977, IEEE TAC 22(5)).
+  require_schur_range(A, "A", "dlyap");
   const Eigen::ComplexSchur<MatrixXd> schur(A);
   if (schur.info() != Eigen::Success)
     throw NumericalError("dlyap: the Schur decomposition of A did not converge");
