@@ -61,7 +61,8 @@ void set_exact_bidiagonal(Eigen::MatrixXcd& X, const Eigen::MatrixXcd& T, double
 // exp(T) of an upper triangular T: Pade (Eigen) of T / 2^s with ||T / 2^s||_1 <= 1/2, then s
 // squarings, each followed by the exact bidiagonal of exp(T / 2^j).
 Eigen::MatrixXcd triangular_exp(const Eigen::MatrixXcd& T) {
-  const double norm = T.rows() == 0 ? 0.0 : T.cwiseAbs().colwise().sum().maxCoeff();
+  if (T.size() == 0) return T;  // no states (libFuzzer: Eigen asserts on an empty max)
+  const double norm = T.cwiseAbs().colwise().sum().maxCoeff();
   if (!std::isfinite(norm))
     throw NumericalError("c2d: A Ts or B Ts has an entry beyond the double range");
   const int s = norm > 0.5 ? static_cast<int>(std::ceil(std::log2(norm / 0.5))) : 0;
