@@ -34,7 +34,6 @@
 
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <iomanip>
 #include <iostream>
@@ -49,6 +48,7 @@
 #include "design_report.hpp"
 #include "keelson/common/atomic_file.hpp"
 #include "keelson/common/format.hpp"
+#include "keelson/common/input_file.hpp"
 #include "keelson/common/output_folder.hpp"
 #include "keelson/common/path_name.hpp"
 #include "keelson/export/export.hpp"
@@ -652,10 +652,7 @@ void run(const std::string& spec_arg, const std::string& out_dir, const std::str
     } cleanup{staging, spec_path, spec_arg.empty()};
     if (spec_arg.empty()) keelson::write_file_atomically(spec_path, kDefaultSpec);
     auto s = std::make_unique<const SpecFile>(spec_path);
-    std::ifstream in(spec_path);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    spec_text = ss.str();
+    spec_text = keelson::read_input_file(spec_path);
     return s;
   }();
   const SpecFile& spec = *spec_file;

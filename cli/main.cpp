@@ -9,6 +9,7 @@
 #include <glog/logging.h>
 
 #include "commands.hpp"
+#include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/common/input_text.hpp"
 
@@ -136,6 +137,8 @@ int main(int argc, char** argv) {
   int code = keelson::kExitNumerical;
   try {
     code = keelson::cli::run(argc, argv);
+    for (const std::string& note : keelson::take_write_notes())
+      std::cerr << "keelson: note: " << keelson::bounded_message(note) << "\n";
   } catch (const std::exception& e) {
     std::cerr << "keelson: internal error: " << e.what() << "\n";
   } catch (...) {

@@ -2,6 +2,7 @@
 // them (identification/preprocess.hpp). The first input byte picks one of the descriptions below
 // (the forms the committed specs use); the rest is the file text.
 #include <array>
+#include <cmath>
 
 #include "fuzz_input.hpp"
 #include "keelson/identification/data.hpp"
@@ -71,6 +72,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::expect_clean([&] {
     Table t = parse_table(fuzz::text_of(data + 1, size - 1), d, "fuzz.csv");
     if (d.time.empty()) return;
+    // Records up to 1e5 resampled samples: a 4 kB input can span 5e6 s, whose 1e7 samples (the
+    // limit resample() enforces, tested in tests/identification) take longer than the time-out
+    // under ASan without being a defect.
+    const Eigen::VectorXd time = t.signal(d.time);
+    if (time.size() > 1 && !(std::fabs(time[time.size() - 1] - time[0]) <= 0.5e5)) return;
     // What kvlcc2-zigzag.yaml asks for: resample, body velocities from the track, trim.
     t = resample(t, d.time, 0.5);
     add_body_velocities(t, d.time, 3.0, Eigen::Vector2d(0.5, 0.0));

@@ -13,11 +13,15 @@
 # (crash-*, timeout-*, oom-*) and fails the script. Targets run NPROC at a time. Reproduce a finding with
 #   build-san/fuzz/<target>_fuzzer build-san/fuzz-runs/<target>/crash-...
 # and turn it into a regression test in tests/<module>/ (docs/reliability.md, "Fuzzing").
+# KEELSON_FUZZ_SEED fixes libFuzzer's random seed (default 0: a new one each run, to explore).
+# CI sets it, so that its short run replays a sequence a session has already run for longer:
+# exploring is the sessions' work, CI checks the corpus and that known sequence.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET="${1:-60}"
 shift || true
 TIMEOUT="${KEELSON_FUZZ_TIMEOUT:-10}"
+SEED="${KEELSON_FUZZ_SEED:-0}"
 ALL_TARGETS=(vehicle term scenario sensors rao lti_json controller_json trial_csv identify_spec
              mpc_spec hinf_spec tune_pid_spec)
 if [ $# -gt 0 ]; then TARGETS=("$@"); else TARGETS=("${ALL_TARGETS[@]}"); fi
@@ -38,8 +42,8 @@ run_target() {
   t0=$(date +%s)
   local rc=0
   "build-san/fuzz/${t}_fuzzer" -max_total_time="$SECONDS_PER_TARGET" -timeout="$TIMEOUT" \
-    -rss_limit_mb=2048 -dict="fuzz/$t.dict" -artifact_prefix="$dir/" -print_final_stats=1 \
-    "$dir/corpus" "fuzz/corpus/$t" >"$dir/log.txt" 2>&1 || rc=$?
+    -seed="$SEED" -rss_limit_mb=2048 -dict="fuzz/$t.dict" -artifact_prefix="$dir/" \
+    -print_final_stats=1 "$dir/corpus" "fuzz/corpus/$t" >"$dir/log.txt" 2>&1 || rc=$?
   local execs
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$dir/log.txt" | tail -1)
   echo "$t $rc ${execs:-?} $(($(date +%s) - t0))" >"$dir/result"

@@ -8,8 +8,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <mutex>
 #include <streambuf>
 #include <system_error>
+#include <vector>
 
 #include "keelson/common/error.hpp"
 #include "keelson/common/file_identity.hpp"
@@ -53,6 +55,43 @@ class FdBuffer : public std::streambuf {
   int fd_ = -1;
   int error_ = 0;
 };
+
+// ".NAME.keelson-tmp-": the prefix of the temporaries of `target` (appended, not "." + ...:
+// GCC 12's -Wrestrict false positive).
+std::string temporary_prefix(const fs::path& target) {
+  std::string base = ".";
+  return base.append(target.filename().string()).append(".keelson-tmp-");
+}
+
+struct WriteNotes {
+  std::mutex mutex;
+  std::vector<std::string> notes;
+};
+
+WriteNotes& write_notes() {
+  static WriteNotes notes;
+  return notes;
+}
+
+// Temporaries of `target` that a killed (or still running) write left beside it: named in a
+// note, never removed, since nothing proves keelson wrote them (mkstemp's six random characters
+// are no signature), and the file itself was never touched by them.
+void note_stale_temporaries(const fs::path& target) {
+  const std::string prefix = temporary_prefix(target);
+  std::error_code ec;
+  const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  for (const auto& e : fs::directory_iterator(folder, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.size() == prefix.size() + 6 && n.rfind(prefix, 0) == 0 &&
+        fs::is_regular_file(e.symlink_status())) {
+      const std::lock_guard<std::mutex> lock(write_notes().mutex);
+      write_notes().notes.push_back(
+          "found '" + e.path().string() + "', the temporary of a keelson " + "write of '" +
+          target.string() + "' that was killed or is still " +
+          "running (the file itself was left intact); remove it if no " + "keelson is running");
+    }
+  }
+}
 
 // The descriptor, standard output or error, that already writes to the file `st` (`--out
 // /dev/stdout > file`, `--out file > file`), or -1. Written through that descriptor: a rename
@@ -108,9 +147,8 @@ struct AtomicFile::State {
   }
 
   void open_temporary() {
-    std::string base = ".";  // appended, not "." + ...: GCC 12's -Wrestrict false positive
-    base.append(target.filename().string()).append(".keelson-tmp-XXXXXX");
-    std::string name = (target.parent_path() / base).string();
+    note_stale_temporaries(target);
+    std::string name = (target.parent_path() / (temporary_prefix(target) + "XXXXXX")).string();
     fd = ::mkostemp(name.data(), O_CLOEXEC);
     if (fd < 0) {
       const int err = errno;
@@ -241,6 +279,13 @@ void write_files_atomically(const std::vector<std::pair<fs::path, std::string>>&
     throw;
   }
   for (auto& f : open) f->publish();
+}
+
+std::vector<std::string> take_write_notes() {
+  std::vector<std::string> notes;
+  const std::lock_guard<std::mutex> lock(write_notes().mutex);
+  notes.swap(write_notes().notes);
+  return notes;
 }
 
 }  // namespace keelson

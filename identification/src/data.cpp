@@ -4,15 +4,13 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <string_view>
 #include <system_error>
 
 #include "keelson/common/error.hpp"
-#include "keelson/common/file_identity.hpp"
 #include "keelson/common/format.hpp"
+#include "keelson/common/input_file.hpp"
 #include "keelson/modeling/units.hpp"
 
 namespace keelson::identification {
@@ -406,12 +404,7 @@ Table parse_table(const std::string& text, const DataDescription& d, const std::
 }
 
 Table read_table(const std::string& path, const DataDescription& description) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read data file '" + path + "'");
-  note_input_file(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_table(text.str(), description, path);
+  return parse_table(read_input_file(path, kMaxTableInputBytes), description, path);
 }
 
 }  // namespace keelson::identification

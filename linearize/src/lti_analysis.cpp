@@ -42,7 +42,8 @@ std::optional<MatrixXcd> equilibrated_solve(MatrixXcd M, const MatrixXcd& B) {
 MatrixXcd evaluate(const StateSpace& unscaled, cd x, const std::string& where) {
   const StateSpace sys = detail::balanced(unscaled);
   const Eigen::Index n = sys.num_states();
-  if (n == 0) return sys.D.cast<cd>();
+  // No states, or no channel to respond in (Eigen's triangular solve is undefined on no columns).
+  if (n == 0 || sys.D.size() == 0) return sys.D.cast<cd>();
   MatrixXcd M = -sys.A.cast<cd>();
   M.diagonal().array() += x;
   const MatrixXcd B = sys.B.cast<cd>();

@@ -17,6 +17,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "keelson/linearize/lti.hpp"
+#include "keelson/linearize/matrix_equations.hpp"
 #include "lti_internal.hpp"
 
 namespace keelson::lti {
@@ -80,14 +81,9 @@ Eigen::MatrixXcd triangular_exp(const Eigen::MatrixXcd& T) {
 // [[T Ts, U^H B Ts, 0], [0, 0, I], [0, 0, 0]] is upper triangular.
 HoldIntegrals hold_integrals(const MatrixXd& A, const MatrixXd& B, double Ts) {
   const Eigen::Index n = A.rows(), m = B.cols();
-  Eigen::MatrixXcd U = Eigen::MatrixXcd::Identity(n, n), T = A.cast<Complex>();
-  if (n > 0 && !A.isUpperTriangular(0.0)) {  // a triangular A is its own Schur form
-    const Eigen::ComplexSchur<Eigen::MatrixXcd> schur(T);
-    if (schur.info() != Eigen::Success)
-      throw NumericalError("c2d: the Schur decomposition of A did not converge");
-    U = schur.matrixU();
-    T = schur.matrixT();
-  }
+  const SchurForm schur = complex_schur(A.cast<Complex>(), "c2d: A");
+  const Eigen::MatrixXcd& U = schur.U;
+  const Eigen::MatrixXcd& T = schur.T;
   Eigen::MatrixXcd M = Eigen::MatrixXcd::Zero(n + 2 * m, n + 2 * m);
   M.topLeftCorner(n, n) = T * Ts;
   M.block(0, n, n, m) = U.adjoint() * B.cast<Complex>() * Ts;

@@ -81,15 +81,17 @@ StateSpace lft(const StateSpace& P_in, const StateSpace& K_in, int nmeas, int nc
   // u = C_K x_K + D_K y and y = C2 x + D21 w + D22 u give
   // (I - D_K D22) u = D_K C2 x + C_K x_K + D_K D21 w (Zhou, Doyle & Glover, Robust and Optimal
   // Control, 1996, the LFT chapter); u and y as linear maps of the stacked vector [x; x_K; w]:
-  const MatrixXd E = MatrixXd::Identity(ncon, ncon) - K.D * D22;
-  const Eigen::FullPivLU<MatrixXd> lu(E);
-  if (ncon > 0 && (!lu.isInvertible() || lu.rcond() < 1e-12))
-    throw NumericalError(
-        "lft: the interconnection is ill-posed: I - D_K D22 is singular (an "
-        "algebraic loop through the feedthrough terms)");
-  MatrixXd rhs(ncon, n + nk + nw);
-  rhs << K.D * C2, K.C, K.D * D21;
-  const MatrixXd Mu = ncon > 0 ? MatrixXd(lu.solve(rhs)) : MatrixXd(0, n + nk + nw);
+  MatrixXd Mu(0, n + nk + nw);
+  if (ncon > 0) {  // (no controls: nothing to solve, and Eigen's LU is undefined on 0 x 0)
+    const Eigen::FullPivLU<MatrixXd> lu(MatrixXd::Identity(ncon, ncon) - K.D * D22);
+    if (!lu.isInvertible() || lu.rcond() < 1e-12)
+      throw NumericalError(
+          "lft: the interconnection is ill-posed: I - D_K D22 is singular (an "
+          "algebraic loop through the feedthrough terms)");
+    MatrixXd rhs(ncon, n + nk + nw);
+    rhs << K.D * C2, K.C, K.D * D21;
+    Mu = lu.solve(rhs);
+  }
   MatrixXd My(nmeas, n + nk + nw);
   My << C2, MatrixXd::Zero(nmeas, nk), D21;
   My += D22 * Mu;

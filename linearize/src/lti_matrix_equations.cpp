@@ -45,16 +45,6 @@ void require_finite_result(const MatrixXd& X, const char* function) {
                          "equation is nearly singular or its data too large)");
 }
 
-// Eigen's ComplexSchur squares entries when it forms its shifts: beyond about 1e150 they
-// overflow, and the iteration then indexes out of bounds (a libFuzzer finding: A = [[-1, 1e200],
-// [0, -2]] with B = 0, which balancing cannot scale). Such data is refused, never iterated on.
-void require_schur_range(const MatrixXd& M, const char* name, const char* function) {
-  if (M.size() > 0 && !(M.cwiseAbs().maxCoeff() <= 1e150))
-    throw NumericalError(std::string(function) + ": " + name +
-                         " has an entry beyond 1e150, where the Schur iteration overflows; "
-                         "rescale the model");
-}
-
 std::string format_complex(cd z) {
   std::ostringstream out;
   out.precision(6);
@@ -71,12 +61,6 @@ std::string format_complex(cd z) {
 bool is_singular_pivot(cd pivot, double magnitude, double delta, Eigen::Index n) {
   const double k = static_cast<double>(n);
   return std::abs(pivot) <= k * std::numeric_limits<double>::epsilon() * magnitude + k * delta;
-}
-
-// Backward error ||A - U T U^H||_F of a complex Schur form, measured.
-double schur_residual(const MatrixXd& A, const Eigen::ComplexSchur<MatrixXd>& schur) {
-  const MatrixXcd& U = schur.matrixU();
-  return (A.cast<cd>() - U * schur.matrixT() * U.adjoint()).norm();
 }
 
 // Solves TA Y + Y TB = F for upper-triangular TA (n x n) and TB (m x m): column j of Y follows
@@ -105,31 +89,39 @@ MatrixXcd solve_triangular_sylvester(const MatrixXcd& TA, const MatrixXcd& TB, c
   return Y;
 }
 
-}  // namespace
-
-namespace {
-
 // A X + X B = C, with `function` naming the caller in error messages.
 MatrixXd solve_sylvester(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C,
                          const char* function) {
   if (A.size() == 0 || B.size() == 0) return MatrixXd::Zero(A.rows(), B.rows());
   // A = U TA U^H, B = V TB V^H; then TA Y + Y TB = U^H C V with X = U Y V^H.
-  require_schur_range(A, "A", function);
-  require_schur_range(B, "B", function);
-  const Eigen::ComplexSchur<MatrixXd> sa(A), sb(B);
-  if (sa.info() != Eigen::Success || sb.info() != Eigen::Success)
-    throw NumericalError(std::string(function) + ": the Schur decomposition did not converge");
-  const MatrixXcd& U = sa.matrixU();
-  const MatrixXcd& V = sb.matrixU();
-  const double delta = schur_residual(A, sa) + schur_residual(B, sb);
+  const SchurForm sa = complex_schur(A.cast<cd>(), std::string(function) + ": A");
+  const SchurForm sb = complex_schur(B.cast<cd>(), std::string(function) + ": B");
+  const MatrixXcd& U = sa.U;
+  const MatrixXcd& V = sb.U;
+  const double delta = sa.backward_error + sb.backward_error;
   const MatrixXcd F = U.adjoint() * C.cast<cd>() * V;
-  const MatrixXcd Y = solve_triangular_sylvester(sa.matrixT(), sb.matrixT(), F, delta, function);
+  const MatrixXcd Y = solve_triangular_sylvester(sa.T, sb.T, F, delta, function);
   const MatrixXd X = (U * Y * V.adjoint()).real();
   require_finite_result(X, function);
   return X;
 }
 
 }  // namespace
+
+SchurForm complex_schur(const MatrixXcd& M, const std::string& what) {
+  const Eigen::Index n = M.rows();
+  if (M.isUpperTriangular(0.0)) return {MatrixXcd::Identity(n, n), M, 0.0};  // no iteration
+  if (!(M.cwiseAbs().maxCoeff() <= 1e150))
+    throw NumericalError(what +
+                         " has an entry beyond 1e150 (or not finite), where the Schur "
+                         "iteration overflows; rescale the model");
+  const Eigen::ComplexSchur<MatrixXcd> schur(M);
+  if (schur.info() != Eigen::Success)
+    throw NumericalError(what + ": the Schur decomposition did not converge");
+  SchurForm form{schur.matrixU(), schur.matrixT(), 0.0};
+  form.backward_error = (M - form.U * form.T * form.U.adjoint()).norm();
+  return form;
+}
 
 MatrixXd sylvester(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C) {
   require_square(A, "A", "sylvester");
@@ -169,14 +161,11 @@ MatrixXd dlyap(const MatrixXd& A, const MatrixXd& Q) {
   // A = U T U^H, Y = U^H X U: T Y T^H - Y = -F with F = U^H Q U. T^H is lower triangular, so
   // column j needs the columns k > j: (conj(T(j,j)) T - I) y_j = -f_j - T sum_{k>j} y_k
   // conj(T(j,k)) (the Stein-equation analogue of Bartels-Stewart; Barraud 1977, IEEE TAC 22(5)).
-  require_schur_range(A, "A", "dlyap");
-  const Eigen::ComplexSchur<MatrixXd> schur(A);
-  if (schur.info() != Eigen::Success)
-    throw NumericalError("dlyap: the Schur decomposition of A did not converge");
-  const MatrixXcd& U = schur.matrixU();
-  const MatrixXcd& T = schur.matrixT();
+  const SchurForm schur = complex_schur(A.cast<cd>(), "dlyap: A");
+  const MatrixXcd& U = schur.U;
+  const MatrixXcd& T = schur.T;
   const MatrixXcd F = U.adjoint() * Q.cast<cd>() * U;
-  const double delta = schur_residual(A, schur);
+  const double delta = schur.backward_error;
   MatrixXcd Y = MatrixXcd::Zero(n, n);
   for (Eigen::Index j = n - 1; j >= 0; --j) {
     Eigen::VectorXcd rhs = -F.col(j);

@@ -22,8 +22,8 @@ MatrixXd controllable_basis(const MatrixXd& A, const MatrixXd& B, double tol) {
   const double scale = std::max(A.norm(), B.norm());
   MatrixXd V(n, 0);
   MatrixXd W = B;
-  while (V.cols() < n && scale > 0.0) {
-    W -= V * (V.transpose() * W);  // the part not yet in the basis
+  while (V.cols() < n && W.cols() > 0 && scale > 0.0) {  // no inputs: nothing is reachable
+    W -= V * (V.transpose() * W);                        // the part not yet in the basis
     const Eigen::JacobiSVD<MatrixXd> svd(W, Eigen::ComputeThinU);
     const Eigen::Index r = detail::numerical_rank(svd.singularValues(), tol, scale);
     if (r == 0) break;

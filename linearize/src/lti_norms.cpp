@@ -145,6 +145,7 @@ double h2_norm(const StateSpace& input) {
 
 std::vector<double> sigma(const StateSpace& sys, double w) {
   const Eigen::MatrixXcd G = freqresp(sys, w);
+  if (G.size() == 0) return {};  // no inputs or no outputs: no singular value
   const Eigen::VectorXd s = Eigen::JacobiSVD<Eigen::MatrixXcd>(G).singularValues();
   return {s.data(), s.data() + s.size()};
 }

@@ -143,6 +143,18 @@ double RateLimitedProfile::rate(double t) const {
   return (y_[i + 1] - y_[i]) / (t_[i + 1] - t_[i]);
 }
 
+RateLimitedProfile::Extremes RateLimitedProfile::extremes(double t0, double t1) const {
+  Extremes e{t0, t0};
+  const auto consider = [&](double t) {
+    if (value(t) < value(e.t_min)) e.t_min = t;
+    if (value(t) > value(e.t_max)) e.t_max = t;
+  };
+  for (double knot : t_)
+    if (knot > t0 && knot < t1) consider(knot);
+  consider(t1);
+  return e;
+}
+
 RateLimiter::RateLimiter(double initial, double max_rate, bool is_angle)
     : y_(initial), max_rate_(max_rate), is_angle_(is_angle) {
   if (!(max_rate > 0.0)) throw InputError("rate limiter: max_rate must be positive");
@@ -237,12 +249,14 @@ SeaSpec read_sea(const Field& f) {
   return sea;
 }
 
-// A scenario must be flyable by its own reference: check the profile against every bound on a
-// 0.1 s grid (and at the bounds' ends).
+// A scenario must be flyable by its own reference: the depth profile's least and greatest value
+// in each bound's window (exact for the piecewise-linear profile; a 0.1 s grid looped for ever
+// once t_start passed 1e15 s, where t + 0.1 == t: a libFuzzer finding) lie within the bound.
 void check_profile_within_bounds(const Scenario& s, const Field& bounds) {
   for (std::size_t i = 0; i < s.depth_bounds.size(); ++i) {
     const DepthBound& b = s.depth_bounds[i];
-    for (double t = b.t_start; t <= b.t_end + 1e-9; t += std::min(0.1, b.t_end - b.t_start)) {
+    const RateLimitedProfile::Extremes e = s.depth.extremes(b.t_start, b.t_end);
+    for (double t : {e.t_min, e.t_max}) {
       const double z = s.depth.value(t);
       if (z < b.min_depth || z > b.max_depth) {
         std::ostringstream msg;

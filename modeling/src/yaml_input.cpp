@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <map>
 #include <sstream>
 #include <vector>
@@ -12,7 +11,6 @@
 #include <yaml-cpp/parser.h>
 
 #include "keelson/common/error.hpp"
-#include "keelson/common/file_identity.hpp"
 #include "keelson/common/format.hpp"
 #include "keelson/common/input_text.hpp"
 
@@ -143,22 +141,6 @@ YAML::Node load_yaml(const std::string& text, const std::string& origin, const Y
   } catch (const YAML::Exception& e) {
     throw InputError(origin + ": YAML error: " + e.msg);
   }
-}
-
-std::string read_input_file(const std::string& path, std::size_t max_bytes) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read '" + path + "'");
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size > 0 && static_cast<std::size_t>(size) > max_bytes)
-    throw InputError(path + ": " + std::to_string(size) + " bytes, more than the " +
-                     std::to_string(max_bytes) + " keelson reads from one file");
-  in.seekg(0, std::ios::beg);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw InputError("cannot read '" + path + "'");
-  note_input_file(path);  // no output of this command may replace it (file_identity.hpp)
-  return buffer.str();
 }
 
 YAML::Node load_yaml_file(const std::string& path, const YamlLimits& limits) {

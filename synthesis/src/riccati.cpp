@@ -195,12 +195,9 @@ struct StableSubspace {
 
 // Ordered complex Schur form M = U T U^H with the n eigenvalues of smallest real part first.
 StableSubspace ordered_schur_basis(const MatrixXcd& M, Eigen::Index n) {
-  Eigen::ComplexSchur<MatrixXcd> schur(M);
-  if (schur.info() != Eigen::Success)
-    throw NumericalError("Riccati: the Schur decomposition of the Hamiltonian did not converge");
-  MatrixXcd T = schur.matrixT();
-  MatrixXcd U = schur.matrixU();
-  const double backward_error = (M - U * T * U.adjoint()).norm();
+  const lti::SchurForm schur = lti::complex_schur(M, "Riccati: the Hamiltonian");
+  MatrixXcd T = schur.T;
+  MatrixXcd U = schur.U;
   const Eigen::Index N = M.rows();
   std::vector<Eigen::Index> order(N);
   std::iota(order.begin(), order.end(), 0);
@@ -214,7 +211,7 @@ StableSubspace ordered_schur_basis(const MatrixXcd& M, Eigen::Index n) {
     for (Eigen::Index i = j; i > placed; --i) swap_adjacent(T, U, i - 1);
     ++placed;
   }
-  return {U.leftCols(n), T.diagonal(), backward_error};
+  return {U.leftCols(n), T.diagonal(), schur.backward_error};
 }
 
 // Eigenvalues of A with the backward error of their Schur form (0 for a triangular A, which is
@@ -225,14 +222,10 @@ struct Modes {
 };
 
 Modes modes_of(const MatrixXd& A) {
-  const Eigen::ComplexSchur<MatrixXd> schur(A);
-  if (schur.info() != Eigen::Success)
-    throw NumericalError("Riccati: the Schur decomposition of A did not converge");
-  const MatrixXcd& U = schur.matrixU();
+  const lti::SchurForm schur = lti::complex_schur(A.cast<Complex>(), "Riccati: A");
   // A defective eigenvalue (a Jordan block: an integrator chain) moves by sqrt(delta ||A||) for
   // a backward error delta, so that is the allowance (0 for a triangular A).
-  const double delta = (A.cast<Complex>() - U * schur.matrixT() * U.adjoint()).norm();
-  return {schur.matrixT().diagonal(), std::sqrt(delta * A.norm())};
+  return {schur.T.diagonal(), std::sqrt(schur.backward_error * A.norm())};
 }
 
 bool is_positive_semidefinite(const MatrixXd& M) {

@@ -380,7 +380,7 @@ TEST_F(BadInputMatrix, TrialDataAndIdentification) {
        {{"spec.yaml", captive_spec("Yvv")}},
        "identify @/spec.yaml",
        2,
-       {"cannot read data file", "data.csv"}},
+       {"cannot read", "data.csv", "No such file or directory"}},
       {"identify_spec_unknown_key",
        trial(csv, cat({"methd: captive\n", captive_spec("Yvv")})),
        "identify @/spec.yaml",

@@ -94,7 +94,7 @@ TEST_F(ExportCli, BadInputExitsTwoAndWritesNothing) {
           "cascade.json: inner: missing");
   refused(write("pi2.json", kPi), "--Ts 0.1 --scalar long", "--scalar must be float or double");
   refused(write("pi3.json", kPi), "--Ts 0.1 --u-max delta_r=1", "'delta_r'");
-  refused((dir_ / "missing.json").string(), "", "cannot open");
+  refused((dir_ / "missing.json").string(), "", "missing.json': No such file or directory");
 }
 
 }  // namespace

@@ -100,7 +100,8 @@ TEST_F(LtiCli, BadInputExitsTwoNamingFileAndField) {
   EXPECT_NE(m.err.find("unknown method 'euler'"), std::string::npos) << m.err;
   const CliResult missing = run_cli("tf " + (dir_ / "none.json").string() + " --json");
   EXPECT_EQ(missing.exit_code, 2);
-  EXPECT_NE(missing.err.find("none.json: cannot open"), std::string::npos) << missing.err;
+  EXPECT_NE(missing.err.find("none.json': No such file or directory"), std::string::npos)
+      << missing.err;
 }
 
 TEST_F(LtiCli, UnstablePlantNormExitsOne) {

@@ -167,6 +167,19 @@ TEST_F(OutputSafetyCli, ALinkIsKeptAndItsFileReplacedALinkToNothingRefused) {
   EXPECT_EQ(entries(), (std::vector<std::string>{"dangling.json", "link.json", "real.json"}));
 }
 
+// A temporary that a killed write left beside the output is named on stderr and left alone.
+TEST_F(OutputSafetyCli, ATemporaryOfAKilledWriteIsNamedAndLeft) {
+  write(".lin.json.keelson-tmp-Zx81qT", "half");
+  const CliResult r = run_shell("KEELSON linearize remus100 --speed 1.5 --out lin.json");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("keelson: note: found './.lin.json.keelson-tmp-Zx81qT', the temporary of "
+                       "a keelson write of 'lin.json'"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(slurp(dir_ / ".lin.json.keelson-tmp-Zx81qT"), "half");
+  EXPECT_NE(slurp(dir_ / "lin.json").find("\"A\""), std::string::npos);
+}
+
 // `--out /dev/stdout`, made here as a link of our own to /proc/self/fd/1 (so that no regression
 // could ever replace the machine's /dev/stdout): written through, to a pipe and to a file.
 TEST_F(OutputSafetyCli, StandardOutputAsTheOutFileIsWrittenThrough) {

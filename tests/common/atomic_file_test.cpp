@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -67,6 +68,30 @@ TEST_F(AtomicFileTest, AbandonedFileKeepsAFolderThatHoldsAnotherOutput) {
     file.stream() << "[1, 2";
   }
   EXPECT_EQ(read(kept), "{}");
+}
+
+// A write killed after mkstemp leaves ".NAME.keelson-tmp-XXXXXX" beside NAME. The next write of
+// NAME names it in a note and leaves it (nothing proves keelson wrote it); a file that only looks
+// alike (another length, another target's prefix, a folder) is no temporary of NAME.
+TEST_F(AtomicFileTest, ATemporaryLeftByAKilledWriteIsNamedNotRemoved) {
+  const fs::path path = dir_ / "out.csv";
+  keelson::write_file_atomically(path, "first\n");
+  EXPECT_TRUE(keelson::take_write_notes().empty());
+  std::ofstream(dir_ / ".out.csv.keelson-tmp-a1B2c3") << "half";
+  std::ofstream(dir_ / ".out.csv.keelson-tmp-a1B2c") << "not one";
+  std::ofstream(dir_ / ".other.csv.keelson-tmp-a1B2c3") << "not one";
+  fs::create_directory(dir_ / ".out.csv.keelson-tmp-folder");
+  keelson::write_file_atomically(path, "second\n");
+  EXPECT_EQ(read(path), "second\n");
+  const std::vector<std::string> notes = keelson::take_write_notes();
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_EQ(notes[0].rfind("found '" + (dir_ / ".out.csv.keelson-tmp-a1B2c3").string() +
+                               "', the temporary of a keelson write of '" + path.string() + "'",
+                           0),
+            0u)
+      << notes[0];
+  EXPECT_EQ(read(dir_ / ".out.csv.keelson-tmp-a1B2c3"), "half");
+  EXPECT_TRUE(keelson::take_write_notes().empty());  // taken once
 }
 
 }  // namespace

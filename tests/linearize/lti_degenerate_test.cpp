@@ -2,7 +2,9 @@
 // "Silent wrong results"): every entry point either returns or throws InputError /
 // NumericalError on empty, zero, 1x1 and rank-deficient models (no crash, no hang), and the
 // results on stiff and strongly non-normal models match closed forms.
+#include <algorithm>
 #include <cmath>
+#include <complex>
 #include <functional>
 #include <limits>
 #include <string>
@@ -55,6 +57,13 @@ std::vector<Named> degenerate_models() {
                               (MatrixXd(2, 2) << 1, 2, 1, 2).finished(), MatrixXd::Zero(2, 2))});
   out.push_back(
       {"discrete B = 0", make(0.5 * MatrixXd::Identity(2, 2), MatrixXd::Zero(2, 1), C2, Z11, 0.1)});
+  // No outputs or no inputs at all (libFuzzer lti_json finding: "C": [] reached minreal's SVD of
+  // a matrix with no columns).
+  const MatrixXd B22 = (MatrixXd(2, 2) << 1, 1, 1, 1).finished();
+  out.push_back({"no outputs", make(A2, B22, MatrixXd::Zero(0, 2), MatrixXd::Zero(0, 2))});
+  out.push_back({"no inputs", make(A2, MatrixXd::Zero(2, 0), C2, MatrixXd::Zero(1, 0))});
+  out.push_back({"no inputs, no outputs",
+                 make(A2, MatrixXd::Zero(2, 0), MatrixXd::Zero(0, 2), MatrixXd::Zero(0, 0))});
   return out;
 }
 
@@ -221,6 +230,53 @@ TEST(LtiDegenerate, H2NormOfAStiffDiagonalMatchesTheClosedForm) {
   Eigen::VectorXd b = a;
   b(0) = 0.0;
   EXPECT_THROW(lyap(MatrixXd(b.asDiagonal()), MatrixXd::Identity(n, n)), NumericalError);
+}
+
+// A = [[-1, 1e200], [1, -2]] is not triangular, so every analysis on it needs the Schur iteration,
+// whose shifts square 1e200 (libFuzzer lti_json finding: c2d read out of bounds in Eigen's
+// computeShift). Each refuses with a NumericalError naming the matrix; a triangular matrix of the
+// same size is its own Schur form and passes exactly.
+TEST(LtiDegenerate, SchurIterationOnAHugeEntryIsRefusedByEveryCaller) {
+  const MatrixXd A = (MatrixXd(2, 2) << -1, 1e200, 1, -2).finished();
+  const StateSpace s = make(A, (MatrixXd(2, 1) << 0, 1).finished(),
+                            (MatrixXd(1, 2) << 0, 0).finished(), MatrixXd::Constant(1, 1, 5));
+  const auto refused = [](const std::function<void()>& f, const std::string& what) {
+    try {
+      f();
+      ADD_FAILURE() << what << ": no error";
+    } catch (const NumericalError& e) {
+      EXPECT_NE(std::string(e.what()).find("1e150"), std::string::npos) << e.what();
+    }
+  };
+  refused([&] { c2d(s, 0.1, Discretization::Zoh); }, "c2d zoh");
+  refused([&] { c2d(s, 0.1, Discretization::Foh); }, "c2d foh");
+  refused([&] { lyap(A, MatrixXd::Identity(2, 2)); }, "lyap");
+  refused([&] { dlyap(A, MatrixXd::Identity(2, 2)); }, "dlyap");
+  refused([&] { sylvester(A, A, MatrixXd::Identity(2, 2)); }, "sylvester");
+  const MatrixXd T = (MatrixXd(2, 2) << -1, 1e200, 0, -2).finished();
+  const SchurForm f = complex_schur(T.cast<std::complex<double>>(), "T");
+  EXPECT_EQ(f.backward_error, 0.0);
+  EXPECT_TRUE(f.U.isIdentity(0.0));
+  EXPECT_EQ(f.T(0, 1).real(), 1e200);
+}
+
+// The Schur form of the companion matrix of (s + 1)(s + 2)(s + 3) = s^3 + 6 s^2 + 11 s + 6: its
+// diagonal holds the roots -1, -2, -3, U is unitary and U T U^H reproduces M to rounding.
+TEST(LtiDegenerate, ComplexSchurOfACompanionMatrixHoldsItsRoots) {
+  const MatrixXd M = (MatrixXd(3, 3) << -6, -11, -6, 1, 0, 0, 0, 1, 0).finished();
+  const SchurForm f = complex_schur(M.cast<std::complex<double>>(), "M");
+  std::vector<double> roots;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(f.T(i, i).imag(), 0.0, 1e-12);
+    roots.push_back(f.T(i, i).real());
+  }
+  std::sort(roots.begin(), roots.end());
+  EXPECT_NEAR(roots[0], -3.0, 1e-12);
+  EXPECT_NEAR(roots[1], -2.0, 1e-12);
+  EXPECT_NEAR(roots[2], -1.0, 1e-12);
+  EXPECT_TRUE((f.U.adjoint() * f.U).isIdentity(1e-14));
+  EXPECT_LT(f.backward_error, 1e-13);
+  EXPECT_TRUE(f.T.isUpperTriangular(0.0));
 }
 
 }  // namespace

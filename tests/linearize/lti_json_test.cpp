@@ -116,7 +116,7 @@ TEST(LtiJson, FileErrorsNameTheFile) {
   std::ofstream(bad) << "{\"A\": [[1, }";
   expect_error_containing<InputError>([&] { load_lti_file(bad); }, {bad, "not valid JSON"});
   expect_error_containing<InputError>([&] { load_lti_file((dir / "missing.json").string()); },
-                                      {"missing.json", "cannot open"});
+                                      {"missing.json", "cannot read", "No such file or directory"});
   const std::string good = (dir / "good.json").string();
   std::ofstream(good) << to_json(testing::mimo4()).dump();
   EXPECT_EQ(load_lti_file(good).A, testing::mimo4().A);

@@ -198,6 +198,27 @@ std::string error_of(const std::string& text) {
   return "no error";
 }
 
+// A bound is checked against the profile's exact extremes in its window. From depth 0 the profile
+// dives at 1 m/s towards 20 m and turns back at t = 10.05 s: it peaks at 10.05 m between the
+// points of a 0.1 s grid (10.0 m at t = 10.0 and 10.1 s), which passed it. A window far in the
+// future (t + 0.1 == t beyond 1e15 s) looped for ever on that grid (a libFuzzer finding); it is
+// checked at once and passes, the profile being back at 0 m there.
+TEST(Scenario, DepthBoundsAreCheckedAtTheProfilesExactExtremes) {
+  const std::string head =
+      "name: m\nspeed: 1.5\nduration: 100\ninitial: {depth: 0}\ndepth_profile:\n  max_rate: 1\n"
+      "  setpoints:\n    - {t: 0, depth: 20}\n    - {t: 10.05, depth: 0}\ndepth_bounds:\n";
+  EXPECT_EQ(error_of(head + "  - {t_start: 0, t_end: 30, max_depth: 10.04}\n"),
+            "mission.yaml:11: field 'depth_bounds[0]': the depth profile reaches 10.05 m at t = "
+            "10.05 s, outside this bound; change the setpoints or the bound");
+  EXPECT_EQ(error_of(head + "  - {t_start: 1e16, t_end: 2e16, min_depth: -1, max_depth: 1}\n"),
+            "no error");
+  const RateLimitedProfile p(0.0, {{0.0, 20.0}, {10.05, 0.0}}, 1.0);
+  const RateLimitedProfile::Extremes e = p.extremes(5.0, 15.0);
+  EXPECT_EQ(e.t_max, 10.05);
+  EXPECT_EQ(e.t_min, 5.0);  // 5 m, against 10.05 - 4.95 = 5.1 m at t = 15 s
+  EXPECT_NEAR(p.value(e.t_max), 10.05, 1e-12);
+}
+
 TEST(Scenario, LoaderErrorsNameFileLineAndField) {
   const std::string head = "name: m\nspeed: 1.5\nduration: 100\ninitial: {depth: 5}\n";
   EXPECT_EQ(error_of("name: m\nduration: 100\n"),

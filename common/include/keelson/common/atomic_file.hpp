@@ -47,6 +47,11 @@ class AtomicFile {
   std::unique_ptr<State> s_;
 };
 
+// Notes for the user gathered by the writes of this process since the last call, e.g. a
+// ".NAME.keelson-tmp-XXXXXX" beside NAME left by a killed write: named, never removed (nothing
+// proves keelson wrote it). The command prints them.
+std::vector<std::string> take_write_notes();
+
 // Writes `content` to `path` as AtomicFile does.
 void write_file_atomically(const std::filesystem::path& path, const std::string& content);
 

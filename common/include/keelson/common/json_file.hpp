@@ -1,14 +1,12 @@
 // keelson/common/json_file.hpp: reading a JSON file with the errors every command reports alike.
 #pragma once
 
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "keelson/common/error.hpp"
-#include "keelson/common/file_identity.hpp"
+#include "keelson/common/input_file.hpp"
 
 namespace keelson {
 
@@ -23,14 +21,9 @@ inline nlohmann::json parse_json_text(const std::string& text, const std::string
   }
 }
 
-// InputError "PATH: cannot open the file ..." or the errors of parse_json_text.
+// The errors of read_input_file (input_file.hpp: unreadable, beyond 64 MiB) or parse_json_text.
 inline nlohmann::json read_json_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the file (does it exist?)");
-  note_input_file(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_json_text(text.str(), path);
+  return parse_json_text(read_input_file(path), path);
 }
 
 }  // namespace keelson

@@ -19,9 +19,24 @@
 // gramian of an unstable or marginally stable system does not exist.
 #pragma once
 
+#include <string>
+
 #include <Eigen/Dense>
 
 namespace keelson::lti {
+
+// The complex Schur form M = U T U^H (U unitary, T upper triangular), the one entry to Eigen's
+// ComplexSchur in keelson, with its backward error ||M - U T U^H||_F measured (0 for a triangular
+// M, which is its own form). Eigen squares entries when it forms its shifts: beyond about 1e150
+// they overflow and the iteration indexes out of bounds (libFuzzer findings on lyap and c2d), so
+// a matrix that needs the iteration (is not triangular) with an entry beyond 1e150 or not finite
+// is refused with a NumericalError naming `what` (e.g. "c2d: A"), as is an iteration that does
+// not converge.
+struct SchurForm {
+  Eigen::MatrixXcd U, T;
+  double backward_error = 0.0;
+};
+SchurForm complex_schur(const Eigen::MatrixXcd& M, const std::string& what);
 
 // X with A X + X A^T + Q = 0. Q symmetric gives a symmetric X (symmetrised on return).
 Eigen::MatrixXd lyap(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q);

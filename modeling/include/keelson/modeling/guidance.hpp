@@ -91,6 +91,12 @@ class RateLimitedProfile {
                      bool is_angle = false);
   double value(double t) const;
   double rate(double t) const;  // d value / dt (right derivative)
+  // The times in [t0, t1] (t0 <= t1) at which value() is least and greatest. Piecewise linear,
+  // the profile takes both at an end or a knot, so they are exact, whatever the interval's length.
+  struct Extremes {
+    double t_min, t_max;
+  };
+  Extremes extremes(double t0, double t1) const;
 
  private:
   std::vector<double> t_, y_;  // knots of the piecewise-linear output

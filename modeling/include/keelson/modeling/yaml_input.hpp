@@ -23,21 +23,18 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "keelson/common/input_file.hpp"
+
 namespace keelson::modeling {
 
 struct YamlLimits {
-  std::size_t max_bytes = std::size_t{64} << 20;  // 64 MiB of text
-  std::size_t max_nodes = 1'000'000;              // nodes after expanding every alias
+  std::size_t max_bytes = kMaxTextInputBytes;  // 64 MiB of text
+  std::size_t max_nodes = 1'000'000;           // nodes after expanding every alias
 };
 
 // Parses `text` (named `origin` in messages) after the checks above. InputError on failure.
 YAML::Node load_yaml(const std::string& text, const std::string& origin,
                      const YamlLimits& limits = {});
-
-// The text of the file at `path`: InputError "cannot read '<path>'" if it cannot be opened, or
-// if it is larger than `max_bytes`.
-std::string read_input_file(const std::string& path,
-                            std::size_t max_bytes = YamlLimits{}.max_bytes);
 
 // load_yaml of the file at `path`.
 YAML::Node load_yaml_file(const std::string& path, const YamlLimits& limits = {});

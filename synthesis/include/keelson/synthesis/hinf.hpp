@@ -36,7 +36,7 @@ struct HinfOptions {
   // controller's realisation grows without bound (Z = (I - Y X / gamma^2)^-1 becomes singular),
   // so asking for much less than 1e-3 buys digits of gamma with an ill-conditioned controller.
   double relative_tolerance = 1e-3;
-  int max_iterations = 80;  // bisection + bracketing steps in total
+  int max_iterations = 80;  // bracketing + bisection steps; relaxing levels per attempt
   double gamma_max = 1e8;   // give up above this level
   // mixsyn only. A plant pole on the imaginary axis (an integrator: z, psi of a vehicle) is an
   // invariant zero of P21 there, violating assumption A4 (the reference input cannot excite it).
