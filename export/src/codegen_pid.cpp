@@ -102,6 +102,34 @@ std::string product(const std::string& out, const std::string& M, const std::str
          "[i] = sum;\n    }\n";
 }
 
+// In a clipped sample, a loop with anti-windup moves I and D by at most the span S it can realise
+// (PidController::limit_states; S from realisable_spans(); integral_prev and derivative_ hold
+// the states before the update).
+std::string state_limits_code(const PidControllerConfig& cfg, const VectorXd& span) {
+  std::ostringstream b;
+  for (size_t i = 0; i < cfg.loops.size(); ++i) {
+    const synthesis::PidLoop& loop = cfg.loops[i];
+    const auto k = static_cast<Eigen::Index>(i);
+    if (loop.anti_windup == synthesis::AntiWindup::none || !std::isfinite(span[k])) continue;
+    const std::string n = std::to_string(i), S = "S";
+    b << "    if (status != 0u) {  // clipped: loop " << n
+      << ": no state moves by more than the span it can realise\n"
+      << "      const Scalar S = " << detail::scalar_literal(span[k]) << ";\n";
+    if (loop.pid.Ki != 0.0) {
+      const std::string I = "integral_[" + n + "]", lo = "integral_prev[" + n + "] - " + S,
+                        hi = "integral_prev[" + n + "] + " + S;
+      b << "      if (" << I << " < " << lo << ") " << I << " = " << lo << ";\n"
+        << "      if (" << I << " > " << hi << ") " << I << " = " << hi << ";\n";
+    }
+    const std::string D = "d[" + n + "]", D_lo = "derivative_[" + n + "] - " + S,
+                      D_hi = "derivative_[" + n + "] + " + S;
+    b << "      if (" << D << " < " << D_lo << ") " << D << " = " << D_lo << ";\n"
+      << "      if (" << D << " > " << D_hi << ") " << D << " = " << D_hi << ";\n"
+      << "    }\n";
+  }
+  return b.str();
+}
+
 std::string anti_windup_code(const PidControllerConfig& cfg) {
   std::ostringstream b;
   for (size_t i = 0; i < cfg.loops.size(); ++i) {
@@ -226,7 +254,8 @@ std::string dynamic_realised_code(const synthesis::DynamicDecoupler& d, const Ve
          "    for (int i = 0; i < kNumDecouplerStates; ++i) xd_[i] = ax[i] + bin[i];\n";
 }
 
-std::string step_code(const PidControllerConfig& cfg, const VectorXd& lo, const VectorXd& hi) {
+std::string step_code(const PidControllerConfig& cfg, const VectorXd& lo, const VectorXd& hi,
+                      const VectorXd& span) {
   const bool dec = cfg.decoupler.size() > 0;
   const bool tustin = cfg.discretisation == synthesis::Discretisation::tustin;
   std::ostringstream b;
@@ -269,7 +298,10 @@ std::string step_code(const PidControllerConfig& cfg, const VectorXd& lo, const 
       << (dec ? "    if (status == 0u) v_sat = v;  // nothing clipped: v is realised exactly\n"
               : "");
   }
-  b << anti_windup_code(cfg)
+  const std::string limits = state_limits_code(cfg, span);
+  if (limits.find("integral_prev") != std::string::npos)
+    b << "    const Loops integral_prev = integral_;\n";
+  b << anti_windup_code(cfg) << limits
     << "    derivative_ = d;\n"
        "    e_prev_ = e;\n"
        "    e_d_prev_ = e_d;\n"
@@ -350,7 +382,7 @@ std::string pid_class(const PidControllerConfig& cfg, const std::string& name,
        << "\n"
           "  // One sample: references r and measurements y in loop order -> actuator commands.\n"
           "  const Actuators& step(const Loops& r, const Loops& y) noexcept {\n"
-       << step_code(cfg, lo, hi)
+       << step_code(cfg, lo, hi, runtime.realisable_spans())
        << "  }\n\n"
           "  // Integrators and filters cleared; the next step() starts without a kick.\n"
           "  void reset() noexcept {\n"

@@ -443,7 +443,25 @@ PidController::PidController(PidControllerConfig config) : config_(std::move(con
       upper_(i) = config_.loops[i].u_max;
     }
   }
+  span_ = realisable_span();
   reset();
+}
+
+// The width of the outputs loop i can realise: sum_k |M_ik| (upper_k - lower_k), with M the map
+// from actuator commands to realised loop outputs (realised(): I, W^+, Dd^-1 or I - Dd); infinite
+// when an actuator it reaches is unlimited.
+Eigen::VectorXd PidController::realisable_span() const {
+  const Eigen::Index n = num_loops(), m = lower_.size();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Identity(n, m);
+  if (config_.dynamic_decoupler)
+    M = inverted() ? Eigen::MatrixXd(Eigen::MatrixXd::Identity(n, m) - dynamic_.D) : dd_inv_;
+  else if (config_.decoupler.size() > 0)
+    M = decoupler_pinv_;
+  Eigen::VectorXd span = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index k = 0; k < m; ++k)
+      if (M(i, k) != 0.0) span(i) += std::abs(M(i, k)) * (upper_(k) - lower_(k));
+  return span;
 }
 
 void PidController::reset() {
@@ -519,6 +537,7 @@ Eigen::VectorXd PidController::step(const Eigen::VectorXd& r, const Eigen::Vecto
     e_d_prev_ = e_d;
     started_ = true;
   }
+  const Eigen::VectorXd integral_prev = integral_, derivative_prev = derivative_;
   for (int i = 0; i < n; ++i) {
     const Pid& p = config_.loops[i].pid;
     derivative_(i) = a_d_(i) * derivative_(i) + b_d_(i) * (e_d(i) - e_d_prev_(i));
@@ -538,24 +557,42 @@ Eigen::VectorXd PidController::step(const Eigen::VectorXd& r, const Eigen::Vecto
   const Eigen::VectorXd v_sat = clipped ? realised(u) : v_;
   advance_decoupler(v_sat, u);
   for (int i = 0; i < n; ++i) {
-    const PidLoop& loop = config_.loops[i];
-    const double excess = v_(i) - v_sat(i);
-    if (loop.pid.Ki == 0.0) continue;  // no integrator, nothing to wind up
-    switch (loop.anti_windup) {
-      case AntiWindup::back_calculation:
-        integral_(i) = integral_k(i) - config_.Ts / loop.Tt * excess;
-        break;
-      case AntiWindup::clamping:
-        if (excess * (integral_k(i) - integral_(i)) <= 0.0) integral_(i) = integral_k(i);
-        break;
-      case AntiWindup::none:
-        integral_(i) = integral_k(i);
-        break;
-    }
+    update_integrator(i, integral_k(i), v_(i) - v_sat(i));
+    if (clipped && config_.loops[i].anti_windup != AntiWindup::none)
+      limit_states(i, integral_prev(i), derivative_prev(i));
   }
   e_prev_ = e;
   e_d_prev_ = e_d;
   return u;
+}
+
+void PidController::update_integrator(int i, double integral_k, double excess) {
+  const PidLoop& loop = config_.loops[i];
+  if (loop.pid.Ki == 0.0) return;  // no integrator, nothing to wind up
+  switch (loop.anti_windup) {
+    case AntiWindup::back_calculation:
+      integral_(i) = integral_k - config_.Ts / loop.Tt * excess;
+      break;
+    case AntiWindup::clamping:
+      if (excess * (integral_k - integral_(i)) <= 0.0) integral_(i) = integral_k;
+      break;
+    case AntiWindup::none:
+      integral_(i) = integral_k;
+      break;
+  }
+}
+
+// In a clipped sample neither the integrator nor the derivative filter may move by more than the
+// span the loop can realise. Tracking moves I by (Ts/Tt) times its distance to the tracking
+// value, well within a span but for errors far beyond the actuator range, and keeps its fixed
+// point; a one-sample measurement spike Y, which moves I by Y (Ts/Tt (Kp + Ki Ts + b_d) - Ki Ts)
+// under the tracking law and D by b_d Y, moves each by one span at most, and the spike's fall
+// (the next sample, D by -b_d Y again) takes D back.
+void PidController::limit_states(int i, double integral_prev, double derivative_prev) {
+  const double S = span_(i);
+  if (config_.loops[i].pid.Ki != 0.0)
+    integral_(i) = std::clamp(integral_(i), integral_prev - S, integral_prev + S);
+  derivative_(i) = std::clamp(derivative_(i), derivative_prev - S, derivative_prev + S);
 }
 
 void PidController::transfer(const Eigen::VectorXd& r, const Eigen::VectorXd& y,

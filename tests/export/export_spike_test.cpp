@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include "export/generated/mpc_observer_depth.hpp"
 #include "keelson/export/export.hpp"
 #include "keelson/synthesis/pid_controller.hpp"
 
@@ -139,36 +140,65 @@ TEST(ExportSpike, AFiniteInputWhoseProductOverflowsHoldsTheOutput) {
 }
 
 // PID loops (synthesis::PidController, which the generated PID code reproduces; its self-test
-// replays a 1e20 measurement spike in float and double): back-calculation is the anti-windup
-// x+ = x + B e + L (v_sat - v) with L = Ts/Tt, not the Hanus gain, so its law answers a spike
-// Y with an integral proportional to Y. Hand-computed for a PI (Kp 0.5, Ki 2, Ts 0.1, backward
-// Euler, Tt = Ti = 0.25 s, r = 0, I = 0): I+ = -Ki Ts Y - (Ts/Tt) (v - v_sat) with
-// v = -(Kp + Ki Ts) Y, i.e. ((Ts/Tt) (Kp + Ki Ts) - Ki Ts) Y - (Ts/Tt) = 0.08 Y - 0.4 for a clip at
-// -1; clamping leaves the integral where it was. (docs/reliability-codegen.md: bounding the
-// back-calculated state is a change of the control law, not done.)
-synthesis::PidController spike_pi(const std::string& anti_windup) {
+// replays a 1e20 measurement spike in float and double). Back-calculation tracks with
+// L = Ts/Tt on v_sat - v, whose law alone answers a spike Y with an integral proportional to Y;
+// in a clipped sample no state then moves by more than the span S the loop can realise
+// (pid_controller.hpp). Hand-computed for a PI (Kp 0.5, Ki 2, Ts 0.1, backward Euler,
+// Tt = Ti = 0.25 s, limits [-1, 1] so S = 2, r = 0, I = 0): tracking gives
+// I = -Ki Ts Y - (Ts/Tt) (v - v_sat) = 0.08 Y - 0.4 for v = -(Kp + Ki Ts) Y clipped at -1, and the
+// limit puts it at I_prev + S = 2; on the next ordinary sample v = 2 is clipped at 1 and tracking
+// gives 2 - 0.4 (2 - 1) = 1.6. Clamping leaves the integral where it was. With Kd = 0.1 and
+// Tf = 0.05 (a_d = 1/3, b_d = 2/3) the spike moves D to -S and I to +S, and its fall, D by
+// +b_d Y clipped at +1, moves both back by S: the loop is exactly where it was before the spike.
+synthesis::PidController spike_pid(const std::string& anti_windup, double Kd = 0.0) {
   const nlohmann::json j = nlohmann::json::parse(
       R"({"type":"pid","Ts":0.1,"discretisation":"backward_euler","actuators":["delta_s"],)"
       R"("loops":[{"name":"depth","measurement":"z","reference":"z_ref","output":"delta_s",)"
-      R"("Kp":0.5,"Ki":2,"Kd":0,"Tf":0,"u_min":-1,"u_max":1,"Tt":0.25,"anti_windup":")" +
-      anti_windup + "\"}]}");
-  return synthesis::PidController(synthesis::pid_controller_config_from_json(j, "spike_pi"));
+      R"("Kp":0.5,"Ki":2,"Kd":)" +
+      std::to_string(Kd) + R"(,"Tf":)" + (Kd > 0.0 ? "0.05" : "0") +
+      R"(,"u_min":-1,"u_max":1,"Tt":0.25,"anti_windup":")" + anti_windup + "\"}]}");
+  return synthesis::PidController(synthesis::pid_controller_config_from_json(j, "spike_pid"));
 }
 
-TEST(ExportSpike, PidBackCalculationFollowsItsLawAndClampingHolds) {
+TEST(ExportSpike, PidStatesMoveByAtMostTheRealisableSpanInASpike) {
   const VectorXd zero = VectorXd::Zero(1);
-  for (const double Y : {1e20, 1e8}) {
-    synthesis::PidController bc = spike_pi("back_calculation");
+  for (const double Y : {1e20, 1e8, -1e20}) {
+    SCOPED_TRACE(Y);
+    const double clip = Y > 0 ? -1.0 : 1.0, sign = Y > 0 ? 1.0 : -1.0;
+    synthesis::PidController bc = spike_pid("back_calculation");
+    ASSERT_EQ(bc.realisable_spans()[0], 2.0);
     bc.step(zero, zero);
-    EXPECT_EQ(bc.step(zero, VectorXd::Constant(1, Y))[0], -1.0);
-    const Real expected = 0.08L * Y - 0.4L;
-    EXPECT_NEAR(bc.integrators()[0], static_cast<double>(expected), 1e-14 * Y) << Y;
-    synthesis::PidController cl = spike_pi("clamping");
+    EXPECT_EQ(bc.step(zero, VectorXd::Constant(1, Y))[0], clip);
+    EXPECT_EQ(bc.integrators()[0], 2.0 * sign);  // I_prev + S
+    EXPECT_EQ(bc.step(zero, zero)[0], -clip);    // I alone, clipped at the other limit
+    EXPECT_NEAR(bc.integrators()[0], 1.6 * sign, 1e-15);
+    synthesis::PidController cl = spike_pid("clamping");
     cl.step(zero, VectorXd::Constant(1, 0.1));
     const double before = cl.integrators()[0];
     cl.step(zero, VectorXd::Constant(1, Y));
-    EXPECT_EQ(cl.integrators()[0], before) << Y;
+    EXPECT_EQ(cl.integrators()[0], before);
+    synthesis::PidController pid = spike_pid("back_calculation", 0.1);
+    pid.step(zero, zero);
+    EXPECT_EQ(pid.step(zero, VectorXd::Constant(1, Y))[0], clip);
+    EXPECT_EQ(pid.integrators()[0], 2.0 * sign);
+    EXPECT_EQ(pid.step(zero, zero)[0], -clip);  // the fall
+    EXPECT_EQ(pid.integrators()[0], 0.0);
+    EXPECT_EQ(pid.step(zero, zero)[0], 0.0);  // as before the spike: I = D = 0
+    EXPECT_EQ(pid.loop_outputs()[0], 0.0);
   }
+}
+
+// Tracking within the actuator range is the law's own: a long saturated stretch (a large
+// setpoint step, no spike) ends with I where the tracking law puts it, v_sat - Kp e in the limit
+// t >> Tt, as long as that lies within one span of v_sat (here 0.7, inside [-1, 3]).
+TEST(ExportSpike, PidTrackingInsideTheSpanIsUnchanged) {
+  synthesis::PidController bc = spike_pid("back_calculation");
+  const VectorXd r = VectorXd::Constant(1, 1.5), y = VectorXd::Zero(1);
+  for (int k = 0; k < 200; ++k) EXPECT_EQ(bc.step(r, y)[0], 1.0);
+  // Fixed point of I = I + Ki Ts e - (Ts/Tt) (Kp e + I + Ki Ts e - 1): I = 1 - Kp e - Ki Ts e +
+  // (Tt/Ts) Ki Ts e = 1 - 0.75 - 0.3 + 0.75 = 0.7 (the back-calculated integrator, 1/(1 - 0.6)
+  // convergence per sample).
+  EXPECT_NEAR(bc.integrators()[0], 0.7, 1e-12);
 }
 
 // MPC with the offset-free observer (`keelson design`'s depth loop, the reference the generated
@@ -193,6 +223,46 @@ TEST(ExportSpike, MpcWithObserverKeepsItsCommandWithinTheBounds) {
       EXPECT_LE(u[i], s.u_max[i]) << k;
     }
   }
+}
+
+// The generated MPC with observer (the committed header of that controller, compiled in) under
+// the same spike, in double (1e20) and float (1e8): every command finite and within the hard
+// bounds, the QP never left with a non-finite solution; in double each command equals the library
+// reference's to 1e-9 rad (the same QP, solved by the same source).
+template <typename Scalar>
+void replay_generated_mpc_spike(double spike, double tolerance) {
+  std::ifstream in(std::string(KEELSON_SOURCE_DIR) +
+                   "/tests/export/mpc_observer_depth_controller.json");
+  const MpcLoop loop = read_mpc_loop(nlohmann::json::parse(in), "mpc");
+  const auto& s = loop.mpc.spec();
+  MpcReference ref(loop);
+  mpc_observer_depth::Controller<Scalar> k;
+  using K = mpc_observer_depth::Controller<Scalar>;
+  ASSERT_EQ(K::kNumMeasurements, loop.observer->gain().cols());
+  typename K::Reference r{};
+  for (int n = 0; n < 30; ++n) {
+    SCOPED_TRACE(n);
+    typename K::Measurement y{};
+    VectorXd y_ref = VectorXd::Constant(K::kNumMeasurements, 0.1);
+    for (int i = 0; i < K::kNumMeasurements; ++i) y[i] = Scalar(0.1);
+    if (n == 10) y[0] = Scalar(spike), y_ref[0] = spike;
+    const auto& u = k.step(y, r);
+    const VectorXd u_ref = ref.step(y_ref, VectorXd::Zero(K::kNumOutputs));
+    EXPECT_EQ(k.status() & mpc_observer_depth::kStatusNonFiniteOutput, 0u);
+    for (int i = 0; i < K::kNumInputs; ++i) {
+      ASSERT_TRUE(std::isfinite(u[i]));
+      EXPECT_GE(u[i], Scalar(s.u_min[i]));
+      EXPECT_LE(u[i], Scalar(s.u_max[i]));
+      if (tolerance > 0.0) {
+        EXPECT_NEAR(u[i], u_ref[i], tolerance);
+      }
+    }
+  }
+}
+
+TEST(ExportSpike, GeneratedMpcWithObserverKeepsItsCommandWithinTheBounds) {
+  replay_generated_mpc_spike<double>(1e20, 1e-9);
+  replay_generated_mpc_spike<float>(1e8, 0.0);
 }
 
 }  // namespace

@@ -75,7 +75,15 @@ class OuterLoop {
     }
     Loops v_sat{};
     v_sat = u;
+    const Loops integral_prev = integral_;
     integral_[0] = integral_k[0] - Scalar(0.008968019422736121) * (v[0] - v_sat[0]);  // back-calculation, Tt = 5.575367050748996 s
+    if (status != 0u) {  // clipped: loop 0: no state moves by more than the span it can realise
+      const Scalar S = Scalar(1);
+      if (integral_[0] < integral_prev[0] - S) integral_[0] = integral_prev[0] - S;
+      if (integral_[0] > integral_prev[0] + S) integral_[0] = integral_prev[0] + S;
+      if (d[0] < derivative_[0] - S) d[0] = derivative_[0] - S;
+      if (d[0] > derivative_[0] + S) d[0] = derivative_[0] + S;
+    }
     derivative_ = d;
     e_prev_ = e;
     e_d_prev_ = e_d;
@@ -189,7 +197,15 @@ class InnerLoop {
     }
     Loops v_sat{};
     v_sat = u;
+    const Loops integral_prev = integral_;
     integral_[0] = integral_k[0] - Scalar(0.021258385582539556) * (v[0] - v_sat[0]);  // back-calculation, Tt = 2.3520130353203865 s
+    if (status != 0u) {  // clipped: loop 0: no state moves by more than the span it can realise
+      const Scalar S = Scalar(0.47472955654245763);
+      if (integral_[0] < integral_prev[0] - S) integral_[0] = integral_prev[0] - S;
+      if (integral_[0] > integral_prev[0] + S) integral_[0] = integral_prev[0] + S;
+      if (d[0] < derivative_[0] - S) d[0] = derivative_[0] - S;
+      if (d[0] > derivative_[0] + S) d[0] = derivative_[0] + S;
+    }
     derivative_ = d;
     e_prev_ = e;
     e_d_prev_ = e_d;

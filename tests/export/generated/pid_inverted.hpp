@@ -154,8 +154,23 @@ class Controller {
       bin[i] = sum;
     }
     for (int i = 0; i < kNumDecouplerStates; ++i) xd_[i] = ax[i] + bin[i];
+    const Loops integral_prev = integral_;
     integral_[0] = integral_k[0] - Scalar(0.05) * (v[0] - v_sat[0]);  // back-calculation, Tt = 1 s
     integral_[1] = integral_k[1] - Scalar(0.1) * (v[1] - v_sat[1]);  // back-calculation, Tt = 0.5 s
+    if (status != 0u) {  // clipped: loop 0: no state moves by more than the span it can realise
+      const Scalar S = Scalar(1.027777777777778);
+      if (integral_[0] < integral_prev[0] - S) integral_[0] = integral_prev[0] - S;
+      if (integral_[0] > integral_prev[0] + S) integral_[0] = integral_prev[0] + S;
+      if (d[0] < derivative_[0] - S) d[0] = derivative_[0] - S;
+      if (d[0] > derivative_[0] + S) d[0] = derivative_[0] + S;
+    }
+    if (status != 0u) {  // clipped: loop 1: no state moves by more than the span it can realise
+      const Scalar S = Scalar(1.3917073170731706);
+      if (integral_[1] < integral_prev[1] - S) integral_[1] = integral_prev[1] - S;
+      if (integral_[1] > integral_prev[1] + S) integral_[1] = integral_prev[1] + S;
+      if (d[1] < derivative_[1] - S) d[1] = derivative_[1] - S;
+      if (d[1] > derivative_[1] + S) d[1] = derivative_[1] + S;
+    }
     derivative_ = d;
     e_prev_ = e;
     e_d_prev_ = e_d;

@@ -69,6 +69,16 @@
 //   clamping:         I = I          if (v - v_sat) (I_k - I) > 0  (conditional integration:
 //                     I = I_k        otherwise                      stop winding further in)
 //   none:             I = I_k
+//   and, in a sample where a command was clipped and the loop has anti-windup (not none), no
+//   state moves by more than the span S of the loop's realisable outputs (S = sum_k |M_ik|
+//   (u_max_k - u_min_k), M the map from commands to v_sat: I, W^+, Dd^-1 or I - Dd; infinite,
+//   no limit, when an actuator the loop reaches is unlimited on a side):
+//                     I = clamp(I, I_prev - S, I_prev + S)   (only with Ki != 0)
+//                     D = clamp(D, D_prev - S, D_prev + S)
+//   (a one-sample measurement spike Y moves I by Y (Ts/Tt (Kp + Ki Ts + b_d) - Ki Ts) under the
+//   tracking law and D by b_d Y: unbounded in Y without the limit, one span with it; tracking,
+//   a fraction Ts/Tt <= 1 of the way per sample, is unchanged but for errors far beyond the
+//   actuator range);
 //   and D_prev = D, e_d_prev = e_d, e_prev = e.
 // With an actuator saturated, the loops whose realised output v_sat differs from v are the
 // ones whose integrators are corrected: the decoupler's coupling is respected, not ignored.
@@ -156,12 +166,17 @@ class PidController {
   const Eigen::MatrixXd& decoupler_pseudo_inverse() const { return decoupler_pinv_; }
   const StateSpace& discrete_decoupler() const { return dynamic_; }
   const Eigen::MatrixXd& decoupler_feedthrough_inverse() const { return dd_inv_; }
+  // Per loop, the width S of the outputs it can realise (the state limits above).
+  const Eigen::VectorXd& realisable_spans() const { return span_; }
 
  private:
   Eigen::VectorXd actuate(const Eigen::VectorXd& v) const;   // W v, v, D(v); inverted: sat()'d
   Eigen::VectorXd realised(const Eigen::VectorXd& u) const;  // W^+ u (or u, or as above)
   Eigen::VectorXd saturate(const Eigen::VectorXd& u) const;
-  bool inverted() const;  // a dynamic inverted decoupler
+  bool inverted() const;                    // a dynamic inverted decoupler
+  Eigen::VectorXd realisable_span() const;  // computes span_
+  void update_integrator(int i, double integral_k, double excess);
+  void limit_states(int i, double integral_prev, double derivative_prev);
   void advance_decoupler(const Eigen::VectorXd& v_sat, const Eigen::VectorXd& u);
   void check_sizes(const Eigen::VectorXd& reference, const Eigen::VectorXd& measurement) const;
 
@@ -172,6 +187,7 @@ class PidController {
   Eigen::VectorXd x_d_;            // its state
   Eigen::VectorXd lower_, upper_;  // per actuator
   Eigen::VectorXd a_d_, b_d_, ki_ts_;
+  Eigen::VectorXd span_;  // per loop, the width of its realisable outputs (limit_states)
   // State: integrator, filtered derivative, previous errors; `started_` false after reset().
   Eigen::VectorXd integral_, derivative_, e_prev_, e_d_prev_, v_;
   bool started_ = false;
