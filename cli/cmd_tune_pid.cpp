@@ -542,7 +542,7 @@ struct Tuned {
   ver::TrackingMetrics linear;
 };
 
-Tuned tune(const Loop& l, double Ts) {
+Tuned tune_sampled(const Loop& l, double Ts) {
   Tuned t;
   t.G_sampled = keelson::lti::series(syn::pade(Ts / 2.0, 2), l.G);
   const syn::ProcessModel p = syn::process_model_from_state_space(l.G, Ts / 2.0);
@@ -553,6 +553,31 @@ Tuned tune(const Loop& l, double Ts) {
   t.linear = unit_step_metrics(syn::pid_closed_loop(t.G_sampled, t.result.pid), 0, 0,
                                t.options.t_final, t.options.samples);
   return t;
+}
+
+// Why a sampled plant may be too stiff to evaluate: the 2nd-order Pade of the hold Ts/2 has
+// poles of magnitude sqrt(12)/(Ts/2); more than 1e6 times the plant's fastest mode, the hold is
+// negligible for any loop the plant allows, and the step responses of the tuner meet 12+ decades.
+std::optional<std::string> stiff_hold(const StateSpace& G, double Ts) {
+  const double fastest = G.num_states() > 0 ? keelson::lti::poles(G).cwiseAbs().maxCoeff() : 0.0;
+  const double hold = std::sqrt(12.0) / (Ts / 2.0);
+  if (!(fastest > 0.0) || hold <= 1e6 * fastest) return std::nullopt;
+  return "the hold delay Ts/2 = " + keelson::format_double(Ts / 2.0) + " s (its Pade poles at " +
+         keelson::format_double(hold) + " rad/s) is over 6 decades faster than the plant's " +
+         "fastest mode (" + keelson::format_double(fastest) + " rad/s), which makes the sampled " +
+         "plant too stiff to evaluate; at such a Ts the hold is negligible: tune with a Ts up to " +
+         keelson::format_double(2.0 * std::sqrt(12.0) / (1e6 * fastest)) +
+         " s (the same gains) and run the controller at the fast rate";
+}
+
+Tuned tune(const Loop& l, double Ts) {
+  try {
+    return tune_sampled(l, Ts);
+  } catch (const keelson::NumericalError& e) {
+    if (const auto why = stiff_hold(l.G, Ts))
+      throw keelson::NumericalError(e.what() + ("; " + *why));
+    throw;
+  }
 }
 
 json gains_json(const syn::Pid& p) {

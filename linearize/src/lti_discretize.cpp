@@ -16,6 +16,7 @@
 #include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "keelson/common/format.hpp"
 #include "keelson/linearize/lti.hpp"
 #include "keelson/linearize/matrix_equations.hpp"
 #include "lti_internal.hpp"
@@ -95,7 +96,7 @@ HoldIntegrals hold_integrals(const MatrixXd& A, const MatrixXd& B, double Ts) {
     throw NumericalError(
         "c2d: exp(A Ts) is not representable in double precision (an entry overflows; "
         "||A Ts||_1 = " +
-        std::to_string(norm_1(A) * Ts) + "); scale the states or shorten Ts");
+        format_double(norm_1(A) * Ts) + "); scale the states or shorten Ts");
   return h;
 }
 

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -63,6 +64,21 @@ bool is_singular_pivot(cd pivot, double magnitude, double delta, Eigen::Index n)
   return std::abs(pivot) <= k * std::numeric_limits<double>::epsilon() * magnitude + k * delta;
 }
 
+// For a pivot that is_singular_pivot refuses only through the backward error `delta`, not by
+// the rounding of its own terms, the second explanation of the message: the eigenvalues may be
+// apart, but the Schur form of a badly scaled matrix cannot tell (a PID hold's Pade poles at
+// 7e8 rad/s beside a plant at 1 rad/s gave eigenvalues -4.95 and -4.95 "summing to zero").
+std::string unresolved_note(cd pivot, double magnitude, double delta, Eigen::Index n) {
+  const double k = static_cast<double>(n);
+  if (std::abs(pivot) <= k * std::numeric_limits<double>::epsilon() * magnitude) return "";
+  std::ostringstream out;
+  out.precision(3);
+  out << "; or A is too badly scaled for its eigenvalues to be resolved: the pivot "
+      << std::abs(pivot) << " lies within the backward error " << delta
+      << " of the Schur form (entries over many decades: rescale the model)";
+  return out.str();
+}
+
 // Solves TA Y + Y TB = F for upper-triangular TA (n x n) and TB (m x m): column j of Y follows
 // from (TA + TB(j,j) I) y_j = f_j - sum_{k<j} y_k TB(k,j) (Bartels & Stewart 1972, eq. 2.4).
 MatrixXcd solve_triangular_sylvester(const MatrixXcd& TA, const MatrixXcd& TB, const MatrixXcd& F,
@@ -75,14 +91,16 @@ MatrixXcd solve_triangular_sylvester(const MatrixXcd& TA, const MatrixXcd& TB, c
     MatrixXcd T = TA;
     T.diagonal().array() += TB(j, j);
     for (Eigen::Index i = 0; i < n; ++i) {
-      if (is_singular_pivot(T(i, i), std::abs(TA(i, i)) + std::abs(TB(j, j)), delta, n + m))
-        throw NumericalError(
-            std::string(function) + ": the equation is singular: eigenvalues " +
-            format_complex(TA(i, i)) + " and " + format_complex(TB(j, j)) +
-            (std::string(function) == "lyap"
-                 ? " of A sum to (nearly) zero (A has eigenvalues symmetric about the imaginary "
-                   "axis, e.g. a pole at 0); a gramian needs a stable A"
-                 : " of A and B sum to (nearly) zero, so the solution is not unique"));
+      const double magnitude = std::abs(TA(i, i)) + std::abs(TB(j, j));
+      if (!is_singular_pivot(T(i, i), magnitude, delta, n + m)) continue;
+      throw NumericalError(
+          std::string(function) + ": the equation is singular: eigenvalues " +
+          format_complex(TA(i, i)) + " and " + format_complex(TB(j, j)) +
+          (std::string(function) == "lyap"
+               ? " of A sum to (nearly) zero (A has eigenvalues symmetric about the imaginary "
+                 "axis, e.g. a pole at 0); a gramian needs a stable A"
+               : " of A and B sum to (nearly) zero, so the solution is not unique") +
+          unresolved_note(T(i, i), magnitude, delta, n + m));
     }
     Y.col(j) = T.triangularView<Eigen::Upper>().solve(rhs);
   }
@@ -177,11 +195,12 @@ MatrixXd dlyap(const MatrixXd& A, const MatrixXd& Q) {
       // The pivot conj(l_j) l_i - 1: rounding relative to 1 + |l_i l_j|, and the eigenvalue
       // perturbation delta times |l_i| + |l_j|.
       const double li = std::abs(T(i, i)), lj = std::abs(T(j, j));
-      if (is_singular_pivot(M(i, i), 1.0 + li * lj, delta * (1.0 + li + lj), 2 * n))
-        throw NumericalError("dlyap: the equation is singular: eigenvalues " +
-                             format_complex(T(i, i)) + " and " + format_complex(T(j, j)) +
-                             " of A have a product of 1 (an eigenvalue on or mirrored about the "
-                             "unit circle, e.g. a pole at z = 1; a gramian needs |z| < 1)");
+      if (!is_singular_pivot(M(i, i), 1.0 + li * lj, delta * (1.0 + li + lj), 2 * n)) continue;
+      throw NumericalError("dlyap: the equation is singular: eigenvalues " +
+                           format_complex(T(i, i)) + " and " + format_complex(T(j, j)) +
+                           " of A have a product of 1 (an eigenvalue on or mirrored about the "
+                           "unit circle, e.g. a pole at z = 1; a gramian needs |z| < 1)" +
+                           unresolved_note(M(i, i), 1.0 + li * lj, delta * (1.0 + li + lj), 2 * n));
     }
     Y.col(j) = M.triangularView<Eigen::Upper>().solve(rhs);
   }

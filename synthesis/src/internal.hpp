@@ -4,11 +4,16 @@
 
 #include <algorithm>
 #include <complex>
+#include <exception>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
+#include <nlopt.hpp>
+
+#include "keelson/common/error.hpp"
 
 namespace keelson::synthesis::internal {
 
@@ -42,11 +47,40 @@ inline double trapezoid_abs(const std::vector<double>& t, const std::vector<doub
   return s;
 }
 
+// An exception a callback raised inside NLopt. NLopt's C++ wrapper catches it and throws its own
+// "nlopt failure" in its place, losing the cause (a NumericalError from a c2d, an InputError);
+// nlopt_member keeps it here and optimize() rethrows it.
+inline std::exception_ptr& nlopt_callback_error() {
+  thread_local std::exception_ptr error;
+  return error;
+}
+
 // NLopt's C callback (nlopt_func) for a member function of the object passed as `data`, which
 // takes the decision vector; the gradient argument is unused (derivative-free algorithms only).
 template <class Problem, auto Member>
 double nlopt_member(unsigned n, const double* x, double* /*gradient*/, void* data) {
-  return (static_cast<Problem*>(data)->*Member)(std::vector<double>(x, x + n));
+  try {
+    return (static_cast<Problem*>(data)->*Member)(std::vector<double>(x, x + n));
+  } catch (...) {
+    nlopt_callback_error() = std::current_exception();
+    throw nlopt::forced_stop();  // NLopt stops at once and optimize() sees why
+  }
+}
+
+// opt.optimize(x, f): a stop on round-off keeps the best point found (x); an exception raised by
+// a callback is rethrown as itself; any other NLopt failure (its "nlopt failure", invalid
+// arguments, out of memory) is a NumericalError naming `what` and the algorithm.
+inline void optimize(nlopt::opt& opt, std::vector<double>& x, double& f, const std::string& what) {
+  nlopt_callback_error() = nullptr;
+  try {
+    opt.optimize(x, f);
+  } catch (const nlopt::roundoff_limited&) {
+  } catch (const std::exception& e) {
+    if (const std::exception_ptr cause = std::exchange(nlopt_callback_error(), nullptr))
+      std::rethrow_exception(cause);
+    throw NumericalError(what + ": the optimiser (NLopt " + opt.get_algorithm_name() +
+                         ") failed: " + e.what());
+  }
 }
 
 }  // namespace keelson::synthesis::internal

@@ -378,11 +378,7 @@ class Problem {
     opt.set_ftol_rel(1e-9);
     opt.set_initial_step(0.05);
     double f = 0.0;
-    try {
-      opt.optimize(x, f);
-    } catch (const nlopt::roundoff_limited&) {
-      // x holds the best point found so far.
-    }
+    internal::optimize(opt, x, f, "tune_multiloop_pid");  // on round-off: the best x so far
     return x;
   }
 

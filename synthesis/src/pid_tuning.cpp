@@ -234,11 +234,7 @@ class Problem {
     opt.set_ftol_rel(1e-10);
     if (a == nlopt::LN_COBYLA) opt.set_initial_step(0.05);  // 5% of the rule-gain scale
     double f = 0.0;
-    try {
-      opt.optimize(x, f);
-    } catch (const nlopt::roundoff_limited&) {
-      // x holds the best point found so far, which is what we want.
-    }
+    internal::optimize(opt, x, f, "tune_pid");  // on round-off: the best x so far
     return x;
   }
 

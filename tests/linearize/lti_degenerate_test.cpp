@@ -279,5 +279,29 @@ TEST(LtiDegenerate, ComplexSchurOfACompanionMatrixHoldsItsRoots) {
   EXPECT_TRUE(f.T.isUpperTriangular(0.0));
 }
 
+// The companion form of (theta^2/12 s^2 + theta/2 s + 1) (s + 1)^2 with theta = 5e-9 (the
+// 2nd-order Pade of a PID's hold at Ts = 1e-8 s before a double pole at -1): entries up to 4.8e17
+// beside poles at -1, whose Schur form's backward error (about eps 1e18) exceeds the pivot -2 of
+// the double pole. The refusal says "singular" and adds the second explanation, a matrix too
+// badly scaled to resolve its eigenvalues (tune-pid at Ts = 1e-8 s said only "singular").
+TEST(LtiDegenerate, ABadlyScaledMatrixIsNamedAsSuchByLyap) {
+  const double theta = 5e-9;
+  const Eigen::VectorXd pade = (Eigen::VectorXd(3) << theta * theta / 12, theta / 2, 1).finished();
+  const Eigen::VectorXd plant = (Eigen::VectorXd(3) << 1, 2, 1).finished();
+  Eigen::VectorXd den = Eigen::VectorXd::Zero(5);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) den(i + j) += pade(i) * plant(j);
+  const StateSpace s = ss(TransferFunction{Eigen::VectorXd::Ones(1), den});
+  try {
+    lyap(s.A, s.B * s.B.transpose());
+    ADD_FAILURE() << "no error";
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("or A is too badly scaled for its eigenvalues to be "
+                                         "resolved: the pivot"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace keelson::lti
