@@ -565,9 +565,9 @@ std::optional<std::string> stiff_hold(const StateSpace& G, double Ts) {
   return "the hold delay Ts/2 = " + keelson::format_double(Ts / 2.0) + " s (its Pade poles at " +
          keelson::format_double(hold) + " rad/s) is over 6 decades faster than the plant's " +
          "fastest mode (" + keelson::format_double(fastest) + " rad/s), which makes the sampled " +
-         "plant too stiff to evaluate; at such a Ts the hold is negligible: tune with a Ts up to " +
+         "plant too stiff to evaluate; the hold is negligible there, and still at Ts = " +
          keelson::format_double(2.0 * std::sqrt(12.0) / (1e6 * fastest)) +
-         " s (the same gains) and run the controller at the fast rate";
+         " s: tune at that Ts (the same gains) and run the controller at the fast rate";
 }
 
 Tuned tune(const Loop& l, double Ts) {

@@ -78,18 +78,19 @@ WriteNotes& write_notes() {
 // are no signature), and the file itself was never touched by them.
 void note_stale_temporaries(const fs::path& target) {
   const std::string prefix = temporary_prefix(target);
-  std::error_code ec;
   const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-  for (const auto& e : fs::directory_iterator(folder, ec)) {
-    const std::string n = e.path().filename().string();
-    if (n.size() == prefix.size() + 6 && n.rfind(prefix, 0) == 0 &&
-        fs::is_regular_file(e.symlink_status())) {
-      const std::lock_guard<std::mutex> lock(write_notes().mutex);
-      write_notes().notes.push_back(
-          "found '" + e.path().string() + "', the temporary of a keelson " + "write of '" +
-          target.string() + "' that was killed or is still " +
-          "running (the file itself was left intact); remove it if no " + "keelson is running");
-    }
+  std::error_code ec;  // the scan only informs: an unreadable folder or entry ends or skips it
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    std::error_code status_error;
+    if (n.size() != prefix.size() + 6 || n.rfind(prefix, 0) != 0 ||
+        !fs::is_regular_file(it->symlink_status(status_error)))
+      continue;
+    const std::lock_guard<std::mutex> lock(write_notes().mutex);
+    write_notes().notes.push_back(
+        "found '" + it->path().string() + "', probably the temporary of a keelson write of '" +
+        target.string() + "' that was killed or is still running " +
+        "(the file itself was left intact); remove it if no keelson " + "is running");
   }
 }
 

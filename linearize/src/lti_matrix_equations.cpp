@@ -128,11 +128,14 @@ MatrixXd solve_sylvester(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C
 
 SchurForm complex_schur(const MatrixXcd& M, const std::string& what) {
   const Eigen::Index n = M.rows();
+  // Finite first: Eigen's isUpperTriangular(0) takes any matrix with an inf above the diagonal
+  // (its threshold inf * 0 is NaN) for triangular.
+  if (!M.allFinite()) throw NumericalError(what + " has a non-finite entry");
   if (M.isUpperTriangular(0.0)) return {MatrixXcd::Identity(n, n), M, 0.0};  // no iteration
-  if (!(M.cwiseAbs().maxCoeff() <= 1e150))
+  if (M.cwiseAbs().maxCoeff() > 1e150)
     throw NumericalError(what +
-                         " has an entry beyond 1e150 (or not finite), where the Schur "
-                         "iteration overflows; rescale the model");
+                         " has an entry beyond 1e150, where the Schur iteration overflows; "
+                         "rescale the model");
   const Eigen::ComplexSchur<MatrixXcd> schur(M);
   if (schur.info() != Eigen::Success)
     throw NumericalError(what + ": the Schur decomposition did not converge");

@@ -300,17 +300,20 @@ HinfDesign hinfsyn(const StateSpace& P, int nmeas, int ncon, const HinfOptions& 
       return d;
     }
     // The next level that solves, raised by a growing step: at most max_iterations levels per
-    // attempt (a count, not only the ceiling gamma_max, bounds the work), never past gamma_max.
+    // attempt (a count, not only the ceiling, bounds the work), none beyond gamma_max.
+    const double failed = hi;
     int raises = 0;
     do {
-      hi *= 1.0 + std::max(10.0 * options.relative_tolerance, 1e-3) * std::exp2(attempt);
+      hi = std::min(
+          options.gamma_max,
+          hi * (1.0 + std::max(10.0 * options.relative_tolerance, 1e-3) * std::exp2(attempt)));
       ++d.iterations;
     } while (!(level_hi = solve_level(nm.b, hi)) && hi < options.gamma_max &&
              ++raises < options.max_iterations);
     if (!level_hi)
-      throw NumericalError("hinfsyn: no level above gamma = " + fmt(lo) + " up to " + fmt(hi) +
-                           " gives a controller that passes the "
-                           "closed-loop check (the Riccati solutions are ill-conditioned there)");
+      throw NumericalError("hinfsyn: the controller at gamma = " + fmt(failed) +
+                           " failed the closed-loop check, and no level from there up to " +
+                           fmt(hi) + " solves the Riccati equations");
   }
   throw NumericalError("hinfsyn: the controller built at gamma = " + fmt(hi) +
                        " failed verification (closed loop unstable or norm above gamma)");

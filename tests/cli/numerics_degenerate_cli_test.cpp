@@ -97,13 +97,13 @@ TEST_F(NumericsDegenerateCli, HinfAndTunePidDegenerateOptions) {
         "tune-pid " + write("s.yaml", "Ts: " + Ts + "\nplant: g.json\nloops:\n  - name: x\n") +
         " --out @/k.json");
     // Below 7e-6 s the hold's Pade poles are 6 decades beyond the plant's mode at 1 rad/s: the
-    // message says so, and which Ts gives the same gains (2 sqrt(12) / 1e6 rad/s).
+    // message says so, and the Ts (at least) that gives the same gains (2 sqrt(12) / 1e6 rad/s).
     if (Ts != "1e3") {
       EXPECT_EQ(r.exit_code, 1);
       EXPECT_NE(r.err.find("over 6 decades faster than the plant's fastest mode"),
                 std::string::npos)
           << r.err;
-      EXPECT_NE(r.err.find("tune with a Ts up to 6.927"), std::string::npos) << r.err;
+      EXPECT_NE(r.err.find("still at Ts = 6.927"), std::string::npos) << r.err;
     }
   }
 }

@@ -172,9 +172,10 @@ TEST_F(OutputSafetyCli, ATemporaryOfAKilledWriteIsNamedAndLeft) {
   write(".lin.json.keelson-tmp-Zx81qT", "half");
   const CliResult r = run_shell("KEELSON linearize remus100 --speed 1.5 --out lin.json");
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("keelson: note: found './.lin.json.keelson-tmp-Zx81qT', the temporary of "
-                       "a keelson write of 'lin.json'"),
-            std::string::npos)
+  EXPECT_NE(
+      r.err.find("keelson: note: found './.lin.json.keelson-tmp-Zx81qT', probably the temporary of "
+                 "a keelson write of 'lin.json'"),
+      std::string::npos)
       << r.err;
   EXPECT_EQ(slurp(dir_ / ".lin.json.keelson-tmp-Zx81qT"), "half");
   EXPECT_NE(slurp(dir_ / "lin.json").find("\"A\""), std::string::npos);

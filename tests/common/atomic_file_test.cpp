@@ -85,10 +85,11 @@ TEST_F(AtomicFileTest, ATemporaryLeftByAKilledWriteIsNamedNotRemoved) {
   EXPECT_EQ(read(path), "second\n");
   const std::vector<std::string> notes = keelson::take_write_notes();
   ASSERT_EQ(notes.size(), 1u);
-  EXPECT_EQ(notes[0].rfind("found '" + (dir_ / ".out.csv.keelson-tmp-a1B2c3").string() +
-                               "', the temporary of a keelson write of '" + path.string() + "'",
-                           0),
-            0u)
+  EXPECT_EQ(
+      notes[0].rfind("found '" + (dir_ / ".out.csv.keelson-tmp-a1B2c3").string() +
+                         "', probably the temporary of a keelson write of '" + path.string() + "'",
+                     0),
+      0u)
       << notes[0];
   EXPECT_EQ(read(dir_ / ".out.csv.keelson-tmp-a1B2c3"), "half");
   EXPECT_TRUE(keelson::take_write_notes().empty());  // taken once

@@ -29,9 +29,9 @@ namespace keelson::lti {
 // ComplexSchur in keelson, with its backward error ||M - U T U^H||_F measured (0 for a triangular
 // M, which is its own form). Eigen squares entries when it forms its shifts: beyond about 1e150
 // they overflow and the iteration indexes out of bounds (libFuzzer findings on lyap and c2d), so
-// a matrix that needs the iteration (is not triangular) with an entry beyond 1e150 or not finite
-// is refused with a NumericalError naming `what` (e.g. "c2d: A"), as is an iteration that does
-// not converge.
+// a non-finite matrix, or one that needs the iteration (is not triangular) with an entry beyond
+// 1e150, is refused with a NumericalError naming `what` (e.g. "c2d: A"), as is an iteration that
+// does not converge.
 struct SchurForm {
   Eigen::MatrixXcd U, T;
   double backward_error = 0.0;
