@@ -466,7 +466,7 @@ Eigen::VectorXd PidController::realisable_span() const {
 
 void PidController::reset() {
   const int n = num_loops();
-  integral_ = derivative_ = e_prev_ = e_d_prev_ = v_ = Eigen::VectorXd::Zero(n);
+  integral_ = derivative_ = derivative_prev_ = e_prev_ = e_d_prev_ = v_ = Eigen::VectorXd::Zero(n);
   x_d_ = Eigen::VectorXd::Zero(dynamic_.num_states());
   started_ = saturated_ = false;
 }
@@ -537,7 +537,7 @@ Eigen::VectorXd PidController::step(const Eigen::VectorXd& r, const Eigen::Vecto
     e_d_prev_ = e_d;
     started_ = true;
   }
-  const Eigen::VectorXd integral_prev = integral_, derivative_prev = derivative_;
+  derivative_prev_ = derivative_;  // same size: no allocation in the loop's hot path
   for (int i = 0; i < n; ++i) {
     const Pid& p = config_.loops[i].pid;
     derivative_(i) = a_d_(i) * derivative_(i) + b_d_(i) * (e_d(i) - e_d_prev_(i));
@@ -557,9 +557,10 @@ Eigen::VectorXd PidController::step(const Eigen::VectorXd& r, const Eigen::Vecto
   const Eigen::VectorXd v_sat = clipped ? realised(u) : v_;
   advance_decoupler(v_sat, u);
   for (int i = 0; i < n; ++i) {
+    const double integral_prev = integral_(i);
     update_integrator(i, integral_k(i), v_(i) - v_sat(i));
     if (clipped && config_.loops[i].anti_windup != AntiWindup::none)
-      limit_states(i, integral_prev(i), derivative_prev(i));
+      limit_states(i, integral_prev, derivative_prev_(i));
   }
   e_prev_ = e;
   e_d_prev_ = e_d;

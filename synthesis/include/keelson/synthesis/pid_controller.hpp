@@ -190,6 +190,7 @@ class PidController {
   Eigen::VectorXd span_;  // per loop, the width of its realisable outputs (limit_states)
   // State: integrator, filtered derivative, previous errors; `started_` false after reset().
   Eigen::VectorXd integral_, derivative_, e_prev_, e_d_prev_, v_;
+  Eigen::VectorXd derivative_prev_;  // D before this step's update (limit_states)
   bool started_ = false;
   bool saturated_ = false;
 };
