@@ -126,7 +126,9 @@ void run(const Options& o) {
   const syn::HinfDesign d =
       context([&] { return keelson::studies::design_from_settings(G, pr.settings, result); });
   const StateSpace K = named_controller(G, d.controller);
-  const json controller = keelson::lti::to_json(K);
+  // A vehicle plant's trim goes with the controller (docs/export.md, "Signals").
+  const json controller = keelson::studies::with_operating_point(
+      pr.plant, keelson::lti::to_json(K), o.out.empty() ? "the controller" : o.out);
   result.update({{"gamma", d.gamma},
                  {"gamma_design", d.gamma_design},
                  {"gamma_lower", d.gamma_lower},

@@ -76,7 +76,7 @@ void run_tf(const Options& o) {
 
 void run_ss(const Options& o) {
   const keelson::lti::StateSpace sys = lti::load_lti_file(o.model);
-  const json out = lti::to_json(lti::minreal(sys, lti::structural_tolerance(sys.num_states())));
+  const json out = lti::to_json(lti::minimal_realisation(sys));
   keelson::cli::print_result(out, text_of(out), o.json);
 }
 
@@ -86,8 +86,7 @@ void run_ss(const Options& o) {
 // zeros of the transfer function, with the poles of the same realisation.
 void run_zeros(const Options& o) {
   const keelson::lti::StateSpace given = lti::load_lti_file(o.model);
-  const keelson::lti::StateSpace sys =
-      o.minimal ? lti::minreal(given, lti::structural_tolerance(given.num_states())) : given;
+  const keelson::lti::StateSpace sys = o.minimal ? lti::minimal_realisation(given) : given;
   const json out{{"zeros", complex_list(lti::transmission_zeros(sys))},
                  {"poles", complex_list(lti::poles(sys))},
                  {"realisation", o.minimal ? "minimal" : "given"}};

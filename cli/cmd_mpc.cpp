@@ -70,9 +70,11 @@ Enum choice(const SpecFile& spec, const YAML::Node& node, const std::string& fie
   throw spec.error(node, field, "unknown value '" + value + "' (use " + names + ")");
 }
 
-// The shared plant reader (plant_spec.hpp); a continuous plant is discretised at Ts.
-keelson::lti::StateSpace load_plant(const SpecFile& spec) {
-  keelson::lti::StateSpace plant = keelson::studies::read_plant(spec, spec.root()["plant"]).model;
+// The shared plant reader (spec_file.hpp), kept in `read` for its operating point; a continuous
+// plant is discretised at Ts.
+keelson::lti::StateSpace load_plant(const SpecFile& spec, keelson::studies::Plant& read) {
+  read = keelson::studies::read_plant(spec, spec.root()["plant"]);
+  const keelson::lti::StateSpace& plant = read.model;
   if (plant.is_discrete()) return plant;
   const YAML::Node ts = spec.root()["Ts"];
   const double Ts = ts ? spec.number(ts, "Ts") : 0.0;
@@ -89,7 +91,7 @@ std::vector<int> integers(const SpecFile& spec, const YAML::Node& node, const st
   return out;
 }
 
-syn::MpcSpec parse_spec(const SpecFile& spec) {
+syn::MpcSpec parse_spec(const SpecFile& spec, keelson::studies::Plant& plant) {
   const YAML::Node& root = spec.root();
   spec.check_keys(
       root,
@@ -98,7 +100,7 @@ syn::MpcSpec parse_spec(const SpecFile& spec) {
       "");
   constexpr double inf = std::numeric_limits<double>::infinity();
   syn::MpcSpec s;
-  s.plant = load_plant(spec);
+  s.plant = load_plant(spec, plant);
   if (root["horizon"]) s.horizon = spec.integer(root["horizon"], "horizon", 1);
   if (root["control_horizon"])
     s.control_horizon = spec.integer(root["control_horizon"], "control_horizon", 1, s.horizon);
@@ -208,8 +210,9 @@ json evaluate(const SpecFile& spec, syn::MpcController& mpc, const YAML::Node& n
 void run(const Options& o) {
   const SpecFile spec(o.spec);
   // Errors of the MPC design itself (dimensions, bounds) name the spec but no single field.
+  keelson::studies::Plant plant;
   syn::MpcController mpc = spec.with_context(
-      YAML::Node(), "", [&] { return syn::MpcController::design(parse_spec(spec)); });
+      YAML::Node(), "", [&] { return syn::MpcController::design(parse_spec(spec, plant)); });
   json result = {{"type", "mpc"},
                  {"horizon", mpc.spec().horizon},
                  {"move_blocks", mpc.num_blocks()},
@@ -220,7 +223,10 @@ void run(const Options& o) {
     result["evaluation"] = spec.with_context(e, "evaluate", [&] { return evaluate(spec, mpc, e); });
   }
   if (!o.out.empty()) {
-    keelson::write_file_atomically(o.out, mpc.to_json().dump(1) + "\n");
+    // A vehicle plant's trim goes with the controller: `keelson export` then writes it in the
+    // vehicle's own signals (docs/export.md).
+    const json controller = keelson::studies::with_operating_point(plant, mpc.to_json(), o.out);
+    keelson::write_file_atomically(o.out, controller.dump(1) + "\n");
     result["out"] = o.out;
   }
   keelson::cli::print_result(result, result.dump(2), o.json);

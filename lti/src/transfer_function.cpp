@@ -146,12 +146,16 @@ StateSpace ss(const TransferMatrix& tm) {
   // Only the modes the entries share are to go (each entry's companion form is minimal unless
   // its num and den have a common root): the structural tolerance, not minreal's default 1e-9,
   // which would merge a mode at -3 into a stiff entry's -1e10 (its Krylov weight 3e-10).
-  return minreal(sys, structural_tolerance(sys.num_states()));
+  return minimal_realisation(sys);
 }
 
 double structural_tolerance(int num_states) {
   const double n = std::max(1, num_states);
   return n * n * std::numeric_limits<double>::epsilon();
+}
+
+StateSpace minimal_realisation(const StateSpace& sys) {
+  return minreal(sys, structural_tolerance(sys.num_states()));
 }
 
 TransferMatrix tf(const StateSpace& input) {

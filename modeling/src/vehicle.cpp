@@ -17,6 +17,7 @@
 #include "keelson/modeling/rigid_body.hpp"
 #include "keelson/modeling/units.hpp"
 #include "keelson/modeling/yaml_input.hpp"
+#include "keelson/modeling/yaml_reader.hpp"
 #include "vehicle_symbols.hpp"
 
 namespace keelson::modeling {
@@ -49,113 +50,21 @@ int Vehicle::find_propeller(const std::string& propeller_name) const {
 
 namespace {
 
-// Reads YAML nodes with messages "<source>:<line>: <field>: <what>".
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
+using Reader = YamlReader;
 
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& field,
-                         const std::string& what) const {
-    std::string where = source_;
-    if (node.IsDefined() && node.Mark().line >= 0)
-      where += ":" + std::to_string(node.Mark().line + 1);
-    throw InputError(where + ": " + echo(field) + ": " + what);
-  }
-
-  // The name of a mapping key under `field`. YAML allows a list or a mapping as a key ("? [a]");
-  // no keelson field does.
-  std::string key(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar()) {
-      const char* kind = node.IsNull() ? "null" : node.IsSequence() ? "a list" : "a mapping";
-      fail(node, field.empty() ? "(top level)" : field,
-           std::string("a key must be a plain name, not ") + kind);
-    }
-    return node.Scalar();
-  }
-
-  // Rejects keys of a map that are not in `allowed`.
-  void check_keys(const YAML::Node& map, const std::string& field,
-                  const std::vector<std::string>& allowed) const {
-    if (!map.IsMap()) fail(map, field, "expected a mapping (key: value)");
-    for (const auto& kv : map) {
-      const std::string key = this->key(kv.first, field);
-      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(kv.first, join(field, key), "unknown key (allowed: " + list + ")");
-      }
-    }
-  }
-
-  static std::string join(const std::string& parent, const std::string& key) {
-    return parent.empty() ? key : parent + "." + key;
-  }
-
-  // The number at `node`, which must lie in `range` (yaml_input.hpp).
-  double number(const YAML::Node& node, const std::string& field,
-                const Range& range = Range::any()) const {
-    if (!node.IsScalar()) fail(node, field, "expected a number");
-    const std::optional<double> value = scalar_number(node);
-    if (!value) {
-      double v = 0.0;  // YAML's .nan and .inf are numbers, but not finite ones
-      if (YAML::convert<double>::decode(node, v))
-        fail(node, field, "must be finite, got '" + echo(node.Scalar()) + "'");
-      fail(node, field, "'" + echo(node.Scalar()) + "' is not a number");
-    }
-    if (const auto bad = range_violation(*value, range)) fail(node, field, *bad);
-    return *value;
-  }
-
-  double number(const YAML::Node& map, const std::string& key, const std::string& parent,
-                std::optional<double> fallback = std::nullopt,
-                const Range& range = Range::any()) const {
-    const YAML::Node node = map[key];
-    if (!node) {
-      if (fallback) return *fallback;
-      fail(map, join(parent, key), "required field is missing");
-    }
-    return number(node, join(parent, key), range);
-  }
-
-  std::string text(const YAML::Node& map, const std::string& key, const std::string& parent,
-                   std::optional<std::string> fallback = std::nullopt) const {
-    const YAML::Node node = map[key];
-    if (!node) {
-      if (fallback) return *fallback;
-      fail(map, join(parent, key), "required field is missing");
-    }
-    if (!node.IsScalar()) fail(node, join(parent, key), "expected a text value");
-    return node.Scalar();
-  }
-
-  Eigen::Vector3d vector3(const YAML::Node& map, const std::string& key,
-                          const std::string& parent) const {
-    const YAML::Node node = map[key];
-    if (!node) return Eigen::Vector3d::Zero();
-    if (!node.IsSequence() || node.size() != 3)
-      fail(node, join(parent, key), "expected a list of 3 numbers [x, y, z]");
-    Eigen::Vector3d v;
-    for (int i = 0; i < 3; ++i)
-      v[i] = number(node[i], join(parent, key) + "[" + std::to_string(i) + "]");
-    return v;
-  }
-
-  std::vector<double> numbers(const YAML::Node& map, const std::string& key,
-                              const std::string& parent) const {
-    const YAML::Node node = map[key];
-    if (!node) fail(map, join(parent, key), "required field is missing");
-    if (!node.IsSequence()) fail(node, join(parent, key), "expected a list of numbers");
-    std::vector<double> out;
-    for (size_t i = 0; i < node.size(); ++i)
-      out.push_back(number(node[i], join(parent, key) + "[" + std::to_string(i) + "]"));
-    return out;
-  }
-
-  const std::string& source() const { return source_; }
-
- private:
-  std::string source_;
-};
+// The 3-vector map[key] ([x, y, z]), zero when absent.
+Eigen::Vector3d vector3(const Reader& r, const YAML::Node& map, const std::string& key,
+                        const std::string& parent) {
+  const YAML::Node node = map[key];
+  if (!node) return Eigen::Vector3d::Zero();
+  const std::string field = Reader::join(parent, key);
+  if (!node.IsSequence() || node.size() != 3)
+    r.fail(node, field, "expected a list of 3 numbers [x, y, z]");
+  Eigen::Vector3d v;
+  for (int i = 0; i < 3; ++i)
+    v[i] = r.number(node[i], Reader::index(field, static_cast<std::size_t>(i)));
+  return v;
+}
 
 int dof_from_name(const Reader& r, const YAML::Node& node, const std::string& field) {
   const std::string name = node.Scalar();
@@ -250,8 +159,8 @@ void read_mass(const Reader& r, const YAML::Node& root, Vehicle& v) {
   v.inertia << Ixx, -Ixy, -Ixz, -Ixy, Iyy, -Iyz, -Ixz, -Iyz, Izz;
   if (Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(v.inertia).eigenvalues().minCoeff() <= 0.0)
     r.fail(I, "mass.inertia", "the inertia tensor is not positive definite");
-  v.r_G = r.vector3(mass, "r_G", "mass");
-  v.r_B = r.vector3(mass, "r_B", "mass");
+  v.r_G = vector3(r, mass, "r_G", "mass");
+  v.r_B = vector3(r, mass, "r_B", "mass");
   v.W = r.number(mass, "W", "mass", v.m * v.g, Range::positive());
   v.B = r.number(mass, "B", "mass", v.W, Range::non_negative());
 }
@@ -429,7 +338,7 @@ void read_propellers(const Reader& r, const YAML::Node& root, Vehicle& v) {
     pr.wake_fraction = r.number(p, "wake_fraction", field, 0.0, Range::from_below(0.0, 1.0));
     pr.thrust_deduction = r.number(p, "thrust_deduction", field, 0.0, Range::from_below(0.0, 1.0));
     pr.roll_sign = sign(r, p, "roll_sign", field, -1.0);
-    pr.position = r.vector3(p, "position", field);
+    pr.position = vector3(r, p, "position", field);
     v.propellers.push_back(pr);
   }
 }
@@ -462,7 +371,7 @@ void read_fins(const Reader& r, const YAML::Node& root, Vehicle& v) {
     if (fin.count != std::floor(fin.count))
       r.fail(f["count"], field + ".count", "must be a whole number of fins");
     fin.deflection_sign = sign(r, f, "deflection_sign", field, 1.0);
-    fin.position = r.vector3(f, "position", field);
+    fin.position = vector3(r, f, "position", field);
     v.fins.push_back(fin);
   }
 }
@@ -524,7 +433,7 @@ std::vector<NormalForceSurface> read_surfaces(const Reader& r, const YAML::Node&
       r.fail(n["slipstream_factor"], field + ".slipstream_factor",
              "a slipstream needs a propeller: name it in " + field + ".propeller");
     }
-    f.position = r.vector3(n, "position", field);
+    f.position = vector3(r, n, "position", field);
     out.push_back(f);
   }
   return out;
@@ -593,7 +502,7 @@ void check_references(const Reader& r, const YAML::Node& root, const Vehicle& v)
     size_t k = 0;
     for (const auto& kv : root["hydrodynamics"]["coefficients"]) {
       const Coefficient& c = v.coefficients[k++];
-      const std::string context = r.source() + ":" +
+      const std::string context = r.origin() + ":" +
                                   std::to_string(kv.second["term"].Mark().line + 1) +
                                   ": hydrodynamics.coefficients." + c.name + ".term";
       Expression(c.term, symbols, context);  // throws on a bad term

@@ -1,8 +1,8 @@
-// yaml_field.hpp (private): read YAML fields with errors that name file, line and field.
+// yaml_field.hpp (private): a YAML node with its file and field path, read through YamlReader.
 //
 // Used by the RAO, scenario and sensor-suite loaders, with the lookup of their built-in files.
-// Every field failure is a keelson::InputError of the form
-//   "<file>:<line>: field '<path>': <what is wrong>; <how to fix>".
+// Every field failure is a keelson::modeling::YamlError in the one format of yaml_reader.hpp,
+//   "<file>:<line>: <path>: <what is wrong>; <how to fix>".
 #pragma once
 
 #include <cmath>
@@ -17,6 +17,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/common/input_text.hpp"
 #include "keelson/modeling/yaml_input.hpp"
+#include "keelson/modeling/yaml_reader.hpp"
 
 namespace keelson::modeling::detail {
 
@@ -29,9 +30,10 @@ struct Field {
   // Line (1-based) of this node, or of its parent when the node is missing.
   int line = 0;
 
+  YamlReader reader() const { return YamlReader(origin); }
+
   [[noreturn]] void fail(const std::string& message) const {
-    throw InputError(origin + ":" + std::to_string(line) + ": field '" + echo(path) +
-                     "': " + message);
+    throw YamlError(reader().where_line(line, path) + message);
   }
 
   bool has(const std::string& key) const { return node.IsMap() && node[key]; }
@@ -56,32 +58,19 @@ struct Field {
 
   // The number at this node, which must lie in `range` (yaml_input.hpp).
   double as_double(const Range& range = Range::any()) const {
-    if (!node.IsScalar()) fail("must be a number");
-    const std::optional<double> value = scalar_number(node);
-    if (!value) fail("must be a finite number (got '" + echo(node.Scalar()) + "')");
-    if (const auto bad = range_violation(*value, range)) fail(*bad);
-    return *value;
+    return reader().number(node, path, range);
   }
 
   // A whole number in [lo, hi] (counts, seeds); hi keeps it exact in a double and in range of
-  // the integer it is cast to.
+  // the integer it is cast to (a seed may exceed an int, hence no YamlReader::integer).
   double as_whole(double lo, double hi) const {
     const double v = as_double(Range::between(lo, hi));
     if (v != std::floor(v)) fail("must be a whole number (got " + echo(node.Scalar()) + ")");
     return v;
   }
 
-  std::string as_string() const {
-    if (!node.IsScalar()) fail("must be a text value");
-    return node.Scalar();
-  }
-
-  std::vector<double> as_vector() const {
-    if (!node.IsSequence()) fail("must be a list of numbers, e.g. [0.2, 0.4]");
-    std::vector<double> values;
-    for (std::size_t i = 0; i < node.size(); ++i) values.push_back(item(i).as_double());
-    return values;
-  }
+  std::string as_string() const { return reader().text(node, path); }
+  std::vector<double> as_vector() const { return reader().numbers(node, path); }
 
   std::size_t size() const { return node.IsSequence() ? node.size() : 0; }
 };

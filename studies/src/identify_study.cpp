@@ -20,6 +20,7 @@
 #include "keelson/modeling/units.hpp"
 #include "keelson/modeling/vehicle.hpp"
 #include "keelson/modeling/yaml_input.hpp"
+#include "keelson/modeling/yaml_reader.hpp"
 
 namespace keelson::studies {
 
@@ -31,108 +32,15 @@ using modeling::Model;
 using modeling::Range;
 using nlohmann::json;
 
-// Spec-file access with messages that name the file, line and key.
-struct Reader {
-  std::string file;
+using Reader = modeling::YamlReader;
 
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& field,
-                         const std::string& message) const {
-    const int line = node.IsDefined() ? node.Mark().line + 1 : 0;
-    std::string where = file;  // appended: ":" + ... trips GCC 12's -Wrestrict false positive
-    if (line > 0) where.append(":").append(std::to_string(line));
-    throw InputError(where + ": " + echo(field) + ": " + message);
-  }
-  // A mapping key under `field`: YAML allows a list or a mapping as a key ("? [a]"), no spec
-  // field does.
-  std::string key(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar()) {
-      const char* kind = node.IsNull() ? "null" : node.IsSequence() ? "a list" : "a mapping";
-      fail(node, field.empty() ? "(top level)" : field,
-           std::string("a key must be a plain name, not ") + kind);
-    }
-    return node.Scalar();
-  }
-  // The entries of a mapping of names (sigma, start, bounds, priors).
-  const YAML::Node& mapping(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsMap()) fail(node, field, "expected a mapping of names");
-    return node;
-  }
-  void check_keys(const YAML::Node& node, const std::string& field,
-                  const std::vector<std::string>& allowed) const {
-    if (!node.IsMap()) fail(node, field, "expected a mapping");
-    for (const auto& kv : node) {
-      const std::string key = this->key(kv.first, field);
-      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(kv.first, field.empty() ? key : field + "." + key,
-             "unknown key (allowed: " + list + ")");
-      }
-    }
-  }
-  // The number at `node`, which must lie in `range` (yaml_input.hpp).
-  double number(const YAML::Node& node, const std::string& field,
-                const Range& range = Range::any()) const {
-    if (!node.IsDefined()) fail(node, field, "required number is missing");
-    const std::optional<double> v = modeling::scalar_number(node);
-    double parsed = 0.0;  // YAML's .nan and .inf are numbers, but not finite ones
-    if (!v && node.IsScalar() && YAML::convert<double>::decode(node, parsed))
-      fail(node, field, "must be finite (got '" + echo(node.Scalar()) + "')");
-    if (!v)
-      fail(node, field,
-           "expected a finite number" +
-               (node.IsScalar() ? " (got '" + echo(node.Scalar()) + "')" : std::string()));
-    if (const auto bad = modeling::range_violation(*v, range)) fail(node, field, *bad);
-    return *v;
-  }
-  double number(const YAML::Node& parent, const std::string& key, const std::string& field,
-                double fallback, const Range& range = Range::any()) const {
-    const YAML::Node n = parent[key];
-    return n ? number(n, field + key, range) : fallback;
-  }
-  // A whole number in [lo, hi] (hi bounds the work it asks for, e.g. iterations).
-  int count(const YAML::Node& parent, const std::string& key, const std::string& field,
-            int fallback, int lo, int hi) const {
-    const YAML::Node n = parent[key];
-    if (!n) return fallback;
-    const double v = number(n, field + key, Range::between(lo, hi));
-    if (v != std::floor(v)) fail(n, field + key, "must be a whole number");
-    return static_cast<int>(v);
-  }
-  std::string text(const YAML::Node& parent, const std::string& key, const std::string& field,
-                   const std::string& fallback) const {
-    const YAML::Node n = parent[key];
-    if (!n) return fallback;
-    if (!n.IsScalar()) fail(n, field + key, "expected text");
-    return n.as<std::string>();
-  }
-  bool flag(const YAML::Node& parent, const std::string& key, const std::string& field,
-            bool fallback) const {
-    const YAML::Node n = parent[key];
-    if (!n) return fallback;
-    bool value = fallback;
-    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, value))
-      fail(n, field + key, "expected true or false");
-    return value;
-  }
-  std::string required_text(const YAML::Node& parent, const std::string& key,
-                            const std::string& field) const {
-    if (!parent[key]) fail(parent, field + key, "required key is missing");
-    return text(parent, key, field, "");
-  }
-  std::vector<std::string> names(const YAML::Node& parent, const std::string& key,
-                                 const std::string& field) const {
-    std::vector<std::string> out;
-    const YAML::Node n = parent[key];
-    if (!n) return out;
-    if (!n.IsSequence()) fail(n, field + key, "expected a list of names");
-    for (const auto& item : n) {
-      if (!item.IsScalar()) fail(item, field + key, "expected a list of names");
-      out.push_back(item.Scalar());
-    }
-    return out;
-  }
-};
+// The names listed under map[key] (none when absent or empty).
+std::vector<std::string> listed_names(const Reader& r, const YAML::Node& map,
+                                      const std::string& key) {
+  const YAML::Node n = map[key];
+  if (!n || (n.IsSequence() && n.size() == 0)) return {};
+  return r.names(n, key);
+}
 
 // The fits check their free names too, but only here are the file and line known.
 void check_free_coefficients(const Reader& r, const YAML::Node& free,
@@ -207,19 +115,19 @@ Table load_data(const Reader& r, const YAML::Node& e, const fs::path& dir, const
                 const modeling::Vehicle& vehicle) {
   r.check_keys(e, field, kDataKeys);
   DataDescription d;
-  d.delimiter = r.text(e, "delimiter", field + ".", ",");
-  d.skip_lines = r.count(e, "skip_lines", field + ".", 0, 0, 1'000'000'000);
-  d.header = r.flag(e, "header", field + ".", true);
-  d.time = r.text(e, "time", field + ".", "");
-  d.max_gap_factor = r.number(e, "max_gap_factor", field + ".", 3.0, Range::at_least(1.0));
+  d.delimiter = r.text(e, "delimiter", field, ",");
+  d.skip_lines = r.integer(e, "skip_lines", field, 0, 0, 1'000'000'000);
+  d.header = r.flag(e, "header", field, true);
+  d.time = r.text(e, "time", field, "");
+  d.max_gap_factor = r.number(e, "max_gap_factor", field, 3.0, Range::at_least(1.0));
   // 0: not given (primed columns then name the missing one); given, it must be physical.
-  d.rho = r.number(e, "rho", field + ".", 0.0, Range::positive());
-  d.reference_length = r.number(e, "reference_length", field + ".", 0.0, Range::positive());
-  d.speed_signal = r.text(e, "speed_signal", field + ".", "U");
+  d.rho = r.number(e, "rho", field, 0.0, Range::positive());
+  d.reference_length = r.number(e, "reference_length", field, 0.0, Range::positive());
+  d.speed_signal = r.text(e, "speed_signal", field, "U");
   if (const YAML::Node s = e["select"]) {
     r.check_keys(s, field + ".select", {"column", "value"});
-    d.select_column = r.required_text(s, "column", field + ".select.");
-    d.select_value = r.required_text(s, "value", field + ".select.");
+    d.select_column = r.text(s, "column", field + ".select");
+    d.select_value = r.text(s, "value", field + ".select");
   }
   const YAML::Node cols = e["columns"];
   if (!cols || !cols.IsMap()) r.fail(e, field + ".columns", "required mapping of signals");
@@ -229,19 +137,19 @@ Table load_data(const Reader& r, const YAML::Node& e, const fs::path& dir, const
     r.check_keys(kv.second, cf, {"column", "index", "unit", "scale", "offset", "normalisation"});
     ColumnDescription c;
     c.signal = signal;
-    c.column = r.text(kv.second, "column", cf + ".", "");
-    c.index = r.count(kv.second, "index", cf + ".", 0, 1, 1'000'000);
+    c.column = r.text(kv.second, "column", cf, "");
+    c.index = r.integer(kv.second, "index", cf, 0, 1, 1'000'000);
     if (c.column.empty() && c.index <= 0)
       r.fail(kv.second, cf, "give column (header name) or index");
-    c.unit = r.text(kv.second, "unit", cf + ".", "");
+    c.unit = r.text(kv.second, "unit", cf, "");
     check_column_unit(r, kv.second, cf, c, vehicle);
-    c.scale = r.number(kv.second, "scale", cf + ".", 1.0);
-    c.offset = r.number(kv.second, "offset", cf + ".", 0.0);
+    c.scale = r.number(kv.second, "scale", cf, 1.0);
+    c.offset = r.number(kv.second, "offset", cf, 0.0);
     if (kv.second["normalisation"])
       c.normalisation = normalisation(r, kv.second["normalisation"], cf + ".normalisation");
     d.columns.push_back(c);
   }
-  Table t = read_table(resolve(dir, r.required_text(e, "file", field + ".")), d);
+  Table t = read_table(resolve(dir, r.text(e, "file", field)), d);
   if (e["resample"] || e["velocities"] || e["trim_start"])
     if (d.time.empty()) r.fail(e, field + ".time", "preprocessing needs the time signal");
   if (e["resample"])
@@ -538,11 +446,11 @@ OutputErrorOptions output_error_options(const Context& c) {
   opt.free = c.free;
   opt.identifiability = c.id;
   opt.fix_unidentifiable = c.fix;
-  opt.measured = c.r.names(c.root, "measured", "");
+  opt.measured = listed_names(c.r, c.root, "measured");
   // Upper bounds: the work a fit may ask for (docs/identification.md, "Column units and limits").
-  opt.segment_samples = c.r.count(c.root, "segment_samples", "", 20, 2, 1'000'000);
-  opt.substeps = c.r.count(c.root, "substeps", "", 1, 1, 1000);
-  opt.max_iterations = c.r.count(c.root, "max_iterations", "", 100, 1, 100'000);
+  opt.segment_samples = c.r.integer(c.root, "segment_samples", "", 20, 2, 1'000'000);
+  opt.substeps = c.r.integer(c.root, "substeps", "", 1, 1, 1000);
+  opt.max_iterations = c.r.integer(c.root, "max_iterations", "", 100, 1, 100'000);
   opt.continuity_weight =
       c.r.number(c.root, "continuity_weight", "", opt.continuity_weight, Range::positive());
   opt.sigma = map_of_numbers(c, "sigma", Range::positive());  // a standard deviation
@@ -558,11 +466,10 @@ std::vector<Trial> trials_of(const Context& c, const YAML::Node& list, const std
   for (size_t k = 0; k < list.size(); ++k) {
     const std::string f = field + "[" + std::to_string(k) + "]";
     const Table t = load_data(c.r, list[k], c.dir, f, c.model.vehicle());
-    const std::string time = c.r.text(list[k], "time", f + ".", "");
+    const std::string time = c.r.text(list[k], "time", f, "");
     if (time.empty()) c.r.fail(list[k], f + ".time", "output-error data need a time signal");
-    trials.push_back(
-        make_trial(c.model, t, time, measured,
-                   c.r.text(list[k], "name", f + ".", list[k]["file"].as<std::string>())));
+    trials.push_back(make_trial(c.model, t, time, measured,
+                                c.r.text(list[k], "name", f, list[k]["file"].as<std::string>())));
   }
   return trials;
 }
@@ -614,7 +521,7 @@ void run_output_error(const Context& c) {
 
 SteeringRun steering_run(const Context& c, const YAML::Node& entry, const std::string& f) {
   Table t = load_data(c.r, entry, c.dir, f, c.model.vehicle());
-  const std::string time = c.r.text(entry, "time", f + ".", "");
+  const std::string time = c.r.text(entry, "time", f, "");
   if (time.empty()) c.r.fail(entry, f + ".time", "Nomoto data need a time signal");
   const Eigen::VectorXd tt = t.signal(time);
   SteeringRun run;
@@ -653,8 +560,8 @@ IdentifiabilityOptions identifiability_options(const YAML::Node& root, const Rea
   if (const YAML::Node n = root["identifiability"]) {
     r.check_keys(n, "identifiability", {"max_condition", "max_correlation"});
     id.max_condition =
-        r.number(n, "max_condition", "identifiability.", id.max_condition, Range::at_least(1.0));
-    id.max_correlation = r.number(n, "max_correlation", "identifiability.", id.max_correlation,
+        r.number(n, "max_condition", "identifiability", id.max_condition, Range::at_least(1.0));
+    id.max_correlation = r.number(n, "max_correlation", "identifiability", id.max_correlation,
                                   {0.0, 1.0, true, false});
   }
   return id;
@@ -678,12 +585,12 @@ IdentifyStudyResult IdentifyStudy::run(const Progress& progress) const {
   const YAML::Node& root = root_;
   const Reader r{spec_path_};
   const fs::path dir = fs::path(spec_path_).parent_path();
-  const std::string vehicle_name = r.required_text(root, "vehicle", "");
+  const std::string vehicle_name = r.text(root, "vehicle", "");
   const bool is_path = vehicle_name.find('/') != std::string::npos ||
                        vehicle_name.find(".yaml") != std::string::npos;
   const Model model(modeling::load_vehicle(is_path ? resolve(dir, vehicle_name) : vehicle_name));
-  const std::string method = r.required_text(root, "method", "");
-  const std::vector<std::string> free = r.names(root, "free", "");
+  const std::string method = r.text(root, "method", "");
+  const std::vector<std::string> free = listed_names(r, root, "free");
   check_free_coefficients(r, root["free"], model.vehicle());
   const bool fix = r.flag(root, "fix_unidentifiable", "", false);
   const IdentifiabilityOptions id = identifiability_options(root, r);

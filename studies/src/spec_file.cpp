@@ -28,22 +28,20 @@ std::string join(const std::vector<std::string>& items) {
 
 // Every key of a spec must be a scalar (YAML allows "? [a, b]"; no spec field is one). The text
 // itself (UTF-8, alias expansion, duplicate keys) is checked by the loader.
-void check_keys_are_names(const YAML::Node& node, const std::string& path) {
+void check_keys_are_names(const modeling::YamlReader& r, const YAML::Node& node) {
   if (node.IsSequence()) {
-    for (const auto& item : node) check_keys_are_names(item, path);
+    for (const auto& item : node) check_keys_are_names(r, item);
   } else if (node.IsMap()) {
     for (const auto& kv : node) {
-      if (!kv.first.IsScalar())
-        throw SpecError(path + ": line " + std::to_string(kv.first.Mark().line + 1) +
-                        ": a key must be a name, not a list or mapping");
-      check_keys_are_names(kv.second, path);
+      if (!kv.first.IsScalar()) r.fail(kv.first, "", "a key must be a name, not a list or mapping");
+      check_keys_are_names(r, kv.second);
     }
   }
 }
 
 }  // namespace
 
-SpecFile::SpecFile(const std::string& path) : path_(path) {
+SpecFile::SpecFile(const std::string& path) : path_(path), reader_(path) {
   try {
     root_ = modeling::load_yaml_file(path);
   } catch (const SpecError&) {
@@ -52,7 +50,7 @@ SpecFile::SpecFile(const std::string& path) : path_(path) {
     throw SpecError(e.what());
   }
   if (!root_.IsMap()) throw SpecError(path + ": expected a mapping of spec keys");
-  check_keys_are_names(root_, path);
+  check_keys_are_names(reader_, root_);
 }
 
 std::string SpecFile::resolve(const std::string& relative) const {
@@ -61,63 +59,34 @@ std::string SpecFile::resolve(const std::string& relative) const {
 }
 
 std::string SpecFile::where(const YAML::Node& node, const std::string& field) const {
-  std::string out = path_ + ": ";
-  // A missing key (an invalid or undefined node) has no position in the file.
-  if (node.IsDefined() && node.Mark().line >= 0)
-    out += "line " + std::to_string(node.Mark().line + 1) + ": ";
-  if (!field.empty()) out += echo(field) + ": ";
-  return out;
+  return reader_.where(node, field);
 }
 
 SpecError SpecFile::error(const YAML::Node& node, const std::string& field,
                           const std::string& message) const {
-  return SpecError(where(node, field) + message);
+  return reader_.error(node, field, message);
 }
 
 void SpecFile::check_keys(const YAML::Node& map, const std::set<std::string>& allowed,
                           const std::string& field) const {
-  if (!map.IsMap()) throw error(map, field, "expected a mapping");
-  for (const auto& kv : map) {
-    const std::string key = kv.first.as<std::string>();
-    if (!allowed.count(key))
-      throw error(kv.first, field.empty() ? key : field + "." + key,
-                  "unknown key '" + echo(key) + "' (allowed: " +
-                      join(std::vector<std::string>(allowed.begin(), allowed.end())) + ")");
-  }
+  reader_.check_keys(map, field, std::vector<std::string>(allowed.begin(), allowed.end()));
 }
 
 double SpecFile::number(const YAML::Node& node, const std::string& field,
                         const modeling::Range& range) const {
-  if (!node.IsScalar()) throw error(node, field, "expected a number");
-  const std::optional<double> v = modeling::scalar_number(node);
-  if (!v) throw error(node, field, "'" + echo(node.Scalar()) + "' is not a finite number");
-  if (const auto bad = modeling::range_violation(*v, range)) throw error(node, field, *bad);
-  return *v;
+  return reader_.number(node, field, range);
 }
 
 int SpecFile::integer(const YAML::Node& node, const std::string& field, int lo, int hi) const {
-  const double v = number(node, field);
-  if (v != std::floor(v) || std::abs(v) > 1e9)
-    throw error(node, field, "expected an integer, got " + echo(node.Scalar()));
-  if (v < lo || v > hi)
-    throw error(node, field,
-                "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (got " +
-                    echo(node.Scalar()) + ")");
-  return static_cast<int>(v);
+  return reader_.integer(node, field, lo, hi);
 }
 
 std::string SpecFile::text(const YAML::Node& node, const std::string& field) const {
-  if (!node.IsScalar()) throw error(node, field, "expected a name");
-  return node.Scalar();
+  return reader_.text(node, field);
 }
 
 std::vector<std::string> SpecFile::names(const YAML::Node& node, const std::string& field) const {
-  if (!node.IsSequence() || node.size() == 0)
-    throw error(node, field, "expected a list of names, e.g. [z, theta]");
-  std::vector<std::string> out;
-  for (size_t i = 0; i < node.size(); ++i)
-    out.push_back(text(node[i], field + "[" + std::to_string(i) + "]"));
-  return out;
+  return reader_.names(node, field);
 }
 
 ResourceLimits read_limits(const SpecFile& spec) {
@@ -218,6 +187,7 @@ Plant vehicle_plant(const SpecFile& spec, const YAML::Node& node) {
   p.trim_state_names = model.state_names();
   p.trim_input_names = model.input_names();
   p.trim = spec.with_context(node, "plant", [&] { return linearize::trim(model, op); });
+  p.vehicle_trim = vehicle_trim(model, *p.trim);
   lti::StateSpace sys =
       spec.with_context(node, "plant", [&] { return linearize::linearize(model, *p.trim); });
   p.description = p.vehicle + " at " + node["speed"].Scalar() + " m/s";
@@ -272,6 +242,13 @@ Plant read_plant(const SpecFile& spec, const YAML::Node& node) {
   p.description = node.IsScalar() ? node.Scalar() : "inline model";
   assign_default_names(p.model);
   return p;
+}
+
+nlohmann::json with_operating_point(const Plant& plant, nlohmann::json controller,
+                                    const std::string& context) {
+  if (plant.vehicle_trim && exportable(controller))
+    controller["operating_point"] = operating_point_json(*plant.vehicle_trim, controller, context);
+  return controller;
 }
 
 nlohmann::json plant_json(const Plant& plant) {

@@ -197,7 +197,7 @@ TEST_F(DesignCli, BadSpecsNameLineAndFieldAndWriteNothing) {
   EXPECT_NE(keep.err.find("keelson replaces only folders it wrote itself"), std::string::npos)
       << keep.err;
   EXPECT_TRUE(fs::exists(dir_ / "precious" / "thesis.tex"));
-  refused("typo.yaml", base + "sampletime: 0.1\n", "line 5");
+  refused("typo.yaml", base + "sampletime: 0.1\n", ".yaml:5: ");
   refused("typo2.yaml", base + "sampletime: 0.1\n", "sampletime");
   refused("kind.yaml", base + "controllers: [lqr, fuzzy]\n", "unknown controller kind 'fuzzy'");
   refused("track.yaml",

@@ -155,9 +155,9 @@ TEST_F(DesignHinfCli, BadHinfSettingsNameLineAndField) {
     EXPECT_FALSE(fs::exists(out)) << name;
   };
   refused("key.yaml", "    hinf: {pole_shft: 1e-4}\n",
-          "line 7: loops[0].hinf.pole_shft: unknown key 'pole_shft'");
+          ":7: loops[0].hinf.pole_shft: unknown key 'pole_shft'");
   refused("weight.yaml", "    hinf:\n      weights:\n        W_S: {M_S: 2, w_B: 1, A_S: 1e-4}\n",
-          "line 9: loops[0].hinf.weights.W_S.w_B: unknown key 'w_B'");
+          ":9: loops[0].hinf.weights.W_S.w_B: unknown key 'w_B'");
   refused("value.yaml", "    hinf:\n      weights: {W_S: {M_S: 0.5, A_S: 1e-4}}\n",
           "loops[0].hinf.weights.W_S: performance_weight: M_S must be > 1");
 }

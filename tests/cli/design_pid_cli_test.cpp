@@ -115,7 +115,7 @@ TEST_F(DesignPidCli, BadPidSettingsNameLineAndField) {
     const fs::path out = dir_ / "bad-out";
     const CliResult r = run_cli("design " + file + " --out " + out.string());
     EXPECT_EQ(r.exit_code, 2) << depth_pid;
-    EXPECT_NE(r.err.find("line 5"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(":5: "), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
   };

@@ -99,6 +99,25 @@ TEST(HinfSpecCli, RemusDivingFromTheVehicle) {
   EXPECT_EQ(K, j["controller"]);
   EXPECT_EQ(K["inputs"], json({"e_z"}));
   EXPECT_EQ(K["outputs"], json({"delta_s"}));
+  // The vehicle's trim goes with the controller (docs/export.md, "Signals"): the fin's trim is
+  // that of `keelson trim`, the depth error's is 0; H-infinity sets no limits of its own.
+  const json trim = run_json("trim remus100 --speed 1.5 --depth 10");
+  const json& op = K["operating_point"];
+  EXPECT_DOUBLE_EQ(op["depth"].get<double>(), 10.0);
+  ASSERT_EQ(op["outputs"].size(), 1u);
+  EXPECT_EQ(op["outputs"][0]["name"], "delta_s");
+  EXPECT_EQ(op["outputs"][0]["unit"], "rad");
+  EXPECT_NEAR(op["outputs"][0]["trim"].get<double>(), trim["input"]["delta_s"].get<double>(),
+              1e-12);
+  EXPECT_TRUE(op["outputs"][0]["min"].is_null());
+  EXPECT_EQ(op["measurements"], json::parse(R"([{"name": "e_z", "unit": "m", "trim": 0.0}])"));
+  const fs::path exported = dir() / "K-export";
+  fs::remove_all(exported);
+  run_json("export " + out.string() + " --out " + exported.string() +
+           " --namespace depth_hinf --Ts 0.05");
+  std::ifstream in(exported / "depth_hinf.hpp");
+  const std::string header((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(header.find("Signals: ABSOLUTE"), std::string::npos) << header.substr(0, 2000);
 }
 
 TEST(HinfSpecCli, IntegratingPlantWithoutPoleShiftIsNamed) {
@@ -120,24 +139,24 @@ void expect_bad(const std::string& name, const std::string& spec, const std::str
 TEST(HinfSpecCli, BadSpecsNameFileLineAndField) {
   const std::string file = (dir() / "unknown.yaml").string();
   expect_bad("unknown.yaml", std::string(kSpExample) + "tolerence: 1e-3\n",
-             file + ": line 5: tolerence: unknown key 'tolerence'");
+             file + ":5: tolerence: unknown key 'tolerence'");
   expect_bad("missing.yaml", "weights: {W_S: 2, W_U: 1}\n", "plant: missing");
   expect_bad("weight_key.yaml",
              "plant: {num: [1], den: [1, 1]}\nweights:\n  W_S: {M_S: 2, w_B: 1, A_S: 1e-4}\n",
-             "line 3: weights.W_S.w_B: unknown key 'w_B'");
+             ":3: weights.W_S.w_B: unknown key 'w_B'");
   expect_bad("weight_value.yaml",
              "plant: {num: [1], den: [1, 1]}\nweights:\n  W_S: {M_S: 0.5, w_BS: 1, A_S: 1e-4}\n",
-             "line 3: weights.W_S: performance_weight: M_S must be > 1");
+             ":3: weights.W_S: performance_weight: M_S must be > 1");
   expect_bad("weight_file.yaml", "plant: {num: [1], den: [1, 1]}\nweights: {W_S: nosuch.json}\n",
-             "line 2: weights.W_S:");
+             ":2: weights.W_S:");
   expect_bad("weight_number.yaml",
              "plant: {num: [1], den: [1, 1]}\nweights:\n  W_S: {M_S: two, w_BS: 1, A_S: 1e-4}\n",
-             "weights.W_S.M_S: 'two' is not a finite number");
+             "weights.W_S.M_S: 'two' is not a number");
   expect_bad("vehicle.yaml", "plant: {vehicle: remus100, sped: 1.5}\nweights: {W_S: 1}\n",
              "plant.sped: unknown key 'sped'");
   expect_bad("subsystem.yaml",
              "plant: {vehicle: remus100, speed: 1.5, subsystem: yaw}\nweights: {W_S: 1}\n",
-             "line 1: plant.subsystem: unknown subsystem 'yaw'");
+             ":1: plant.subsystem: unknown subsystem 'yaw'");
   expect_bad("select.yaml", std::string(kSpExample) + "select_bandwidth: {w_min: 0.1}\n",
              "select_bandwidth.w_max: missing");
 }

@@ -80,4 +80,44 @@ TEST(MpcCli, BadSpecsExitWithCodeTwoAndTheCause) {
   EXPECT_NE(r.out.find("cannot read"), std::string::npos) << r.out;
 }
 
+// A vehicle plant's controller is written with its operating point, and exports in the
+// vehicle's own signals: REMUS 100's speed loop at 1.5 m/s, where the propeller turns at the trim
+// of `keelson trim` (about 1461 rpm), within the vehicle file's absolute limits.
+TEST(MpcCli, AVehiclePlantsControllerCarriesItsOperatingPoint) {
+  const fs::path spec =
+      write_spec("speed.yaml", R"(plant: {vehicle: remus100, speed: 1.5, subsystem: speed}
+Ts: 0.1
+horizon: 20
+weights: {output: [100], input: [1e-6]}
+bounds: {u_min: [-500], u_max: [200]}
+)");
+  const fs::path out = spec.parent_path() / "speed-mpc.json";
+  fs::remove(out);
+  const CliRun r = run_cli("mpc " + spec.string() + " --json --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const CliRun t = run_cli("trim remus100 --speed 1.5 --json");
+  ASSERT_EQ(t.exit_code, 0) << t.out;
+  const double n_trim = nlohmann::json::parse(t.out)["input"]["n"].get<double>();
+  EXPECT_NEAR(n_trim, 1461.0, 1.0);
+  const auto op = nlohmann::json::parse(std::ifstream(out))["operating_point"];
+  EXPECT_EQ(op["vehicle"], "remus100");
+  EXPECT_DOUBLE_EQ(op["speed"].get<double>(), 1.5);
+  ASSERT_EQ(op["outputs"].size(), 1u);
+  EXPECT_EQ(op["outputs"][0]["name"], "n");
+  EXPECT_EQ(op["outputs"][0]["unit"], "rpm");
+  EXPECT_NEAR(op["outputs"][0]["trim"].get<double>(), n_trim, 1e-6 * n_trim);
+  // The design's limits about the trim, made absolute: trim - 500 and trim + 200 rpm.
+  EXPECT_NEAR(op["outputs"][0]["min"].get<double>(), n_trim - 500.0, 1e-6 * n_trim);
+  EXPECT_NEAR(op["outputs"][0]["max"].get<double>(), n_trim + 200.0, 1e-6 * n_trim);
+  const fs::path exported = spec.parent_path() / "speed-export";
+  fs::remove_all(exported);
+  const CliRun e =
+      run_cli("export " + out.string() + " --out " + exported.string() + " --namespace speed_mpc");
+  ASSERT_EQ(e.exit_code, 0) << e.out;
+  std::ifstream in(exported / "speed_mpc.hpp");
+  const std::string header((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(header.find("Signals: ABSOLUTE"), std::string::npos) << header.substr(0, 2000);
+  EXPECT_NE(header.find("n [rpm]: trim 1460.9"), std::string::npos) << header.substr(0, 2000);
+}
+
 }  // namespace

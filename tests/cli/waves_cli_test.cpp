@@ -396,7 +396,7 @@ TEST(WavesCli, BadOptionsNameTheOption) {
       {"--rao slender-body-airy", "shape a sea: give its height with --hs or --sea-state"},
       {"--hs 1 --rao nosuch",
        "--rao: 'nosuch' is neither a built-in RAO set (slender-body-airy) nor a readable file"},
-      {"--hs 1 --rao " + rao, "--rao: " + rao + ":1: field 'frequencies': missing"},
+      {"--hs 1 --rao " + rao, "--rao: " + rao + ":1: frequencies: missing"},
       {"--hs 1 --seed -3", "--seed: must be a non-negative integer"},
       {"--wind 5,0", "--wind: remus100 has no wind coefficients"},
       {"--g4-hs 2", "--g4-hs and --g4-coefficients set the G4 wave disturbance: add --g4"},
@@ -412,7 +412,7 @@ TEST(WavesCli, BadOptionsNameTheOption) {
        "--sensor-config: 'nosuch' is neither a built-in sensor suite (seed000-suite) nor a "
        "readable file"},
       {"--sensors " + nav + " --sensor-config " + sensors,
-       "--sensor-config: " + sensors + ":1: field 'origin.latitude_deg': must lie strictly"},
+       "--sensor-config: " + sensors + ":1: origin.latitude_deg: must lie strictly"},
   };
   for (const auto& [args, message] : cases) {
     const CliResult r = run_cli("simulate remus100 --t-final 1 --out " + out + " " + args);

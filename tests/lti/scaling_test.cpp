@@ -160,5 +160,27 @@ TEST(LtiScaling, DISABLED_MinrealOfABadlyScaledNonMinimalModel) {
               1e-9 * std::abs(ref[static_cast<size_t>(k)]));
 }
 
+// minimal_realisation removes an exact cancellation and keeps a slow mode beside a stiff one:
+// G = 1/(s + 3) + 1e10/(s + 1e10), plus a mode at -5 the input does not reach. The two modes
+// of G remain (poles -3 and -1e10, closed form), and G(0) = 1/3 + 1, G(3i) = 1/(3 + 3i) + ...
+TEST(LtiScaling, MinimalRealisationRemovesOnlyExactCancellations) {
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(3, 3);
+  A.diagonal() << -3.0, -1e10, -5.0;
+  Eigen::MatrixXd B(3, 1), C(1, 3);
+  B << 1.0, 1e10, 0.0;
+  C << 1.0, 1.0, 1.0;
+  const lti::StateSpace full = testing::make(A, B, C, Eigen::MatrixXd::Zero(1, 1));
+  const lti::StateSpace m = minimal_realisation(full);
+  ASSERT_EQ(m.num_states(), 2);
+  const auto p = testing::sorted(poles(m));
+  const std::vector<std::complex<double>> ref = {-1e10, -3.0};
+  for (size_t k = 0; k < 2; ++k) EXPECT_LE(std::abs(p[k] - ref[k]), 1e-9 * std::abs(ref[k]));
+  for (const double w : {0.0, 3.0, 1e10}) {
+    const std::complex<double> s(0.0, w);
+    const std::complex<double> g = 1.0 / (s + 3.0) + 1e10 / (s + 1e10);
+    EXPECT_LE(std::abs(freqresp(m, w)(0, 0) - g), 1e-12 * std::abs(g)) << "w = " << w;
+  }
+}
+
 }  // namespace
 }  // namespace keelson::lti

@@ -208,7 +208,7 @@ TEST(Scenario, DepthBoundsAreCheckedAtTheProfilesExactExtremes) {
       "name: m\nspeed: 1.5\nduration: 100\ninitial: {depth: 0}\ndepth_profile:\n  max_rate: 1\n"
       "  setpoints:\n    - {t: 0, depth: 20}\n    - {t: 10.05, depth: 0}\ndepth_bounds:\n";
   EXPECT_EQ(error_of(head + "  - {t_start: 0, t_end: 30, max_depth: 10.04}\n"),
-            "mission.yaml:11: field 'depth_bounds[0]': the depth profile reaches 10.05 m at t = "
+            "mission.yaml:11: depth_bounds[0]: the depth profile reaches 10.05 m at t = "
             "10.05 s, outside this bound; change the setpoints or the bound");
   EXPECT_EQ(error_of(head + "  - {t_start: 1e16, t_end: 2e16, min_depth: -1, max_depth: 1}\n"),
             "no error");
@@ -222,28 +222,28 @@ TEST(Scenario, DepthBoundsAreCheckedAtTheProfilesExactExtremes) {
 TEST(Scenario, LoaderErrorsNameFileLineAndField) {
   const std::string head = "name: m\nspeed: 1.5\nduration: 100\ninitial: {depth: 5}\n";
   EXPECT_EQ(error_of("name: m\nduration: 100\n"),
-            "mission.yaml:1: field 'speed': missing; give the surge speed reference in m/s");
+            "mission.yaml:1: speed: missing; give the surge speed reference in m/s");
   EXPECT_EQ(error_of("name: m\nspeed: -1\nduration: 100\n"),
-            "mission.yaml:2: field 'speed': must be > 0 (got -1)");
+            "mission.yaml:2: speed: must be > 0 (got -1)");
   EXPECT_EQ(
       error_of(head + "depth_profile:\n  max_rate: 0.3\n  setpoints:\n    - {t: 10, depth: 20}\n"
                       "    - {t: 5, depth: 30}\n"),
-      "mission.yaml:9: field 'depth_profile.setpoints[1].t': setpoint times must increase "
+      "mission.yaml:9: depth_profile.setpoints[1].t: setpoint times must increase "
       "(previous 10.000000)");
   EXPECT_EQ(
       error_of(head + "depth_profile:\n  max_rate: 0.3\n  setpoints:\n    - {t: 0, depth: 30}\n"
                       "depth_bounds:\n  - {t_start: 20, t_end: 40, max_depth: 10}\n"),
-      "mission.yaml:10: field 'depth_bounds[0]': the depth profile reaches 11 m at t = 20 s, "
+      "mission.yaml:10: depth_bounds[0]: the depth profile reaches 11 m at t = 20 s, "
       "outside this bound; change the setpoints or the bound");
   EXPECT_EQ(error_of(head + "waves: {spectrum: bretschneider, significant_height: 2, period: 6}\n"),
-            "mission.yaml:5: field 'waves': sea: unknown spectrum 'bretschneider'; use "
+            "mission.yaml:5: waves: sea: unknown spectrum 'bretschneider'; use "
             "pierson-moskowitz, ittc or jonswap");
   EXPECT_EQ(
       error_of(head + "waypoints:\n  - {x: 0, y: 0}\n  - {x: 10, y: 0}\nlos: {method: pursuit}\n"),
-      "mission.yaml:8: field 'los.method': use lookahead or enclosure");
+      "mission.yaml:8: los.method: use lookahead or enclosure");
   EXPECT_EQ(
       error_of(head + "depth_profile:\n  setpoints: []\n"),
-      "mission.yaml:6: field 'depth_profile.max_rate': missing; give the depth rate limit in m/s");
+      "mission.yaml:6: depth_profile.max_rate: missing; give the depth rate limit in m/s");
   EXPECT_NE(error_of("name: [oops\n").find("mission.yaml:"), std::string::npos);
   EXPECT_THROW(load_scenario("/nonexistent/scenario.yaml"), InputError);
 }
@@ -254,14 +254,14 @@ TEST(Scenario, WaveSettingsAndKeysAreChecked) {
   const std::string head = "name: m\nspeed: 1.5\nduration: 100\ninitial: {depth: 5}\n";
   const std::string sea = "waves: {spectrum: jonswap, significant_height: 2, period: 8, ";
   EXPECT_EQ(error_of(head + sea + "components: 1e12}\n"),
-            "mission.yaml:5: field 'waves.components': must be in [1, 100000] (got 1000000000000)");
+            "mission.yaml:5: waves.components: must be in [1, 100000] (got 1000000000000)");
   EXPECT_EQ(error_of(head + sea + "seed: -1}\n")
-                .find("mission.yaml:5: field 'waves.seed': must be in [0, "),
+                .find("mission.yaml:5: waves.seed: must be in [0, "),
             0u);
   EXPECT_EQ(error_of(head + sea + "seed: 1.5}\n"),
-            "mission.yaml:5: field 'waves.seed': must be a whole number (got 1.5)");
+            "mission.yaml:5: waves.seed: must be a whole number (got 1.5)");
   EXPECT_EQ(error_of(head + sea + "gamma: 0.5}\n"),
-            "mission.yaml:5: field 'waves.gamma': must be >= 1 (got 0.5)");
+            "mission.yaml:5: waves.gamma: must be >= 1 (got 0.5)");
   EXPECT_EQ(error_of(head + "speed: 2\n"),
             "mission.yaml:5: duplicate key 'speed' (first given at line 2); give each key once");
 }

@@ -286,17 +286,17 @@ TEST(SensorConfig, ParsesAFileAndNamesBadFields) {
 
   const std::string origin = "origin: {latitude_deg: 10, longitude_deg: 0}\n";
   EXPECT_EQ(config_error(origin + "sensors:\n  - kind: gps\n"),
-            "sensors.yaml:3: field 'sensors[0].kind': unknown sensor kind 'gps'; use ins, "
+            "sensors.yaml:3: sensors[0].kind: unknown sensor kind 'gps'; use ins, "
             "dvl_bottom, dvl_water, em_log or depth_gauge");
   EXPECT_EQ(config_error(origin + "sensors:\n  - kind: dvl_water\n    errors: [{}, {}]\n"),
-            "sensors.yaml:4: field 'sensors[0].errors': has 2 entries; give one for all 3 "
+            "sensors.yaml:4: sensors[0].errors: has 2 entries; give one for all 3 "
             "channels or one per channel");
   EXPECT_EQ(config_error(origin + "sensors:\n  - kind: em_log\n    lever_arm: [1, 2]\n"),
-            "sensors.yaml:4: field 'sensors[0].lever_arm': must be [x, y, z] in body axes [m]");
+            "sensors.yaml:4: sensors[0].lever_arm: must be [x, y, z] in body axes [m]");
   EXPECT_EQ(config_error("origin: {latitude_deg: 90, longitude_deg: 0}\nsensors: []\n"),
-            "sensors.yaml:1: field 'origin.latitude_deg': must lie strictly between -90 and 90");
+            "sensors.yaml:1: origin.latitude_deg: must lie strictly between -90 and 90");
   EXPECT_EQ(config_error("origin: {latitude_deg: 9, longitude_deg: 0}\n"),
-            "sensors.yaml:1: field 'sensors': missing; list the sensors, e.g. - kind: ins");
+            "sensors.yaml:1: sensors: missing; list the sensors, e.g. - kind: ins");
 }
 
 // The built-in suite is the sensor set of Yoon et al. 2018 with an error entry for every INS

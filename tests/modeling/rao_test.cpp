@@ -179,15 +179,15 @@ TEST(RaoTable, LoaderErrorsNameFileLineAndField) {
   const std::string head =
       "name: t\nspeeds: [0]\nheadings_deg: [0, 180]\nfrequencies: [0.5, 1.0]\n";
   EXPECT_EQ(error_of("name: t\nheadings_deg: [0]\nfrequencies: [1]\n"),
-            "bad.yaml:1: field 'speeds': missing; list the speeds in m/s, e.g. speeds: [0, 5]");
+            "bad.yaml:1: speeds: missing; list the speeds in m/s, e.g. speeds: [0, 5]");
   EXPECT_EQ(
       error_of(head + "heave:\n  amplitude: [[[1, 1], [1]]]\n  phase_deg: [[[0, 0], [0, 0]]]\n"),
-      "bad.yaml:6: field 'heave.amplitude[0][1]': needs one value per frequency (2)");
+      "bad.yaml:6: heave.amplitude[0][1]: needs one value per frequency (2)");
   EXPECT_EQ(error_of(head + "heave:\n  amplitude: [[[1, 1], [1, 1]]]\n"),
-            "bad.yaml:6: field 'heave.phase_deg': missing; give the phase in degrees, same shape");
+            "bad.yaml:6: heave.phase_deg: missing; give the phase in degrees, same shape");
   EXPECT_EQ(
       error_of(head + "roll:\n  amplitude: [[[1, x], [1, 1]]]\n  phase_deg: [[[0, 0], [0, 0]]]\n"),
-      "bad.yaml:6: field 'roll.amplitude[0][0][1]': must be a finite number (got 'x')");
+      "bad.yaml:6: roll.amplitude[0][0][1]: 'x' is not a number");
   EXPECT_NE(error_of("name: t\nspeeds: [0]\nheadings_deg: [0, 270]\nfrequencies: [1]\n")
                 .find("0-180 deg"),
             std::string::npos);

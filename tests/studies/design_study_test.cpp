@@ -321,7 +321,7 @@ scenario_speed: sometimes
     DesignStudy study(spec);
     FAIL() << "no error";
   } catch (const keelson::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("line 6: scenario_speed: must be scenario"),
+    EXPECT_NE(std::string(e.what()).find(":6: scenario_speed: must be scenario"),
               std::string::npos)
         << e.what();
   }

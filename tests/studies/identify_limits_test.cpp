@@ -11,6 +11,7 @@
 
 #include "keelson/common/error.hpp"
 #include "keelson/identification/data.hpp"
+#include "keelson/studies/spec_file.hpp"
 #include "support/hostile_inputs.hpp"
 #include "support/identify.hpp"
 
@@ -105,6 +106,31 @@ TEST_F(SpecLimits, OutOfRangeValuesAreRefusedByField) {
   EXPECT_TRUE(has(error_of("continuity_weight: 0\n"), "continuity_weight: must be > 0 (got 0)"));
   EXPECT_TRUE(has(error_of("bounds: {Yuv: [1, -1]}\n"), "bounds.Yuv: the lower bound must be"));
   EXPECT_TRUE(has(error_of("sigma: {u: -1}\n"), "duplicate key 'sigma'"));
+}
+
+// One reader, one form (modeling/yaml_reader.hpp): the same bad number in an identification
+// spec and in a design spec (studies::SpecFile) reads "FILE:LINE: FIELD: what", as in a vehicle
+// file (tests/modeling/yaml_reader_test.cpp).
+TEST_F(SpecLimits, IdentifyAndDesignSpecsReportBadFieldsInTheOneForm) {
+  EXPECT_EQ(error_of("max_iterations: x\n"),
+            (dir_ / "spec.yaml").string() + ":6: max_iterations: 'x' is not a number");
+  const fs::path design = dir_ / "d.yaml";
+  std::ofstream(design) << "sample_time: 0.1\nloops: {depth: {Ts: x}}\n";
+  const keelson::studies::SpecFile spec(design.string());
+  std::string e;
+  try {
+    spec.number(spec.root()["loops"]["depth"]["Ts"], "loops.depth.Ts");
+  } catch (const keelson::studies::SpecError& error) {
+    e = error.what();
+  }
+  EXPECT_EQ(e, design.string() + ":2: loops.depth.Ts: 'x' is not a number");
+  try {
+    spec.check_keys(spec.root(), {"loops"}, "");
+    e.clear();
+  } catch (const InputError& error) {
+    e = error.what();
+  }
+  EXPECT_EQ(e, design.string() + ":1: sample_time: unknown key 'sample_time' (allowed: loops)");
 }
 
 TEST_F(SpecLimits, DuplicateKeysAndAliasBombsAreRefused) {

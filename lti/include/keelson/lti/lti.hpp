@@ -69,6 +69,10 @@ StateSpace minreal(const StateSpace& sys, double tol = 1e-9);
 // backward error eps ||A|| of the orthogonal projections.
 double structural_tolerance(int num_states);
 
+// minreal at the structural tolerance: the minimal realisation of `sys` that removes exact
+// cancellations only (ss() of a transfer matrix, `keelson ss`, `keelson zeros --minimal`).
+StateSpace minimal_realisation(const StateSpace& sys);
+
 // The same model with its states scaled by powers of 2 so that the system matrix [A B; C 0] is
 // balanced (Osborne's iteration with the radix-2 steps of Parlett & Reinsch 1969, as LAPACK's
 // xGEBAL, on the states only, as MATLAB's ssbal): the transfer function is unchanged to the last

@@ -148,7 +148,7 @@ struct Scenario {
   bool within_bounds(double t, double z) const;
 };
 
-// Parses a scenario file's text. Errors are InputError "<origin>:<line>: field '<path>': ...",
+// Parses a scenario file's text. Errors are InputError "<origin>:<line>: <path>: ...",
 // and a file whose own depth profile breaks its depth bounds is refused (at the time it does).
 Scenario parse_scenario(const std::string& yaml_text, const std::string& origin = "<text>");
 // A built-in scenario name (modeling/scenarios/*.yaml, embedded in the library) or a file path.

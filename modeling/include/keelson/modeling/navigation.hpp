@@ -159,7 +159,7 @@ struct SensorConfig {
   std::uint64_t seed = 1;
   std::vector<SensorSpec> sensors;
 };
-// Errors are InputError "<origin>:<line>: field '<path>': ...".
+// Errors are InputError "<origin>:<line>: <path>: ..." (modeling/yaml_reader.hpp).
 SensorConfig parse_sensor_config(const std::string& yaml_text,
                                  const std::string& origin = "<text>");
 // A built-in sensor suite name (modeling/sensors/*.yaml, embedded in the library; the default

@@ -21,7 +21,7 @@
 //   const Plant p = read_plant(spec, spec.root()["plant"]);
 //   p.model;        // continuous unless the file gave Ts > 0
 //
-// Errors are InputError "design.yaml: line 3: plant.speed: ..." (the line where the YAML node
+// Errors are InputError "design.yaml:3: plant.speed: ..." (the line where the YAML node
 // starts, when known); a trim that does not exist is a NumericalError with the same prefix.
 #pragma once
 
@@ -38,15 +38,14 @@
 #include "keelson/linearize/trim.hpp"
 #include "keelson/lti/state_space.hpp"
 #include "keelson/modeling/yaml_input.hpp"
+#include "keelson/modeling/yaml_reader.hpp"
+#include "keelson/studies/operating_point.hpp"
 #include "keelson/synthesis/robustness.hpp"
 
 namespace keelson::studies {
 
 // An InputError that already names the spec file, line and field (never wrapped again).
-class SpecError : public InputError {
- public:
-  using InputError::InputError;
-};
+using SpecError = modeling::YamlError;
 
 // A loaded spec file and the context of its error messages.
 class SpecFile {
@@ -58,7 +57,10 @@ class SpecFile {
   // `relative` resolved against the spec file's folder (absolute paths unchanged).
   std::string resolve(const std::string& relative) const;
 
-  // "PATH: line L: FIELD: message" (no line if the node has no mark, e.g. a missing key).
+  // The reader of the file's nodes (modeling/yaml_reader.hpp), for reads not listed here.
+  const modeling::YamlReader& reader() const { return reader_; }
+
+  // "PATH:LINE: FIELD: message" (no line if the node has no mark, e.g. a missing key).
   SpecError error(const YAML::Node& node, const std::string& field,
                   const std::string& message) const;
   std::string where(const YAML::Node& node, const std::string& field) const;
@@ -95,6 +97,7 @@ class SpecFile {
 
  private:
   std::string path_;
+  modeling::YamlReader reader_;
   YAML::Node root_;
 };
 
@@ -136,10 +139,19 @@ struct Plant {
   std::optional<linearize::TrimResult> trim;
   std::string vehicle;
   std::vector<std::string> trim_state_names, trim_input_names;
+  // The vehicle's signals at the trim (units, absolute limits), for the controller files.
+  std::optional<VehicleTrim> vehicle_trim;
 };
 
 // The `plant:` node of a spec (see the file comment). InputError if missing or malformed.
 Plant read_plant(const SpecFile& spec, const YAML::Node& node);
+
+// `controller` (a controller file, e.g. an H-infinity SS or an MPC record) with the
+// "operating_point" of a vehicle plant, so that `keelson export` writes it in the vehicle's own
+// signals (docs/export.md, "Signals"); unchanged for a plain LTI plant, which has no trim.
+// `context` (the file to be written) names it in errors.
+nlohmann::json with_operating_point(const Plant& plant, nlohmann::json controller,
+                                    const std::string& context);
 
 // {"description":.., "vehicle":.., "trim": {"state": {..}, "input": {..}, "residual_norm":..}}
 nlohmann::json plant_json(const Plant& plant);
