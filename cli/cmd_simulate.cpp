@@ -304,7 +304,14 @@ nlohmann::json sea_summary(const std::optional<Sea>& sea, const modeling::waves:
           {"rao", rao.name}};
 }
 
-void run(const SimulateOptions& o) {
+// What the run needs besides the vehicle, read (and refused) before it starts.
+struct Inputs {
+  std::optional<Sea> sea;
+  std::optional<modeling::waves::RaoTable> rao;
+  std::optional<modeling::navigation::SensorConfig> sensors;
+};
+
+void check_run_options(const SimulateOptions& o) {
   if (!(o.dt > 0.0) || !(o.t_final > 0.0) || !std::isfinite(o.t_final))
     throw InputError("--dt and --t-final must be positive and finite");
   if (o.t_final / o.dt > 1e8)  // 1e8 samples of 12+ doubles: tens of GB in memory or on disk
@@ -312,158 +319,205 @@ void run(const SimulateOptions& o) {
                      " steps: more than 1e8; shorten the run or lengthen --dt");
   if (o.integrator != "rk4" && o.integrator != "dopri5")
     throw InputError("--integrator: expected rk4 or dopri5, got '" + o.integrator + "'");
-  const Model model = load_model(o.vehicle);
-  const ManoeuvreSetup setup = setup_from(model, o);
-  // Everything that can be refused is read before the run.
-  const std::optional<Sea> sea = sea_of(o);
-  const std::optional<modeling::waves::RaoTable> rao =
-      sea_given(o) ? std::optional(for_option("--rao",
-                                              [&] {
-                                                return modeling::waves::load_rao_table(
-                                                    o.rao.empty() ? "slender-body-airy" : o.rao);
-                                              }))
-                   : std::nullopt;
-  const std::optional<modeling::navigation::SensorConfig> sensors = sensor_config_of(o);
-  nlohmann::json out{{"vehicle", model.vehicle().name}, {"manoeuvre", o.manoeuvre}};
-  std::ostringstream human;
-  human << model.vehicle().name << ": ";
-  Trajectory traj;
-  // The CSV is written to --out, or printed when no summary is asked for.
-  const bool csv_wanted = !o.out.empty() || (!o.json && !o.summary);
-  // A plain run keeps no trajectory when nothing is computed along it afterwards (sensor
-  // streams, wave or G4 columns) and the CSV, if wanted, goes to a file: its rows are streamed
-  // there as they are produced and the summary needs only the last sample, so memory stays
-  // bounded however long the run (docs/reliability.md). Otherwise the trajectory is kept.
-  bool kept = true;
+}
+
+Inputs read_inputs(const SimulateOptions& o) {
+  Inputs in;
+  in.sea = sea_of(o);
+  if (sea_given(o))
+    in.rao = for_option("--rao", [&] {
+      return modeling::waves::load_rao_table(o.rao.empty() ? "slender-body-airy" : o.rao);
+    });
+  in.sensors = sensor_config_of(o);
+  return in;
+}
+
+// One manoeuvre's trajectory, metrics and text. `streamed` holds the CSV when the open-loop run
+// wrote it as it went (then `trajectory` keeps only the last sample).
+struct Run {
+  Trajectory trajectory;
+  nlohmann::json metrics;  // null for the open-loop run
+  std::ostringstream text;
   std::optional<AtomicFile> streamed;
   size_t samples = 0;
-  const double rudder = o.rudder_deg * M_PI / 180.0;
-  if (o.manoeuvre == "none") {
-    SimulationOptions so;
-    so.t_final = o.t_final;
-    so.dt = o.dt;
-    so.integrator = setup.integrator;
-    so.adaptive.relative_tolerance = o.rtol;
-    so.adaptive.absolute_tolerance = o.atol;
-    so.environment = setup.environment;
-    kept = sensors || (csv_wanted && (rao || o.g4 || o.out.empty()));
-    if (!kept) {
-      so.keep_samples = false;
-      so.on_sample = [&](double, const Eigen::VectorXd&, const Eigen::VectorXd&) { ++samples; };
+  bool kept = true;  // the trajectory has every sample
+};
+
+// A plain run keeps no trajectory when nothing is computed along it afterwards (sensor streams,
+// wave or G4 columns) and the CSV, if wanted, goes to a file: its rows are streamed there as they
+// are produced and the summary needs only the last sample, so memory stays bounded however long
+// the run (docs/reliability.md). Otherwise the trajectory is kept.
+void open_loop(const Model& model, const ManoeuvreSetup& setup, const SimulateOptions& o,
+               const Inputs& in, bool csv_wanted, Run& run) {
+  SimulationOptions so;
+  so.t_final = o.t_final;
+  so.dt = o.dt;
+  so.integrator = setup.integrator;
+  so.adaptive.relative_tolerance = o.rtol;
+  so.adaptive.absolute_tolerance = o.atol;
+  so.environment = setup.environment;
+  run.kept = in.sensors || (csv_wanted && (in.rao || o.g4 || o.out.empty()));
+  if (!run.kept) {
+    so.keep_samples = false;
+    so.on_sample = [&run](double, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+      ++run.samples;
+    };
+  }
+  if (!run.kept && csv_wanted) {
+    run.streamed.emplace(o.out);
+    Trajectory names{model.state_names(), model.input_names(), {}, {}, {}};
+    names.write_csv_header(run.streamed->stream());
+    so.on_sample = [&run](double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+      Trajectory::write_csv_row(run.streamed->stream(), t, x, u);
+      ++run.samples;
+    };
+  }
+  const Eigen::VectorXd u = setup.base_inputs;
+  run.trajectory = simulate(
+      model, setup.initial_state, [u](double, const Eigen::VectorXd&) { return u; }, so);
+  run.text << "open-loop run with constant inputs\n";
+}
+
+void turn(const Model& model, const ManoeuvreSetup& setup, const SimulateOptions& o, Run& run) {
+  const TurningCircleResult r =
+      turning_circle(model, setup, o.rudder_deg * M_PI / 180.0, o.t_final);
+  run.trajectory = r.trajectory;
+  run.metrics = {{"rudder_deg", o.rudder_deg},
+                 {"advance_m", finite_or_null(r.advance)},
+                 {"transfer_m", finite_or_null(r.transfer)},
+                 {"tactical_diameter_m", finite_or_null(r.tactical_diameter)},
+                 {"steady_diameter_m", finite_or_null(r.steady_diameter)},
+                 {"steady_speed_m_s", finite_or_null(r.steady_speed)},
+                 {"steady_yaw_rate_deg_s", finite_or_null(deg(r.steady_yaw_rate))},
+                 {"time_to_90_s", finite_or_null(r.time_to_90)},
+                 {"time_to_180_s", finite_or_null(r.time_to_180)}};
+  run.text << "turning circle, rudder " << o.rudder_deg << " deg\n"
+           << "  advance " << fmt(r.advance, 2) << " m, transfer " << fmt(r.transfer, 2)
+           << " m, tactical diameter " << fmt(r.tactical_diameter, 2) << " m\n"
+           << "  steady diameter " << fmt(r.steady_diameter, 2) << " m at "
+           << fmt(r.steady_speed, 3) << " m/s, yaw rate " << fmt(deg(r.steady_yaw_rate), 3)
+           << " deg/s\n";
+}
+
+void zig_zag(const Model& model, const ManoeuvreSetup& setup, const SimulateOptions& o, Run& run) {
+  const ZigZagResult r = zigzag(model, setup, o.rudder_deg * M_PI / 180.0,
+                                o.heading_deg * M_PI / 180.0, o.executes, o.t_final);
+  run.trajectory = r.trajectory;
+  std::vector<double> overshoots;
+  for (double a : r.overshoot_angles) overshoots.push_back(deg(a));
+  run.metrics = {{"rudder_deg", o.rudder_deg},
+                 {"heading_change_deg", o.heading_deg},
+                 {"overshoot_angles_deg", overshoots},
+                 {"execute_times_s", r.execute_times},
+                 {"time_to_first_execute_s", finite_or_null(r.time_to_first_execute)},
+                 {"period_s", finite_or_null(r.period)}};
+  run.text << "Kempf zig-zag " << o.rudder_deg << "/" << o.heading_deg << "\n"
+           << "  time to first execute " << fmt(r.time_to_first_execute, 2) << " s, period "
+           << fmt(r.period, 2) << " s\n  overshoot angles:";
+  for (double a : overshoots) run.text << " " << fmt(a, 2) << " deg";
+  run.text << "\n";
+}
+
+void spiral_test(const Model& model, const ManoeuvreSetup& setup, const SimulateOptions& o,
+                 Run& run) {
+  std::vector<double> angles;
+  for (double d = o.rudder_deg; d >= -o.rudder_deg - 1e-9; d -= o.rudder_deg / 4)
+    angles.push_back(d * M_PI / 180);
+  for (double d = -o.rudder_deg * 3 / 4; d <= o.rudder_deg + 1e-9; d += o.rudder_deg / 4)
+    angles.push_back(d * M_PI / 180);
+  const SpiralResult r = spiral(model, setup, angles, o.t_final);
+  nlohmann::json pts = nlohmann::json::array();
+  run.text << "Dieudonne spiral, " << angles.size() << " steps of " << o.t_final << " s\n";
+  for (const SpiralPoint& p : r.points) {
+    pts.push_back({{"rudder_deg", deg(p.rudder)}, {"yaw_rate_deg_s", deg(p.yaw_rate)}});
+    run.text << "  rudder " << fmt(deg(p.rudder), 1) << " deg: r = " << fmt(deg(p.yaw_rate), 4)
+             << " deg/s\n";
+  }
+  run.metrics = {{"points", pts}, {"hysteresis_width_deg_s", deg(r.hysteresis_width)}};
+}
+
+// The wave-motion and G4 columns beside the states (sea and wave motion into `out` and `run`).
+std::vector<Trajectory::Column> extra_columns(const Model& model, const ManoeuvreSetup& setup,
+                                              const SimulateOptions& o, const Inputs& in, Run& run,
+                                              nlohmann::json& out,
+                                              std::vector<modeling::waves::WaveMotion>& motion) {
+  std::vector<Trajectory::Column> extra;
+  if (in.rao) {
+    std::optional<modeling::waves::LongCrestedSea> realised;
+    if (in.sea && run.kept) {
+      realised.emplace(in.sea->spectrum, in.sea->options);
+      motion = wave_motion_along(model, run.trajectory, *realised, *in.rao);
     }
-    if (!kept && csv_wanted) {
-      streamed.emplace(o.out);
-      Trajectory names{model.state_names(), model.input_names(), {}, {}, {}};
-      names.write_csv_header(streamed->stream());
-      so.on_sample = [&](double t, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
-        Trajectory::write_csv_row(streamed->stream(), t, x, u);
-        ++samples;
-      };
-    }
-    const Eigen::VectorXd u = setup.base_inputs;
-    traj = simulate(
-        model, setup.initial_state, [u](double, const Eigen::VectorXd&) { return u; }, so);
-    human << "open-loop run with constant inputs\n";
-  } else if (o.manoeuvre == "turn") {
-    const TurningCircleResult r = turning_circle(model, setup, rudder, o.t_final);
-    traj = r.trajectory;
-    out["metrics"] = {{"rudder_deg", o.rudder_deg},
-                      {"advance_m", finite_or_null(r.advance)},
-                      {"transfer_m", finite_or_null(r.transfer)},
-                      {"tactical_diameter_m", finite_or_null(r.tactical_diameter)},
-                      {"steady_diameter_m", finite_or_null(r.steady_diameter)},
-                      {"steady_speed_m_s", finite_or_null(r.steady_speed)},
-                      {"steady_yaw_rate_deg_s", finite_or_null(deg(r.steady_yaw_rate))},
-                      {"time_to_90_s", finite_or_null(r.time_to_90)},
-                      {"time_to_180_s", finite_or_null(r.time_to_180)}};
-    human << "turning circle, rudder " << o.rudder_deg << " deg\n"
-          << "  advance " << fmt(r.advance, 2) << " m, transfer " << fmt(r.transfer, 2)
-          << " m, tactical diameter " << fmt(r.tactical_diameter, 2) << " m\n"
-          << "  steady diameter " << fmt(r.steady_diameter, 2) << " m at " << fmt(r.steady_speed, 3)
-          << " m/s, yaw rate " << fmt(deg(r.steady_yaw_rate), 3) << " deg/s\n";
-  } else if (o.manoeuvre == "zigzag") {
-    const ZigZagResult r =
-        zigzag(model, setup, rudder, o.heading_deg * M_PI / 180.0, o.executes, o.t_final);
-    traj = r.trajectory;
-    std::vector<double> overshoots;
-    for (double a : r.overshoot_angles) overshoots.push_back(deg(a));
-    out["metrics"] = {{"rudder_deg", o.rudder_deg},
-                      {"heading_change_deg", o.heading_deg},
-                      {"overshoot_angles_deg", overshoots},
-                      {"execute_times_s", r.execute_times},
-                      {"time_to_first_execute_s", finite_or_null(r.time_to_first_execute)},
-                      {"period_s", finite_or_null(r.period)}};
-    human << "Kempf zig-zag " << o.rudder_deg << "/" << o.heading_deg << "\n"
-          << "  time to first execute " << fmt(r.time_to_first_execute, 2) << " s, period "
-          << fmt(r.period, 2) << " s\n  overshoot angles:";
-    for (double a : overshoots) human << " " << fmt(a, 2) << " deg";
-    human << "\n";
-  } else if (o.manoeuvre == "spiral") {
-    std::vector<double> angles;
-    for (double d = o.rudder_deg; d >= -o.rudder_deg - 1e-9; d -= o.rudder_deg / 4)
-      angles.push_back(d * M_PI / 180);
-    for (double d = -o.rudder_deg * 3 / 4; d <= o.rudder_deg + 1e-9; d += o.rudder_deg / 4)
-      angles.push_back(d * M_PI / 180);
-    const SpiralResult r = spiral(model, setup, angles, o.t_final);
-    nlohmann::json pts = nlohmann::json::array();
-    human << "Dieudonne spiral, " << angles.size() << " steps of " << o.t_final << " s\n";
-    for (const SpiralPoint& p : r.points) {
-      pts.push_back({{"rudder_deg", deg(p.rudder)}, {"yaw_rate_deg_s", deg(p.yaw_rate)}});
-      human << "  rudder " << fmt(deg(p.rudder), 1) << " deg: r = " << fmt(deg(p.yaw_rate), 4)
-            << " deg/s\n";
-    }
-    out["metrics"] = {{"points", pts}, {"hysteresis_width_deg_s", deg(r.hysteresis_width)}};
-  } else {
+    if (run.kept) extra = wave_columns(run.trajectory, motion, realised, model);
+    out["sea"] = sea_summary(in.sea, *in.rao, run.text);
+  }
+  if (o.g4 && run.kept)
+    for (Trajectory::Column& c : disturbance_columns(run.trajectory, setup.environment))
+      extra.push_back(std::move(c));
+  return extra;
+}
+
+void write_sensors(const Model& model, const ManoeuvreSetup& setup, const SimulateOptions& o,
+                   const modeling::navigation::SensorConfig& sensors, Run& run,
+                   const std::vector<modeling::waves::WaveMotion>& motion, nlohmann::json& out) {
+  const modeling::navigation::SensorLog log =
+      sensor_log(sensors, navigation_samples(model, run.trajectory, setup.environment, motion));
+  if (o.sensors_format == "binary")
+    modeling::navigation::write_binary(log, o.sensors);
+  else
+    modeling::navigation::write_csv(log, o.sensors);
+  out["sensors"] = {{"file", o.sensors},
+                    {"format", o.sensors_format},
+                    {"channels", log.names},
+                    {"samples", log.rows.size()}};
+  run.text << "sensor streams (" << log.names.size() - 1 << " channels, " << o.sensors_format
+           << ") written to " << o.sensors << "\n";
+}
+
+void run(const SimulateOptions& o) {
+  check_run_options(o);
+  const Model model = load_model(o.vehicle);
+  const ManoeuvreSetup setup = setup_from(model, o);
+  const Inputs in = read_inputs(o);  // everything that can be refused, before the run
+  nlohmann::json out{{"vehicle", model.vehicle().name}, {"manoeuvre", o.manoeuvre}};
+  // The CSV is written to --out, or printed when no summary is asked for.
+  const bool csv_wanted = !o.out.empty() || (!o.json && !o.summary);
+  Run run;
+  run.text << model.vehicle().name << ": ";
+  if (o.manoeuvre == "none")
+    open_loop(model, setup, o, in, csv_wanted, run);
+  else if (o.manoeuvre == "turn")
+    turn(model, setup, o, run);
+  else if (o.manoeuvre == "zigzag")
+    zig_zag(model, setup, o, run);
+  else if (o.manoeuvre == "spiral")
+    spiral_test(model, setup, o, run);
+  else
     throw InputError("--manoeuvre: expected none, turn, zigzag or spiral, got '" + o.manoeuvre +
                      "'");
-  }
-  std::vector<Trajectory::Column> extra;
-  std::vector<modeling::waves::WaveMotion> wave_motion;
-  if (rao) {
-    std::optional<modeling::waves::LongCrestedSea> realised;
-    if (sea && kept) {
-      realised.emplace(sea->spectrum, sea->options);
-      wave_motion = wave_motion_along(model, traj, *realised, *rao);
-    }
-    if (kept) extra = wave_columns(traj, wave_motion, realised, model);
-    out["sea"] = sea_summary(sea, *rao, human);
-  }
-  if (o.g4 && kept) {
-    for (Trajectory::Column& c : disturbance_columns(traj, setup.environment))
-      extra.push_back(std::move(c));
-  }
+  if (!run.metrics.is_null()) out["metrics"] = run.metrics;
+  std::vector<modeling::waves::WaveMotion> motion;
+  const std::vector<Trajectory::Column> extra =
+      extra_columns(model, setup, o, in, run, out, motion);
   // Both outputs are complete in memory (or streamed to a temporary) before either is written.
-  const std::string csv = kept && csv_wanted ? traj.to_csv(extra) : std::string();
-  if (sensors) {
-    const modeling::navigation::SensorLog log =
-        sensor_log(*sensors, navigation_samples(model, traj, setup.environment, wave_motion));
-    if (o.sensors_format == "binary")
-      modeling::navigation::write_binary(log, o.sensors);
-    else
-      modeling::navigation::write_csv(log, o.sensors);
-    out["sensors"] = {{"file", o.sensors},
-                      {"format", o.sensors_format},
-                      {"channels", log.names},
-                      {"samples", log.rows.size()}};
-    human << "sensor streams (" << log.names.size() - 1 << " channels, " << o.sensors_format
-          << ") written to " << o.sensors << "\n";
-  }
-  if (kept) samples = traj.size();
+  const std::string csv = run.kept && csv_wanted ? run.trajectory.to_csv(extra) : std::string();
+  if (in.sensors) write_sensors(model, setup, o, *in.sensors, run, motion, out);
+  if (run.kept) run.samples = run.trajectory.size();
   if (!o.out.empty()) {
-    if (streamed)
-      streamed->commit();
+    if (run.streamed)
+      run.streamed->commit();
     else
       write_file_atomically(o.out, csv);
     out["csv"] = o.out;
-    human << "trajectory written to " << o.out << " (" << samples << " samples)\n";
+    run.text << "trajectory written to " << o.out << " (" << run.samples << " samples)\n";
   }
-  out["samples"] = samples;
-  final_state(model, traj, out, human);
+  out["samples"] = run.samples;
+  final_state(model, run.trajectory, out, run.text);
   if (!o.json && !o.summary && o.out.empty()) {
     std::cout << csv;  // no summary requested and no file: the CSV is the result
     return;
   }
-  print_result(out, human.str(), o.json);
+  print_result(out, run.text.str(), o.json);
 }
 
 const bool registered = register_command(
