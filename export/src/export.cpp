@@ -10,6 +10,7 @@
 #include "codegen.hpp"
 #include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
+#include "keelson/common/format.hpp"
 #include "keelson/common/json_file.hpp"
 #include "keelson/common/path_name.hpp"
 #include "keelson/export/operating_point.hpp"
@@ -182,6 +183,26 @@ json report_of(const DiscreteController& c, const ExportOptions& options) {
 }
 
 // The MPC's bounds and sample time are part of its QP: options that would change them are refused.
+// An MPC's references are its outputs y = C x: at the trim the reference trims must be C x_trim
+// of the state trims, or the absolute step() would drive the vehicle off its own trim when the
+// reference equals the output there (an edited or inconsistent file). Tolerance: the rounding
+// of the product, relative to sum_j |C_ij x_j|.
+void check_output_trims(const synthesis::MpcController& mpc, const OperatingPoint& op,
+                        const std::string& context) {
+  const lti::StateSpace& plant = mpc.spec().plant;
+  Eigen::VectorXd x(plant.num_states());
+  for (Eigen::Index j = 0; j < x.size(); ++j) x[j] = op.measurements[static_cast<size_t>(j)].trim;
+  const Eigen::VectorXd y = plant.C * x, scale = plant.C.cwiseAbs() * x.cwiseAbs();
+  for (Eigen::Index i = 0; i < y.size(); ++i) {
+    const TrimmedSignal& r = op.references[static_cast<size_t>(i)];
+    if (std::abs(r.trim - y[i]) <= 1e-9 * std::max({1.0, scale[i], std::abs(r.trim)})) continue;
+    throw InputError(context + ": operating_point.references[" + std::to_string(i) + "] (" +
+                     r.name + ") trim " + format_double(r.trim) +
+                     " is not the output at the trim, C x_trim = " + format_double(y[i]) +
+                     " from the states' trims; give the trims of one operating point");
+  }
+}
+
 void check_mpc_options(const synthesis::MpcController& mpc, const ExportOptions& options,
                        const std::string& context) {
   const double Ts = mpc.spec().plant.Ts, T = options.discretisation.Ts;
@@ -359,6 +380,7 @@ ExportResult export_controller(const json& j, const std::string& context,
   if (kind == "mpc") {
     const MpcLoop loop = read_mpc_loop(file, context);
     check_mpc_options(loop.mpc, options, context);
+    if (op) check_output_trims(loop.mpc, *op, context);
     add_code(
         r, names, context, [&] { return mpc_header(loop, options, op); },
         [&] { return mpc_selftest(loop, options, op); });

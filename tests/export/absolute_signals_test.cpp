@@ -285,6 +285,26 @@ TEST(AbsoluteSignals, BadOperatingPointFieldsAreRefusedByName) {
   EXPECT_EQ(export_controller(no_op, "k.json", ExportOptions{}).report["signals"], "deviation");
 }
 
+// An MPC's reference trims are its outputs at the trim, C x_trim (here y = u, trim 1.5 m/s): a
+// file whose reference trim is not, e.g. 2.5, would drive the vehicle off its trim at r = y.
+TEST(AbsoluteSignals, AnMpcsReferenceTrimMustBeItsOutputAtTheTrim) {
+  const json good = controller_file("abs_mpc_speed");
+  ASSERT_EQ(good["operating_point"]["references"].size(), 1u);
+  EXPECT_DOUBLE_EQ(good["operating_point"]["references"][0]["trim"].get<double>(), 1.5);
+  EXPECT_NO_THROW(export_controller(good, "mpc-speed.json", ExportOptions{}));
+  json bad = good;
+  bad["operating_point"]["references"][0]["trim"] = 2.5;
+  try {
+    export_controller(bad, "mpc-speed.json", ExportOptions{});
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("mpc-speed.json: operating_point.references[0] (u_ref) "
+                                         "trim 2.5 is not the output at the trim, C x_trim = 1.5"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 // With an operating point --u-max is absolute like the header's signals.
 TEST(AbsoluteSignals, LimitOverridesAreAbsolute) {
   ExportOptions o;
