@@ -22,6 +22,9 @@ set(KEELSON_SANITIZE "" CACHE STRING
 # ctest's limit per test: a property of every discovered test, which `ctest --timeout` does not
 # lift. scripts/configure_sanitized.sh raises it for the ASan + UBSan tree.
 set(KEELSON_TEST_TIMEOUT 900 CACHE STRING "ctest time limit per test, in seconds")
+# Libraries are static by default; -DBUILD_SHARED_LIBS=ON builds (and installs) them shared, as
+# position-independent code (docs/cmake.md).
+option(BUILD_SHARED_LIBS "Build the keelson libraries as shared libraries" OFF)
 option(KEELSON_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
 if(KEELSON_BUILD_FUZZERS)
   # Every project target is instrumented (the parsers live in the module libraries); see fuzz/.
@@ -72,20 +75,50 @@ if(KEELSON_WERROR)
   target_compile_options(keelson_warnings INTERFACE -Werror)
 endif()
 
-# keelson_module(NAME DIR DEPS...): a static library from DIR/src/*.cpp with public headers in
-# DIR/include. New source files are picked up without editing this file.
+include(GNUInstallDirs)
+if(BUILD_SHARED_LIBS AND NOT CMAKE_INSTALL_RPATH)
+  # The installed command finds the installed libraries beside it, wherever the prefix is moved.
+  set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+endif()
+
+# keelson_package_module(TARGET INCLUDE_DIR): TARGET is installed and exported as keelson::<name>
+# (keelson_modeling -> keelson::modeling, also an alias in this tree), with the public headers of
+# INCLUDE_DIR; a folder named internal/ holds headers for the module and its tests only and is
+# not installed (cmake/install.cmake writes the package files).
+function(keelson_package_module target include_dir)
+  string(REPLACE "keelson_" "" short ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${short})
+  add_library(keelson::${short} ALIAS ${target})
+  # The public headers are C++17 (the libraries themselves are built as C++20).
+  target_compile_features(${target} INTERFACE cxx_std_17)
+  install(TARGETS ${target} EXPORT keelsonTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY ${include_dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          PATTERN internal EXCLUDE)
+endfunction()
+
+# keelson_module(NAME DIR DEPS...): a library from DIR/src/*.cpp with public headers in
+# DIR/include, static unless BUILD_SHARED_LIBS. New source files are picked up without editing
+# this file. The warnings are a build-tree-only requirement (not part of the installed package).
 function(keelson_module name dir)
+  set(include_dir ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/include)
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/src/*.cpp)
   if(NOT srcs)  # a module whose sources have not landed yet
     add_library(${name} INTERFACE)
-    target_include_directories(${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/include)
+    target_include_directories(${name} INTERFACE $<BUILD_INTERFACE:${include_dir}>
+                                                 $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
     target_link_libraries(${name} INTERFACE ${ARGN})
+    keelson_package_module(${name} ${include_dir})
     return()
   endif()
-  add_library(${name} STATIC ${srcs})
-  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/include
+  add_library(${name} ${srcs})
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${include_dir}>
+                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/src)
-  target_link_libraries(${name} PUBLIC ${ARGN} PRIVATE keelson_warnings)
+  target_link_libraries(${name} PUBLIC ${ARGN} PRIVATE $<BUILD_INTERFACE:keelson_warnings>)
+  keelson_package_module(${name} ${include_dir})
 endfunction()
 
 keelson_module(keelson_common common Eigen3::Eigen nlohmann_json::nlohmann_json)
@@ -97,8 +130,9 @@ add_subdirectory(modeling)
 # which solve with Ceres and Ipopt, are a library of their own on top of it and the model.
 keelson_module(keelson_lti lti keelson_common)
 keelson_module(keelson_linearize linearize keelson_lti keelson_modeling Ceres::ceres PkgConfig::IPOPT)
+# CHOLMOD's include and library paths are found again by the installed package (keelsonConfig.cmake).
 keelson_module(keelson_synthesis synthesis keelson_lti keelson_modeling NLopt::nlopt_cxx PkgConfig::IPOPT
-               keelson_cholmod)
+               $<BUILD_INTERFACE:keelson_cholmod> $<INSTALL_INTERFACE:keelson::cholmod>)
 keelson_module(keelson_export export keelson_synthesis)
 # One QP source: the generated MPC embeds the kernel file the library compiles (export/src/
 # codegen_mpc.cpp reads it from keelson::exporting::detail::embedded_sources()).
@@ -119,6 +153,15 @@ keelson_module(keelson_verification verification keelson_synthesis keelson_model
 keelson_module(keelson_studies studies keelson_verification keelson_export
                keelson_identification keelson_linearize keelson_modeling)
 add_subdirectory(cli)
+# keelson::keelson: every library (the installed package's "all of it" target).
+add_library(keelson_keelson INTERFACE)
+target_link_libraries(keelson_keelson INTERFACE keelson_studies keelson_verification keelson_export
+                      keelson_identification keelson_linearize keelson_synthesis keelson_modeling
+                      keelson_lti keelson_common)
+set_target_properties(keelson_keelson PROPERTIES EXPORT_NAME keelson)
+add_library(keelson::keelson ALIAS keelson_keelson)
+install(TARGETS keelson_keelson EXPORT keelsonTargets)
+include(cmake/install.cmake)
 
 if(KEELSON_BUILD_TESTS)
   enable_testing()

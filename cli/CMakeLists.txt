@@ -6,3 +6,4 @@ add_executable(keelson ${cli_srcs})
 target_include_directories(keelson PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(keelson PRIVATE keelson_studies keelson_verification keelson_export keelson_synthesis keelson_identification keelson_linearize
                                       keelson_modeling keelson_warnings)
+install(TARGETS keelson RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

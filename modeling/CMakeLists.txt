@@ -22,8 +22,11 @@ keelson_embed(rao builtin_rao_files)
 keelson_embed(sensors builtin_sensor_files)
 
 file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(keelson_modeling STATIC ${srcs} ${embedded})
-target_include_directories(keelson_modeling PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+add_library(keelson_modeling ${srcs} ${embedded})  # static unless BUILD_SHARED_LIBS
+target_include_directories(keelson_modeling
+                           PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(keelson_modeling PUBLIC keelson_common Ceres::ceres yaml-cpp
-                                       PRIVATE keelson_warnings)
+                                       PRIVATE $<BUILD_INTERFACE:keelson_warnings>)
+keelson_package_module(keelson_modeling ${CMAKE_CURRENT_SOURCE_DIR}/include)

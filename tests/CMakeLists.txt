@@ -38,3 +38,37 @@ target_link_libraries(modeling_allocation_tests PRIVATE keelson_modeling GTest::
                                                         keelson_warnings)
 gtest_discover_tests(modeling_allocation_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT ${KEELSON_TEST_TIMEOUT} LABELS modeling)
+
+# The installed package (docs/cmake.md): a fresh `cmake --install` of this tree into a prefix
+# under it (fixture keelson_package), then the installed headers checked, examples/cmake-consumer
+# configured, built and run with find_package(keelson), and its main.cpp built with pkg-config.
+# About 1 min on 2 cores, two compilations of one file (label "package": `ctest -L package`).
+set(package_dir ${PROJECT_BINARY_DIR}/package-test)
+set(consumer_flags "")
+if(KEELSON_SANITIZE)  # the installed libraries are instrumented: so must the consumer be
+  set(consumer_flags "-fsanitize=${KEELSON_SANITIZE} -fno-sanitize-recover=undefined")
+endif()
+add_test(NAME package.install
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DPREFIX=${package_dir}/prefix
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package/install.cmake)
+add_test(NAME package.headers
+         COMMAND ${CMAKE_COMMAND} -DPREFIX=${package_dir}/prefix
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package/headers.cmake)
+add_test(NAME package.cmake_consumer
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/examples/cmake-consumer
+                 -DWORK_DIR=${package_dir}/cmake-consumer -DPREFIX=${package_dir}/prefix
+                 -DCXX=${CMAKE_CXX_COMPILER} -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                 -DFLAGS=${consumer_flags}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package/cmake_consumer.cmake)
+add_test(NAME package.pkg_config_consumer
+         COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}/examples/cmake-consumer/main.cpp
+                 -DWORK_DIR=${package_dir}/pkg-config-consumer -DPREFIX=${package_dir}/prefix
+                 -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DCXX=${CMAKE_CXX_COMPILER}
+                 -DFLAGS=${consumer_flags}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package/pkg_config_consumer.cmake)
+set_tests_properties(package.install PROPERTIES FIXTURES_SETUP keelson_package)
+set_tests_properties(package.headers package.cmake_consumer package.pkg_config_consumer
+                     PROPERTIES FIXTURES_REQUIRED keelson_package)
+set_tests_properties(package.install package.headers package.cmake_consumer
+                     package.pkg_config_consumer
+                     PROPERTIES LABELS package TIMEOUT ${KEELSON_TEST_TIMEOUT})

@@ -1,0 +1,16 @@
+# A project of its own that uses an installed keelson (docs/cmake.md):
+#
+#   cmake --install build --prefix $HOME/keelson          # in the keelson tree
+#   cmake -S examples/cmake-consumer -B consumer-build -DCMAKE_PREFIX_PATH=$HOME/keelson
+#   cmake --build consumer-build && consumer-build/remus_lqr [VEHICLE]
+#
+# The test suite builds and runs it against a fresh install (tests/package/, ctest -L package).
+cmake_minimum_required(VERSION 3.20)
+project(keelson_cmake_consumer LANGUAGES CXX)
+
+find_package(keelson 0.1 CONFIG REQUIRED)
+
+add_executable(remus_lqr main.cpp)
+# keelson::linearize brings keelson::modeling, keelson::lti and keelson::common with it, and
+# the dependencies (Eigen, Ceres, Ipopt, ...) through the package's own find_dependency calls.
+target_link_libraries(remus_lqr PRIVATE keelson::linearize keelson::synthesis)
