@@ -1,15 +1,19 @@
 // cli/cli_common.hpp: small conversions shared by the command implementations.
 #pragma once
 
+#include <cctype>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
 
 #include <Eigen/Dense>
+#include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "keelson/common/error.hpp"
+#include "keelson/common/json_file.hpp"
 
 namespace keelson::cli {
 
@@ -40,6 +44,25 @@ inline Eigen::Vector3d parse_vector3(const std::string& text, const std::string&
       throw InputError(option + ": '" + items[i] + "' is not a finite number (in '" + text + "')");
   }
   return v;
+}
+
+// A value given on the command line: the JSON file `text` names or, when no such file exists and
+// the text starts like a number or a list, the text itself as JSON. A comma list without
+// brackets is the list: `--Q 1,10,100` is `--Q [1,10,100]` (no brackets for the shell to
+// expand). The one reader of every option that takes a number, a vector or a matrix.
+inline nlohmann::json read_json_argument(const std::string& text) {
+  std::ifstream in(text);
+  const bool inline_value = !text.empty() && (std::isdigit(static_cast<unsigned char>(text[0])) ||
+                                              text[0] == '[' || text[0] == '-' || text[0] == '.');
+  if (in || !inline_value) return read_json_file(text);
+  const bool comma_list = text[0] != '[' && text.find(',') != std::string::npos;
+  try {
+    return nlohmann::json::parse(comma_list ? "[" + text + "]" : text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(text +
+                     ": neither a file nor a JSON number/list nor a comma list of numbers (" +
+                     std::string(e.what()) + ")");
+  }
 }
 
 inline std::vector<double> to_std(const Eigen::VectorXd& v) {

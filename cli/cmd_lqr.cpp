@@ -1,22 +1,26 @@
 // keelson lqr: linear-quadratic regulator from model files (issue 5).
 //
 //   keelson lqr --plant P.json --Q Q.json --R R.json [--N N.json] [--out K.json] --json
-//     -> {"K":[[..]],"X":[[..]],"closed_loop_poles":[[re, im],..],"relative_residual":..}
+//     -> {"K":[[..]],"X":[[..]],"closed_loop_poles":[[re, im],..],"relative_residual":..,
+//         "margins":{..} (as `keelson margins`, at the plant input; null unless the plant is
+//         continuous with one input)}
 // Continuous or discrete by the plant's Ts. A weight (a file, or inline JSON) holds a matrix (list
-// of rows), a list of numbers (the diagonal) or a number (times the identity). --out writes the
-// controller u = -K x as state-space JSON (a static gain from the states to the inputs).
-#include <cctype>
-#include <fstream>
+// of rows), a list of numbers (the diagonal; also as 1,10,100) or a number (times the identity).
+// --out writes the controller u = -K x as state-space JSON (a static gain from the states to the
+// inputs).
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 
+#include "cli_common.hpp"
 #include "commands.hpp"
 #include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
-#include "keelson/common/json_file.hpp"
 #include "keelson/lti/lti_json.hpp"
+#include "keelson/studies/spec_file.hpp"
 #include "keelson/synthesis/lqr.hpp"
+#include "keelson/synthesis/robustness.hpp"
 
 namespace {
 
@@ -27,26 +31,9 @@ struct Options {
   bool json = false;
 };
 
-// A JSON file, or the JSON text itself when no such file exists and the text is a number or a
-// list (so `--Q 1` and `--R [10]` work without a file).
-json read_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in && !path.empty() &&
-      (std::isdigit(static_cast<unsigned char>(path[0])) || path[0] == '[' || path[0] == '-' ||
-       path[0] == '.')) {
-    try {
-      return json::parse(path);
-    } catch (const json::parse_error& e) {
-      throw keelson::InputError(path + ": neither a file nor a JSON number/list (" +
-                                std::string(e.what()) + ")");
-    }
-  }
-  return keelson::read_json_file(path);
-}
-
 // A size x size weight from a matrix, a diagonal list or a scalar.
 Eigen::MatrixXd read_weight(const std::string& path, int size, const std::string& name) {
-  const json j = read_json(path);
+  const json j = keelson::cli::read_json_argument(path);
   const std::string where =
       path + " (" + name + ", " + std::to_string(size) + "x" + std::to_string(size) + ")";
   auto number = [&](const json& v) {
@@ -73,7 +60,7 @@ Eigen::MatrixXd read_weight(const std::string& path, int size, const std::string
 
 // N is n x m (states x inputs), a matrix only.
 Eigen::MatrixXd read_cross(const std::string& path, int rows, int cols) {
-  const json j = read_json(path);
+  const json j = keelson::cli::read_json_argument(path);
   if (!j.is_array() || static_cast<int>(j.size()) != rows)
     throw keelson::InputError(path + " (N): expected " + std::to_string(rows) + " rows of " +
                               std::to_string(cols) + " numbers");
@@ -88,6 +75,19 @@ Eigen::MatrixXd read_cross(const std::string& path, int rows, int cols) {
     }
   }
   return M;
+}
+
+// The loop broken at the plant input, L(s) = K (sI - A)^-1 B with u = -K x, for a continuous
+// single-input plant: its margins as `keelson margins` and `keelson design` report them (null
+// otherwise; a discrete loop would need its own frequency axis, several inputs a MIMO margin).
+std::optional<keelson::synthesis::LoopMargins> input_margins(const keelson::lti::StateSpace& plant,
+                                                             const Eigen::MatrixXd& K) {
+  if (plant.is_discrete() || plant.num_inputs() != 1) return std::nullopt;
+  keelson::lti::StateSpace loop = plant;
+  loop.C = K;
+  loop.D = Eigen::MatrixXd::Zero(1, 1);
+  loop.outputs = {"K x"};
+  return keelson::synthesis::loop_margins(loop);
 }
 
 json rows_of(const Eigen::MatrixXd& M) {
@@ -110,11 +110,13 @@ void run(const Options& o) {
   const auto d = keelson::synthesis::lqr(plant, Q, R, N);
   json poles = json::array();
   for (auto p : d.closed_loop_poles) poles.push_back({p.real(), p.imag()});
-  const json result = {{"K", rows_of(d.K)},
-                       {"X", rows_of(d.X)},
-                       {"closed_loop_poles", poles},
-                       {"relative_residual", d.relative_residual},
-                       {"discrete", plant.is_discrete()}};
+  json result = {{"K", rows_of(d.K)},
+                 {"X", rows_of(d.X)},
+                 {"closed_loop_poles", poles},
+                 {"relative_residual", d.relative_residual},
+                 {"discrete", plant.is_discrete()}};
+  const auto margins = input_margins(plant, d.K);
+  result["margins"] = margins ? keelson::studies::margins_json(*margins) : json(nullptr);
   if (!o.out.empty()) {
     keelson::lti::StateSpace k = keelson::lti::StateSpace::gain(-d.K, plant.Ts);
     k.inputs = plant.states;
@@ -125,6 +127,11 @@ void run(const Options& o) {
   text << "LQR gain K (u = -K x), " << (plant.is_discrete() ? "discrete" : "continuous") << ":\n"
        << d.K << "\nclosed-loop poles:\n"
        << d.closed_loop_poles.transpose() << "\n";
+  if (margins)
+    text << "loop margins at the plant input (L = K (sI - A)^-1 B):\n"
+         << keelson::studies::margins_text(*margins);
+  else
+    text << "loop margins: reported for a continuous single-input plant only\n";
   keelson::cli::print_result(result, text.str(), o.json);
 }
 

@@ -57,6 +57,60 @@ TEST_F(SynthesisCli, LqrFailuresHaveExitCodes) {
       << inline_bad.err;
 }
 
+// Weights as a comma list: --Q 1,10,100 is the diagonal list [1,10,100]. Oracle: three
+// decoupled integrators x_i' = u_i with R = 1 have the scalar Riccati equation
+// -x^2 + q = 0, so K = diag(sqrt(q_i)) = diag(1, sqrt(10), 10).
+TEST_F(SynthesisCli, LqrWeightsAsCommaList) {
+  const std::string plant = write("p.json", R"({"A":[[0,0,0],[0,0,0],[0,0,0]],
+      "B":[[1,0,0],[0,1,0],[0,0,1]],"C":[[1,0,0],[0,1,0],[0,0,1]],"D":[[0,0,0],[0,0,0],[0,0,0]]})");
+  const double expected[3] = {1.0, std::sqrt(10.0), 10.0};
+  for (const std::string q : {"1,10,100", "'[1,10,100]'"}) {
+    const json j = run_json("lqr --plant " + plant + " --Q " + q + " --R 1,1,1");
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(j["K"][i][k].get<double>(), i == k ? expected[i] : 0.0, 1e-12) << q;
+    EXPECT_TRUE(j["margins"].is_null());  // three inputs: no SISO margins
+  }
+  // A comma list that is not numbers is refused, naming the text.
+  const CliResult bad = run_cli("lqr --plant " + plant + " --Q 1,x,100 --R 1");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("1,x,100: neither a file nor a JSON number/list nor a comma list"),
+            std::string::npos)
+      << bad.err;
+}
+
+// The loop margins at the plant input, L(s) = K (sI - A)^-1 B, as `keelson margins` reports them.
+// Oracles, closed forms: the integrator x' = u with Q = 4, R = 1 has K = 2 and L = 2/s: phase
+// margin 90 deg at 2 rad/s, delay margin (pi/2)/2 s, no phase crossover (gain margin infinite),
+// S = s/(s + 2) with M_S = 1 and S - 1/2 all-pass of gain 1/2 (disk margin alpha = 2). The double
+// integrator with Q = I, R = 1 has K = [1, sqrt(3)] (scipy.linalg.solve_continuous_are), so
+// |L(jw)| = 1 at w^4 = 3 w^2 + 1, w = sqrt((3 + sqrt(13))/2) = 1.8173540210239707 rad/s, and the
+// phase margin is atan(sqrt(3) w) = 72.37560911906891 deg; its M_S <= 1 (Kalman's inequality).
+TEST_F(SynthesisCli, LqrReportsLoopMargins) {
+  const std::string integrator = write("p1.json", R"({"A":[[0]],"B":[[1]],"C":[[1]],"D":[[0]]})");
+  const json j = run_json("lqr --plant " + integrator + " --Q 4 --R 1");
+  const json& m = j["margins"];
+  EXPECT_NEAR(m["phase_margin_deg"].get<double>(), 90.0, 1e-9);
+  EXPECT_NEAR(m["gain_crossover_frequency"].get<double>(), 2.0, 1e-9);
+  EXPECT_NEAR(m["delay_margin"].get<double>(), M_PI / 4.0, 1e-9);
+  EXPECT_TRUE(m["gain_margin"].is_null());
+  EXPECT_NEAR(m["M_S"].get<double>(), 1.0, 1e-6);
+  EXPECT_NEAR(m["disk_margin"].get<double>(), 2.0, 1e-6);
+  EXPECT_TRUE(m["closed_loop_stable"].get<bool>());
+
+  const std::string double_integrator =
+      write("p2.json", R"({"A":[[0,1],[0,0]],"B":[[0],[1]],"C":[[1,0]],"D":[[0]]})");
+  const json d = run_json("lqr --plant " + double_integrator + " --Q 1,1 --R 1");
+  EXPECT_NEAR(d["margins"]["phase_margin_deg"].get<double>(), 72.37560911906891, 1e-8);
+  EXPECT_NEAR(d["margins"]["gain_crossover_frequency"].get<double>(), 1.8173540210239707, 1e-9);
+  EXPECT_LE(d["margins"]["M_S"].get<double>(), 1.0 + 1e-9);
+  // The human form says so too.
+  const CliResult text = run_cli("lqr --plant " + double_integrator + " --Q 1,1 --R 1");
+  EXPECT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("loop margins at the plant input"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("phase margin 72.37"), std::string::npos) << text.out;
+}
+
 TEST_F(SynthesisCli, MarginsOfThirdOrderLoop) {
   // L = 2 / (s (s+1)(s+2)): gain margin 6/k = 3 at w = sqrt(2).
   const json j = run_json("margins --loop " + write("l.json", R"({"num":[2],"den":[1,3,2,0]})"));
