@@ -33,6 +33,7 @@
 #include "../tests/export/generated/pid_inverted.hpp"
 #include "../tests/export/generated/remus_depth.hpp"
 #include "keelson/export/export.hpp"
+#include "keelson/export/internal/steps.hpp"
 
 namespace {
 

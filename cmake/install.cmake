@@ -27,6 +27,7 @@ else()
   set(KEELSON_PC_REQUIRES_KEYWORD "Requires")
 endif()
 file(RELATIVE_PATH KEELSON_PC_PREFIX_FROM_PCFILEDIR /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
+string(REGEX REPLACE "/$" "" KEELSON_PC_PREFIX_FROM_PCFILEDIR "${KEELSON_PC_PREFIX_FROM_PCFILEDIR}")
 get_filename_component(KEELSON_CHOLMOD_LIBDIR ${CHOLMOD_LIBRARY} DIRECTORY)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/keelson.pc.in ${PROJECT_BINARY_DIR}/package/keelson.pc
                @ONLY)

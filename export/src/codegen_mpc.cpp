@@ -19,6 +19,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/common/format.hpp"
 #include "keelson/export/export.hpp"
+#include "keelson/export/internal/steps.hpp"
 
 namespace keelson::exporting {
 

@@ -12,6 +12,7 @@
 #include "codegen.hpp"
 #include "keelson/common/format.hpp"
 #include "keelson/export/export.hpp"
+#include "keelson/export/internal/steps.hpp"
 
 namespace keelson::exporting {
 

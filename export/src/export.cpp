@@ -1,5 +1,6 @@
 // Reading controller files, dispatching by kind, the report and the output folder (export.hpp).
 #include "keelson/export/export.hpp"
+#include "keelson/export/internal/steps.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -8,6 +8,7 @@
 
 #include "keelson/common/error.hpp"
 #include "keelson/export/export.hpp"
+#include "keelson/export/internal/steps.hpp"
 
 namespace keelson::exporting {
 

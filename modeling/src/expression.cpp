@@ -11,10 +11,19 @@
 
 namespace keelson::modeling {
 
+// The parser's names for Expression's private instruction set (the friend expression.hpp names).
+class ExpressionCompiler {
+ public:
+  using Op = Expression::Op;
+  using Instruction = Expression::Instruction;
+  using Factor = Expression::Factor;
+};
+
 namespace {
 
-using Op = Expression::Op;
-using Instruction = Expression::Instruction;
+using Op = ExpressionCompiler::Op;
+using Instruction = ExpressionCompiler::Instruction;
+using Factor = ExpressionCompiler::Factor;
 
 // Maximum nesting of parentheses, function arguments and unary signs while parsing: the parser is
 // recursive, and a deeper term is rejected instead of overflowing the stack.
@@ -282,8 +291,8 @@ namespace {
 
 // The factors of a program of the form  a [abs] (b [abs] *)*  (a left-to-right product of symbols
 // and their absolute values), or none.
-std::vector<Expression::Factor> product_of_symbols(const std::vector<Instruction>& program) {
-  std::vector<Expression::Factor> factors;
+std::vector<Factor> product_of_symbols(const std::vector<Instruction>& program) {
+  std::vector<Factor> factors;
   for (size_t i = 0; i < program.size();) {
     if (program[i].op != Op::kSymbol) return {};
     const bool abs = i + 1 < program.size() && program[i + 1].op == Op::kAbs;

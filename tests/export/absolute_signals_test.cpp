@@ -24,6 +24,7 @@
 #include "export/generated/abs_pid_speed.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/export/export.hpp"
+#include "keelson/export/internal/steps.hpp"
 #include "keelson/linearize/trim.hpp"
 #include "keelson/lti/lti_json.hpp"
 #include "keelson/modeling/model.hpp"

@@ -20,6 +20,7 @@
 #include "export/compile_helpers.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/export/export.hpp"
+#include "keelson/export/internal/steps.hpp"
 #include "keelson/synthesis/lqr.hpp"
 #include "keelson/verification/controllers.hpp"
 #include "synthesis/mpc_test_models.hpp"

@@ -13,6 +13,7 @@
 #include "export/compile_helpers.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/export/export.hpp"
+#include "keelson/export/internal/steps.hpp"
 #include "keelson/verification/pid_feedback.hpp"
 
 namespace keelson::exporting {

@@ -10,6 +10,7 @@
 #include "export/compile_helpers.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/export/export.hpp"
+#include "keelson/export/internal/steps.hpp"
 
 namespace keelson::exporting {
 namespace {

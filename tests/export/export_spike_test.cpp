@@ -16,6 +16,7 @@
 
 #include "export/generated/mpc_observer_depth.hpp"
 #include "keelson/export/export.hpp"
+#include "keelson/export/internal/steps.hpp"
 #include "keelson/synthesis/pid_controller.hpp"
 
 namespace keelson::exporting {

@@ -17,6 +17,7 @@
 
 #include "export/generated/remus_depth.hpp"
 #include "keelson/export/export.hpp"
+#include "keelson/export/internal/steps.hpp"
 #include "keelson/modeling/model.hpp"
 #include "keelson/modeling/simulation.hpp"
 

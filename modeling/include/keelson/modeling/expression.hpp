@@ -55,6 +55,10 @@ class Expression {
   // Indices of the symbols the expression reads.
   const std::vector<int>& used_symbols() const { return used_; }
 
+ private:
+  // The instruction set of the compiled term (reverse Polish): an implementation detail, not API.
+  // The parser in expression.cpp reaches it through ExpressionCompiler, defined only there.
+  friend class ExpressionCompiler;
   enum class Op : std::uint8_t {
     kConst,
     kSymbol,
@@ -88,7 +92,6 @@ class Expression {
     bool abs;   // abs(symbol)
   };
 
- private:
   // Throws the NumericalError "<context>: term '<text>': <what> (<argument>) at u = .., v = ..";
   // returns for the complex step (see its definition), which keeps the guarded values.
   template <typename T>
