@@ -42,7 +42,8 @@ gtest_discover_tests(modeling_allocation_tests DISCOVERY_TIMEOUT 60
 # The installed package (docs/cmake.md): a fresh `cmake --install` of this tree into a prefix
 # under it (fixture keelson_package), then the installed headers checked, examples/cmake-consumer
 # configured, built and run with find_package(keelson), and its main.cpp built with pkg-config.
-# About 1 min on 2 cores, two compilations of one file (label "package": `ctest -L package`).
+# Cost: two compilations of one file and one CMake configure, 58 s on the loaded 2-core machine
+# with -j2 (17 s when ccache has the compilations); label "package": `ctest -L package`.
 set(package_dir ${PROJECT_BINARY_DIR}/package-test)
 set(consumer_flags "")
 if(KEELSON_SANITIZE)  # the installed libraries are instrumented: so must the consumer be
@@ -64,6 +65,7 @@ add_test(NAME package.pkg_config_consumer
          COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}/examples/cmake-consumer/main.cpp
                  -DWORK_DIR=${package_dir}/pkg-config-consumer -DPREFIX=${package_dir}/prefix
                  -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DCXX=${CMAKE_CXX_COMPILER}
+                 -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
                  -DFLAGS=${consumer_flags}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/package/pkg_config_consumer.cmake)
 set_tests_properties(package.install PROPERTIES FIXTURES_SETUP keelson_package)
