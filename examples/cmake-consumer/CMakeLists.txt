@@ -9,6 +9,14 @@ cmake_minimum_required(VERSION 3.20)
 project(keelson_cmake_consumer LANGUAGES CXX)
 
 find_package(keelson 0.1 CONFIG REQUIRED)
+# Every target the package promises (docs/cmake.md); the test suite relies on this check.
+foreach(module IN ITEMS common modeling lti linearize synthesis identification verification
+                        export studies keelson)
+  if(NOT TARGET keelson::${module})
+    message(FATAL_ERROR "the keelson package has no target keelson::${module}")
+  endif()
+endforeach()
+message(STATUS "keelson ${keelson_VERSION}, command ${keelson_COMMAND}")
 
 add_executable(remus_lqr main.cpp)
 # keelson::linearize brings keelson::modeling, keelson::lti and keelson::common with it, and
