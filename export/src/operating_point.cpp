@@ -114,12 +114,13 @@ json where_of(const json& op, const std::string& where) {
   if (op.contains("vehicle")) out["vehicle"] = text(op["vehicle"], where + ".vehicle");
   for (const char* key : {"speed", "depth"})
     if (op.contains(key)) out[key] = finite(op[key], where + "." + key);
-  if (op.contains("current")) {
-    const json& c = op["current"];
-    if (!c.is_array() || c.size() != 3)
-      throw InputError(where + ".current must be 3 numbers (NED, m/s)");
-    for (size_t i = 0; i < 3; ++i) finite(c[i], where + ".current[" + std::to_string(i) + "]");
-    out["current"] = c;
+  for (const char* key : {"current", "wind"}) {  // water and air velocity
+    if (!op.contains(key)) continue;
+    const json& c = op[key];
+    const std::string at = where + "." + key;
+    if (!c.is_array() || c.size() != 3) throw InputError(at + " must be 3 numbers (NED, m/s)");
+    for (size_t i = 0; i < 3; ++i) finite(c[i], at + "[" + std::to_string(i) + "]");
+    out[key] = c;
   }
   return out;
 }
@@ -142,8 +143,8 @@ std::optional<OperatingPoint> read_operating_point(const json& file,
   const std::string where = context + ": operating_point";
   const json& op = file["operating_point"];
   check_keys(op,
-             {"description", "vehicle", "speed", "depth", "current", "measurements", "references",
-              "outputs"},
+             {"description", "vehicle", "speed", "depth", "current", "wind", "measurements",
+              "references", "outputs"},
              where);
   if (!op.contains("description")) throw InputError(where + ".description missing");
   OperatingPoint out;

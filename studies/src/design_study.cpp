@@ -21,6 +21,7 @@
 //   scenario_speed: scenario           # or operating_point: the trim's surge speed as reference
 //   waves: {significant_height: 3, seed: 1, a: .., b: .., c: .., d: ..}   # omit: calm
 //   current: [0.1, 0, 0]               # NED [m/s]; the trim is solved in it
+//   wind: {speed: 10, from_deg: 45}    # [m/s] FROM a compass direction [deg]; trim and runs in it
 //   export: {scalar: double, controllers: [lqr, pid]}   # omit: every exportable design, double;
 //                                      # export: none writes no code
 //
@@ -124,6 +125,7 @@ struct Study {
   std::optional<keelson::modeling::waves::PiersonMoskowitzFilter> sea;
   std::uint64_t seed = 1;
   Eigen::Vector3d current = Eigen::Vector3d::Zero();
+  Eigen::Vector3d wind = Eigen::Vector3d::Zero();  // air velocity, NED [m/s]
   std::string export_scalar = "double";
   std::optional<std::vector<std::string>> export_kinds;  // empty optional: every kind
   std::vector<keelson::modeling::guidance::Scenario>
@@ -272,6 +274,27 @@ std::optional<keelson::modeling::waves::PiersonMoskowitzFilter> read_waves(const
   return f;
 }
 
+// `wind: {speed: 10, from_deg: 45}`: a steady wind of `speed` [m/s] blowing FROM the compass
+// direction from_deg (Browning 1990's absolute wind direction, modeling::wind_from_direction),
+// in the trim and in every run. Refused for a vehicle without windage (no `wind` section in its
+// file): the wind would not act on it, and a study "in wind" would silently be in calm air.
+Eigen::Vector3d read_wind(const SpecFile& s, const YAML::Node& node,
+                          const keelson::modeling::Model& model) {
+  if (!node) return Eigen::Vector3d::Zero();
+  s.check_keys(node, {"speed", "from_deg"}, "wind");
+  for (const char* key : {"speed", "from_deg"})
+    if (!node[key]) throw s.error(node, std::string("wind.") + key, "missing");
+  const double speed =
+      s.number(node["speed"], "wind.speed", keelson::modeling::Range::non_negative());
+  const double from = s.number(node["from_deg"], "wind.from_deg");
+  if (!model.vehicle().wind)
+    throw s.error(node, "wind",
+                  model.vehicle().name +
+                      " has no wind section (windage areas and coefficients, "
+                      "docs/vehicle-format.md): the wind would not act on it");
+  return keelson::modeling::wind_from_direction(speed, from * M_PI / 180.0);
+}
+
 void read_export(const SpecFile& s, const YAML::Node& node, Study& st) {
   if (!node) return;
   if (node.IsScalar() && node.Scalar() == "none") {
@@ -347,7 +370,7 @@ Study read_study(const SpecFile& s, const std::string& vehicle_override,
   const YAML::Node& root = s.root();
   s.check_keys(root,
                {"vehicle", "operating_point", "sample_time", "dt", "controllers", "loops",
-                "scenarios", "scenario_speed", "waves", "current", "export", "limits"},
+                "scenarios", "scenario_speed", "waves", "current", "wind", "export", "limits"},
                "");
   Study st;
   if (root["vehicle"]) {
@@ -386,9 +409,11 @@ Study read_study(const SpecFile& s, const std::string& vehicle_override,
   }
   st.sea = read_waves(s, root["waves"], st.seed);
   if (root["current"]) st.current = numbers(s, root["current"], "current", 3);
+  st.wind = read_wind(s, root["wind"], *model);
   // The operating point is one object (linearize/trim.hpp): trimmed, linearised and verified in
-  // the same current.
+  // the same current and wind.
   st.op.environment.current_n = st.current;
+  st.op.environment.wind_n = st.wind;
   read_export(s, root["export"], st);
   return st;
 }
@@ -725,14 +750,10 @@ ver::ClosedLoopSetup whole_loop(const Study& st, const keelson::modeling::Model&
   whole.x_trim = trim.x;
   whole.u_trim = trim.u;
   whole.dt = st.dt;
-  // The operating point's environment: the steps and the scenarios run in the current the trim
-  // was solved in (a scenario adds its waves).
-  if (st.current.squaredNorm() > 0.0)
-    whole.environment = [c = st.current](double, const Eigen::VectorXd&) {
-      keelson::modeling::Environment e;
-      e.current_n = c;
-      return e;
-    };
+  // The operating point's environment: the steps and the scenarios run in the current and wind
+  // the trim was solved in (a scenario adds its waves).
+  if (st.current.squaredNorm() > 0.0 || st.wind.squaredNorm() > 0.0)
+    whole.environment = [e = st.op.environment](double, const Eigen::VectorXd&) { return e; };
   for (const DesignLoop& l : st.loops) {
     whole.measured.insert(whole.measured.end(), l.plant.states.begin(), l.plant.states.end());
     whole.tracked.push_back(l.track);
@@ -795,9 +816,15 @@ ver::ClosedLoopSetup scenario_setup(const Study& st, const ver::ClosedLoopSetup&
     }
     return r;
   };
-  if (st.sea)
-    setup.environment =
+  if (st.sea) {
+    const keelson::modeling::EnvironmentLaw waves =
         ver::wave_load_environment(*st.sea, st.dt, sc.duration, st.seed, st.current);
+    setup.environment = [waves, w = st.wind](double t, const Eigen::VectorXd& x) {
+      keelson::modeling::Environment e = waves(t, x);
+      e.wind_n = w;
+      return e;
+    };
+  }
   return setup;
 }
 

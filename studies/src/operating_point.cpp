@@ -79,6 +79,13 @@ VehicleTrim vehicle_trim(const modeling::Model& model, const linearize::TrimResu
                   " m/s through the water, depth " + format_double(depth) + " m, current [" +
                   format_double(c[0]) + ", " + format_double(c[1]) + ", " + format_double(c[2]) +
                   "] m/s NED";
+  // Wind only where there is one: a calm-air operating point reads as before.
+  const Eigen::Vector3d& w = trim.point.environment.wind_n;
+  if (w.squaredNorm() > 0.0) {
+    v.where["wind"] = {w[0], w[1], w[2]};
+    v.description += ", wind (air velocity) [" + format_double(w[0]) + ", " + format_double(w[1]) +
+                     ", " + format_double(w[2]) + "] m/s NED";
+  }
   return v;
 }
 

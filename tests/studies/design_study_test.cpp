@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "keelson/common/error.hpp"
 #include "keelson/modeling/model.hpp"
 #include "keelson/studies/design_study.hpp"
@@ -112,6 +114,78 @@ export: none
   ASSERT_EQ(r.runs.size(), 1u);
   EXPECT_LT(r.runs[0].tracking[1].max_abs_error, 0.05);
   expect_valid_tables(r.table);
+}
+
+// The Arun lifeboat (which has windage: Browning 1990's wind coefficients) at 5 m/s heading north
+// in a 15 m/s wind from the east: the trim holds the boat against the wind (a rudder angle), the
+// loops are linearised in that wind, the runs hold heading in it, and the controller files say
+// so. Oracles: the model's own derivative in that wind at the trim (zero) and in calm air (not),
+// and its complex-step Jacobian in that wind.
+TEST(DesignStudy, TrimsLinearisesAndRunsInTheStudysWind) {
+  const StudyFolder folder;
+  folder.write("hold.yaml", R"(name: hold
+vehicle: arun-lifeboat
+speed: 5
+duration: 20
+initial: {depth: 0, heading_deg: 0}
+heading_profile: {max_rate_deg: 3, setpoints: [{t: 2, heading_deg: 5}]}
+)");
+  const std::string spec = folder.write("spec.yaml", R"(vehicle: arun-lifeboat
+operating_point: {speed: 5}
+sample_time: 0.1
+dt: 0.02
+controllers: [lqr]
+loops:
+  - name: heading
+    states: [v, p, r, phi, psi, delta_r]
+    inputs: [delta_r]
+    track: psi
+    lqr: {Q: [4, 100, 400, 100, 400, 2.8], R: [2.8], integral: 40}
+  - {name: speed, states: [u], inputs: [n], track: u, lqr: {Q: [25], R: [1e-4], integral: 10}}
+scenarios: [hold.yaml]
+scenario_speed: operating_point
+wind: {speed: 15, from_deg: 90}
+)");
+  const DesignStudyResult r = DesignStudy(spec).run();
+  const keelson::modeling::Model model = keelson::modeling::load_model("arun-lifeboat");
+  keelson::modeling::Environment wind;
+  wind.wind_n = Eigen::Vector3d(0.0, -15.0, 0.0);  // from the east: the air moves west
+  const Eigen::VectorXd in_wind = model.derivative(r.trim.x, r.trim.u, wind);
+  const Eigen::VectorXd calm = model.derivative(r.trim.x, r.trim.u);
+  for (const char* s : {"u", "v", "p", "r"}) {
+    EXPECT_NEAR(in_wind[model.state_index(s)], 0.0, 1e-8) << s;
+  }
+  EXPECT_GT(std::abs(calm[model.state_index("r")]) + std::abs(calm[model.state_index("v")]), 1e-3);
+  EXPECT_GT(std::abs(r.trim.u[model.input_index("delta_r")]), 1e-3);  // rudder against the wind
+  const Eigen::MatrixXd J =
+      keelson::testing::complex_step_jacobian(model, r.trim.x, r.trim.u, wind);
+  const auto& heading = r.loops.at(0);
+  for (size_t i = 0; i < heading.plant.states.size(); ++i)
+    for (size_t j = 0; j < heading.plant.states.size(); ++j) {
+      const double want =
+          J(model.state_index(heading.plant.states[i]), model.state_index(heading.plant.states[j]));
+      EXPECT_NEAR(heading.plant.A(i, j), want, 1e-9 * std::max(1.0, std::fabs(want)));
+    }
+  ASSERT_EQ(r.runs.size(), 1u);
+  EXPECT_LT(r.runs[0].tracking[0].max_abs_error, 0.05);  // psi [rad], a 5 deg step in the wind
+  const auto record = nlohmann::json::parse(r.files.at("controllers/lqr-heading.json"));
+  EXPECT_EQ(record["operating_point"]["wind"], nlohmann::json({0.0, -15.0, 0.0}));
+  // A vehicle without windage would not feel the wind: refused, by name.
+  const std::string remus = folder.write("remus.yaml", R"(vehicle: remus100
+operating_point: {speed: 1.5, depth: 10}
+controllers: [lqr]
+loops: [{name: speed, subsystem: speed, track: u}]
+scenarios: [short.yaml]
+wind: {speed: 10, from_deg: 0}
+)");
+  try {
+    DesignStudy(remus).run();
+    ADD_FAILURE() << "accepted";
+  } catch (const keelson::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(":6: wind: remus100 has no wind section"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(DesignStudy, AKindThatFailsInOneLoopIsReportedAndTheOtherKindsRun) {
@@ -321,8 +395,7 @@ scenario_speed: sometimes
     DesignStudy study(spec);
     FAIL() << "no error";
   } catch (const keelson::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(":6: scenario_speed: must be scenario"),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find(":6: scenario_speed: must be scenario"), std::string::npos)
         << e.what();
   }
 }
