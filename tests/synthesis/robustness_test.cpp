@@ -10,6 +10,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/transfer_function.hpp"
+#include "keelson/synthesis/pid.hpp"
 
 namespace keelson::synthesis {
 namespace {
@@ -106,6 +107,39 @@ TEST(LoopMargins, CrossoverBelowEveryPoleOfABadlyScaledLoop) {
     EXPECT_NEAR(m.phase_crossovers[k] / phase[k], 1.0, 1e-9) << k;
   EXPECT_NEAR(m.gain_margin, 17.156029532816596, 1e-6);
   EXPECT_NEAR(m.gain_crossover_phase_frequency, 0.40253706141889495, 1e-9);
+}
+
+// Issue #28's reported case: "true GM 21.49, PM 77.1 deg at 0.0417 rad/s, delay margin 32.3 s"
+// for a PI loop on e^{-s}/(1 + 10 s)^2. The gains Kp = 0.6693, Ki = 0.04021 reproduce those four
+// figures with e^{-s} exactly (solved for by scipy's fsolve on the gain crossover and the GM);
+// the loop is built as tune-pid builds it (realize with the 6th-order Pade, the hold Ts/2 as a
+// 2nd-order Pade in series, tune_pid_study.cpp), without and with the hold at Ts = 0.05 s.
+// Oracle: /usr/bin/python3, scipy 1.10: L(jw) = (Kp + Ki/(jw)) e^{-jw theta}/(1 + 10 jw)^2 with
+// the EXACT delay theta = 1 and 1.025 s over 2e6 log-spaced points on [1e-6, 1e3] rad/s, every
+// sign change of |L| - 1 and of Im L (with Re L < 0) refined by brentq (xtol 1e-16). Only the
+// first phase crossover is compared: above ~3 rad/s the Pade's phase leaves e^{-jw theta}.
+TEST(LoopMargins, IssueCasePiOnDelayedDoubleLagEqualsExactDelayBracketing) {
+  struct Case {
+    double Ts, gain_crossover, pm_deg, delay_margin, phase_crossover, gm;
+  };
+  const Case cases[] = {{0.0, 0.04169627629416738, 77.10450690486429, 32.27452504685242,
+                         0.3684310474156438, 21.49135322471625},
+                        {0.05, 0.04169627629416738, 77.04478138853761, 32.24952504685243,
+                         0.3637724134430264, 20.98134672201888}};
+  const Pid pi{.Kp = 0.6693, .Ki = 0.04021};
+  const lti::StateSpace G = realize(ProcessModel{.time_constants = {10, 10}, .delay = 1.0}, 6);
+  for (const Case& c : cases) {
+    const lti::StateSpace plant = c.Ts > 0.0 ? lti::series(pade(c.Ts / 2.0, 2), G) : G;
+    const LoopMargins m = loop_margins(lti::series(pid_loop_controller(pi), plant));
+    ASSERT_EQ(m.gain_crossovers.size(), 1u) << c.Ts;
+    EXPECT_NEAR(m.phase_margin_frequency / c.gain_crossover, 1.0, 1e-9) << c.Ts;
+    EXPECT_NEAR(m.phase_margin * 180.0 / M_PI, c.pm_deg, 1e-7) << c.Ts;
+    EXPECT_NEAR(m.delay_margin / c.delay_margin, 1.0, 1e-9) << c.Ts;
+    ASSERT_FALSE(m.phase_crossovers.empty()) << c.Ts;
+    EXPECT_NEAR(m.phase_crossovers[0] / c.phase_crossover, 1.0, 1e-9) << c.Ts;
+    EXPECT_NEAR(m.gain_margin / c.gm, 1.0, 1e-9) << c.Ts;
+    EXPECT_NEAR(m.gain_crossover_phase_frequency / c.phase_crossover, 1.0, 1e-9) << c.Ts;
+  }
 }
 
 TEST(LoopMargins, UnstableLoopIsFlagged) {
