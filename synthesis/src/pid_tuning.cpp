@@ -68,7 +68,10 @@ StepErrors step_errors(const lti::StateSpace& cl, double t_final, int samples) {
   return out;
 }
 
-FastEvaluation fast_evaluate(const lti::StateSpace& G, const Pid& pid, const PidTuningOptions& o) {
+// `refinement` divides the sample step: 1 for the optimiser, kPidReportRefinement for the figures
+// reported (the trapezoid rule's error falls as the step squared).
+FastEvaluation fast_evaluate(const lti::StateSpace& G, const Pid& pid, const PidTuningOptions& o,
+                             int refinement = 1) {
   FastEvaluation f;
   // Balanced (lti::ssbal): a plant typed as one transfer function with a Pade delay multiplied
   // in has companion entries of 1e7 and more, which cost the closed loop's exponential and
@@ -77,7 +80,7 @@ FastEvaluation fast_evaluate(const lti::StateSpace& G, const Pid& pid, const Pid
   const Eigen::VectorXcd p = lti::poles(cl);
   f.slowest = p.size() ? p.real().maxCoeff() : -kInf;
   if (f.slowest >= 0.0) return f;
-  const StepErrors r = step_errors(cl, o.t_final, o.samples);
+  const StepErrors r = step_errors(cl, o.t_final, refinement * (o.samples - 1) + 1);
   const std::vector<double>&e_r = r.e_r, &e_d = r.e_d;
   auto weighted = [&](double load, double setpoint) {
     return o.load_weight * load + o.setpoint_weight * setpoint;
@@ -357,7 +360,7 @@ PidEvaluation evaluate_pid(const lti::StateSpace& G, const Pid& pid, const PidTu
   if (G.num_inputs() != 1 || G.num_outputs() != 1 || G.is_discrete())
     throw InputError("tune_pid: the plant must be SISO and continuous (Ts = 0), is " +
                      std::to_string(G.num_outputs()) + "x" + std::to_string(G.num_inputs()));
-  const FastEvaluation f = fast_evaluate(G, pid, o);
+  const FastEvaluation f = fast_evaluate(G, pid, o, kPidReportRefinement);
   PidEvaluation e{.objective = f.objective,
                   .iae = f.iae,
                   .itae = f.itae,
@@ -392,12 +395,13 @@ PidEvaluation evaluate_pid(const lti::StateSpace& G, const Pid& pid, const PidTu
 
 namespace {
 
-// The objective of `pid` again from a simulation at a 4x finer step (ZOH samples and the
-// trapezoid rule; ISE as the trapezoid of e^2 over the horizon, a second method beside the
-// Lyapunov identity of exact_ise).
+// The objective of `pid` again from a simulation at a kPidVerificationRefinement finer step than
+// the optimiser's (ZOH samples and the trapezoid rule; ISE as the trapezoid of e^2 over the
+// horizon, a second method beside the Lyapunov identity of exact_ise). Against the reported
+// figure (kPidReportRefinement) the gap bounds the reported figure's discretisation error.
 double fine_step_objective(const lti::StateSpace& G, const Pid& pid, const PidTuningOptions& o) {
-  const StepErrors r =
-      step_errors(lti::ssbal(pid_closed_loop(G, pid)), o.t_final, 4 * (o.samples - 1) + 1);
+  const StepErrors r = step_errors(lti::ssbal(pid_closed_loop(G, pid)), o.t_final,
+                                   kPidVerificationRefinement * (o.samples - 1) + 1);
   if (o.objective == PidObjective::ISE) {
     std::vector<double> sq_r(r.t.size()), sq_d(r.t.size());
     for (size_t k = 0; k < r.t.size(); ++k) {
@@ -422,12 +426,14 @@ void verify(const lti::StateSpace& G, PidTuningResult& r, const PidTuningOptions
   r.verified_peak_sensitivity =
       GridSensitivity(G, log_frequencies(1e-5 / scale, 1e5 / scale, 20000)).peaks(r.pid).S;
   const double objective = r.evaluation.objective, ms = r.evaluation.peak_sensitivity;
-  const double tol = kPidVerificationTolerance, tol_objective = kPidObjectiveVerificationTolerance;
-  if (std::abs(r.verified_objective - objective) > tol_objective * std::abs(objective) + 1e-12)
-    throw NumericalError(
-        "tune_pid: numerical failure: the objective of the result, " + format(objective) + ", is " +
-        format(r.verified_objective) + " by a simulation at a 4x finer step (tolerance " +
-        format(tol_objective * 100) + " %); the plant realisation is too badly scaled to evaluate");
+  const double tol = kPidVerificationTolerance;
+  if (std::abs(r.verified_objective - objective) > tol * std::abs(objective) + 1e-12)
+    throw NumericalError("tune_pid: numerical failure: the objective of the result, " +
+                         format(objective) + ", is " + format(r.verified_objective) +
+                         " by a simulation at a " + std::to_string(kPidVerificationRefinement) +
+                         "x finer step than the optimiser's (tolerance " + format(tol * 100) +
+                         " %); the plant realisation is too badly scaled to evaluate, or "
+                         "`samples` too few for the loop's dynamics");
   if (r.verified_peak_sensitivity > ms * (1.0 + tol) ||
       r.verified_peak_sensitivity < ms * (1.0 - tol))
     throw NumericalError("tune_pid: numerical failure: M_S of the result is " + format(ms) +

@@ -175,6 +175,20 @@ TEST(PidEvaluation, LoadAndSetpointIaeOfOverdampedPiLoopIsOneOverKi) {
   EXPECT_NEAR(e.peak_sensitivity, ms, 1e-8);
 }
 
+// Issue #28: the figures reported are from a 4x finer step than the optimiser's (the trapezoid
+// rule's error falls as the step squared). The loop above at 101 samples over 40 s (step 0.4 s):
+// the trapezoid at the optimiser's step is off the closed form IAE = 1/Ki = 1 by h^2 y'(0)/12 =
+// 1.3 % (y'(0) = 1, Euler-Maclaurin), at the reported 0.1 s step by 0.08 %.
+TEST(PidEvaluation, ReportedIaeIsFromTheFinerStep) {
+  const ProcessModel p{.time_constants = {1.0}};
+  PidTuningOptions o = resolved_options(PidTuningOptions{}, p);
+  o.t_final = 40.0;
+  o.samples = 101;
+  const PidEvaluation e = evaluate_pid(realize(p), Pid{.Kp = 3.0, .Ki = 1.0}, o);
+  EXPECT_NEAR(e.load_iae, 1.0, 1.5e-3);
+  EXPECT_NEAR(e.load_iae, 1.0 - 0.1 * 0.1 / 12.0, 2e-4);
+}
+
 // Issue #28: e^{-s}/(1 + 0.1 s)^2 typed as ONE transfer function with the 6th-order Pade of e^{-s}
 // multiplied in (leading coefficient 1.5e-8: companion entries up to 6.7e7). Its load-step IAE
 // came out 5000x too large. Oracle: /usr/bin/python3, scipy 1.10: y/d = N s/(D s + N (Kp s +

@@ -172,26 +172,32 @@ struct PidTuningResult {
   int evaluations = 0;                          // objective evaluations over both stages
   std::string message;                          // where the optimum came from
   // The result re-verified by a second method (tune_pid throws NumericalError, a numerical
-  // failure, when either disagrees with `evaluation` beyond its tolerance below): the
-  // objective by a simulation at a 4x finer step, M_S as the largest |S(jw)| over a dense
-  // frequency grid (a lower bound of the H-infinity norm the evaluation computes).
+  // failure, when either disagrees with `evaluation` by more than kPidVerificationTolerance):
+  // the objective by a simulation at a kPidVerificationRefinement finer step than the
+  // optimiser's, M_S as the largest |S(jw)| over a dense frequency grid (a lower bound of the
+  // H-infinity norm the evaluation computes).
   double verified_objective = 0.0;
   double verified_peak_sensitivity = 0.0;
 };
 
-// Relative tolerances of tune_pid's re-verification. M_S: 0.5 % (issue #28), both methods
-// resolve the peak. The objective: 5 %, because the evaluation the optimiser searches on
-// integrates |e| by the trapezoid rule between its `samples` and carries that discretisation
-// error (0.54 % against the 4x finer step on the REMUS 100 speed loop), while an evaluation on
-// a badly scaled realisation is off by orders of magnitude (issue #28: 14163.7 for 2.446).
+// The optimiser searches on `samples` ZOH samples and integrates |e| between them by the
+// trapezoid rule, whose error falls as the step squared (0.54 % on the REMUS 100 speed loop at
+// the default 2000). The figures reported (evaluate_pid, so PidTuningResult::evaluation and
+// every baseline's) come from a kPidReportRefinement times finer step (~0.03 % there), and the
+// re-verification simulates at a kPidVerificationRefinement times finer step again.
+inline constexpr int kPidReportRefinement = 4;
+inline constexpr int kPidVerificationRefinement = 16;
+// Relative tolerance of tune_pid's re-verification, of M_S and of the objective (issue #28:
+// 0.5 %); an evaluation on a badly scaled realisation is off by orders of magnitude (14163.7
+// for 2.446).
 inline constexpr double kPidVerificationTolerance = 5e-3;
-inline constexpr double kPidObjectiveVerificationTolerance = 5e-2;
 
 // Completes defaulted options (Tf, t_final, decay_margin) from the plant description;
 // NumericalError (infeasible) for M_S,max <= 1, InputError for negative weights or too few
 // samples/frequencies.
 PidTuningOptions resolved_options(const PidTuningOptions& o, const ProcessModel& p);
-// IAE etc. of `pid` on the SISO plant G with the RESOLVED options.
+// IAE etc. of `pid` on the SISO plant G with the RESOLVED options, IAE and ITAE from
+// kPidReportRefinement (o.samples - 1) + 1 samples.
 PidEvaluation evaluate_pid(const lti::StateSpace& G, const Pid& pid, const PidTuningOptions& o);
 // G the plant to tune on (usually realize(p)); p its description, for the rules and defaults.
 // NumericalError if no gains meet the constraints.
