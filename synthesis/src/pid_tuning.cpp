@@ -167,18 +167,34 @@ struct Scaling {
   }
 };
 
-Scaling make_scaling(const std::vector<PidBaseline>& baselines, const PidTuningOptions& o) {
+// The gain box from the plant's dynamics: its scale is the larger of the SIMC and AMIGO gains of
+// the half-rule models with the effective delay floored at 5 % of the plant's time scale, so
+// that a short hold (or no delay at all) does not set it (issue #28: the Ziegler-Nichols gains
+// of the 0.5 ms hold on 1/(s + 1)^2 put the box's floor at Ki = 21.7). Ziegler-Nichols, whose
+// ultimate point with a short hold is the hold's, is not used. The box is [0, 3x] the scale
+// (Ki >= 1e-4 x, for integral action), widened to contain every feasible seed.
+Scaling make_scaling(const ProcessModel& p, const std::vector<Pid>& feasible_seeds,
+                     const PidTuningOptions& o) {
   const int m = o.structure == PidStructure::PID ? 3 : 2;
   Scaling s{.reference = std::vector<double>(m, 0.0), .Tf = o.Tf};
-  for (const auto& b : baselines) {
-    const double g[3] = {b.pid.Kp, b.pid.Ki, b.pid.Kd};
+  const double floor = 0.05 * plant_time_scale(p);
+  DeadTimeModel fopdt = half_rule_fopdt(p);
+  DeadTimeModel model = o.structure == PidStructure::PID ? half_rule_sopdt(p) : fopdt;
+  fopdt.delay = std::max(fopdt.delay, floor);
+  model.delay = std::max(model.delay, floor);
+  for (const Pid& b : {simc(model, o.Tf), amigo(fopdt, o.structure, o.Tf)}) {
+    const double g[3] = {b.Kp, b.Ki, b.Kd};
     for (int i = 0; i < m; ++i) s.reference[i] = std::max(s.reference[i], std::abs(g[i]));
   }
   for (int i = 0; i < m; ++i) {
     if (s.reference[i] == 0.0) s.reference[i] = std::max(s.reference[0], 1e-6);
-    // Gain bounds: [0, 3x] the largest rule gain; Ki > 0 keeps integral action (no offset).
-    s.lower.push_back(i == 1 ? 1e-3 : 0.0);
+    s.lower.push_back(i == 1 ? 1e-4 : 0.0);
     s.upper.push_back(3.0);
+  }
+  for (const Pid& seed : feasible_seeds) {
+    const double g[3] = {seed.Kp, seed.Ki, seed.Kd};
+    for (int i = 0; i < m; ++i)
+      s.upper[i] = std::max(s.upper[i], 1.2 * std::abs(g[i]) / s.reference[i]);
   }
   return s;
 }
@@ -441,74 +457,175 @@ void verify(const lti::StateSpace& G, PidTuningResult& r, const PidTuningOptions
                          " on a dense frequency grid (tolerance " + format(tol * 100) + " %)");
 }
 
+// How far an evaluated controller is from the constraints: the largest relative excess over
+// its bound (0 when feasible up to the check's own rounding; +inf when unstable).
+double violation(const PidEvaluation& e, const PidTuningOptions& o) {
+  if (!(e.slowest_pole_real < 0.0)) return kInf;
+  double v = std::max(0.0, (e.slowest_pole_real + o.decay_margin) / o.decay_margin);
+  v = std::max(v, e.peak_sensitivity / o.max_peak_sensitivity - 1.0);
+  if (o.max_peak_complementary_sensitivity > 0.0)
+    v = std::max(v, e.peak_complementary_sensitivity / o.max_peak_complementary_sensitivity - 1.0);
+  if (o.max_control_effort > 0.0) v = std::max(v, e.control_effort / o.max_control_effort - 1.0);
+  if (o.min_gain_margin > 0.0)
+    v = std::max(v, 1.0 - std::abs(std::log(e.gain_margin)) / std::log(o.min_gain_margin));
+  if (o.min_phase_margin > 0.0) v = std::max(v, 1.0 - e.phase_margin / o.min_phase_margin);
+  return v;
+}
+
+// The "no gains found" message: the candidate nearest to feasibility and the bounds it meets.
+std::string infeasibility_message(const Pid& pid, const PidEvaluation& e,
+                                  const PidTuningOptions& o) {
+  std::string m = "tune_pid: no gains found with M_S <= " + format(o.max_peak_sensitivity) +
+                  " and closed-loop poles left of -" + format(o.decay_margin) + " 1/s";
+  if (!(e.slowest_pole_real < 0.0))
+    return m +
+           " (no candidate gave a stable loop); relax max_peak_sensitivity or decay_margin, "
+           "or check the plant";
+  m += "; the candidate nearest to them (Kp = " + format(pid.Kp) + ", Ki = " + format(pid.Ki) +
+       ", Kd = " + format(pid.Kd) + ") has M_S = " + format(e.peak_sensitivity) +
+       " and its slowest pole at " + format(e.slowest_pole_real) + " 1/s: it is feasible with " +
+       "max_peak_sensitivity >= " + format(e.peak_sensitivity) +
+       " and decay_margin <= " + format(-e.slowest_pole_real);
+  if (o.max_peak_complementary_sensitivity > 0.0)
+    m += ", max_peak_complementary_sensitivity >= " + format(e.peak_complementary_sensitivity);
+  if (o.max_control_effort > 0.0) m += ", max_control_effort >= " + format(e.control_effort);
+  if (o.min_gain_margin > 0.0)
+    m += ", min_gain_margin <= " + format(std::exp(std::abs(std::log(e.gain_margin))));
+  if (o.min_phase_margin > 0.0)
+    m += ", min_phase_margin <= " + format(e.phase_margin * 180.0 / M_PI) + " deg";
+  return m;
+}
+
+// The candidates of one tuning: the best feasible controller so far, and the evaluated one
+// nearest to feasibility (for the message when none is feasible).
+struct Candidates {
+  Pid pid, nearest;
+  PidEvaluation evaluation, nearest_evaluation;
+  double nearest_violation = kInf;
+  std::string message = "no candidate met the constraints";
+
+  Candidates() { evaluation.objective = kInf; }
+  // Adopts pid if it is feasible and better; true if adopted.
+  bool consider(const Pid& p, const PidEvaluation& e, const PidTuningOptions& o,
+                const std::string& why) {
+    const double v = violation(e, o);
+    if (!e.feasible) {
+      if (v < nearest_violation) nearest_violation = v, nearest = p, nearest_evaluation = e;
+      return false;
+    }
+    if (e.objective >= evaluation.objective) return false;
+    pid = p;
+    evaluation = e;
+    message = why;
+    return true;
+  }
+};
+
+// A local solve from x0; adopted when it passes the refined check and improves the objective.
+// COBYLA may stop at an infeasible point: rejected. Only a point feasible on the grid but not in
+// the refined check means the grid missed the peak: the grid backoff grows and it tries again.
+bool local_solve(const lti::StateSpace& G, const PidTuningOptions& o, const Scaling& scaling,
+                 Problem& problem, const std::vector<double>& x0, Candidates& c) {
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const std::vector<double> x = problem.solve(nlopt::LN_COBYLA, x0, o.local_evaluations);
+    const Pid pid = scaling.pid(x);
+    const PidEvaluation e = evaluate_pid(G, pid, o);
+    if (e.feasible) return c.consider(pid, e, o, "GN_ISRES + LN_COBYLA optimum");
+    c.consider(pid, e, o, "");
+    if (problem.peak_constraint(x) > 1e-6 || problem.decay_constraint(x) > 1e-6) return false;
+    problem.backoff *= 4.0;
+  }
+  return false;
+}
+
+// Polishes the best point: COBYLA's trust region only shrinks, so it can stop short on this
+// non-smooth objective, and a restart from the best point (a fresh trust region) improves it.
+// The box is a search aid, not a constraint: while the best point sits on an upper bound, that
+// bound is tripled (up to 3 times) and the search goes on from there.
+void polish(const lti::StateSpace& G, const PidTuningOptions& o, Scaling& scaling, Problem& problem,
+            Candidates& c) {
+  for (int widening = 0; widening <= 3; ++widening) {
+    for (int restart = 0; restart < 5; ++restart) {
+      const double before = c.evaluation.objective;
+      if (!std::isfinite(before) ||
+          !local_solve(G, o, scaling, problem, scaling.decision(c.pid), c) ||
+          c.evaluation.objective > before * (1.0 - 1e-6))
+        break;
+    }
+    if (!std::isfinite(c.evaluation.objective)) return;
+    const std::vector<double> x = scaling.decision(c.pid);
+    bool on_edge = false;
+    for (size_t i = 0; i < x.size(); ++i)
+      if (x[i] >= scaling.upper[i] * (1.0 - 1e-3)) {
+        scaling.upper[i] *= 3.0;
+        on_edge = true;
+      }
+    if (!on_edge) return;
+  }
+}
+
+// The seeds beside the rules: for a PID, the PI tuned first (a PID with Kd = 0; issue #28: a PID
+// search that did not find what its own PI meets), so a PID is never worse than the PI.
+std::vector<PidBaseline> pi_seeds(const lti::StateSpace& G, const ProcessModel& p,
+                                  const PidTuningOptions& o);
+
 // tune_pid for a plant of positive gain (the decision variables are the gains over positive
-// rule-gain references, bounded below by 0).
+// references from the plant's dynamics, bounded below by 0).
 PidTuningResult tune_positive_gain(const lti::StateSpace& G, const ProcessModel& p,
                                    const PidTuningOptions& options) {
   const PidTuningOptions o = resolved_options(options, p);
   PidTuningResult result;
   result.baselines = rule_baselines(G, p, o);
-  const Scaling scaling = make_scaling(result.baselines, o);
+  // Candidates: every rule baseline as it is (and the PI as a PID), and a local solve from each;
+  // the best one that passes the refined check (loop_margins) wins, so a feasible rule is never
+  // beaten by a worse "optimum".
+  Candidates c;
+  std::vector<PidBaseline> seeds = result.baselines;
+  for (const PidBaseline& b : pi_seeds(G, p, o)) seeds.push_back(b);
+  std::vector<Pid> feasible;
+  for (const auto& b : seeds) {
+    if (b.evaluation.feasible) feasible.push_back(b.pid);
+    c.consider(b.pid, b.evaluation, o, b.rule + " (no local optimum improved on it)");
+  }
+  Scaling scaling = make_scaling(p, feasible, o);
   const double scale = plant_time_scale(p);
   const GridSensitivity grid(G, log_frequencies(1e-3 / scale, 1e3 / scale, o.frequencies));
   Problem problem(G, o, scaling, grid, scale);
-
   std::vector<std::vector<double>> starts;
-  for (const auto& b : result.baselines) starts.push_back(scaling.decision(b.pid));
+  for (const auto& b : seeds) starts.push_back(scaling.decision(b.pid));
   if (o.global_evaluations > 0) {
     nlopt::srand(o.seed);
-    starts.push_back(problem.solve(nlopt::GN_ISRES, starts.front(), o.global_evaluations));
+    const std::vector<double> x0 =
+        std::isfinite(c.evaluation.objective) ? scaling.decision(c.pid) : starts.front();
+    starts.push_back(problem.solve(nlopt::GN_ISRES, x0, o.global_evaluations));
   }
-
-  // Candidates: every rule baseline as it is, and a local solve from each start. The best one
-  // that passes the refined check (loop_margins) wins, so a feasible rule is never beaten by a
-  // worse "optimum". If a local optimum fails the refined M_S check, the grid backoff grows.
-  result.evaluation.objective = kInf;
-  result.message = "no candidate met the constraints";
-  for (const auto& b : result.baselines)
-    if (b.evaluation.feasible && b.evaluation.objective < result.evaluation.objective) {
-      result.pid = b.pid;
-      result.evaluation = b.evaluation;
-      result.message = "rule baseline " + b.rule + " (no local optimum improved on it)";
-    }
-  // A local solve from x0; adopted when it passes the refined check and improves the IAE.
-  auto local = [&](const std::vector<double>& x0) {
-    for (int attempt = 0; attempt < 3; ++attempt) {
-      const std::vector<double> x = problem.solve(nlopt::LN_COBYLA, x0, o.local_evaluations);
-      const Pid pid = scaling.pid(x);
-      const PidEvaluation e = evaluate_pid(G, pid, o);
-      if (e.feasible) {
-        if (e.objective >= result.evaluation.objective) return false;
-        result.pid = pid;
-        result.evaluation = e;
-        result.message = "GN_ISRES + LN_COBYLA optimum";
-        return true;
-      }
-      // COBYLA may stop at an infeasible point: reject it. Only a point feasible on the grid
-      // but not in the refined check means the grid missed the peak.
-      if (problem.peak_constraint(x) > 1e-6 || problem.decay_constraint(x) > 1e-6) return false;
-      problem.backoff *= 4.0;
-    }
-    return false;
-  };
-  for (const auto& x0 : starts) local(x0);
-  // COBYLA's trust region only shrinks, so it can stop short on this non-smooth objective;
-  // restarting from the best point (a fresh, larger trust region) polishes it.
-  for (int restart = 0; restart < 5; ++restart) {
-    const double before = result.evaluation.objective;
-    if (!std::isfinite(before) || !local(scaling.decision(result.pid)) ||
-        result.evaluation.objective > before * (1.0 - 1e-6))
-      break;
-  }
+  for (const auto& x0 : starts) local_solve(G, o, scaling, problem, x0, c);
+  polish(G, o, scaling, problem, c);
   result.evaluations = problem.evaluations;
-  if (!std::isfinite(result.evaluation.objective))
-    throw NumericalError("tune_pid: no gains found with M_S <= " + format(o.max_peak_sensitivity) +
-                         " and closed-loop poles left of -" + format(o.decay_margin) +
-                         " 1/s; relax max_peak_sensitivity or decay_margin, or check the plant");
+  if (!std::isfinite(c.evaluation.objective))
+    throw NumericalError(infeasibility_message(c.nearest, c.nearest_evaluation, o));
+  result.pid = c.pid;
+  result.evaluation = c.evaluation;
+  result.message = c.message;
   result.active_constraints =
       active_constraints(result.evaluation, scaling.decision(result.pid), scaling, o);
   verify(G, result, o, scale);
   return result;
+}
+
+std::vector<PidBaseline> pi_seeds(const lti::StateSpace& G, const ProcessModel& p,
+                                  const PidTuningOptions& o) {
+  if (o.structure != PidStructure::PID) return {};
+  PidTuningOptions pi = o;
+  pi.structure = PidStructure::PI;
+  try {
+    Pid k = tune_positive_gain(G, p, pi).pid;
+    k.Kd = 0.0;
+    k.Tf = o.Tf;
+    return {{"the PI optimum (a PID with Kd = 0)", k, evaluate_pid(G, k, o)}};
+  } catch (const NumericalError&) {
+    return {};  // no feasible PI: the PID search goes on from the rules alone
+  }
 }
 
 Pid negated(Pid pid) {

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <complex>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -316,9 +317,100 @@ TEST(PidTuning, UnreachableDecayMarginIsANumericalError) {
     tune_pid(realize(p, 3), p, o);
     FAIL() << "expected NumericalError";
   } catch (const NumericalError& e) {
-    EXPECT_NE(std::string(e.what()).find("relax max_peak_sensitivity or decay_margin"),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("no gains found with M_S <= 1.4"), std::string::npos)
         << e.what();
+  }
+}
+
+// Issue #28 item 3, the gain box: on 1/(s + 1)^2 behind the hold of Ts = 1 ms (Ts/2 as a
+// 2nd-order Pade), the Ziegler-Nichols gains come from the hold's ultimate point (Ku ~ 1e4) and
+// used to set the box, with its floor at Ki = 21.7: the tuner returned a rule's gains, said "Ki
+// at lower bound" at Ki = 1.0, and did not search. The box now comes from the plant's lags: the
+// tuned loop beats every feasible rule (the rules' IAE from the same evaluation), no bound is
+// reported active that the gains are not at, and M_S meets the bound by a dense grid written
+// here (|1/(1 + C G)| with G(jw) = e^{-jw Ts/2}/(1 + jw)^2, the hold exact).
+TEST(PidTuningSearch, GainBoxComesFromThePlantNotTheHold) {
+  const double hold = 0.0005;
+  const ProcessModel p{.time_constants = {1.0, 1.0}, .delay = hold};
+  const lti::StateSpace G =
+      lti::series(pade(hold, 2), realize(ProcessModel{.time_constants = {1, 1}}));
+  for (PidStructure structure : {PidStructure::PI, PidStructure::PID}) {
+    PidTuningOptions o;
+    o.structure = structure;
+    const PidTuningResult r = tune_pid(G, p, o);
+    for (const auto& a : r.active_constraints)
+      EXPECT_EQ(a.find("Ki at lower bound"), std::string::npos) << a;
+    EXPECT_EQ(r.message.find("rule baseline"), std::string::npos) << r.message;
+    // The issue's PI: Ki = 1.06 (the box used to force Ki >= 21.7).
+    if (structure == PidStructure::PI) {
+      EXPECT_LT(r.pid.Ki, 21.7);
+    }
+    for (const auto& b : r.baselines)
+      if (b.evaluation.feasible) {
+        EXPECT_LT(r.evaluation.iae, b.evaluation.iae) << b.rule;
+      }
+    double ms = 0.0;
+    for (double w : log_frequencies(1e-4, 1e5, 40000)) {
+      const Complex s(0.0, w);
+      const Complex g = std::exp(-s * hold) / ((1.0 + s) * (1.0 + s));
+      ms = std::max(
+          ms, std::abs(1.0 / (1.0 + g * parallel_form(r.pid.Kp, r.pid.Ki, r.pid.Kd, r.pid.Tf, w))));
+    }
+    EXPECT_LE(ms, o.max_peak_sensitivity * (1.0 + 1e-3));
+    std::cout << "  " << (structure == PidStructure::PI ? "PI" : "PID") << ": Kp " << r.pid.Kp
+              << " Ki " << r.pid.Ki << " Kd " << r.pid.Kd << " IAE " << r.evaluation.iae << " M_S "
+              << ms << " (" << r.message << ")\n";
+  }
+}
+
+// Issue #28 item 3, seeding: a PID on e^{-s}/(1 + 0.1 s) at M_S <= 1.4 exited "no gains found"
+// although its own PI (a PID with Kd = 0) meets the bound. Now the PID search starts from the PI
+// optimum: it returns gains, and its IAE is no larger than that of the PI tuned alone (both by
+// the same evaluation; the PI's feasibility checked by the dense grid written here).
+TEST(PidTuningSearch, PidIsNeverWorseThanItsOwnPi) {
+  const ProcessModel p{.time_constants = {0.1}, .delay = 1.0};
+  const lti::StateSpace G = realize(p, 6);
+  PidTuningOptions o;
+  o.max_peak_sensitivity = 1.4;
+  o.structure = PidStructure::PI;
+  const PidTuningResult pi = tune_pid(G, p, o);
+  o.structure = PidStructure::PID;
+  const PidTuningResult pid = tune_pid(G, p, o);
+  EXPECT_LE(pid.evaluation.iae, pi.evaluation.iae * (1.0 + 1e-9));
+  EXPECT_LE(pid.evaluation.peak_sensitivity, 1.4);
+  std::cout << "  PI IAE " << pi.evaluation.iae << ", PID IAE " << pid.evaluation.iae << " ("
+            << pid.message << ")\n";
+}
+
+// Issue #28 item 3, infeasibility: the message names the candidate nearest to feasibility and the
+// bounds it would meet. Its M_S is checked here by a dense grid on G = e^{-s}/(1 + s) (the 3rd-
+// order Pade the loop is tuned on, so the same plant) and its gains give a stable loop.
+TEST(PidTuningSearch, InfeasibleReportsTheNearestCandidateAndTheBoundsItMeets) {
+  const ProcessModel p{.time_constants = {1.0}, .delay = 1.0};
+  const lti::StateSpace G = realize(p, 3);
+  PidTuningOptions o;
+  o.decay_margin = 50.0;  // [1/s]: impossible behind a 1 s delay
+  o.global_evaluations = 200;
+  o.local_evaluations = 100;
+  try {
+    tune_pid(G, p, o);
+    FAIL() << "expected NumericalError";
+  } catch (const NumericalError& e) {
+    const std::string what = e.what();
+    double Kp = 0, Ki = 0, Kd = 0, ms = 0;
+    const size_t at = what.find("(Kp = ");
+    ASSERT_NE(at, std::string::npos) << what;
+    ASSERT_EQ(std::sscanf(what.c_str() + at, "(Kp = %lf, Ki = %lf, Kd = %lf) has M_S = %lf", &Kp,
+                          &Ki, &Kd, &ms),
+              4)
+        << what;
+    EXPECT_NE(what.find("feasible with max_peak_sensitivity >= "), std::string::npos) << what;
+    const lti::StateSpace L =
+        lti::series(pid_loop_controller(Pid{.Kp = Kp, .Ki = Ki, .Kd = Kd, .Tf = 0.1}), G);
+    double grid = 0.0;
+    for (double w : log_frequencies(1e-4, 1e4, 40000))
+      grid = std::max(grid, 1.0 / std::abs(1.0 + lti::freqresp(L, w)(0, 0)));
+    EXPECT_NEAR(grid / ms, 1.0, 2e-3) << what;  // the message rounds to 4 digits
   }
 }
 

@@ -16,9 +16,13 @@
 // dead time approximations obtained by Skogestad's half rule. tune_pid minimises the IAE, ITAE
 // or ISE of unit steps on the LINEAR closed loop, with M_S <= M_S,max (and optionally M_T and
 // ||C S||_inf bounds) and a closed-loop decay margin, by a global NLopt stage (GN_ISRES)
-// followed by a local one (LN_COBYLA) started from the best of the global result and every rule
-// baseline, so the result is never worse than a rule that meets the same constraints. The
-// constraints within 1% of their bound at the optimum are listed in active_constraints.
+// followed by a local one (LN_COBYLA) started from the global result, every rule baseline and,
+// for a PID, the PI optimum as a PID with Kd = 0, so the result is never worse than a rule (or
+// the PI) that meets the same constraints. The gain box comes from the plant's lags and delay
+// (SIMC and AMIGO with the effective delay at least 5 % of the time scale), not from a short
+// hold's ultimate point. The constraints within 1% of their bound at the optimum are listed in
+// active_constraints; with no feasible gains, the NumericalError names the candidate nearest to
+// feasibility and the bounds it would meet.
 //
 // WARNING: the rules need the plant as a ProcessModel (gain, real lags, delay): the half rule is
 // defined on time constants, not on a state-space model. A delay enters the state-space model
