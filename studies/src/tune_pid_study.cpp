@@ -185,6 +185,25 @@ void read_cascade(const SpecFile& spec, const YAML::Node& n, size_t i, Loop& l) 
   }
 }
 
+// `delay` [s]: an input-output delay of a single loop's model plant, exact in the frequency-domain
+// constraints and margins, its Pade of `pade_order` (default 6) in the time domain
+// (synthesis::PidTuningOptions::delay), like mimo's `delays`.
+void read_delay(const SpecFile& spec, const YAML::Node& n, size_t i, Loop& l) {
+  if (n["pade_order"] && !n["delay"])
+    throw spec.error(n["pade_order"], field_of(i, "pade_order"),
+                     "applies with a delay only (give delay:)");
+  if (!n["delay"]) return;
+  if (!l.vehicle_ref.empty())
+    throw spec.error(n["delay"], field_of(i, "delay"),
+                     "applies to a model plant only (the nonlinear vehicle check has no delays)");
+  if (!l.inner.empty())
+    throw spec.error(n["delay"], field_of(i, "delay"), "applies to a single loop, not a cascade");
+  l.options.delay =
+      spec.number(n["delay"], field_of(i, "delay"), keelson::modeling::Range::non_negative());
+  if (n["pade_order"])
+    l.options.delay_pade_order = spec.integer(n["pade_order"], field_of(i, "pade_order"), 1, 10);
+}
+
 Loop read_loop(const SpecFile& spec, const YAML::Node& n, const YAML::Node& default_plant,
                size_t i) {
   spec.check_keys(n,
@@ -212,7 +231,9 @@ Loop read_loop(const SpecFile& spec, const YAML::Node& n, const YAML::Node& defa
                    "inner",
                    "inner_structure",
                    "inner_max_peak_sensitivity",
-                   "inner_limit"},
+                   "inner_limit",
+                   "delay",
+                   "pade_order"},
                   "loops[" + std::to_string(i) + "]");
   Loop l;
   l.name = n["name"] ? spec.text(n["name"], field_of(i, "name")) : "loop" + std::to_string(i);
@@ -279,6 +300,7 @@ Loop read_loop(const SpecFile& spec, const YAML::Node& n, const YAML::Node& defa
     l.options.seed = static_cast<unsigned>(spec.integer(n["seed"], field_of(i, "seed")));
   if (l.step == 0.0) throw spec.error(n["step"], field_of(i, "step"), "must be nonzero");
   read_cascade(spec, n, i, l);
+  read_delay(spec, n, i, l);
   return l;
 }
 
@@ -533,16 +555,23 @@ struct Tuned {
   ver::TrackingMetrics linear;
 };
 
+// The loop's own `delay` (if any) is not in G_sampled: tune_pid and loop_margins take it exactly
+// in the frequency domain; the linear step response uses its Pade (options.delay_pade_order).
 Tuned tune_sampled(const Loop& l, double Ts) {
   Tuned t;
   t.G_sampled = keelson::lti::series(syn::pade(Ts / 2.0, 2), l.G);
   const syn::ProcessModel p = syn::process_model_from_state_space(l.G, Ts / 2.0);
+  const double delay = l.options.delay;
+  const int order = l.options.delay_pade_order;
   t.result = syn::tune_pid(t.G_sampled, p, l.options);
-  t.margins =
-      syn::loop_margins(keelson::lti::series(syn::pid_loop_controller(t.result.pid), t.G_sampled));
-  t.options = syn::resolved_options(l.options, p);
-  t.linear = unit_step_metrics(syn::pid_closed_loop(t.G_sampled, t.result.pid), 0, 0,
-                               t.options.t_final, t.options.samples);
+  t.margins = syn::loop_margins(
+      keelson::lti::series(syn::pid_loop_controller(t.result.pid), t.G_sampled), delay, order);
+  t.options =
+      syn::resolved_options(l.options, syn::process_model_from_state_space(l.G, Ts / 2.0 + delay));
+  const StateSpace G_time =
+      delay > 0.0 ? keelson::lti::series(syn::pade(delay, order), t.G_sampled) : t.G_sampled;
+  t.linear = unit_step_metrics(syn::pid_closed_loop(G_time, t.result.pid), 0, 0, t.options.t_final,
+                               t.options.samples);
   return t;
 }
 

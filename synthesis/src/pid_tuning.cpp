@@ -31,6 +31,13 @@ double plant_time_scale(const ProcessModel& p) {
 
 using internal::trapezoid_abs;
 
+// The plant of the time-domain evaluations (step responses, closed-loop poles): G with the
+// options' delay by its Pade approximation of delay_pade_order, balanced.
+lti::StateSpace time_domain_plant(const lti::StateSpace& G, const PidTuningOptions& o) {
+  if (!(o.delay > 0.0)) return G;
+  return lti::ssbal(lti::series(pade(o.delay, o.delay_pade_order), G));
+}
+
 // The part of an evaluation the optimiser needs: everything but the refined peaks.
 struct FastEvaluation {
   double objective = kInf, iae = kInf, itae = kInf, ise = kInf, slowest = kInf;
@@ -121,10 +128,11 @@ void add_crossovers(std::complex<double> a, std::complex<double> b, Peaks& m) {
   }
 }
 
+// G(jw) e^{-jw delay} precomputed on the grid: the delay exact (issue #28 item 4).
 class GridSensitivity {
  public:
-  GridSensitivity(const lti::StateSpace& G, const std::vector<double>& w) : w_(w) {
-    for (double x : w) g_.push_back(lti::freqresp(G, x)(0, 0));
+  GridSensitivity(const lti::StateSpace& G, const std::vector<double>& w, double delay) : w_(w) {
+    for (double x : w) g_.push_back(lti::freqresp(G, x)(0, 0) * std::polar(1.0, -x * delay));
   }
   Peaks peaks(const Pid& pid) const {
     Peaks m;
@@ -203,7 +211,9 @@ std::vector<PidBaseline> rule_baselines(const lti::StateSpace& G, const ProcessM
                                         const PidTuningOptions& o) {
   std::vector<PidBaseline> out;
   try {
-    out.push_back({"Ziegler-Nichols", ziegler_nichols(ultimate_point(G), o.structure, o.Tf), {}});
+    out.push_back({"Ziegler-Nichols",
+                   ziegler_nichols(ultimate_point(time_domain_plant(G, o)), o.structure, o.Tf),
+                   {}});
   } catch (const NumericalError&) {
     // No -180 deg crossing (e.g. an integrator and one lag): Ziegler-Nichols does not apply.
   }
@@ -361,6 +371,11 @@ PidTuningOptions resolved_options(const PidTuningOptions& in, const ProcessModel
     throw InputError(
         "tune_pid: IAE weights must be >= 0 and not both zero (load_weight, "
         "setpoint_weight)");
+  if (!(o.delay >= 0.0) || !std::isfinite(o.delay))
+    throw InputError("tune_pid: delay must be finite and >= 0 [s], is " + format(o.delay));
+  if (o.delay_pade_order < 1 || o.delay_pade_order > 10)
+    throw InputError("tune_pid: delay_pade_order must be 1..10, is " +
+                     std::to_string(o.delay_pade_order));
   if (o.samples < 100 || o.frequencies < 50)
     throw InputError(
         "tune_pid: need samples >= 100 and frequencies >= 50 for a meaningful IAE "
@@ -376,7 +391,7 @@ PidEvaluation evaluate_pid(const lti::StateSpace& G, const Pid& pid, const PidTu
   if (G.num_inputs() != 1 || G.num_outputs() != 1 || G.is_discrete())
     throw InputError("tune_pid: the plant must be SISO and continuous (Ts = 0), is " +
                      std::to_string(G.num_outputs()) + "x" + std::to_string(G.num_inputs()));
-  const FastEvaluation f = fast_evaluate(G, pid, o, kPidReportRefinement);
+  const FastEvaluation f = fast_evaluate(time_domain_plant(G, o), pid, o, kPidReportRefinement);
   PidEvaluation e{.objective = f.objective,
                   .iae = f.iae,
                   .itae = f.itae,
@@ -390,7 +405,8 @@ PidEvaluation evaluate_pid(const lti::StateSpace& G, const Pid& pid, const PidTu
                   .control_effort = kInf,
                   .slowest_pole_real = f.slowest};
   if (f.slowest >= 0.0) return e;
-  const LoopMargins m = loop_margins(lti::series(pid_loop_controller(pid), G));
+  const LoopMargins m =
+      loop_margins(lti::series(pid_loop_controller(pid), G), o.delay, o.delay_pade_order);
   e.peak_sensitivity = m.peak_sensitivity;
   e.peak_complementary_sensitivity = m.peak_complementary_sensitivity;
   e.gain_margin = m.gain_margin;
@@ -398,7 +414,8 @@ PidEvaluation evaluate_pid(const lti::StateSpace& G, const Pid& pid, const PidTu
   // ||C S|| on a dense grid over the horizon's frequencies (its peak is broad: C S -> the
   // high-frequency controller gain Kp + Kd/Tf where |G| has rolled off).
   const double w0 = 2.0 * M_PI / o.t_final;
-  e.control_effort = GridSensitivity(G, log_frequencies(1e-2 * w0, 1e5 * w0, 4000)).peaks(pid).CS;
+  e.control_effort =
+      GridSensitivity(G, log_frequencies(1e-2 * w0, 1e5 * w0, 4000), o.delay).peaks(pid).CS;
   auto within = [](double value, double bound) { return bound <= 0.0 || value <= bound; };
   e.feasible = f.slowest < -o.decay_margin && e.peak_sensitivity <= o.max_peak_sensitivity &&
                within(e.peak_complementary_sensitivity, o.max_peak_complementary_sensitivity) &&
@@ -436,11 +453,11 @@ double fine_step_objective(const lti::StateSpace& G, const Pid& pid, const PidTu
 // tolerance means one of the two evaluations lost its digits (a badly scaled plant), and the
 // optimiser may have searched on garbage: a numerical failure, not a result.
 void verify(const lti::StateSpace& G, PidTuningResult& r, const PidTuningOptions& o, double scale) {
-  r.verified_objective = fine_step_objective(G, r.pid, o);
+  r.verified_objective = fine_step_objective(time_domain_plant(G, o), r.pid, o);
   // 2000 points a decade over 10 decades around the plant's time scale: the grid maximum is a
   // lower bound of M_S, equal to it within the tolerance unless the peak is sharper than that.
   r.verified_peak_sensitivity =
-      GridSensitivity(G, log_frequencies(1e-5 / scale, 1e5 / scale, 20000)).peaks(r.pid).S;
+      GridSensitivity(G, log_frequencies(1e-5 / scale, 1e5 / scale, 20000), o.delay).peaks(r.pid).S;
   const double objective = r.evaluation.objective, ms = r.evaluation.peak_sensitivity;
   const double tol = kPidVerificationTolerance;
   if (std::abs(r.verified_objective - objective) > tol * std::abs(objective) + 1e-12)
@@ -589,8 +606,9 @@ PidTuningResult tune_positive_gain(const lti::StateSpace& G, const ProcessModel&
   }
   Scaling scaling = make_scaling(p, feasible, o);
   const double scale = plant_time_scale(p);
-  const GridSensitivity grid(G, log_frequencies(1e-3 / scale, 1e3 / scale, o.frequencies));
-  Problem problem(G, o, scaling, grid, scale);
+  const GridSensitivity grid(G, log_frequencies(1e-3 / scale, 1e3 / scale, o.frequencies), o.delay);
+  const lti::StateSpace G_time = time_domain_plant(G, o);
+  Problem problem(G_time, o, scaling, grid, scale);
   std::vector<std::vector<double>> starts;
   for (const auto& b : seeds) starts.push_back(scaling.decision(b.pid));
   if (o.global_evaluations > 0) {
@@ -642,13 +660,15 @@ PidTuningResult tune_pid(const lti::StateSpace& G_given, const ProcessModel& p,
   G_given.validate("tune_pid: plant");
   // Every evaluation below runs on the balanced realisation (the same transfer function).
   const lti::StateSpace G = lti::ssbal(G_given);
-  if (p.gain > 0.0) return tune_positive_gain(G, p, options);
+  ProcessModel whole = p;  // the rules and defaults see the options' delay too
+  whole.delay += std::max(options.delay, 0.0);
+  if (p.gain > 0.0) return tune_positive_gain(G, whole, options);
   // A negative-gain plant (e.g. depth z against stern plane delta_s) is tuned as -G with
   // negated gains: the loop -G (-C) = G C is the same, so are every evaluation and constraint.
   lti::StateSpace minus_G = G;
   minus_G.C = -G.C;
   minus_G.D = -G.D;
-  ProcessModel minus_p = p;
+  ProcessModel minus_p = whole;
   minus_p.gain = -p.gain;
   PidTuningResult r = tune_positive_gain(minus_G, minus_p, options);
   r.pid = negated(r.pid);

@@ -5,10 +5,13 @@
 #include <cmath>
 #include <complex>
 #include <functional>
+#include <string>
+#include <tuple>
 
 #include "keelson/common/error.hpp"
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/norms.hpp"
+#include "keelson/synthesis/pid.hpp"
 
 namespace keelson::synthesis {
 
@@ -16,8 +19,10 @@ namespace {
 
 using Complex = std::complex<double>;
 
-Complex response(const lti::StateSpace& L, double w) {
-  return lti::freqresp(L, w)(0, 0);
+// L(jw) e^{-jw delay}: the delay evaluated exactly.
+Complex response(const lti::StateSpace& L, double w, double delay = 0.0) {
+  const Complex l = lti::freqresp(L, w)(0, 0);
+  return delay > 0.0 ? l * std::polar(1.0, -w * delay) : l;
 }
 
 // Grid bounds: three decades beyond the smallest and largest nonzero pole/zero magnitude, but
@@ -114,6 +119,72 @@ lti::StateSpace unit_gain() {
   return lti::StateSpace::gain(Eigen::MatrixXd::Identity(1, 1));
 }
 
+// The bracketing grid: 200 points a decade (at least 4000), which resolves every crossover whose
+// neighbours are more than 1.2 % apart in frequency. A delay turns the phase by w delay, so its
+// phase crossovers are pi/delay apart at high frequency: a linear grid of step 0.05/delay up to
+// 200/delay (where |L| of a proper loop has rolled off) is merged in.
+std::vector<double> margin_grid(double w_lo, double w_hi, double delay) {
+  const int points = std::max(4000, static_cast<int>(200.0 * std::log10(w_hi / w_lo)) + 2);
+  std::vector<double> w = log_frequencies(w_lo, w_hi, points);
+  if (delay > 0.0) {
+    const double step = 0.05 / delay, top = std::min(w_hi, 200.0 / delay);
+    for (double x = step; x < top; x += step)
+      if (x > w_lo) w.push_back(x);
+    std::sort(w.begin(), w.end());
+  }
+  return w;
+}
+
+// The peak of f over the grid, refined by golden-section search on ln w between the neighbours of
+// the largest grid value (f smooth and unimodal there); {value, frequency}.
+std::pair<double, double> grid_peak(const std::vector<double>& w,
+                                    const std::function<double(double)>& f) {
+  size_t k = 0;
+  double best = -1.0;
+  for (size_t i = 0; i < w.size(); ++i)
+    if (const double v = f(w[i]); v > best) best = v, k = i;
+  double a = std::log(w[k > 0 ? k - 1 : k]), b = std::log(w[std::min(k + 1, w.size() - 1)]);
+  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+  for (int it = 0; it < 80 && b - a > 1e-13; ++it) {
+    const double x1 = b - g * (b - a), x2 = a + g * (b - a);
+    if (f(std::exp(x1)) < f(std::exp(x2)))
+      a = x1;  // the maximum is in [x1, b]
+    else
+      b = x2;
+  }
+  const double x = std::exp(0.5 * (a + b)), v = f(x);
+  return v > best ? std::pair{v, x} : std::pair{best, w[k]};
+}
+
+// M_S, M_T and the disk margin of a loop with an exact delay: S and T are not rational, so their
+// peaks are grid maxima refined by grid_peak. Closed-loop stability (and the poles) from the
+// loop with the delay's Pade approximation of order pade_order.
+void delayed_peaks(const lti::StateSpace& L, double delay, int pade_order,
+                   const std::vector<double>& w, LoopMargins& m) {
+  const lti::StateSpace S = lti::feedback(unit_gain(), lti::series(pade(delay, pade_order), L), -1);
+  m.closed_loop_poles = lti::poles(S);
+  m.closed_loop_stable = lti::is_stable(S);
+  if (!m.closed_loop_stable) return;
+  auto s_of = [&](double x) { return 1.0 / (1.0 + response(L, x, delay)); };
+  const auto ms = grid_peak(w, [&](double x) { return std::abs(s_of(x)); });
+  const auto mt = grid_peak(w, [&](double x) { return std::abs(1.0 - s_of(x)); });
+  std::tie(m.peak_sensitivity, m.peak_sensitivity_frequency) = ms;
+  std::tie(m.peak_complementary_sensitivity, m.peak_complementary_frequency) = mt;
+  m.disk_margin = 1.0 / grid_peak(w, [&](double x) { return std::abs(s_of(x) - 0.5); }).first;
+}
+
+// The symmetric disk margin's gain and phase ranges (Blight, Daily & Seiler 2020, eq. 9 ff.).
+void disk_ranges(LoopMargins& m) {
+  if (m.disk_margin < 2.0) {
+    m.disk_gain_margin_low = (2.0 - m.disk_margin) / (2.0 + m.disk_margin);
+    m.disk_gain_margin_high = (2.0 + m.disk_margin) / (2.0 - m.disk_margin);
+  } else {
+    m.disk_gain_margin_low = 0.0;
+    m.disk_gain_margin_high = LoopMargins::kInf;
+  }
+  m.disk_phase_margin = 2.0 * std::atan(m.disk_margin / 2.0);
+}
+
 }  // namespace
 
 std::vector<double> log_frequencies(double w_min, double w_max, int n) {
@@ -126,7 +197,14 @@ std::vector<double> log_frequencies(double w_min, double w_max, int n) {
 }
 
 LoopMargins loop_margins(const lti::StateSpace& L) {
+  return loop_margins(L, 0.0);
+}
+
+LoopMargins loop_margins(const lti::StateSpace& L, double delay, int pade_order) {
   L.validate("loop_margins: loop transfer L");
+  if (!(delay >= 0.0) || !std::isfinite(delay))
+    throw InputError("loop_margins: delay must be finite and >= 0 [s], is " +
+                     std::to_string(delay));
   if (L.num_inputs() != 1 || L.num_outputs() != 1)
     throw InputError("loop_margins: L must be SISO, is " + std::to_string(L.num_outputs()) + "x" +
                      std::to_string(L.num_inputs()) +
@@ -136,17 +214,14 @@ LoopMargins loop_margins(const lti::StateSpace& L) {
   LoopMargins m;
   const auto [range_lo, range_hi] = frequency_range(L);
   const auto [w_lo, w_hi] = extended_to_crossovers(L, range_lo, range_hi);
-  // 200 points a decade (at least the former 4000): bracketing resolves every crossover whose
-  // neighbours are more than 1.2 % apart in frequency.
-  const int points = std::max(4000, static_cast<int>(200.0 * std::log10(w_hi / w_lo)) + 2);
-  const std::vector<double> w = log_frequencies(w_lo, w_hi, points);
+  const std::vector<double> w = margin_grid(w_lo, w_hi, delay);
+  auto l_of = [&](double x) { return response(L, x, delay); };
 
   // Phase crossovers: Im L = 0 with Re L < 0. Gain margin 1/|L|.
   m.phase_crossovers = grid_roots(
-      w, [&](double x) { return response(L, x).imag(); },
-      [&](double x) { return response(L, x).real() < 0.0; });
+      w, [&](double x) { return l_of(x).imag(); }, [&](double x) { return l_of(x).real() < 0.0; });
   for (double wc : m.phase_crossovers) {
-    const double gm = 1.0 / std::abs(response(L, wc));
+    const double gm = 1.0 / std::abs(l_of(wc));
     if (std::abs(std::log(gm)) < std::abs(std::log(m.gain_margin))) {
       m.gain_margin = gm;
       m.gain_crossover_phase_frequency = wc;
@@ -156,15 +231,20 @@ LoopMargins loop_margins(const lti::StateSpace& L) {
   m.gain_crossovers = grid_roots(
       w, [&](double x) { return std::abs(response(L, x)) - 1.0; }, [](double) { return true; });
   for (double wc : m.gain_crossovers) {
-    const double pm = phase_margin_at(response(L, wc));
+    const double pm = phase_margin_at(l_of(wc));
     if (std::abs(pm) < std::abs(m.phase_margin)) {
       m.phase_margin = pm;
       m.phase_margin_frequency = wc;
     }
-    const double delay = (pm >= 0.0 ? pm : pm + 2.0 * M_PI) / wc;
-    m.delay_margin = std::min(m.delay_margin, delay);
+    const double margin = (pm >= 0.0 ? pm : pm + 2.0 * M_PI) / wc;
+    m.delay_margin = std::min(m.delay_margin, margin);
   }
 
+  if (delay > 0.0) {
+    delayed_peaks(L, delay, pade_order, w, m);
+    if (m.closed_loop_stable) disk_ranges(m);
+    return m;
+  }
   const lti::StateSpace S = lti::feedback(unit_gain(), L, -1);  // 1 / (1 + L)
   const lti::StateSpace T = lti::feedback(L, unit_gain(), -1);  // L / (1 + L)
   m.closed_loop_poles = lti::poles(S);
@@ -178,14 +258,7 @@ LoopMargins loop_margins(const lti::StateSpace& L) {
   // Symmetric disk margin: alpha = 1 / ||S - 1/2||_inf (Blight, Daily & Seiler 2020, eq. 9).
   const lti::StateSpace half = lti::StateSpace::gain(Eigen::MatrixXd::Constant(1, 1, -0.5));
   m.disk_margin = 1.0 / lti::hinf_norm(lti::parallel(S, half)).value;
-  if (m.disk_margin < 2.0) {
-    m.disk_gain_margin_low = (2.0 - m.disk_margin) / (2.0 + m.disk_margin);
-    m.disk_gain_margin_high = (2.0 + m.disk_margin) / (2.0 - m.disk_margin);
-  } else {
-    m.disk_gain_margin_low = 0.0;
-    m.disk_gain_margin_high = LoopMargins::kInf;
-  }
-  m.disk_phase_margin = 2.0 * std::atan(m.disk_margin / 2.0);
+  disk_ranges(m);
   return m;
 }
 

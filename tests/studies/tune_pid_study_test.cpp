@@ -70,6 +70,49 @@ TEST_F(TunePidStudy, SisoLoopMeetsItsPeakSensitivityOnADenseGrid) {
   EXPECT_EQ(j["controller"]["loops"][0]["Kp"], g["Kp"]);
 }
 
+// Issue #28 item 4: a single loop's `delay` (e^{-s} on 1/(1 + 10 s)^2): exact in the tuning's
+// frequency domain and in the reported margins. M_S recomputed here on a dense grid with the
+// delay exact, e^{-jw}, and the hold as the tuner models it (2nd-order Pade of Ts/2), and the
+// delay's phase crossovers (about 2 pi/1 s apart, none of which a rational model has beyond its
+// order) are reported.
+TEST_F(TunePidStudy, SingleLoopDelayIsExactInTheMargins) {
+  write("g.json", R"({"num":[1],"den":[100,20,1]})");
+  const json j = tune(write("s.yaml",
+                            "Ts: 0.05\nplant: g.json\nloops:\n  - name: x\n"
+                            "    structure: PI\n    delay: 1\n    pade_order: 8\n"
+                            "    global_evaluations: 300\n    local_evaluations: 150\n"));
+  const json& g = j["loops"][0]["gains"];
+  const double Kp = g["Kp"], Ki = g["Ki"];
+  double peak = 0.0;
+  for (int k = 0; k <= 200000; ++k) {
+    const double w = std::pow(10.0, -4.0 + 6.0 * k / 200000.0);
+    const Complex s(0.0, w), x = s * 0.025;
+    const Complex G = std::exp(-s) / ((10.0 * s + 1.0) * (10.0 * s + 1.0)) *
+                      (1.0 - x / 2.0 + x * x / 12.0) / (1.0 + x / 2.0 + x * x / 12.0);
+    peak = std::max(peak, 1.0 / std::abs(1.0 + G * (Kp + Ki / s)));
+  }
+  const json& m = j["loops"][0]["margins"];
+  EXPECT_NEAR(m["M_S"].get<double>() / peak, 1.0, 1e-6);
+  EXPECT_LE(peak, 1.4 * (1.0 + 1e-3));
+  EXPECT_TRUE(m["closed_loop_stable"].get<bool>());
+}
+
+TEST_F(TunePidStudy, DelayKeysAreCheckedWithTheirField) {
+  write("g.json", R"({"num":[1],"den":[100,20,1]})");
+  const std::pair<std::string, std::string> cases[] = {
+      {"    delay: -1\n", "loops[0].delay"},
+      {"    pade_order: 4\n", "applies with a delay only"},
+      {"    delay: 1\n    pade_order: 11\n", "loops[0].pade_order"}};
+  for (const auto& [extra, fragment] : cases) {
+    try {
+      keelson::studies::TunePidStudy(write("e.yaml", siso_spec(extra)));
+      ADD_FAILURE() << "accepted: " << extra;
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST_F(TunePidStudy, Remus100SpeedLoopMeetsItsNonlinearStepSpec) {
   // The speed loop (u <- n, PI, tuned for setpoint steps) closed around the nonlinear REMUS 100
   // at its 1.5 m/s trim, with the propeller limits. (Heading and depth: see docs/tune-pid.md; this

@@ -414,6 +414,26 @@ TEST(PidTuningSearch, InfeasibleReportsTheNearestCandidateAndTheBoundsItMeets) {
   }
 }
 
+TEST(PidTuning, BadDelayOptionsAreInputErrorsNamingTheField) {
+  const ProcessModel p{.time_constants = {1.0}};
+  PidTuningOptions o;
+  o.delay = -1.0;
+  try {
+    tune_pid(realize(p), p, o);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("delay must be finite and >= 0"), std::string::npos);
+  }
+  o.delay = 1.0;
+  o.delay_pade_order = 11;
+  try {
+    tune_pid(realize(p), p, o);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("delay_pade_order must be 1..10"), std::string::npos);
+  }
+}
+
 TEST(ProcessModelInput, BadDescriptionsAreRejectedWithTheField) {
   try {
     realize(ProcessModel{.time_constants = {1.0, -2.0}});

@@ -142,6 +142,32 @@ TEST(LoopMargins, IssueCasePiOnDelayedDoubleLagEqualsExactDelayBracketing) {
   }
 }
 
+// Issue #28 item 4: the same PI loop with the delay e^{-s} EXACT (loop_margins with a delay, L
+// the delay-free PI times 1/(1 + 10 s)^2): the gain crossover and every phase crossover of the
+// delay up to 200/delay are bracketed, and M_S is the grid peak refined by golden-section search.
+// Oracle: the scipy bracketing of the test above (theta = 1, the phase crossovers 6.305 and
+// 12.58 rad/s that no Pade has), and M_S 1.2227155 at 0.11821 rad/s by /usr/bin/python3 with
+// scipy 1.10: |S| over 2e6 log points on [1e-6, 1e3] rad/s, the largest refined by
+// minimize_scalar (bounded, xatol 1e-14); |T| is largest (1) at w -> 0.
+TEST(LoopMargins, ExactDelayEqualsExactDelayBracketing) {
+  const lti::StateSpace G = realize(ProcessModel{.time_constants = {10, 10}});
+  const LoopMargins m =
+      loop_margins(lti::series(pid_loop_controller(Pid{.Kp = 0.6693, .Ki = 0.04021}), G), 1.0);
+  ASSERT_EQ(m.gain_crossovers.size(), 1u);
+  EXPECT_NEAR(m.gain_crossovers[0] / 0.04169627629416738, 1.0, 1e-9);
+  EXPECT_NEAR(m.phase_margin * 180.0 / M_PI, 77.10450690486429, 1e-7);
+  EXPECT_NEAR(m.delay_margin / 32.27452504685242, 1.0, 1e-9);
+  const double phase[3] = {0.3684310474156438, 6.305373897638922, 12.57749513066755};
+  ASSERT_GE(m.phase_crossovers.size(), 3u);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(m.phase_crossovers[k] / phase[k], 1.0, 1e-9) << k;
+  EXPECT_NEAR(m.gain_margin / 21.49135322471625, 1.0, 1e-9);
+  EXPECT_NEAR(m.peak_sensitivity / 1.222715533422804, 1.0, 1e-9);
+  EXPECT_NEAR(m.peak_sensitivity_frequency / 0.1182131568585048, 1.0, 1e-5);
+  EXPECT_NEAR(m.peak_complementary_sensitivity, 1.0, 1e-6);
+  EXPECT_TRUE(m.closed_loop_stable);
+  EXPECT_THROW(loop_margins(G, -1.0), InputError);
+}
+
 TEST(LoopMargins, UnstableLoopIsFlagged) {
   const auto m = loop_margins(tf({10}, {1, 3, 2, 0}));  // k = 10 > 6
   EXPECT_FALSE(m.closed_loop_stable);

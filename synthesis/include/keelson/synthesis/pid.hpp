@@ -25,9 +25,9 @@
 // feasibility and the bounds it would meet.
 //
 // WARNING: the rules need the plant as a ProcessModel (gain, real lags, delay): the half rule is
-// defined on time constants, not on a state-space model. A delay enters the state-space model
-// only through its Pade approximation (pade()); tune on that model, with enough order (3-5) that
-// the approximation is good up to beyond the crossover frequency.
+// defined on time constants, not on a state-space model. A delay is best given as
+// PidTuningOptions::delay (exact in the frequency domain, Pade only in the time domain); typed
+// into G as a Pade it is approximate everywhere.
 #pragma once
 
 #include <string>
@@ -143,6 +143,12 @@ struct PidTuningOptions {
   int global_evaluations = 1500;    // GN_ISRES budget; 0 skips the global stage
   int local_evaluations = 400;      // LN_COBYLA budget per start
   unsigned seed = 1;                // NLopt's random seed (reproducible runs)
+  // [s] an input-output delay e^{-s delay} that G does NOT contain (nor tune_pid's ProcessModel,
+  // to which tune_pid adds it): exact in every frequency-domain evaluation (M_S, M_T, ||C S||,
+  // the margin constraints and loop_margins), its Pade of delay_pade_order in the time domain
+  // (step responses, closed-loop poles and decay margin).
+  double delay = 0.0;
+  int delay_pade_order = 6;  // 1..10
   // (*) T_sum = sum of the ProcessModel's time constants, inverse response times and delay.
 };
 

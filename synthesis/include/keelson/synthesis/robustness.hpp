@@ -53,6 +53,14 @@ struct LoopMargins {
 // L must be SISO and continuous (InputError otherwise).
 LoopMargins loop_margins(const lti::StateSpace& L);
 
+// The margins of the loop L e^{-s delay} with the delay [s] evaluated EXACTLY in the frequency
+// response: the crossovers as above (with a linear grid of step 0.05/delay up to 200/delay
+// merged in, so the delay's phase crossovers, pi/delay apart, are each bracketed; any above
+// 200/delay are not listed), M_S, M_T and the disk margin as the maxima over that grid refined
+// by golden-section search (S is not rational). Closed-loop stability and poles from the loop
+// with pade(delay, pade_order) (pid.hpp). delay = 0 is loop_margins(L).
+LoopMargins loop_margins(const lti::StateSpace& L, double delay, int pade_order = 6);
+
 // Singular values of S = (I + G K)^-1, T = G K S and K S at each frequency w [rad/s], for a
 // MIMO loop with negative feedback. Each entry is a vector of singular values, descending.
 struct SensitivitySigmas {
