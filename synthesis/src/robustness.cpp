@@ -82,14 +82,15 @@ std::pair<double, double> extended_to_crossovers(const lti::StateSpace& L, doubl
   return {extend(w_lo, 0.1), extend(w_hi, 10.0)};
 }
 
-// Roots of f on the grid (sign changes, accepted by `accept` at the refined point), refined
-// by bisection to relative width 1e-15.
-std::vector<double> grid_roots(const std::vector<double>& w, const std::function<double(double)>& f,
+// Roots of f on the grid (sign changes of its values f_w there, accepted by `accept` at the
+// refined point), refined by bisection to relative width 1e-15.
+std::vector<double> grid_roots(const std::vector<double>& w, const std::vector<double>& f_w,
+                               const std::function<double(double)>& f,
                                const std::function<bool(double)>& accept) {
   std::vector<double> roots;
-  double f_prev = f(w[0]);
+  double f_prev = f_w[0];
   for (size_t k = 1; k < w.size(); ++k) {
-    const double f_next = f(w[k]);
+    const double f_next = f_w[k];
     if (f_prev == 0.0 || (f_prev < 0.0) != (f_next < 0.0)) {
       double a = w[k - 1], b = w[k], fa = f_prev;
       for (int it = 0; it < 200 && (b - a) > 1e-15 * b; ++it) {
@@ -135,14 +136,13 @@ std::vector<double> margin_grid(double w_lo, double w_hi, double delay) {
   return w;
 }
 
-// The peak of f over the grid, refined by golden-section search on ln w between the neighbours of
-// the largest grid value (f smooth and unimodal there); {value, frequency}.
-std::pair<double, double> grid_peak(const std::vector<double>& w,
+// The peak of f over the grid (its values f_w there), refined by golden-section search on ln w
+// between the neighbours of the largest grid value (f smooth and unimodal there); {value,
+// frequency}.
+std::pair<double, double> grid_peak(const std::vector<double>& w, const std::vector<double>& f_w,
                                     const std::function<double(double)>& f) {
-  size_t k = 0;
-  double best = -1.0;
-  for (size_t i = 0; i < w.size(); ++i)
-    if (const double v = f(w[i]); v > best) best = v, k = i;
+  const size_t k = static_cast<size_t>(std::max_element(f_w.begin(), f_w.end()) - f_w.begin());
+  const double best = f_w[k];
   double a = std::log(w[k > 0 ? k - 1 : k]), b = std::log(w[std::min(k + 1, w.size() - 1)]);
   const double g = (std::sqrt(5.0) - 1.0) / 2.0;
   for (int it = 0; it < 80 && b - a > 1e-13; ++it) {
@@ -160,17 +160,22 @@ std::pair<double, double> grid_peak(const std::vector<double>& w,
 // peaks are grid maxima refined by grid_peak. Closed-loop stability (and the poles) from the
 // loop with the delay's Pade approximation of order pade_order.
 void delayed_peaks(const lti::StateSpace& L, double delay, int pade_order,
-                   const std::vector<double>& w, LoopMargins& m) {
+                   const std::vector<double>& w, const std::vector<Complex>& L_w, LoopMargins& m) {
   const lti::StateSpace S = lti::feedback(unit_gain(), lti::series(pade(delay, pade_order), L), -1);
   m.closed_loop_poles = lti::poles(S);
   m.closed_loop_stable = lti::is_stable(S);
   if (!m.closed_loop_stable) return;
-  auto s_of = [&](double x) { return 1.0 / (1.0 + response(L, x, delay)); };
-  const auto ms = grid_peak(w, [&](double x) { return std::abs(s_of(x)); });
-  const auto mt = grid_peak(w, [&](double x) { return std::abs(1.0 - s_of(x)); });
-  std::tie(m.peak_sensitivity, m.peak_sensitivity_frequency) = ms;
-  std::tie(m.peak_complementary_sensitivity, m.peak_complementary_frequency) = mt;
-  m.disk_margin = 1.0 / grid_peak(w, [&](double x) { return std::abs(s_of(x) - 0.5); }).first;
+  // |S|, |T| = |1 - S| and |S - 1/2| as functions of w and on the grid.
+  auto peak = [&](const std::function<double(Complex)>& of_S) {
+    std::vector<double> f_w(w.size());
+    for (size_t k = 0; k < w.size(); ++k) f_w[k] = of_S(1.0 / (1.0 + L_w[k]));
+    return grid_peak(w, f_w, [&](double x) { return of_S(1.0 / (1.0 + response(L, x, delay))); });
+  };
+  std::tie(m.peak_sensitivity, m.peak_sensitivity_frequency) =
+      peak([](Complex s) { return std::abs(s); });
+  std::tie(m.peak_complementary_sensitivity, m.peak_complementary_frequency) =
+      peak([](Complex s) { return std::abs(1.0 - s); });
+  m.disk_margin = 1.0 / peak([](Complex s) { return std::abs(s - 0.5); }).first;
 }
 
 // The symmetric disk margin's gain and phase ranges (Blight, Daily & Seiler 2020, eq. 9 ff.).
@@ -216,10 +221,18 @@ LoopMargins loop_margins(const lti::StateSpace& L, double delay, int pade_order)
   const auto [w_lo, w_hi] = extended_to_crossovers(L, range_lo, range_hi);
   const std::vector<double> w = margin_grid(w_lo, w_hi, delay);
   auto l_of = [&](double x) { return response(L, x, delay); };
+  std::vector<Complex> L_w(w.size());  // evaluated once: the scans below read it
+  std::vector<double> im_w(w.size()), gain_w(w.size());
+  for (size_t k = 0; k < w.size(); ++k) {
+    L_w[k] = l_of(w[k]);
+    im_w[k] = L_w[k].imag();
+    gain_w[k] = std::abs(L_w[k]) - 1.0;
+  }
 
   // Phase crossovers: Im L = 0 with Re L < 0. Gain margin 1/|L|.
   m.phase_crossovers = grid_roots(
-      w, [&](double x) { return l_of(x).imag(); }, [&](double x) { return l_of(x).real() < 0.0; });
+      w, im_w, [&](double x) { return l_of(x).imag(); },
+      [&](double x) { return l_of(x).real() < 0.0; });
   for (double wc : m.phase_crossovers) {
     const double gm = 1.0 / std::abs(l_of(wc));
     if (std::abs(std::log(gm)) < std::abs(std::log(m.gain_margin))) {
@@ -229,7 +242,8 @@ LoopMargins loop_margins(const lti::StateSpace& L, double delay, int pade_order)
   }
   // Gain crossovers: |L| = 1. Phase margin pi + arg L; delay margin min PM (mod 2 pi) / w_c.
   m.gain_crossovers = grid_roots(
-      w, [&](double x) { return std::abs(response(L, x)) - 1.0; }, [](double) { return true; });
+      w, gain_w, [&](double x) { return std::abs(response(L, x)) - 1.0; },
+      [](double) { return true; });
   for (double wc : m.gain_crossovers) {
     const double pm = phase_margin_at(l_of(wc));
     if (std::abs(pm) < std::abs(m.phase_margin)) {
@@ -241,7 +255,7 @@ LoopMargins loop_margins(const lti::StateSpace& L, double delay, int pade_order)
   }
 
   if (delay > 0.0) {
-    delayed_peaks(L, delay, pade_order, w, m);
+    delayed_peaks(L, delay, pade_order, w, L_w, m);
     if (m.closed_loop_stable) disk_ranges(m);
     return m;
   }
