@@ -178,6 +178,24 @@ void delayed_peaks(const lti::StateSpace& L, double delay, int pade_order,
   m.disk_margin = 1.0 / peak([](Complex s) { return std::abs(s - 0.5); }).first;
 }
 
+// M_S, M_T and the disk margin of a rational loop: H-infinity norms of S, T and S - 1/2, and the
+// closed-loop poles.
+void rational_peaks(const lti::StateSpace& L, LoopMargins& m) {
+  const lti::StateSpace S = lti::feedback(unit_gain(), L, -1);  // 1 / (1 + L)
+  const lti::StateSpace T = lti::feedback(L, unit_gain(), -1);  // L / (1 + L)
+  m.closed_loop_poles = lti::poles(S);
+  m.closed_loop_stable = lti::is_stable(S);
+  if (!m.closed_loop_stable) return;
+  const auto ms = lti::hinf_norm(S), mt = lti::hinf_norm(T);
+  m.peak_sensitivity = ms.value;
+  m.peak_sensitivity_frequency = ms.peak_frequency;
+  m.peak_complementary_sensitivity = mt.value;
+  m.peak_complementary_frequency = mt.peak_frequency;
+  // Symmetric disk margin: alpha = 1 / ||S - 1/2||_inf (Blight, Daily & Seiler 2020, eq. 9).
+  const lti::StateSpace half = lti::StateSpace::gain(Eigen::MatrixXd::Constant(1, 1, -0.5));
+  m.disk_margin = 1.0 / lti::hinf_norm(lti::parallel(S, half)).value;
+}
+
 // The symmetric disk margin's gain and phase ranges (Blight, Daily & Seiler 2020, eq. 9 ff.).
 void disk_ranges(LoopMargins& m) {
   if (m.disk_margin < 2.0) {
@@ -254,25 +272,11 @@ LoopMargins loop_margins(const lti::StateSpace& L, double delay, int pade_order)
     m.delay_margin = std::min(m.delay_margin, margin);
   }
 
-  if (delay > 0.0) {
+  if (delay > 0.0)
     delayed_peaks(L, delay, pade_order, w, L_w, m);
-    if (m.closed_loop_stable) disk_ranges(m);
-    return m;
-  }
-  const lti::StateSpace S = lti::feedback(unit_gain(), L, -1);  // 1 / (1 + L)
-  const lti::StateSpace T = lti::feedback(L, unit_gain(), -1);  // L / (1 + L)
-  m.closed_loop_poles = lti::poles(S);
-  m.closed_loop_stable = lti::is_stable(S);
-  if (!m.closed_loop_stable) return m;
-  const auto ms = lti::hinf_norm(S), mt = lti::hinf_norm(T);
-  m.peak_sensitivity = ms.value;
-  m.peak_sensitivity_frequency = ms.peak_frequency;
-  m.peak_complementary_sensitivity = mt.value;
-  m.peak_complementary_frequency = mt.peak_frequency;
-  // Symmetric disk margin: alpha = 1 / ||S - 1/2||_inf (Blight, Daily & Seiler 2020, eq. 9).
-  const lti::StateSpace half = lti::StateSpace::gain(Eigen::MatrixXd::Constant(1, 1, -0.5));
-  m.disk_margin = 1.0 / lti::hinf_norm(lti::parallel(S, half)).value;
-  disk_ranges(m);
+  else
+    rational_peaks(L, m);
+  if (m.closed_loop_stable) disk_ranges(m);
   return m;
 }
 
