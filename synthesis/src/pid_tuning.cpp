@@ -31,6 +31,13 @@ double plant_time_scale(const ProcessModel& p) {
 
 using internal::trapezoid_abs;
 
+// The plant of the time-domain evaluations (step responses, closed-loop poles): G with the
+// options' delay by its Pade approximation of delay_pade_order, balanced.
+lti::StateSpace time_domain_plant(const lti::StateSpace& G, const PidTuningOptions& o) {
+  if (!(o.delay > 0.0)) return G;
+  return lti::ssbal(lti::series(pade(o.delay, o.delay_pade_order), G));
+}
+
 // The part of an evaluation the optimiser needs: everything but the refined peaks.
 struct FastEvaluation {
   double objective = kInf, iae = kInf, itae = kInf, ise = kInf, slowest = kInf;
@@ -68,7 +75,10 @@ StepErrors step_errors(const lti::StateSpace& cl, double t_final, int samples) {
   return out;
 }
 
-FastEvaluation fast_evaluate(const lti::StateSpace& G, const Pid& pid, const PidTuningOptions& o) {
+// `refinement` divides the sample step: 1 for the optimiser, kPidReportRefinement for the figures
+// reported (the trapezoid rule's error falls as the step squared).
+FastEvaluation fast_evaluate(const lti::StateSpace& G, const Pid& pid, const PidTuningOptions& o,
+                             int refinement = 1) {
   FastEvaluation f;
   // Balanced (lti::ssbal): a plant typed as one transfer function with a Pade delay multiplied
   // in has companion entries of 1e7 and more, which cost the closed loop's exponential and
@@ -77,7 +87,7 @@ FastEvaluation fast_evaluate(const lti::StateSpace& G, const Pid& pid, const Pid
   const Eigen::VectorXcd p = lti::poles(cl);
   f.slowest = p.size() ? p.real().maxCoeff() : -kInf;
   if (f.slowest >= 0.0) return f;
-  const StepErrors r = step_errors(cl, o.t_final, o.samples);
+  const StepErrors r = step_errors(cl, o.t_final, refinement * (o.samples - 1) + 1);
   const std::vector<double>&e_r = r.e_r, &e_d = r.e_d;
   auto weighted = [&](double load, double setpoint) {
     return o.load_weight * load + o.setpoint_weight * setpoint;
@@ -118,10 +128,11 @@ void add_crossovers(std::complex<double> a, std::complex<double> b, Peaks& m) {
   }
 }
 
+// G(jw) e^{-jw delay} precomputed on the grid: the delay exact (issue #28 item 4).
 class GridSensitivity {
  public:
-  GridSensitivity(const lti::StateSpace& G, const std::vector<double>& w) : w_(w) {
-    for (double x : w) g_.push_back(lti::freqresp(G, x)(0, 0));
+  GridSensitivity(const lti::StateSpace& G, const std::vector<double>& w, double delay) : w_(w) {
+    for (double x : w) g_.push_back(lti::freqresp(G, x)(0, 0) * std::polar(1.0, -x * delay));
   }
   Peaks peaks(const Pid& pid) const {
     Peaks m;
@@ -164,18 +175,34 @@ struct Scaling {
   }
 };
 
-Scaling make_scaling(const std::vector<PidBaseline>& baselines, const PidTuningOptions& o) {
+// The gain box from the plant's dynamics: its scale is the larger of the SIMC and AMIGO gains of
+// the half-rule models with the effective delay floored at 5 % of the plant's time scale, so
+// that a short hold (or no delay at all) does not set it (issue #28: the Ziegler-Nichols gains
+// of the 0.5 ms hold on 1/(s + 1)^2 put the box's floor at Ki = 21.7). Ziegler-Nichols, whose
+// ultimate point with a short hold is the hold's, is not used. The box is [0, 3x] the scale
+// (Ki >= 1e-4 x, for integral action), widened to contain every feasible seed.
+Scaling make_scaling(const ProcessModel& p, const std::vector<Pid>& feasible_seeds,
+                     const PidTuningOptions& o) {
   const int m = o.structure == PidStructure::PID ? 3 : 2;
   Scaling s{.reference = std::vector<double>(m, 0.0), .Tf = o.Tf};
-  for (const auto& b : baselines) {
-    const double g[3] = {b.pid.Kp, b.pid.Ki, b.pid.Kd};
+  const double floor = 0.05 * plant_time_scale(p);
+  DeadTimeModel fopdt = half_rule_fopdt(p);
+  DeadTimeModel model = o.structure == PidStructure::PID ? half_rule_sopdt(p) : fopdt;
+  fopdt.delay = std::max(fopdt.delay, floor);
+  model.delay = std::max(model.delay, floor);
+  for (const Pid& b : {simc(model, o.Tf), amigo(fopdt, o.structure, o.Tf)}) {
+    const double g[3] = {b.Kp, b.Ki, b.Kd};
     for (int i = 0; i < m; ++i) s.reference[i] = std::max(s.reference[i], std::abs(g[i]));
   }
   for (int i = 0; i < m; ++i) {
     if (s.reference[i] == 0.0) s.reference[i] = std::max(s.reference[0], 1e-6);
-    // Gain bounds: [0, 3x] the largest rule gain; Ki > 0 keeps integral action (no offset).
-    s.lower.push_back(i == 1 ? 1e-3 : 0.0);
+    s.lower.push_back(i == 1 ? 1e-4 : 0.0);
     s.upper.push_back(3.0);
+  }
+  for (const Pid& seed : feasible_seeds) {
+    const double g[3] = {seed.Kp, seed.Ki, seed.Kd};
+    for (int i = 0; i < m; ++i)
+      s.upper[i] = std::max(s.upper[i], 1.2 * std::abs(g[i]) / s.reference[i]);
   }
   return s;
 }
@@ -184,7 +211,9 @@ std::vector<PidBaseline> rule_baselines(const lti::StateSpace& G, const ProcessM
                                         const PidTuningOptions& o) {
   std::vector<PidBaseline> out;
   try {
-    out.push_back({"Ziegler-Nichols", ziegler_nichols(ultimate_point(G), o.structure, o.Tf), {}});
+    out.push_back({"Ziegler-Nichols",
+                   ziegler_nichols(ultimate_point(time_domain_plant(G, o)), o.structure, o.Tf),
+                   {}});
   } catch (const NumericalError&) {
     // No -180 deg crossing (e.g. an integrator and one lag): Ziegler-Nichols does not apply.
   }
@@ -342,6 +371,11 @@ PidTuningOptions resolved_options(const PidTuningOptions& in, const ProcessModel
     throw InputError(
         "tune_pid: IAE weights must be >= 0 and not both zero (load_weight, "
         "setpoint_weight)");
+  if (!(o.delay >= 0.0) || !std::isfinite(o.delay))
+    throw InputError("tune_pid: delay must be finite and >= 0 [s], is " + format(o.delay));
+  if (o.delay_pade_order < 1 || o.delay_pade_order > 10)
+    throw InputError("tune_pid: delay_pade_order must be 1..10, is " +
+                     std::to_string(o.delay_pade_order));
   if (o.samples < 100 || o.frequencies < 50)
     throw InputError(
         "tune_pid: need samples >= 100 and frequencies >= 50 for a meaningful IAE "
@@ -357,7 +391,7 @@ PidEvaluation evaluate_pid(const lti::StateSpace& G, const Pid& pid, const PidTu
   if (G.num_inputs() != 1 || G.num_outputs() != 1 || G.is_discrete())
     throw InputError("tune_pid: the plant must be SISO and continuous (Ts = 0), is " +
                      std::to_string(G.num_outputs()) + "x" + std::to_string(G.num_inputs()));
-  const FastEvaluation f = fast_evaluate(G, pid, o);
+  const FastEvaluation f = fast_evaluate(time_domain_plant(G, o), pid, o, kPidReportRefinement);
   PidEvaluation e{.objective = f.objective,
                   .iae = f.iae,
                   .itae = f.itae,
@@ -371,7 +405,8 @@ PidEvaluation evaluate_pid(const lti::StateSpace& G, const Pid& pid, const PidTu
                   .control_effort = kInf,
                   .slowest_pole_real = f.slowest};
   if (f.slowest >= 0.0) return e;
-  const LoopMargins m = loop_margins(lti::series(pid_loop_controller(pid), G));
+  const LoopMargins m =
+      loop_margins(lti::series(pid_loop_controller(pid), G), o.delay, o.delay_pade_order);
   e.peak_sensitivity = m.peak_sensitivity;
   e.peak_complementary_sensitivity = m.peak_complementary_sensitivity;
   e.gain_margin = m.gain_margin;
@@ -379,7 +414,8 @@ PidEvaluation evaluate_pid(const lti::StateSpace& G, const Pid& pid, const PidTu
   // ||C S|| on a dense grid over the horizon's frequencies (its peak is broad: C S -> the
   // high-frequency controller gain Kp + Kd/Tf where |G| has rolled off).
   const double w0 = 2.0 * M_PI / o.t_final;
-  e.control_effort = GridSensitivity(G, log_frequencies(1e-2 * w0, 1e5 * w0, 4000)).peaks(pid).CS;
+  e.control_effort =
+      GridSensitivity(G, log_frequencies(1e-2 * w0, 1e5 * w0, 4000), o.delay).peaks(pid).CS;
   auto within = [](double value, double bound) { return bound <= 0.0 || value <= bound; };
   e.feasible = f.slowest < -o.decay_margin && e.peak_sensitivity <= o.max_peak_sensitivity &&
                within(e.peak_complementary_sensitivity, o.max_peak_complementary_sensitivity) &&
@@ -392,12 +428,13 @@ PidEvaluation evaluate_pid(const lti::StateSpace& G, const Pid& pid, const PidTu
 
 namespace {
 
-// The objective of `pid` again from a simulation at a 4x finer step (ZOH samples and the
-// trapezoid rule; ISE as the trapezoid of e^2 over the horizon, a second method beside the
-// Lyapunov identity of exact_ise).
+// The objective of `pid` again from a simulation at a kPidVerificationRefinement finer step than
+// the optimiser's (ZOH samples and the trapezoid rule; ISE as the trapezoid of e^2 over the
+// horizon, a second method beside the Lyapunov identity of exact_ise). Against the reported
+// figure (kPidReportRefinement) the gap bounds the reported figure's discretisation error.
 double fine_step_objective(const lti::StateSpace& G, const Pid& pid, const PidTuningOptions& o) {
-  const StepErrors r =
-      step_errors(lti::ssbal(pid_closed_loop(G, pid)), o.t_final, 4 * (o.samples - 1) + 1);
+  const StepErrors r = step_errors(lti::ssbal(pid_closed_loop(G, pid)), o.t_final,
+                                   kPidVerificationRefinement * (o.samples - 1) + 1);
   if (o.objective == PidObjective::ISE) {
     std::vector<double> sq_r(r.t.size()), sq_d(r.t.size());
     for (size_t k = 0; k < r.t.size(); ++k) {
@@ -416,18 +453,20 @@ double fine_step_objective(const lti::StateSpace& G, const Pid& pid, const PidTu
 // tolerance means one of the two evaluations lost its digits (a badly scaled plant), and the
 // optimiser may have searched on garbage: a numerical failure, not a result.
 void verify(const lti::StateSpace& G, PidTuningResult& r, const PidTuningOptions& o, double scale) {
-  r.verified_objective = fine_step_objective(G, r.pid, o);
+  r.verified_objective = fine_step_objective(time_domain_plant(G, o), r.pid, o);
   // 2000 points a decade over 10 decades around the plant's time scale: the grid maximum is a
   // lower bound of M_S, equal to it within the tolerance unless the peak is sharper than that.
   r.verified_peak_sensitivity =
-      GridSensitivity(G, log_frequencies(1e-5 / scale, 1e5 / scale, 20000)).peaks(r.pid).S;
+      GridSensitivity(G, log_frequencies(1e-5 / scale, 1e5 / scale, 20000), o.delay).peaks(r.pid).S;
   const double objective = r.evaluation.objective, ms = r.evaluation.peak_sensitivity;
-  const double tol = kPidVerificationTolerance, tol_objective = kPidObjectiveVerificationTolerance;
-  if (std::abs(r.verified_objective - objective) > tol_objective * std::abs(objective) + 1e-12)
-    throw NumericalError(
-        "tune_pid: numerical failure: the objective of the result, " + format(objective) + ", is " +
-        format(r.verified_objective) + " by a simulation at a 4x finer step (tolerance " +
-        format(tol_objective * 100) + " %); the plant realisation is too badly scaled to evaluate");
+  const double tol = kPidVerificationTolerance;
+  if (std::abs(r.verified_objective - objective) > tol * std::abs(objective) + 1e-12)
+    throw NumericalError("tune_pid: numerical failure: the objective of the result, " +
+                         format(objective) + ", is " + format(r.verified_objective) +
+                         " by a simulation at a " + std::to_string(kPidVerificationRefinement) +
+                         "x finer step than the optimiser's (tolerance " + format(tol * 100) +
+                         " %); the plant realisation is too badly scaled to evaluate, or "
+                         "`samples` too few for the loop's dynamics");
   if (r.verified_peak_sensitivity > ms * (1.0 + tol) ||
       r.verified_peak_sensitivity < ms * (1.0 - tol))
     throw NumericalError("tune_pid: numerical failure: M_S of the result is " + format(ms) +
@@ -435,74 +474,176 @@ void verify(const lti::StateSpace& G, PidTuningResult& r, const PidTuningOptions
                          " on a dense frequency grid (tolerance " + format(tol * 100) + " %)");
 }
 
+// How far an evaluated controller is from the constraints: the largest relative excess over
+// its bound (0 when feasible up to the check's own rounding; +inf when unstable).
+double violation(const PidEvaluation& e, const PidTuningOptions& o) {
+  if (!(e.slowest_pole_real < 0.0)) return kInf;
+  double v = std::max(0.0, (e.slowest_pole_real + o.decay_margin) / o.decay_margin);
+  v = std::max(v, e.peak_sensitivity / o.max_peak_sensitivity - 1.0);
+  if (o.max_peak_complementary_sensitivity > 0.0)
+    v = std::max(v, e.peak_complementary_sensitivity / o.max_peak_complementary_sensitivity - 1.0);
+  if (o.max_control_effort > 0.0) v = std::max(v, e.control_effort / o.max_control_effort - 1.0);
+  if (o.min_gain_margin > 0.0)
+    v = std::max(v, 1.0 - std::abs(std::log(e.gain_margin)) / std::log(o.min_gain_margin));
+  if (o.min_phase_margin > 0.0) v = std::max(v, 1.0 - e.phase_margin / o.min_phase_margin);
+  return v;
+}
+
+// The "no gains found" message: the candidate nearest to feasibility and the bounds it meets.
+std::string infeasibility_message(const Pid& pid, const PidEvaluation& e,
+                                  const PidTuningOptions& o) {
+  std::string m = "tune_pid: no gains found with M_S <= " + format(o.max_peak_sensitivity) +
+                  " and closed-loop poles left of -" + format(o.decay_margin) + " 1/s";
+  if (!(e.slowest_pole_real < 0.0))
+    return m +
+           " (no candidate gave a stable loop); relax max_peak_sensitivity or decay_margin, "
+           "or check the plant";
+  m += "; the candidate nearest to them (Kp = " + format(pid.Kp) + ", Ki = " + format(pid.Ki) +
+       ", Kd = " + format(pid.Kd) + ") has M_S = " + format(e.peak_sensitivity) +
+       " and its slowest pole at " + format(e.slowest_pole_real) + " 1/s: it is feasible with " +
+       "max_peak_sensitivity >= " + format(e.peak_sensitivity) +
+       " and decay_margin <= " + format(-e.slowest_pole_real);
+  if (o.max_peak_complementary_sensitivity > 0.0)
+    m += ", max_peak_complementary_sensitivity >= " + format(e.peak_complementary_sensitivity);
+  if (o.max_control_effort > 0.0) m += ", max_control_effort >= " + format(e.control_effort);
+  if (o.min_gain_margin > 0.0)
+    m += ", min_gain_margin <= " + format(std::exp(std::abs(std::log(e.gain_margin))));
+  if (o.min_phase_margin > 0.0)
+    m += ", min_phase_margin <= " + format(e.phase_margin * 180.0 / M_PI) + " deg";
+  return m;
+}
+
+// The candidates of one tuning: the best feasible controller so far, and the evaluated one
+// nearest to feasibility (for the message when none is feasible).
+struct Candidates {
+  Pid pid, nearest;
+  PidEvaluation evaluation, nearest_evaluation;
+  double nearest_violation = kInf;
+  std::string message = "no candidate met the constraints";
+
+  Candidates() { evaluation.objective = kInf; }
+  // Adopts pid if it is feasible and better; true if adopted.
+  bool consider(const Pid& p, const PidEvaluation& e, const PidTuningOptions& o,
+                const std::string& why) {
+    const double v = violation(e, o);
+    if (!e.feasible) {
+      if (v < nearest_violation) nearest_violation = v, nearest = p, nearest_evaluation = e;
+      return false;
+    }
+    if (e.objective >= evaluation.objective) return false;
+    pid = p;
+    evaluation = e;
+    message = why;
+    return true;
+  }
+};
+
+// A local solve from x0; adopted when it passes the refined check and improves the objective.
+// COBYLA may stop at an infeasible point: rejected. Only a point feasible on the grid but not in
+// the refined check means the grid missed the peak: the grid backoff grows and it tries again.
+bool local_solve(const lti::StateSpace& G, const PidTuningOptions& o, const Scaling& scaling,
+                 Problem& problem, const std::vector<double>& x0, Candidates& c) {
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const std::vector<double> x = problem.solve(nlopt::LN_COBYLA, x0, o.local_evaluations);
+    const Pid pid = scaling.pid(x);
+    const PidEvaluation e = evaluate_pid(G, pid, o);
+    if (e.feasible) return c.consider(pid, e, o, "GN_ISRES + LN_COBYLA optimum");
+    c.consider(pid, e, o, "");
+    if (problem.peak_constraint(x) > 1e-6 || problem.decay_constraint(x) > 1e-6) return false;
+    problem.backoff *= 4.0;
+  }
+  return false;
+}
+
+// Polishes the best point: COBYLA's trust region only shrinks, so it can stop short on this
+// non-smooth objective, and a restart from the best point (a fresh trust region) improves it.
+// The box is a search aid, not a constraint: while the best point sits on an upper bound, that
+// bound is tripled (up to 3 times) and the search goes on from there.
+void polish(const lti::StateSpace& G, const PidTuningOptions& o, Scaling& scaling, Problem& problem,
+            Candidates& c) {
+  for (int widening = 0; widening <= 3; ++widening) {
+    for (int restart = 0; restart < 5; ++restart) {
+      const double before = c.evaluation.objective;
+      if (!std::isfinite(before) ||
+          !local_solve(G, o, scaling, problem, scaling.decision(c.pid), c) ||
+          c.evaluation.objective > before * (1.0 - 1e-6))
+        break;
+    }
+    if (!std::isfinite(c.evaluation.objective)) return;
+    const std::vector<double> x = scaling.decision(c.pid);
+    bool on_edge = false;
+    for (size_t i = 0; i < x.size(); ++i)
+      if (x[i] >= scaling.upper[i] * (1.0 - 1e-3)) {
+        scaling.upper[i] *= 3.0;
+        on_edge = true;
+      }
+    if (!on_edge) return;
+  }
+}
+
+// The seeds beside the rules: for a PID, the PI tuned first (a PID with Kd = 0; issue #28: a PID
+// search that did not find what its own PI meets), so a PID is never worse than the PI.
+std::vector<PidBaseline> pi_seeds(const lti::StateSpace& G, const ProcessModel& p,
+                                  const PidTuningOptions& o);
+
 // tune_pid for a plant of positive gain (the decision variables are the gains over positive
-// rule-gain references, bounded below by 0).
+// references from the plant's dynamics, bounded below by 0).
 PidTuningResult tune_positive_gain(const lti::StateSpace& G, const ProcessModel& p,
                                    const PidTuningOptions& options) {
   const PidTuningOptions o = resolved_options(options, p);
   PidTuningResult result;
   result.baselines = rule_baselines(G, p, o);
-  const Scaling scaling = make_scaling(result.baselines, o);
+  // Candidates: every rule baseline as it is (and the PI as a PID), and a local solve from each;
+  // the best one that passes the refined check (loop_margins) wins, so a feasible rule is never
+  // beaten by a worse "optimum".
+  Candidates c;
+  std::vector<PidBaseline> seeds = result.baselines;
+  for (const PidBaseline& b : pi_seeds(G, p, o)) seeds.push_back(b);
+  std::vector<Pid> feasible;
+  for (const auto& b : seeds) {
+    if (b.evaluation.feasible) feasible.push_back(b.pid);
+    c.consider(b.pid, b.evaluation, o, b.rule + " (no local optimum improved on it)");
+  }
+  Scaling scaling = make_scaling(p, feasible, o);
   const double scale = plant_time_scale(p);
-  const GridSensitivity grid(G, log_frequencies(1e-3 / scale, 1e3 / scale, o.frequencies));
-  Problem problem(G, o, scaling, grid, scale);
-
+  const GridSensitivity grid(G, log_frequencies(1e-3 / scale, 1e3 / scale, o.frequencies), o.delay);
+  const lti::StateSpace G_time = time_domain_plant(G, o);
+  Problem problem(G_time, o, scaling, grid, scale);
   std::vector<std::vector<double>> starts;
-  for (const auto& b : result.baselines) starts.push_back(scaling.decision(b.pid));
+  for (const auto& b : seeds) starts.push_back(scaling.decision(b.pid));
   if (o.global_evaluations > 0) {
     nlopt::srand(o.seed);
-    starts.push_back(problem.solve(nlopt::GN_ISRES, starts.front(), o.global_evaluations));
+    const std::vector<double> x0 =
+        std::isfinite(c.evaluation.objective) ? scaling.decision(c.pid) : starts.front();
+    starts.push_back(problem.solve(nlopt::GN_ISRES, x0, o.global_evaluations));
   }
-
-  // Candidates: every rule baseline as it is, and a local solve from each start. The best one
-  // that passes the refined check (loop_margins) wins, so a feasible rule is never beaten by a
-  // worse "optimum". If a local optimum fails the refined M_S check, the grid backoff grows.
-  result.evaluation.objective = kInf;
-  result.message = "no candidate met the constraints";
-  for (const auto& b : result.baselines)
-    if (b.evaluation.feasible && b.evaluation.objective < result.evaluation.objective) {
-      result.pid = b.pid;
-      result.evaluation = b.evaluation;
-      result.message = "rule baseline " + b.rule + " (no local optimum improved on it)";
-    }
-  // A local solve from x0; adopted when it passes the refined check and improves the IAE.
-  auto local = [&](const std::vector<double>& x0) {
-    for (int attempt = 0; attempt < 3; ++attempt) {
-      const std::vector<double> x = problem.solve(nlopt::LN_COBYLA, x0, o.local_evaluations);
-      const Pid pid = scaling.pid(x);
-      const PidEvaluation e = evaluate_pid(G, pid, o);
-      if (e.feasible) {
-        if (e.objective >= result.evaluation.objective) return false;
-        result.pid = pid;
-        result.evaluation = e;
-        result.message = "GN_ISRES + LN_COBYLA optimum";
-        return true;
-      }
-      // COBYLA may stop at an infeasible point: reject it. Only a point feasible on the grid
-      // but not in the refined check means the grid missed the peak.
-      if (problem.peak_constraint(x) > 1e-6 || problem.decay_constraint(x) > 1e-6) return false;
-      problem.backoff *= 4.0;
-    }
-    return false;
-  };
-  for (const auto& x0 : starts) local(x0);
-  // COBYLA's trust region only shrinks, so it can stop short on this non-smooth objective;
-  // restarting from the best point (a fresh, larger trust region) polishes it.
-  for (int restart = 0; restart < 5; ++restart) {
-    const double before = result.evaluation.objective;
-    if (!std::isfinite(before) || !local(scaling.decision(result.pid)) ||
-        result.evaluation.objective > before * (1.0 - 1e-6))
-      break;
-  }
+  for (const auto& x0 : starts) local_solve(G, o, scaling, problem, x0, c);
+  polish(G, o, scaling, problem, c);
   result.evaluations = problem.evaluations;
-  if (!std::isfinite(result.evaluation.objective))
-    throw NumericalError("tune_pid: no gains found with M_S <= " + format(o.max_peak_sensitivity) +
-                         " and closed-loop poles left of -" + format(o.decay_margin) +
-                         " 1/s; relax max_peak_sensitivity or decay_margin, or check the plant");
+  if (!std::isfinite(c.evaluation.objective))
+    throw NumericalError(infeasibility_message(c.nearest, c.nearest_evaluation, o));
+  result.pid = c.pid;
+  result.evaluation = c.evaluation;
+  result.message = c.message;
   result.active_constraints =
       active_constraints(result.evaluation, scaling.decision(result.pid), scaling, o);
   verify(G, result, o, scale);
   return result;
+}
+
+std::vector<PidBaseline> pi_seeds(const lti::StateSpace& G, const ProcessModel& p,
+                                  const PidTuningOptions& o) {
+  if (o.structure != PidStructure::PID) return {};
+  PidTuningOptions pi = o;
+  pi.structure = PidStructure::PI;
+  try {
+    Pid k = tune_positive_gain(G, p, pi).pid;
+    k.Kd = 0.0;
+    k.Tf = o.Tf;
+    return {{"the PI optimum (a PID with Kd = 0)", k, evaluate_pid(G, k, o)}};
+  } catch (const NumericalError&) {
+    return {};  // no feasible PI: the PID search goes on from the rules alone
+  }
 }
 
 Pid negated(Pid pid) {
@@ -519,13 +660,15 @@ PidTuningResult tune_pid(const lti::StateSpace& G_given, const ProcessModel& p,
   G_given.validate("tune_pid: plant");
   // Every evaluation below runs on the balanced realisation (the same transfer function).
   const lti::StateSpace G = lti::ssbal(G_given);
-  if (p.gain > 0.0) return tune_positive_gain(G, p, options);
+  ProcessModel whole = p;  // the rules and defaults see the options' delay too
+  whole.delay += std::max(options.delay, 0.0);
+  if (p.gain > 0.0) return tune_positive_gain(G, whole, options);
   // A negative-gain plant (e.g. depth z against stern plane delta_s) is tuned as -G with
   // negated gains: the loop -G (-C) = G C is the same, so are every evaluation and constraint.
   lti::StateSpace minus_G = G;
   minus_G.C = -G.C;
   minus_G.D = -G.D;
-  ProcessModel minus_p = p;
+  ProcessModel minus_p = whole;
   minus_p.gain = -p.gain;
   PidTuningResult r = tune_positive_gain(minus_G, minus_p, options);
   r.pid = negated(r.pid);

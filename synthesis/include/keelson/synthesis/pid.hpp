@@ -16,14 +16,18 @@
 // dead time approximations obtained by Skogestad's half rule. tune_pid minimises the IAE, ITAE
 // or ISE of unit steps on the LINEAR closed loop, with M_S <= M_S,max (and optionally M_T and
 // ||C S||_inf bounds) and a closed-loop decay margin, by a global NLopt stage (GN_ISRES)
-// followed by a local one (LN_COBYLA) started from the best of the global result and every rule
-// baseline, so the result is never worse than a rule that meets the same constraints. The
-// constraints within 1% of their bound at the optimum are listed in active_constraints.
+// followed by a local one (LN_COBYLA) started from the global result, every rule baseline and,
+// for a PID, the PI optimum as a PID with Kd = 0, so the result is never worse than a rule (or
+// the PI) that meets the same constraints. The gain box comes from the plant's lags and delay
+// (SIMC and AMIGO with the effective delay at least 5 % of the time scale), not from a short
+// hold's ultimate point. The constraints within 1% of their bound at the optimum are listed in
+// active_constraints; with no feasible gains, the NumericalError names the candidate nearest to
+// feasibility and the bounds it would meet.
 //
 // WARNING: the rules need the plant as a ProcessModel (gain, real lags, delay): the half rule is
-// defined on time constants, not on a state-space model. A delay enters the state-space model
-// only through its Pade approximation (pade()); tune on that model, with enough order (3-5) that
-// the approximation is good up to beyond the crossover frequency.
+// defined on time constants, not on a state-space model. A delay is best given as
+// PidTuningOptions::delay (exact in the frequency domain, Pade only in the time domain); typed
+// into G as a Pade it is approximate everywhere.
 #pragma once
 
 #include <string>
@@ -139,6 +143,12 @@ struct PidTuningOptions {
   int global_evaluations = 1500;    // GN_ISRES budget; 0 skips the global stage
   int local_evaluations = 400;      // LN_COBYLA budget per start
   unsigned seed = 1;                // NLopt's random seed (reproducible runs)
+  // [s] an input-output delay e^{-s delay} that G does NOT contain (nor tune_pid's ProcessModel,
+  // to which tune_pid adds it): exact in every frequency-domain evaluation (M_S, M_T, ||C S||,
+  // the margin constraints and loop_margins), its Pade of delay_pade_order in the time domain
+  // (step responses, closed-loop poles and decay margin).
+  double delay = 0.0;
+  int delay_pade_order = 6;  // 1..10
   // (*) T_sum = sum of the ProcessModel's time constants, inverse response times and delay.
 };
 
@@ -172,26 +182,32 @@ struct PidTuningResult {
   int evaluations = 0;                          // objective evaluations over both stages
   std::string message;                          // where the optimum came from
   // The result re-verified by a second method (tune_pid throws NumericalError, a numerical
-  // failure, when either disagrees with `evaluation` beyond its tolerance below): the
-  // objective by a simulation at a 4x finer step, M_S as the largest |S(jw)| over a dense
-  // frequency grid (a lower bound of the H-infinity norm the evaluation computes).
+  // failure, when either disagrees with `evaluation` by more than kPidVerificationTolerance):
+  // the objective by a simulation at a kPidVerificationRefinement finer step than the
+  // optimiser's, M_S as the largest |S(jw)| over a dense frequency grid (a lower bound of the
+  // H-infinity norm the evaluation computes).
   double verified_objective = 0.0;
   double verified_peak_sensitivity = 0.0;
 };
 
-// Relative tolerances of tune_pid's re-verification. M_S: 0.5 % (issue #28), both methods
-// resolve the peak. The objective: 5 %, because the evaluation the optimiser searches on
-// integrates |e| by the trapezoid rule between its `samples` and carries that discretisation
-// error (0.54 % against the 4x finer step on the REMUS 100 speed loop), while an evaluation on
-// a badly scaled realisation is off by orders of magnitude (issue #28: 14163.7 for 2.446).
+// The optimiser searches on `samples` ZOH samples and integrates |e| between them by the
+// trapezoid rule, whose error falls as the step squared (0.54 % on the REMUS 100 speed loop at
+// the default 2000). The figures reported (evaluate_pid, so PidTuningResult::evaluation and
+// every baseline's) come from a kPidReportRefinement times finer step (~0.03 % there), and the
+// re-verification simulates at a kPidVerificationRefinement times finer step again.
+inline constexpr int kPidReportRefinement = 4;
+inline constexpr int kPidVerificationRefinement = 16;
+// Relative tolerance of tune_pid's re-verification, of M_S and of the objective (issue #28:
+// 0.5 %); an evaluation on a badly scaled realisation is off by orders of magnitude (14163.7
+// for 2.446).
 inline constexpr double kPidVerificationTolerance = 5e-3;
-inline constexpr double kPidObjectiveVerificationTolerance = 5e-2;
 
 // Completes defaulted options (Tf, t_final, decay_margin) from the plant description;
 // NumericalError (infeasible) for M_S,max <= 1, InputError for negative weights or too few
 // samples/frequencies.
 PidTuningOptions resolved_options(const PidTuningOptions& o, const ProcessModel& p);
-// IAE etc. of `pid` on the SISO plant G with the RESOLVED options.
+// IAE etc. of `pid` on the SISO plant G with the RESOLVED options, IAE and ITAE from
+// kPidReportRefinement (o.samples - 1) + 1 samples.
 PidEvaluation evaluate_pid(const lti::StateSpace& G, const Pid& pid, const PidTuningOptions& o);
 // G the plant to tune on (usually realize(p)); p its description, for the rules and defaults.
 // NumericalError if no gains meet the constraints.
