@@ -19,7 +19,7 @@ loops:
     track: psi
     lqr: {Q: [4, 100, 400, 100, 400, 2.8], R: [2.8], integral: 40}
     mpc: {horizon: 50, output_weight: 400, input_weight: 2.8, input_rate_weight: 10}
-    pid: {structure: cascade, inner: r}
+    pid: {structure: single, type: PID}   # on psi through the rudder servo and the hold
   - name: speed
     states: [u]
     inputs: [n]

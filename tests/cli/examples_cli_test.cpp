@@ -118,6 +118,25 @@ TEST_F(Examples, OtterUsvSteersByDifferentialThrustInACurrent) {
   expect_notebook_up_to_date("otter-usv", out);
 }
 
+// The Arun lifeboat (rudders and propellers) in a current and a 10 m/s wind from 70 deg: every
+// kind designs both loops; the trim needs rudder against the wind; LQR and MPC follow the 3
+// deg/s heading ramps within 4 deg, the slower PID and H-infinity heading loops (PM 59 and 73
+// deg) within 25 deg; every kind holds the speed within 0.05 m/s.
+TEST_F(Examples, ArunLifeboatHoldsHeadingAndSpeedInWindAndCurrent) {
+  const fs::path out = run_example("arun-lifeboat");
+  const json summary = read_json(out / "summary.json");
+  EXPECT_TRUE(summary["failures"].empty()) << summary["failures"];
+  ASSERT_EQ(summary["runs"].size(), 4u);
+  for (const json& run : summary["runs"])
+    for (const json& m : run["tracking"]) {
+      const bool fast = run["controller"] == "lqr" || run["controller"] == "mpc";
+      const double bound = m["signal"] == "u" ? 0.05 : (fast ? 4.0 : 25.0) * M_PI / 180;
+      EXPECT_LT(m["max_abs_error"].get<double>(), bound) << run["controller"] << " " << m["signal"];
+    }
+  EXPECT_GT(std::fabs(summary["trim"]["input"]["delta_r"].get<double>()), 0.01);  // [rad]
+  expect_notebook_up_to_date("arun-lifeboat", out);
+}
+
 TEST_F(Examples, SubmarineKeepsPeriscopeDepthInSeaState4) {
   const fs::path out = run_example("submarine-periscope-depth");
   const json summary = read_json(out / "summary.json");
