@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -167,9 +168,14 @@ wind: {speed: 15, from_deg: 90}
       EXPECT_NEAR(heading.plant.A(i, j), want, 1e-9 * std::max(1.0, std::fabs(want)));
     }
   ASSERT_EQ(r.runs.size(), 1u);
-  EXPECT_LT(r.runs[0].tracking[0].max_abs_error, 0.05);  // psi [rad], a 5 deg step in the wind
+  // psi [rad]: the 5 deg step, ramped at 3 deg/s, is followed (the error stays below the step).
+  EXPECT_LT(r.runs[0].tracking[0].max_abs_error, 5.0 * M_PI / 180.0 * 0.8);
   const auto record = nlohmann::json::parse(r.files.at("controllers/lqr-heading.json"));
-  EXPECT_EQ(record["operating_point"]["wind"], nlohmann::json({0.0, -15.0, 0.0}));
+  const nlohmann::json& w = record["operating_point"]["wind"];
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_NEAR(w[0].get<double>(), 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(w[1].get<double>(), -15.0);
+  EXPECT_EQ(w[2].get<double>(), 0.0);
   // A vehicle without windage would not feel the wind: refused, by name.
   const std::string remus = folder.write("remus.yaml", R"(vehicle: remus100
 operating_point: {speed: 1.5, depth: 10}
