@@ -241,9 +241,8 @@ TEST(Scenario, LoaderErrorsNameFileLineAndField) {
   EXPECT_EQ(
       error_of(head + "waypoints:\n  - {x: 0, y: 0}\n  - {x: 10, y: 0}\nlos: {method: pursuit}\n"),
       "mission.yaml:8: los.method: use lookahead or enclosure");
-  EXPECT_EQ(
-      error_of(head + "depth_profile:\n  setpoints: []\n"),
-      "mission.yaml:6: depth_profile.max_rate: missing; give the depth rate limit in m/s");
+  EXPECT_EQ(error_of(head + "depth_profile:\n  setpoints: []\n"),
+            "mission.yaml:6: depth_profile.max_rate: missing; give the depth rate limit in m/s");
   EXPECT_NE(error_of("name: [oops\n").find("mission.yaml:"), std::string::npos);
   EXPECT_THROW(load_scenario("/nonexistent/scenario.yaml"), InputError);
 }
@@ -255,9 +254,8 @@ TEST(Scenario, WaveSettingsAndKeysAreChecked) {
   const std::string sea = "waves: {spectrum: jonswap, significant_height: 2, period: 8, ";
   EXPECT_EQ(error_of(head + sea + "components: 1e12}\n"),
             "mission.yaml:5: waves.components: must be in [1, 100000] (got 1000000000000)");
-  EXPECT_EQ(error_of(head + sea + "seed: -1}\n")
-                .find("mission.yaml:5: waves.seed: must be in [0, "),
-            0u);
+  EXPECT_EQ(
+      error_of(head + sea + "seed: -1}\n").find("mission.yaml:5: waves.seed: must be in [0, "), 0u);
   EXPECT_EQ(error_of(head + sea + "seed: 1.5}\n"),
             "mission.yaml:5: waves.seed: must be a whole number (got 1.5)");
   EXPECT_EQ(error_of(head + sea + "gamma: 0.5}\n"),
