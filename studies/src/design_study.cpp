@@ -493,6 +493,11 @@ json tracking_json(const ver::TrackingMetrics& m) {
 std::pair<double, double> bound_violation(const keelson::modeling::guidance::Scenario& sc,
                                           const keelson::modeling::Trajectory& tr, int iz) {
   double time = 0.0, worst = 0.0;
+  if (sc.depth_bounds.empty()) return {time, worst};  // e.g. a surface vessel, which has no z
+  if (iz < 0)
+    throw InputError("scenario " + sc.name +
+                     " has depth bounds, but the vehicle has no depth state z (it does not model "
+                     "heave)");
   for (size_t k = 0; k + 1 < tr.size(); ++k) {
     const double t = tr.t[k], z = tr.x[k][iz];
     double v = 0.0;
