@@ -41,7 +41,7 @@ void check_keys_are_names(const modeling::YamlReader& r, const YAML::Node& node)
 
 }  // namespace
 
-SpecFile::SpecFile(const std::string& path) : path_(path), reader_(path) {
+SpecFile::SpecFile(const std::string& path) : reader_(path) {
   try {
     root_ = modeling::load_yaml_file(path);
   } catch (const SpecError&) {
@@ -55,7 +55,7 @@ SpecFile::SpecFile(const std::string& path) : path_(path), reader_(path) {
 
 std::string SpecFile::resolve(const std::string& relative) const {
   const fs::path p(relative);
-  return p.is_relative() ? (fs::path(path_).parent_path() / p).string() : relative;
+  return p.is_relative() ? (fs::path(path()).parent_path() / p).string() : relative;
 }
 
 std::string SpecFile::where(const YAML::Node& node, const std::string& field) const {

@@ -53,7 +53,7 @@ class SpecFile {
   explicit SpecFile(const std::string& path);
 
   const YAML::Node& root() const { return root_; }
-  const std::string& path() const { return path_; }
+  const std::string& path() const { return reader_.origin(); }
   // `relative` resolved against the spec file's folder (absolute paths unchanged).
   std::string resolve(const std::string& relative) const;
 
@@ -96,7 +96,6 @@ class SpecFile {
   }
 
  private:
-  std::string path_;
   modeling::YamlReader reader_;
   YAML::Node root_;
 };
