@@ -79,18 +79,52 @@ lti::StateSpace pid_cascade_state_space(const PidCascade& c) {
   return k;
 }
 
+namespace {
+
+// The hold delay in series at the plant input (2nd-order Pade, as `keelson tune-pid`).
+lti::StateSpace with_hold(const lti::StateSpace& G2, double delay) {
+  check_two_output_plant(G2);
+  return delay > 0.0 ? lti::series(pade(delay, 2), G2) : G2;
+}
+
+// The outer state (psi, z) is unobservable from y_inner: its pole at 0 would stay a pole of the
+// inner closed loop, so the inner loop is tuned on the minimal realisation.
+lti::StateSpace inner_plant(const lti::StateSpace& G_held) {
+  return lti::minreal(output_row(G_held, 0));
+}
+
+}  // namespace
+
 PidCascadeTuning tune_pid_cascade(const lti::StateSpace& G2, const PidTuningOptions& inner,
                                   const PidTuningOptions& outer, double delay) {
-  check_two_output_plant(G2);
-  // The hold delay in series at the plant input (2nd-order Pade, as `keelson tune-pid`).
-  const lti::StateSpace G = delay > 0.0 ? lti::series(pade(delay, 2), G2) : G2;
+  const lti::StateSpace G = with_hold(G2, delay);
   PidCascadeTuning t;
-  // The outer state (psi, z) is unobservable from y_inner: its pole at 0 would stay a pole of
-  // the inner closed loop, so the inner loop is tuned on the minimal realisation.
-  const lti::StateSpace G_inner = lti::minreal(output_row(G, 0));
-  t.inner = tune_pid(G_inner, process_model_from_state_space(output_row(G2, 0), delay), inner);
+  t.inner =
+      tune_pid(inner_plant(G), process_model_from_state_space(output_row(G2, 0), delay), inner);
   t.outer_plant = lti::minreal(cascade_outer_plant(G, t.inner.pid));
   t.outer = tune_pid(t.outer_plant, process_model_from_state_space(t.outer_plant), outer);
+  return t;
+}
+
+MultiModelCascadeTuning tune_pid_cascade_multi_model(const std::vector<CascadePlant>& plants,
+                                                     const PidTuningOptions& inner,
+                                                     const PidTuningOptions& outer,
+                                                     MultiModelCost cost, double delay) {
+  std::vector<lti::StateSpace> held;
+  std::vector<PidPlant> inner_models, outer_models;
+  for (const CascadePlant& p : plants) {
+    held.push_back(with_hold(p.G2, delay));
+    inner_models.push_back({p.name, inner_plant(held.back()),
+                            process_model_from_state_space(output_row(p.G2, 0), delay)});
+  }
+  MultiModelCascadeTuning t;
+  t.inner = tune_pid_multi_model(inner_models, inner, cost);
+  for (size_t i = 0; i < plants.size(); ++i) {
+    t.outer_plants.push_back(lti::minreal(cascade_outer_plant(held[i], t.inner.pid)));
+    outer_models.push_back({plants[i].name, t.outer_plants.back(),
+                            process_model_from_state_space(t.outer_plants.back())});
+  }
+  t.outer = tune_pid_multi_model(outer_models, outer, cost);
   return t;
 }
 

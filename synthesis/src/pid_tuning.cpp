@@ -4,7 +4,9 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <optional>
 #include <sstream>
+#include <utility>
 
 #include <nlopt.hpp>
 
@@ -180,19 +182,22 @@ struct Scaling {
 // that a short hold (or no delay at all) does not set it (issue #28: the Ziegler-Nichols gains
 // of the 0.5 ms hold on 1/(s + 1)^2 put the box's floor at Ki = 21.7). Ziegler-Nichols, whose
 // ultimate point with a short hold is the hold's, is not used. The box is [0, 3x] the scale
-// (Ki >= 1e-4 x, for integral action), widened to contain every feasible seed.
-Scaling make_scaling(const ProcessModel& p, const std::vector<Pid>& feasible_seeds,
-                     const PidTuningOptions& o) {
+// (Ki >= 1e-4 x, for integral action), widened to contain every feasible seed. With several
+// models the scale is the largest over them.
+Scaling make_scaling(const std::vector<ProcessModel>& models,
+                     const std::vector<Pid>& feasible_seeds, const PidTuningOptions& o) {
   const int m = o.structure == PidStructure::PID ? 3 : 2;
   Scaling s{.reference = std::vector<double>(m, 0.0), .Tf = o.Tf};
-  const double floor = 0.05 * plant_time_scale(p);
-  DeadTimeModel fopdt = half_rule_fopdt(p);
-  DeadTimeModel model = o.structure == PidStructure::PID ? half_rule_sopdt(p) : fopdt;
-  fopdt.delay = std::max(fopdt.delay, floor);
-  model.delay = std::max(model.delay, floor);
-  for (const Pid& b : {simc(model, o.Tf), amigo(fopdt, o.structure, o.Tf)}) {
-    const double g[3] = {b.Kp, b.Ki, b.Kd};
-    for (int i = 0; i < m; ++i) s.reference[i] = std::max(s.reference[i], std::abs(g[i]));
+  for (const ProcessModel& p : models) {
+    const double floor = 0.05 * plant_time_scale(p);
+    DeadTimeModel fopdt = half_rule_fopdt(p);
+    DeadTimeModel model = o.structure == PidStructure::PID ? half_rule_sopdt(p) : fopdt;
+    fopdt.delay = std::max(fopdt.delay, floor);
+    model.delay = std::max(model.delay, floor);
+    for (const Pid& b : {simc(model, o.Tf), amigo(fopdt, o.structure, o.Tf)}) {
+      const double g[3] = {b.Kp, b.Ki, b.Kd};
+      for (int i = 0; i < m; ++i) s.reference[i] = std::max(s.reference[i], std::abs(g[i]));
+    }
   }
   for (int i = 0; i < m; ++i) {
     if (s.reference[i] == 0.0) s.reference[i] = std::max(s.reference[0], 1e-6);
@@ -207,59 +212,83 @@ Scaling make_scaling(const ProcessModel& p, const std::vector<Pid>& feasible_see
   return s;
 }
 
-std::vector<PidBaseline> rule_baselines(const lti::StateSpace& G, const ProcessModel& p,
-                                        const PidTuningOptions& o) {
-  std::vector<PidBaseline> out;
+// The rule gains of one plant (not yet evaluated): Ziegler-Nichols where G reaches -180 deg,
+// SIMC and AMIGO where the half rule leaves an effective delay.
+std::vector<std::pair<std::string, Pid>> rule_gains(const lti::StateSpace& G, const ProcessModel& p,
+                                                    const PidTuningOptions& o) {
+  std::vector<std::pair<std::string, Pid>> out;
   try {
-    out.push_back({"Ziegler-Nichols",
-                   ziegler_nichols(ultimate_point(time_domain_plant(G, o)), o.structure, o.Tf),
-                   {}});
+    out.emplace_back("Ziegler-Nichols",
+                     ziegler_nichols(ultimate_point(time_domain_plant(G, o)), o.structure, o.Tf));
   } catch (const NumericalError&) {
     // No -180 deg crossing (e.g. an integrator and one lag): Ziegler-Nichols does not apply.
   }
   const DeadTimeModel fopdt = half_rule_fopdt(p);
   const DeadTimeModel model = o.structure == PidStructure::PID ? half_rule_sopdt(p) : fopdt;
-  if (model.delay > 0.0) out.push_back({"SIMC", simc(model, o.Tf), {}});
-  if (fopdt.delay > 0.0) out.push_back({"AMIGO", amigo(fopdt, o.structure, o.Tf), {}});
-  if (out.empty())
-    throw InputError(
-        "tune_pid: no tuning rule applies (no -180 deg crossing and no effective delay); "
-        "describe the plant's lags and delay in the ProcessModel");
-  for (auto& b : out) b.evaluation = evaluate_pid(G, b.pid, o);
+  if (model.delay > 0.0) out.emplace_back("SIMC", simc(model, o.Tf));
+  if (fopdt.delay > 0.0) out.emplace_back("AMIGO", amigo(fopdt, o.structure, o.Tf));
   return out;
 }
 
-// One NLopt problem: minimise IAE s.t. grid M_S <= bound, decay margin.
+// One model of a tuning, prepared: its balanced plant of positive gain, the plant of the
+// time-domain evaluations (with the delay's Pade), its resolved options (the delay its own, the
+// rest common) and the optimiser's frequency grid about its time scale.
+struct TuningModel {
+  std::string name;
+  lti::StateSpace G, G_time;
+  ProcessModel p;
+  PidTuningOptions o;
+  double time_scale;
+  GridSensitivity grid;
+};
+
+// How the models' objectives combine into the one minimised.
+double combined(const std::vector<double>& objectives, MultiModelCost cost) {
+  double worst = 0.0, sum = 0.0;
+  for (double f : objectives) {
+    worst = std::max(worst, f);
+    sum += f;
+  }
+  return cost == MultiModelCost::worst_case ? worst : sum / static_cast<double>(objectives.size());
+}
+
+// One controller evaluated on every model.
+struct JointEvaluation {
+  std::vector<PidEvaluation> models;
+  double cost = kInf;
+  bool feasible = false;
+};
+
+// One NLopt problem: minimise the combined objective s.t. every model's grid peaks within their
+// bounds and every model's closed-loop poles left of its decay margin.
 class Problem {
  public:
-  Problem(const lti::StateSpace& G, const PidTuningOptions& o, const Scaling& s,
-          const GridSensitivity& grid, double time_scale)
-      : G_(G), o_(o), s_(s), grid_(grid), time_scale_(time_scale) {}
+  Problem(const std::vector<TuningModel>& models, MultiModelCost cost, const Scaling& s)
+      : models_(models), cost_(cost), s_(s) {}
 
   double objective(const std::vector<double>& x) {
     ++evaluations;
-    const FastEvaluation f = fast_evaluate(G_, s_.pid(x), o_);
-    return std::isfinite(f.objective) ? f.objective : 1e6;  // unstable: see decay constraint
-  }
-  // All peak bounds as one constraint: the worst ratio of peak to (backed-off) bound.
-  double peak_constraint(const std::vector<double>& x) const {
-    const Peaks p = grid_.peaks(s_.pid(x));
-    const double scale = 1.0 - backoff;
-    double c = p.S / (o_.max_peak_sensitivity * scale) - 1.0;
-    if (o_.max_peak_complementary_sensitivity > 0.0)
-      c = std::max(c, p.T / (o_.max_peak_complementary_sensitivity * scale) - 1.0);
-    if (o_.max_control_effort > 0.0) c = std::max(c, p.CS / (o_.max_control_effort * scale) - 1.0);
-    if (o_.min_gain_margin > 0.0) {
-      const double bound = std::log(o_.min_gain_margin);
-      c = std::max(c, 1.0 - p.log_gain_margin * scale / bound);
+    std::vector<double> f;
+    for (const TuningModel& m : models_) {
+      f.push_back(fast_evaluate(m.G_time, s_.pid(x), m.o).objective);
+      if (!std::isfinite(f.back())) return 1e6;  // unstable: see the decay constraint
     }
-    if (o_.min_phase_margin > 0.0)
-      c = std::max(c, 1.0 - p.phase_margin * scale / o_.min_phase_margin);
+    return combined(f, cost_);
+  }
+  // All peak bounds of all models as one constraint: the worst ratio of peak to (backed-off)
+  // bound.
+  double peak_constraint(const std::vector<double>& x) const {
+    double c = -kInf;
+    for (const TuningModel& m : models_) c = std::max(c, model_peak_constraint(m, s_.pid(x)));
     return c;
   }
   double decay_constraint(const std::vector<double>& x) const {
-    const Eigen::VectorXcd p = lti::poles(pid_closed_loop(G_, s_.pid(x)));
-    return (p.real().maxCoeff() + o_.decay_margin) * time_scale_;
+    double c = -kInf;
+    for (const TuningModel& m : models_) {
+      const Eigen::VectorXcd p = lti::poles(pid_closed_loop(m.G_time, s_.pid(x)));
+      c = std::max(c, (p.real().maxCoeff() + m.o.decay_margin) * m.time_scale);
+    }
+    return c;
   }
 
   std::vector<double> solve(nlopt::algorithm a, std::vector<double> x, int max_evaluations) {
@@ -284,11 +313,26 @@ class Problem {
   double backoff = 2e-4;  // grid-peak safety factor; raised if the refined check fails
 
  private:
-  const lti::StateSpace& G_;
-  const PidTuningOptions& o_;
+  double model_peak_constraint(const TuningModel& m, const Pid& pid) const {
+    const Peaks p = m.grid.peaks(pid);
+    const PidTuningOptions& o = m.o;
+    const double scale = 1.0 - backoff;
+    double c = p.S / (o.max_peak_sensitivity * scale) - 1.0;
+    if (o.max_peak_complementary_sensitivity > 0.0)
+      c = std::max(c, p.T / (o.max_peak_complementary_sensitivity * scale) - 1.0);
+    if (o.max_control_effort > 0.0) c = std::max(c, p.CS / (o.max_control_effort * scale) - 1.0);
+    if (o.min_gain_margin > 0.0) {
+      const double bound = std::log(o.min_gain_margin);
+      c = std::max(c, 1.0 - p.log_gain_margin * scale / bound);
+    }
+    if (o.min_phase_margin > 0.0)
+      c = std::max(c, 1.0 - p.phase_margin * scale / o.min_phase_margin);
+    return c;
+  }
+
+  const std::vector<TuningModel>& models_;
+  MultiModelCost cost_;
   const Scaling& s_;
-  const GridSensitivity& grid_;
-  double time_scale_;
 };
 
 std::string format(double x) {
@@ -298,8 +342,8 @@ std::string format(double x) {
   return out.str();
 }
 
-std::vector<std::string> active_constraints(const PidEvaluation& e, const std::vector<double>& x,
-                                            const Scaling& s, const PidTuningOptions& o) {
+// The constraints of one model within 1 % of their bound at e.
+std::vector<std::string> active_constraints(const PidEvaluation& e, const PidTuningOptions& o) {
   std::vector<std::string> active;
   if (e.peak_sensitivity >= o.max_peak_sensitivity * (1.0 - 1e-2))
     active.push_back("M_S <= " + format(o.max_peak_sensitivity) +
@@ -320,6 +364,12 @@ std::vector<std::string> active_constraints(const PidEvaluation& e, const std::v
                      " deg (PM = " + format(e.phase_margin * 180.0 / M_PI) + " deg)");
   if (e.slowest_pole_real >= -o.decay_margin * (1.0 - 1e-2))
     active.push_back("decay margin: Re(pole) <= -" + format(o.decay_margin) + " 1/s");
+  return active;
+}
+
+// The gains on an edge of the search box.
+std::vector<std::string> box_constraints(const std::vector<double>& x, const Scaling& s) {
+  std::vector<std::string> active;
   const char* names[3] = {"Kp", "Ki", "Kd"};
   for (size_t i = 0; i < x.size(); ++i) {
     if (x[i] >= s.upper[i] * (1.0 - 1e-6))
@@ -449,19 +499,22 @@ double fine_step_objective(const lti::StateSpace& G, const Pid& pid, const PidTu
          o.setpoint_weight * trapezoid_abs(r.t, r.e_r, power);
 }
 
-// Re-verifies the chosen result by a second method (issue #28): a disagreement beyond the
-// tolerance means one of the two evaluations lost its digits (a badly scaled plant), and the
-// optimiser may have searched on garbage: a numerical failure, not a result.
-void verify(const lti::StateSpace& G, PidTuningResult& r, const PidTuningOptions& o, double scale) {
-  r.verified_objective = fine_step_objective(time_domain_plant(G, o), r.pid, o);
+// Re-verifies the chosen result on one model by a second method (issue #28): a disagreement
+// beyond the tolerance means one of the two evaluations lost its digits (a badly scaled plant),
+// and the optimiser may have searched on garbage: a numerical failure, not a result.
+void verify(const TuningModel& m, const Pid& pid, PidModelResult& r) {
+  const PidTuningOptions& o = m.o;
+  const std::string on = m.name.empty() ? "" : " on model '" + m.name + "'";
+  r.verified_objective = fine_step_objective(m.G_time, pid, o);
   // 2000 points a decade over 10 decades around the plant's time scale: the grid maximum is a
   // lower bound of M_S, equal to it within the tolerance unless the peak is sharper than that.
+  const double scale = m.time_scale;
   r.verified_peak_sensitivity =
-      GridSensitivity(G, log_frequencies(1e-5 / scale, 1e5 / scale, 20000), o.delay).peaks(r.pid).S;
+      GridSensitivity(m.G, log_frequencies(1e-5 / scale, 1e5 / scale, 20000), o.delay).peaks(pid).S;
   const double objective = r.evaluation.objective, ms = r.evaluation.peak_sensitivity;
   const double tol = kPidVerificationTolerance;
   if (std::abs(r.verified_objective - objective) > tol * std::abs(objective) + 1e-12)
-    throw NumericalError("tune_pid: numerical failure: the objective of the result, " +
+    throw NumericalError("tune_pid: numerical failure" + on + ": the objective of the result, " +
                          format(objective) + ", is " + format(r.verified_objective) +
                          " by a simulation at a " + std::to_string(kPidVerificationRefinement) +
                          "x finer step than the optimiser's (tolerance " + format(tol * 100) +
@@ -469,8 +522,9 @@ void verify(const lti::StateSpace& G, PidTuningResult& r, const PidTuningOptions
                          "`samples` too few for the loop's dynamics");
   if (r.verified_peak_sensitivity > ms * (1.0 + tol) ||
       r.verified_peak_sensitivity < ms * (1.0 - tol))
-    throw NumericalError("tune_pid: numerical failure: M_S of the result is " + format(ms) +
-                         " by the H-infinity norm but " + format(r.verified_peak_sensitivity) +
+    throw NumericalError("tune_pid: numerical failure" + on + ": M_S of the result is " +
+                         format(ms) + " by the H-infinity norm but " +
+                         format(r.verified_peak_sensitivity) +
                          " on a dense frequency grid (tolerance " + format(tol * 100) + " %)");
 }
 
@@ -513,42 +567,73 @@ std::string infeasibility_message(const Pid& pid, const PidEvaluation& e,
   return m;
 }
 
+JointEvaluation evaluate_joint(const std::vector<TuningModel>& models, const Pid& pid,
+                               MultiModelCost cost) {
+  JointEvaluation j;
+  j.feasible = true;
+  std::vector<double> objectives;
+  for (const TuningModel& m : models) {
+    j.models.push_back(evaluate_pid(m.G, pid, m.o));
+    j.feasible = j.feasible && j.models.back().feasible;
+    objectives.push_back(j.models.back().objective);
+  }
+  j.cost = combined(objectives, cost);
+  return j;
+}
+
 // The candidates of one tuning: the best feasible controller so far, and the evaluated one
 // nearest to feasibility (for the message when none is feasible).
 struct Candidates {
-  Pid pid, nearest;
-  PidEvaluation evaluation, nearest_evaluation;
+  const std::vector<TuningModel>& models;
+  MultiModelCost cost;
+  Pid pid = {}, nearest = {};
+  JointEvaluation evaluation = {}, nearest_evaluation = {};
   double nearest_violation = kInf;
   std::string message = "no candidate met the constraints";
 
-  Candidates() { evaluation.objective = kInf; }
-  // Adopts pid if it is feasible and better; true if adopted.
-  bool consider(const Pid& p, const PidEvaluation& e, const PidTuningOptions& o,
-                const std::string& why) {
-    const double v = violation(e, o);
+  // Adopts p if it is feasible on every model and better; true if adopted.
+  bool consider(const Pid& p, const JointEvaluation& e, const std::string& why) {
     if (!e.feasible) {
+      double v = 0.0;
+      for (size_t i = 0; i < models.size(); ++i)
+        v = std::max(v, violation(e.models[i], models[i].o));
       if (v < nearest_violation) nearest_violation = v, nearest = p, nearest_evaluation = e;
       return false;
     }
-    if (e.objective >= evaluation.objective) return false;
+    if (e.cost >= evaluation.cost) return false;
     pid = p;
     evaluation = e;
     message = why;
     return true;
+  }
+  // The "no gains found" message, about the model the nearest candidate violates most.
+  std::string infeasibility() const {
+    if (nearest_evaluation.models.empty()) return infeasibility_message({}, {}, models[0].o);
+    size_t worst = 0;
+    double v = -1.0;
+    for (size_t i = 0; i < models.size(); ++i) {
+      const double vi = violation(nearest_evaluation.models[i], models[i].o);
+      if (vi > v) v = vi, worst = i;
+    }
+    const std::string m =
+        infeasibility_message(nearest, nearest_evaluation.models[worst], models[worst].o);
+    if (models.size() == 1) return m;
+    return m + " (on model '" + models[worst].name + "', the one it violates most of " +
+           std::to_string(models.size()) + ")";
   }
 };
 
 // A local solve from x0; adopted when it passes the refined check and improves the objective.
 // COBYLA may stop at an infeasible point: rejected. Only a point feasible on the grid but not in
 // the refined check means the grid missed the peak: the grid backoff grows and it tries again.
-bool local_solve(const lti::StateSpace& G, const PidTuningOptions& o, const Scaling& scaling,
-                 Problem& problem, const std::vector<double>& x0, Candidates& c) {
+bool local_solve(const PidTuningOptions& o, const Scaling& scaling, Problem& problem,
+                 const std::vector<double>& x0, Candidates& c) {
   for (int attempt = 0; attempt < 3; ++attempt) {
     const std::vector<double> x = problem.solve(nlopt::LN_COBYLA, x0, o.local_evaluations);
     const Pid pid = scaling.pid(x);
-    const PidEvaluation e = evaluate_pid(G, pid, o);
-    if (e.feasible) return c.consider(pid, e, o, "GN_ISRES + LN_COBYLA optimum");
-    c.consider(pid, e, o, "");
+    const JointEvaluation e = evaluate_joint(c.models, pid, c.cost);
+    if (e.feasible) return c.consider(pid, e, "GN_ISRES + LN_COBYLA optimum");
+    c.consider(pid, e, "");
     if (problem.peak_constraint(x) > 1e-6 || problem.decay_constraint(x) > 1e-6) return false;
     problem.backoff *= 4.0;
   }
@@ -559,17 +644,15 @@ bool local_solve(const lti::StateSpace& G, const PidTuningOptions& o, const Scal
 // non-smooth objective, and a restart from the best point (a fresh trust region) improves it.
 // The box is a search aid, not a constraint: while the best point sits on an upper bound, that
 // bound is tripled (up to 3 times) and the search goes on from there.
-void polish(const lti::StateSpace& G, const PidTuningOptions& o, Scaling& scaling, Problem& problem,
-            Candidates& c) {
+void polish(const PidTuningOptions& o, Scaling& scaling, Problem& problem, Candidates& c) {
   for (int widening = 0; widening <= 3; ++widening) {
     for (int restart = 0; restart < 5; ++restart) {
-      const double before = c.evaluation.objective;
-      if (!std::isfinite(before) ||
-          !local_solve(G, o, scaling, problem, scaling.decision(c.pid), c) ||
-          c.evaluation.objective > before * (1.0 - 1e-6))
+      const double before = c.evaluation.cost;
+      if (!std::isfinite(before) || !local_solve(o, scaling, problem, scaling.decision(c.pid), c) ||
+          c.evaluation.cost > before * (1.0 - 1e-6))
         break;
     }
-    if (!std::isfinite(c.evaluation.objective)) return;
+    if (!std::isfinite(c.evaluation.cost)) return;
     const std::vector<double> x = scaling.decision(c.pid);
     bool on_edge = false;
     for (size_t i = 0; i < x.size(); ++i)
@@ -581,68 +664,95 @@ void polish(const lti::StateSpace& G, const PidTuningOptions& o, Scaling& scalin
   }
 }
 
-// The seeds beside the rules: for a PID, the PI tuned first (a PID with Kd = 0; issue #28: a PID
-// search that did not find what its own PI meets), so a PID is never worse than the PI.
-std::vector<PidBaseline> pi_seeds(const lti::StateSpace& G, const ProcessModel& p,
-                                  const PidTuningOptions& o);
+// A starting point of the search, evaluated on every model.
+struct Seed {
+  std::string rule;
+  Pid pid;
+  JointEvaluation evaluation;
+};
 
-// tune_pid for a plant of positive gain (the decision variables are the gains over positive
-// references from the plant's dynamics, bounded below by 0).
-PidTuningResult tune_positive_gain(const lti::StateSpace& G, const ProcessModel& p,
-                                   const PidTuningOptions& options) {
-  const PidTuningOptions o = resolved_options(options, p);
-  PidTuningResult result;
-  result.baselines = rule_baselines(G, p, o);
-  // Candidates: every rule baseline as it is (and the PI as a PID), and a local solve from each;
-  // the best one that passes the refined check (loop_margins) wins, so a feasible rule is never
-  // beaten by a worse "optimum".
-  Candidates c;
-  std::vector<PidBaseline> seeds = result.baselines;
-  for (const PidBaseline& b : pi_seeds(G, p, o)) seeds.push_back(b);
-  std::vector<Pid> feasible;
-  for (const auto& b : seeds) {
-    if (b.evaluation.feasible) feasible.push_back(b.pid);
-    c.consider(b.pid, b.evaluation, o, b.rule + " (no local optimum improved on it)");
+// The seeds: every model's rule gains (named after the model when there are several), the
+// caller's seeds, and for a PID the PI tuned first (a PID with Kd = 0; issue #28: a PID search
+// that did not find what its own PI meets), so a PID is never worse than the PI or a rule.
+std::vector<Seed> seeds_of(const std::vector<TuningModel>& models, MultiModelCost cost,
+                           const std::vector<Pid>& given) {
+  std::vector<Seed> seeds;
+  for (const TuningModel& m : models)
+    for (const auto& [rule, pid] : rule_gains(m.G, m.p, m.o))
+      seeds.push_back({models.size() == 1 ? rule : rule + " (" + m.name + ")", pid, {}});
+  if (seeds.empty())
+    throw InputError(
+        "tune_pid: no tuning rule applies (no -180 deg crossing and no effective delay); "
+        "describe the plant's lags and delay in the ProcessModel");
+  for (const Pid& pid : given) seeds.push_back({"a given seed", pid, {}});
+  for (Seed& s : seeds) {
+    s.pid.Tf = models[0].o.Tf;
+    s.evaluation = evaluate_joint(models, s.pid, cost);
   }
-  Scaling scaling = make_scaling(p, feasible, o);
-  const double scale = plant_time_scale(p);
-  const GridSensitivity grid(G, log_frequencies(1e-3 / scale, 1e3 / scale, o.frequencies), o.delay);
-  const lti::StateSpace G_time = time_domain_plant(G, o);
-  Problem problem(G_time, o, scaling, grid, scale);
+  return seeds;
+}
+
+std::optional<Seed> pi_seed(const std::vector<TuningModel>& models, MultiModelCost cost);
+
+// The search on models of positive gain (the decision variables are the gains over positive
+// references from the plants' dynamics, bounded below by 0).
+MultiModelPidResult search(const std::vector<TuningModel>& models, MultiModelCost cost,
+                           const std::vector<Pid>& given) {
+  const PidTuningOptions& o = models[0].o;  // the settings every model shares
+  MultiModelPidResult result;
+  std::vector<Seed> seeds = seeds_of(models, cost, given);
+  for (const Seed& s : seeds)
+    result.baselines.push_back(
+        {s.rule, s.pid, s.evaluation.cost, s.evaluation.feasible, s.evaluation.models});
+  if (const auto pi = pi_seed(models, cost)) seeds.push_back(*pi);
+  // Candidates: every seed as it is, and a local solve from each; the best one that passes the
+  // refined check (loop_margins) wins, so a feasible seed is never beaten by a worse "optimum".
+  Candidates c{models, cost};
+  std::vector<Pid> feasible;
+  std::vector<ProcessModel> processes;
+  for (const Seed& s : seeds) {
+    if (s.evaluation.feasible) feasible.push_back(s.pid);
+    c.consider(s.pid, s.evaluation, s.rule + " (no local optimum improved on it)");
+  }
+  for (const TuningModel& m : models) processes.push_back(m.p);
+  Scaling scaling = make_scaling(processes, feasible, o);
+  Problem problem(models, cost, scaling);
   std::vector<std::vector<double>> starts;
-  for (const auto& b : seeds) starts.push_back(scaling.decision(b.pid));
+  for (const Seed& s : seeds) starts.push_back(scaling.decision(s.pid));
   if (o.global_evaluations > 0) {
     nlopt::srand(o.seed);
     const std::vector<double> x0 =
-        std::isfinite(c.evaluation.objective) ? scaling.decision(c.pid) : starts.front();
+        std::isfinite(c.evaluation.cost) ? scaling.decision(c.pid) : starts.front();
     starts.push_back(problem.solve(nlopt::GN_ISRES, x0, o.global_evaluations));
   }
-  for (const auto& x0 : starts) local_solve(G, o, scaling, problem, x0, c);
-  polish(G, o, scaling, problem, c);
+  for (const auto& x0 : starts) local_solve(o, scaling, problem, x0, c);
+  polish(o, scaling, problem, c);
   result.evaluations = problem.evaluations;
-  if (!std::isfinite(c.evaluation.objective))
-    throw NumericalError(infeasibility_message(c.nearest, c.nearest_evaluation, o));
+  if (!std::isfinite(c.evaluation.cost)) throw NumericalError(c.infeasibility());
   result.pid = c.pid;
-  result.evaluation = c.evaluation;
+  result.cost = c.evaluation.cost;
   result.message = c.message;
-  result.active_constraints =
-      active_constraints(result.evaluation, scaling.decision(result.pid), scaling, o);
-  verify(G, result, o, scale);
+  result.active_constraints = box_constraints(scaling.decision(result.pid), scaling);
+  for (size_t i = 0; i < models.size(); ++i) {
+    PidModelResult r{models[i].name, c.evaluation.models[i],
+                     active_constraints(c.evaluation.models[i], models[i].o)};
+    verify(models[i], result.pid, r);
+    result.models.push_back(r);
+  }
   return result;
 }
 
-std::vector<PidBaseline> pi_seeds(const lti::StateSpace& G, const ProcessModel& p,
-                                  const PidTuningOptions& o) {
-  if (o.structure != PidStructure::PID) return {};
-  PidTuningOptions pi = o;
-  pi.structure = PidStructure::PI;
+std::optional<Seed> pi_seed(const std::vector<TuningModel>& models, MultiModelCost cost) {
+  if (models[0].o.structure != PidStructure::PID) return std::nullopt;
+  std::vector<TuningModel> pi = models;
+  for (TuningModel& m : pi) m.o.structure = PidStructure::PI;
   try {
-    Pid k = tune_positive_gain(G, p, pi).pid;
+    Pid k = search(pi, cost, {}).pid;
     k.Kd = 0.0;
-    k.Tf = o.Tf;
-    return {{"the PI optimum (a PID with Kd = 0)", k, evaluate_pid(G, k, o)}};
+    k.Tf = models[0].o.Tf;
+    return Seed{"the PI optimum (a PID with Kd = 0)", k, evaluate_joint(models, k, cost)};
   } catch (const NumericalError&) {
-    return {};  // no feasible PI: the PID search goes on from the rules alone
+    return std::nullopt;  // no feasible PI: the PID search goes on from the rules alone
   }
 }
 
@@ -653,26 +763,98 @@ Pid negated(Pid pid) {
   return pid;
 }
 
+// The settings every model shares (one controller: one Tf, one horizon, one decay margin): Tf
+// from the first (nominal) model's time scale, the horizon the longest the models' defaults ask
+// for, so that every model's response settles within it; then each model's own delay.
+std::vector<TuningModel> prepare(const std::vector<PidPlant>& plants,
+                                 const PidTuningOptions& options, double sign) {
+  if (plants.empty()) throw InputError("tune_pid: no plant to tune on");
+  PidTuningOptions common = options;
+  std::vector<ProcessModel> processes;
+  for (const PidPlant& plant : plants) {
+    ProcessModel p = plant.process;  // the rules and defaults see the delay too
+    p.delay += std::max(plant.delay, 0.0);
+    p.gain *= sign;
+    processes.push_back(p);
+    PidTuningOptions own = options;
+    own.delay = plant.delay;
+    if (options.t_final <= 0.0)
+      common.t_final = std::max(common.t_final, resolved_options(own, p).t_final);
+  }
+  if (options.Tf <= 0.0) common.Tf = resolved_options(options, processes[0]).Tf;
+  std::vector<TuningModel> models;
+  for (size_t i = 0; i < plants.size(); ++i) {
+    const lti::StateSpace& given = plants[i].G;
+    given.validate(plants[i].name.empty() ? "tune_pid: plant"
+                                          : "tune_pid: plant '" + plants[i].name + "'");
+    if (given.num_inputs() != 1 || given.num_outputs() != 1 || given.is_discrete())
+      throw InputError("tune_pid: the plant must be SISO and continuous (Ts = 0), is " +
+                       std::to_string(given.num_outputs()) + "x" +
+                       std::to_string(given.num_inputs()));
+    // Every evaluation runs on the balanced realisation (the same transfer function).
+    lti::StateSpace G = lti::ssbal(given);
+    G.C *= sign;
+    G.D *= sign;
+    PidTuningOptions o = common;
+    o.delay = plants[i].delay;
+    o = resolved_options(o, processes[i]);
+    const double scale = plant_time_scale(processes[i]);
+    GridSensitivity grid(G, log_frequencies(1e-3 / scale, 1e3 / scale, o.frequencies), o.delay);
+    lti::StateSpace G_time = time_domain_plant(G, o);
+    models.push_back(
+        {plants[i].name, std::move(G), std::move(G_time), processes[i], o, scale, std::move(grid)});
+  }
+  return models;
+}
+
+// +1 or -1: the sign every plant's gain shares (a negative-gain plant, e.g. depth z against
+// stern plane delta_s, is tuned as -G with negated gains: the loop -G (-C) = G C is the same,
+// so are every evaluation and constraint).
+double common_sign(const std::vector<PidPlant>& plants) {
+  const bool negative = !plants.empty() && !(plants[0].process.gain > 0.0);
+  for (const PidPlant& p : plants)
+    if (!(p.process.gain > 0.0) != negative)
+      throw InputError("tune_pid: the models disagree on the sign of the plant gain ('" +
+                       plants[0].name + "' and '" + p.name +
+                       "'): one PID cannot act in both directions");
+  return negative ? -1.0 : 1.0;
+}
+
 }  // namespace
 
-PidTuningResult tune_pid(const lti::StateSpace& G_given, const ProcessModel& p,
+MultiModelPidResult tune_pid_multi_model(const std::vector<PidPlant>& plants,
+                                         const PidTuningOptions& options, MultiModelCost cost,
+                                         const std::vector<Pid>& seeds) {
+  if (options.delay != 0.0)
+    throw InputError(
+        "tune_pid_multi_model: give each model's delay as PidPlant::delay, not "
+        "PidTuningOptions::delay");
+  const double sign = common_sign(plants);
+  std::vector<Pid> given;
+  for (const Pid& s : seeds) given.push_back(sign > 0.0 ? s : negated(s));
+  MultiModelPidResult r = search(prepare(plants, options, sign), cost, given);
+  if (sign < 0.0) {
+    r.pid = negated(r.pid);
+    for (auto& b : r.baselines) b.pid = negated(b.pid);
+  }
+  return r;
+}
+
+PidTuningResult tune_pid(const lti::StateSpace& G, const ProcessModel& p,
                          const PidTuningOptions& options) {
-  G_given.validate("tune_pid: plant");
-  // Every evaluation below runs on the balanced realisation (the same transfer function).
-  const lti::StateSpace G = lti::ssbal(G_given);
-  ProcessModel whole = p;  // the rules and defaults see the options' delay too
-  whole.delay += std::max(options.delay, 0.0);
-  if (p.gain > 0.0) return tune_positive_gain(G, whole, options);
-  // A negative-gain plant (e.g. depth z against stern plane delta_s) is tuned as -G with
-  // negated gains: the loop -G (-C) = G C is the same, so are every evaluation and constraint.
-  lti::StateSpace minus_G = G;
-  minus_G.C = -G.C;
-  minus_G.D = -G.D;
-  ProcessModel minus_p = whole;
-  minus_p.gain = -p.gain;
-  PidTuningResult r = tune_positive_gain(minus_G, minus_p, options);
-  r.pid = negated(r.pid);
-  for (auto& b : r.baselines) b.pid = negated(b.pid);
+  PidTuningOptions o = options;
+  o.delay = 0.0;
+  const MultiModelPidResult m = tune_pid_multi_model({{"", G, p, options.delay}}, o);
+  PidTuningResult r{.pid = m.pid,
+                    .evaluation = m.models[0].evaluation,
+                    .baselines = {},
+                    .active_constraints = m.models[0].active_constraints,
+                    .evaluations = m.evaluations,
+                    .message = m.message,
+                    .verified_objective = m.models[0].verified_objective,
+                    .verified_peak_sensitivity = m.models[0].verified_peak_sensitivity};
+  for (const auto& b : m.baselines) r.baselines.push_back({b.rule, b.pid, b.models[0]});
+  for (const auto& a : m.active_constraints) r.active_constraints.push_back(a);
   return r;
 }
 

@@ -214,6 +214,63 @@ PidEvaluation evaluate_pid(const lti::StateSpace& G, const Pid& pid, const PidTu
 PidTuningResult tune_pid(const lti::StateSpace& G, const ProcessModel& p,
                          const PidTuningOptions& o);
 
+// ---- one PID for several models (issue #28 item 5; MATLAB's systune over a model array) ---------
+//
+// One controller tuned against several plants at once: operating points across the envelope
+// (REMUS 100 at 1.0, 1.5 and 2.0 m/s) or coefficient draws from an identification covariance.
+// The objective is the worst case (or the mean) of the models' objectives; every constraint
+// holds on every model. The search is tune_pid's (tune_pid is this with one model): seeds from
+// every model's rules, the caller's `seeds` (e.g. the single-point tuning), the PI for a PID;
+// the result re-verified on every model.
+//
+//   std::vector<PidPlant> models = {{"1.0 m/s", G1, p1}, {"1.5 m/s", G15, p15}, ..};
+//   auto r = keelson::synthesis::tune_pid_multi_model(models, options);
+//   r.pid; r.cost;  // the worst model's objective
+//   r.models[i].evaluation.peak_sensitivity;  // M_S on model i (<= the bound on every one)
+//
+// The options are common to all models (one Tf from the first model, one horizon: the longest
+// the models' defaults ask for); a model's delay is its own (PidPlant::delay, and
+// PidTuningOptions::delay must be 0). All plants' gains must have one sign (InputError).
+struct PidPlant {
+  std::string name;      // for the report, e.g. "u = 1.0 m/s"
+  lti::StateSpace G;     // SISO, continuous
+  ProcessModel process;  // its description, for the rules and defaults
+  double delay = 0.0;    // [s] as PidTuningOptions::delay, for this model
+};
+
+enum class MultiModelCost { worst_case, mean };
+
+struct PidModelResult {
+  std::string name;
+  PidEvaluation evaluation;
+  std::vector<std::string> active_constraints;  // this model's bounds within 1 % at the optimum
+  double verified_objective = 0.0;              // as PidTuningResult's, on this model
+  double verified_peak_sensitivity = 0.0;
+};
+
+struct MultiModelPidBaseline {
+  std::string rule;  // e.g. "SIMC (1.0 m/s)": the rule applied to that model
+  Pid pid;
+  double cost = 0.0;
+  bool feasible = false;              // on every model
+  std::vector<PidEvaluation> models;  // the rule's gains on each model
+};
+
+struct MultiModelPidResult {
+  Pid pid;
+  double cost = 0.0;                   // worst case or mean of the models' objectives
+  std::vector<PidModelResult> models;  // in the order given
+  std::vector<MultiModelPidBaseline> baselines;
+  std::vector<std::string> active_constraints;  // the gain box ("Kd at upper bound")
+  int evaluations = 0;
+  std::string message;
+};
+
+MultiModelPidResult tune_pid_multi_model(const std::vector<PidPlant>& plants,
+                                         const PidTuningOptions& options,
+                                         MultiModelCost cost = MultiModelCost::worst_case,
+                                         const std::vector<Pid>& seeds = {});
+
 // ---- cascades (Fossen 2011, Handbook of Marine Craft Hydrodynamics and Motion Control, sec.
 // 12.2: heading psi -> yaw rate r -> rudder, depth z -> pitch theta -> stern plane) -----------
 //
@@ -242,5 +299,21 @@ struct PidCascadeTuning {
 // with `delay` added, e.g. the sample-and-hold Ts/2).
 PidCascadeTuning tune_pid_cascade(const lti::StateSpace& G2, const PidTuningOptions& inner,
                                   const PidTuningOptions& outer, double delay = 0.0);
+
+// A cascade tuned against several models: the inner PID on every model's u -> y_inner, then the
+// outer on every model's inner loop closed with that one inner PID (each by
+// tune_pid_multi_model, the hold `delay` on every model).
+struct CascadePlant {
+  std::string name;
+  lti::StateSpace G2;  // one input, outputs {y_inner, y_outer}
+};
+struct MultiModelCascadeTuning {
+  MultiModelPidResult inner, outer;
+  std::vector<lti::StateSpace> outer_plants;  // cascade_outer_plant(G2_i, inner.pid)
+};
+MultiModelCascadeTuning tune_pid_cascade_multi_model(const std::vector<CascadePlant>& plants,
+                                                     const PidTuningOptions& inner,
+                                                     const PidTuningOptions& outer,
+                                                     MultiModelCost cost, double delay = 0.0);
 
 }  // namespace keelson::synthesis
