@@ -64,6 +64,11 @@ struct Loop {
   syn::PidTuningOptions inner_options;
   double inner_limit = std::numeric_limits<double>::infinity();  // |inner reference| limit
   StateSpace G2;
+  // `models`: further plants the one controller is tuned on with this one (the first, where the
+  // nonlinear check runs), each cut like G (and G2 for a cascade).
+  std::vector<keelson::studies::Plant> models;
+  std::vector<StateSpace> model_G, model_G2;
+  syn::MultiModelCost cost = syn::MultiModelCost::worst_case;
 };
 
 enum class DecouplerKind { none, static_gain, crossover, joint, dynamic };
@@ -204,6 +209,40 @@ void read_delay(const SpecFile& spec, const YAML::Node& n, size_t i, Loop& l) {
     l.options.delay_pade_order = spec.integer(n["pade_order"], field_of(i, "pade_order"), 1, 10);
 }
 
+// `models`: the further plants (each a plant: node) of a multi-model tuning, and `multi_model`,
+// how their objectives combine (worst_case, the default, or mean). Each must have the loop's
+// measurement (and inner output) and actuator.
+void read_models(const SpecFile& spec, const YAML::Node& n, size_t i, Loop& l) {
+  if (n["multi_model"] && !n["models"])
+    throw spec.error(n["multi_model"], field_of(i, "multi_model"),
+                     "applies with models only (give models:)");
+  if (!n["models"]) return;
+  const YAML::Node list = n["models"];
+  if (!list.IsSequence() || list.size() == 0)
+    throw spec.error(list, field_of(i, "models"),
+                     "must be a non-empty list of plants, each as a plant: node");
+  for (size_t k = 0; k < list.size(); ++k) {
+    const std::string f = field_of(i, "models[" + std::to_string(k) + "]");
+    keelson::studies::Plant p = keelson::studies::read_plant(spec, list[k]);
+    StateSpace G = siso(spec, list[k], p.model, l.measurement, f);
+    if (G.inputs[0] != l.actuator)
+      throw spec.error(list[k], f,
+                       "its input is '" + G.inputs[0] + "', the loop's actuator '" + l.actuator +
+                           "': every model must be the same loop");
+    if (!l.inner.empty())
+      l.model_G2.push_back(rows_of(spec, list[k], p.model, {l.inner, l.measurement}, f));
+    l.model_G.push_back(std::move(G));
+    l.models.push_back(std::move(p));
+  }
+  if (n["multi_model"]) {
+    const std::string c = spec.text(n["multi_model"], field_of(i, "multi_model"));
+    if (c != "worst_case" && c != "mean")
+      throw spec.error(n["multi_model"], field_of(i, "multi_model"),
+                       "'" + c + "' is not worst_case or mean");
+    l.cost = c == "mean" ? syn::MultiModelCost::mean : syn::MultiModelCost::worst_case;
+  }
+}
+
 Loop read_loop(const SpecFile& spec, const YAML::Node& n, const YAML::Node& default_plant,
                size_t i) {
   spec.check_keys(n,
@@ -233,7 +272,9 @@ Loop read_loop(const SpecFile& spec, const YAML::Node& n, const YAML::Node& defa
                    "inner_max_peak_sensitivity",
                    "inner_limit",
                    "delay",
-                   "pade_order"},
+                   "pade_order",
+                   "models",
+                   "multi_model"},
                   "loops[" + std::to_string(i) + "]");
   Loop l;
   l.name = n["name"] ? spec.text(n["name"], field_of(i, "name")) : "loop" + std::to_string(i);
@@ -301,6 +342,7 @@ Loop read_loop(const SpecFile& spec, const YAML::Node& n, const YAML::Node& defa
   if (l.step == 0.0) throw spec.error(n["step"], field_of(i, "step"), "must be nonzero");
   read_cascade(spec, n, i, l);
   read_delay(spec, n, i, l);
+  read_models(spec, n, i, l);
   return l;
 }
 
@@ -553,7 +595,92 @@ struct Tuned {
   StateSpace G_sampled;           // G with the hold delay
   syn::LoopMargins margins;
   ver::TrackingMetrics linear;
+  json multi_model = nullptr;  // with `models`: multi_model_json
 };
+
+json gains_json(const syn::Pid& p);
+
+std::string cost_name(syn::MultiModelCost c) {
+  return c == syn::MultiModelCost::mean ? "mean" : "worst_case";
+}
+
+// One controller on each model: objective, M_S and feasibility by synthesis::evaluate_pid with
+// the options that model was tuned with.
+json per_model_json(const syn::MultiModelPidResult& r, const syn::Pid& pid,
+                    const std::vector<StateSpace>& plants) {
+  json models = json::array();
+  double worst = 0.0, sum = 0.0;
+  bool all = true;
+  for (size_t k = 0; k < plants.size(); ++k) {
+    const syn::PidEvaluation e = syn::evaluate_pid(plants[k], pid, r.models[k].options);
+    models.push_back(
+        {{"plant", r.models[k].name},
+         {"objective", e.objective},
+         {"M_S", std::isfinite(e.peak_sensitivity) ? json(e.peak_sensitivity) : json()},
+         {"feasible", e.feasible}});
+    worst = std::max(worst, e.objective);
+    sum += e.objective;
+    all = all && e.feasible;
+  }
+  return {{"gains", gains_json(pid)},
+          {"models", models},
+          {"worst_objective", worst},
+          {"mean_objective", sum / static_cast<double>(plants.size())},
+          {"feasible_on_all", all}};
+}
+
+// The multi-model result on every model (with its margins) and, beside it, the single-point
+// tuning of the first model seen on the same models (`single_plants`: a cascade's outer plants
+// depend on its own inner loop).
+json multi_model_json(const syn::MultiModelPidResult& r, syn::MultiModelCost cost,
+                      const std::vector<StateSpace>& plants, const syn::Pid& single,
+                      const std::vector<StateSpace>& single_plants) {
+  json models = json::array();
+  for (size_t k = 0; k < plants.size(); ++k) {
+    const syn::PidTuningOptions& o = r.models[k].options;
+    const syn::LoopMargins m =
+        syn::loop_margins(keelson::lti::series(syn::pid_loop_controller(r.pid), plants[k]), o.delay,
+                          o.delay_pade_order);
+    models.push_back({{"plant", r.models[k].name},
+                      {"objective", r.models[k].evaluation.objective},
+                      {"margins", keelson::studies::margins_json(m)},
+                      {"active_constraints", r.models[k].active_constraints}});
+  }
+  return {{"cost", cost_name(cost)},
+          {"value", r.cost},
+          {"models", models},
+          {"single_point", per_model_json(r, single, single_plants)}};
+}
+
+void multi_model_text(std::ostringstream& text, const json& m, const char* which = "") {
+  text << "  " << which << "tuned on " << m["models"].size() << " models ("
+       << m["cost"].get<std::string>() << " objective " << m["value"] << "):\n";
+  for (size_t k = 0; k < m["models"].size(); ++k) {
+    const json& a = m["models"][k];
+    const json& b = m["single_point"]["models"][k];
+    text << "    " << a["plant"].get<std::string>() << ": objective " << a["objective"] << ", M_S "
+         << a["margins"]["M_S"] << "  (single-point tuning: objective " << b["objective"]
+         << ", M_S " << b["M_S"] << (b["feasible"].get<bool>() ? ")" : ", infeasible)") << "\n";
+  }
+}
+
+// The loop's plant and its `models` tuned as one (synthesis::tune_pid_multi_model), seeded with
+// the single-point tuning t.result, which the report compares with it on every model.
+void tune_models(const Loop& l, double Ts, const syn::ProcessModel& p, Tuned& t) {
+  std::vector<syn::PidPlant> plants{{l.plant.description, t.G_sampled, p, l.options.delay}};
+  for (size_t k = 0; k < l.models.size(); ++k)
+    plants.push_back(
+        {l.models[k].description, keelson::lti::series(syn::pade(Ts / 2.0, 2), l.model_G[k]),
+         syn::process_model_from_state_space(l.model_G[k], Ts / 2.0), l.options.delay});
+  syn::PidTuningOptions o = l.options;
+  o.delay = 0.0;
+  const syn::MultiModelPidResult r = syn::tune_pid_multi_model(plants, o, l.cost, {t.result.pid});
+  std::vector<StateSpace> G;
+  for (const auto& plant : plants) G.push_back(plant.G);
+  t.multi_model = multi_model_json(r, l.cost, G, t.result.pid, G);
+  t.result = syn::model_view(r, 0);
+  t.options = r.models[0].options;
+}
 
 // The loop's own `delay` (if any) is not in G_sampled: tune_pid and loop_margins take it exactly
 // in the frequency domain; the linear step response uses its Pade (options.delay_pade_order).
@@ -564,10 +691,11 @@ Tuned tune_sampled(const Loop& l, double Ts) {
   const double delay = l.options.delay;
   const int order = l.options.delay_pade_order;
   t.result = syn::tune_pid(t.G_sampled, p, l.options);
-  t.margins = syn::loop_margins(
-      keelson::lti::series(syn::pid_loop_controller(t.result.pid), t.G_sampled), delay, order);
   t.options =
       syn::resolved_options(l.options, syn::process_model_from_state_space(l.G, Ts / 2.0 + delay));
+  if (!l.models.empty()) tune_models(l, Ts, p, t);
+  t.margins = syn::loop_margins(
+      keelson::lti::series(syn::pid_loop_controller(t.result.pid), t.G_sampled), delay, order);
   const StateSpace G_time =
       delay > 0.0 ? keelson::lti::series(syn::pade(delay, order), t.G_sampled) : t.G_sampled;
   t.linear = unit_step_metrics(syn::pid_closed_loop(G_time, t.result.pid), 0, 0, t.options.t_final,
@@ -799,13 +927,15 @@ void run_loops(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& ou
                          {"active_constraints", t.result.active_constraints},
                          {"message", t.result.message},
                          {"evaluations", t.result.evaluations},
-                         {"meets_overshoot", overshoot <= l.max_overshoot}});
+                         {"meets_overshoot", overshoot <= l.max_overshoot},
+                         {"multi_model", t.multi_model}});
     out.text << "\nloop " << l.name << ": " << l.measurement << " <- " << l.actuator << " ("
              << l.plant.description << ")\n";
     gains_text(out.text, t.result.pid);
     out.text << "  (objective " << t.result.evaluation.objective << ")\n"
              << keelson::studies::margins_text(t.margins);
     steps_text(out.text, t.linear, nl);
+    if (!t.multi_model.is_null()) multi_model_text(out.text, t.multi_model);
     for (const auto& b : t.result.baselines)
       out.text << "  baseline " << b.rule << ": objective " << b.evaluation.objective << ", M_S "
                << b.evaluation.peak_sensitivity << "\n";
@@ -819,11 +949,34 @@ void run_loops(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& ou
 
 // ---- a cascade ------------------------------------------------------------------------------
 
+// A cascade on the loop's plant, or on it and its `models` at once (synthesis::
+// tune_pid_cascade_multi_model, seen on the first model), with `multi` the per-model report of
+// the inner and outer loops beside the single-point cascade's.
+syn::PidCascadeTuning tune_cascade(const Loop& l, double Ts, json& multi) {
+  const syn::PidCascadeTuning single =
+      syn::tune_pid_cascade(l.G2, l.inner_options, l.options, Ts / 2.0);
+  if (l.models.empty()) return single;
+  std::vector<syn::CascadePlant> plants{{l.plant.description, l.G2}};
+  for (size_t k = 0; k < l.models.size(); ++k)
+    plants.push_back({l.models[k].description, l.model_G2[k]});
+  const syn::MultiModelCascadeTuning m =
+      syn::tune_pid_cascade_multi_model(plants, l.inner_options, l.options, l.cost, Ts / 2.0);
+  std::vector<StateSpace> inner, single_outer;
+  for (const auto& p : plants) {
+    inner.push_back(syn::cascade_inner_plant(p.G2, Ts / 2.0));
+    single_outer.push_back(syn::cascade_held_outer_plant(p.G2, single.inner.pid, Ts / 2.0));
+  }
+  multi = {
+      {"inner", multi_model_json(m.inner, l.cost, inner, single.inner.pid, inner)},
+      {"outer", multi_model_json(m.outer, l.cost, m.outer_plants, single.outer.pid, single_outer)}};
+  return {syn::model_view(m.inner), syn::model_view(m.outer), m.outer_plants[0]};
+}
+
 void run_cascade(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out) {
   const Loop& l = s.loops.front();
-  const syn::PidCascadeTuning t = spec.with_context(
-      spec.root()["loops"][0], field_of(0, "plant"),
-      [&] { return syn::tune_pid_cascade(l.G2, l.inner_options, l.options, s.Ts / 2.0); });
+  json multi = nullptr;
+  const syn::PidCascadeTuning t = spec.with_context(spec.root()["loops"][0], field_of(0, "plant"),
+                                                    [&] { return tune_cascade(l, s.Ts, multi); });
   const auto [lo, hi] = actuator_limits(v, l.actuator);
   syn::PidLoop outer = pid_loop(s, l.name + "_outer", l.measurement, l.inner + "_ref", t.outer.pid);
   outer.u_min = -l.inner_limit;
@@ -873,7 +1026,8 @@ void run_cascade(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& 
                        {"inner_active_constraints", t.inner.active_constraints},
                        {"message", t.outer.message},
                        {"evaluations", t.outer.evaluations + t.inner.evaluations},
-                       {"meets_overshoot", overshoot <= l.max_overshoot}});
+                       {"meets_overshoot", overshoot <= l.max_overshoot},
+                       {"multi_model", multi}});
   out.text << "\ncascade " << l.name << ": " << l.measurement << " -> " << l.inner << " -> "
            << l.actuator << " (" << l.plant.description << ")\n  outer";
   gains_text(out.text, t.outer.pid);
@@ -881,6 +1035,10 @@ void run_cascade(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& 
   gains_text(out.text, t.inner.pid);
   out.text << "\n  outer loop (inner closed):\n" << keelson::studies::margins_text(outer_margins);
   steps_text(out.text, linear, nl);
+  if (!multi.is_null()) {
+    multi_model_text(out.text, multi["inner"], "inner loop ");
+    multi_model_text(out.text, multi["outer"], "outer loop ");
+  }
 }
 
 // ---- loops tuned together with a decoupler --------------------------------------------------

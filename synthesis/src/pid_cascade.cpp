@@ -87,21 +87,25 @@ lti::StateSpace with_hold(const lti::StateSpace& G2, double delay) {
   return delay > 0.0 ? lti::series(pade(delay, 2), G2) : G2;
 }
 
+}  // namespace
+
 // The outer state (psi, z) is unobservable from y_inner: its pole at 0 would stay a pole of the
 // inner closed loop, so the inner loop is tuned on the minimal realisation.
-lti::StateSpace inner_plant(const lti::StateSpace& G_held) {
-  return lti::minreal(output_row(G_held, 0));
+lti::StateSpace cascade_inner_plant(const lti::StateSpace& G2, double delay) {
+  return lti::minreal(output_row(with_hold(G2, delay), 0));
 }
 
-}  // namespace
+lti::StateSpace cascade_held_outer_plant(const lti::StateSpace& G2, const Pid& inner,
+                                         double delay) {
+  return lti::minreal(cascade_outer_plant(with_hold(G2, delay), inner));
+}
 
 PidCascadeTuning tune_pid_cascade(const lti::StateSpace& G2, const PidTuningOptions& inner,
                                   const PidTuningOptions& outer, double delay) {
-  const lti::StateSpace G = with_hold(G2, delay);
   PidCascadeTuning t;
-  t.inner =
-      tune_pid(inner_plant(G), process_model_from_state_space(output_row(G2, 0), delay), inner);
-  t.outer_plant = lti::minreal(cascade_outer_plant(G, t.inner.pid));
+  t.inner = tune_pid(cascade_inner_plant(G2, delay),
+                     process_model_from_state_space(output_row(G2, 0), delay), inner);
+  t.outer_plant = cascade_held_outer_plant(G2, t.inner.pid, delay);
   t.outer = tune_pid(t.outer_plant, process_model_from_state_space(t.outer_plant), outer);
   return t;
 }
@@ -110,19 +114,16 @@ MultiModelCascadeTuning tune_pid_cascade_multi_model(const std::vector<CascadePl
                                                      const PidTuningOptions& inner,
                                                      const PidTuningOptions& outer,
                                                      MultiModelCost cost, double delay) {
-  std::vector<lti::StateSpace> held;
   std::vector<PidPlant> inner_models, outer_models;
-  for (const CascadePlant& p : plants) {
-    held.push_back(with_hold(p.G2, delay));
-    inner_models.push_back({p.name, inner_plant(held.back()),
+  for (const CascadePlant& p : plants)
+    inner_models.push_back({p.name, cascade_inner_plant(p.G2, delay),
                             process_model_from_state_space(output_row(p.G2, 0), delay)});
-  }
   MultiModelCascadeTuning t;
   t.inner = tune_pid_multi_model(inner_models, inner, cost);
-  for (size_t i = 0; i < plants.size(); ++i) {
-    t.outer_plants.push_back(lti::minreal(cascade_outer_plant(held[i], t.inner.pid)));
-    outer_models.push_back({plants[i].name, t.outer_plants.back(),
-                            process_model_from_state_space(t.outer_plants.back())});
+  for (const CascadePlant& p : plants) {
+    t.outer_plants.push_back(cascade_held_outer_plant(p.G2, t.inner.pid, delay));
+    outer_models.push_back(
+        {p.name, t.outer_plants.back(), process_model_from_state_space(t.outer_plants.back())});
   }
   t.outer = tune_pid_multi_model(outer_models, outer, cost);
   return t;

@@ -734,7 +734,7 @@ MultiModelPidResult search(const std::vector<TuningModel>& models, MultiModelCos
   result.message = c.message;
   result.active_constraints = box_constraints(scaling.decision(result.pid), scaling);
   for (size_t i = 0; i < models.size(); ++i) {
-    PidModelResult r{models[i].name, c.evaluation.models[i],
+    PidModelResult r{models[i].name, models[i].o, c.evaluation.models[i],
                      active_constraints(c.evaluation.models[i], models[i].o)};
     verify(models[i], result.pid, r);
     result.models.push_back(r);
@@ -840,22 +840,26 @@ MultiModelPidResult tune_pid_multi_model(const std::vector<PidPlant>& plants,
   return r;
 }
 
+PidTuningResult model_view(const MultiModelPidResult& m, size_t i) {
+  const PidModelResult& model = m.models.at(i);
+  PidTuningResult r{.pid = m.pid,
+                    .evaluation = model.evaluation,
+                    .baselines = {},
+                    .active_constraints = model.active_constraints,
+                    .evaluations = m.evaluations,
+                    .message = m.message,
+                    .verified_objective = model.verified_objective,
+                    .verified_peak_sensitivity = model.verified_peak_sensitivity};
+  for (const auto& b : m.baselines) r.baselines.push_back({b.rule, b.pid, b.models.at(i)});
+  for (const auto& a : m.active_constraints) r.active_constraints.push_back(a);
+  return r;
+}
+
 PidTuningResult tune_pid(const lti::StateSpace& G, const ProcessModel& p,
                          const PidTuningOptions& options) {
   PidTuningOptions o = options;
   o.delay = 0.0;
-  const MultiModelPidResult m = tune_pid_multi_model({{"", G, p, options.delay}}, o);
-  PidTuningResult r{.pid = m.pid,
-                    .evaluation = m.models[0].evaluation,
-                    .baselines = {},
-                    .active_constraints = m.models[0].active_constraints,
-                    .evaluations = m.evaluations,
-                    .message = m.message,
-                    .verified_objective = m.models[0].verified_objective,
-                    .verified_peak_sensitivity = m.models[0].verified_peak_sensitivity};
-  for (const auto& b : m.baselines) r.baselines.push_back({b.rule, b.pid, b.models[0]});
-  for (const auto& a : m.active_constraints) r.active_constraints.push_back(a);
-  return r;
+  return model_view(tune_pid_multi_model({{"", G, p, options.delay}}, o));
 }
 
 }  // namespace keelson::synthesis

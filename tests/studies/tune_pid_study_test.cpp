@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "keelson/common/error.hpp"
 #include "keelson/export/export.hpp"
 #include "keelson/linearize/trim.hpp"
 #include "keelson/modeling/model.hpp"
@@ -241,6 +242,69 @@ TEST_F(TunePidStudy, IseObjectiveIsTheWeightedSumOverTheLoops) {
   EXPECT_GT(J0, 0.0);
   EXPECT_GT(J1, 0.0);
   EXPECT_NEAR(j["mimo"]["objective"].get<double>(), 4.0 * J0 + J1, 1e-9 * (4.0 * J0 + J1));
+}
+
+// `models`: one PI tuned on k/(s+1)^4 for k = 1 (the plant), 2.5 and 0.5 at once. M_S of each
+// model recomputed here on a dense grid from the returned gains (with the hold's 2nd-order Pade,
+// as tuned) is within the bound on every model, while the single-point tuning the report gives
+// beside it breaks the bound on the high-gain model; and the loop's gains are the controller's.
+TEST_F(TunePidStudy, MultiModelLoopMeetsTheBoundOnEveryModel) {
+  write("g.json", R"({"num":[1],"den":[1,4,6,4,1]})");
+  const std::string extra =
+      "    structure: PI\n    t_final: 200\n    models:\n      - {num: [2.5], den: [1, 4, 6, 4, 1]}\n"
+      "      - {num: [0.5], den: [1, 4, 6, 4, 1]}\n";
+  const json j = tune(write("m.yaml", siso_spec(extra)));
+  const json& l = j["loops"][0];
+  auto peak = [](const json& g, double k) {
+    const double Kp = g["Kp"], Ki = g["Ki"];
+    double ms = 0.0;
+    for (int n = 0; n <= 100000; ++n) {
+      const Complex s(0.0, std::pow(10.0, -3.0 + 6.0 * n / 100000.0)), x = s * 0.025;
+      const Complex G = k / std::pow(s + 1.0, 4) * (1.0 - x / 2.0 + x * x / 12.0) /
+                        (1.0 + x / 2.0 + x * x / 12.0);
+      ms = std::max(ms, std::abs(1.0 / (1.0 + G * (Kp + Ki / s))));
+    }
+    return ms;
+  };
+  const double gains[3] = {1.0, 2.5, 0.5};
+  const json& m = l["multi_model"];
+  ASSERT_EQ(m["models"].size(), 3u);
+  EXPECT_EQ(m["cost"], "worst_case");
+  double worst = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LE(peak(l["gains"], gains[k]), 1.4 * (1.0 + 1e-4)) << k;
+    EXPECT_NEAR(m["models"][k]["margins"]["M_S"].get<double>(), peak(l["gains"], gains[k]), 1e-3);
+    worst = std::max(worst, m["models"][k]["objective"].get<double>());
+  }
+  EXPECT_NEAR(m["value"].get<double>(), worst, 1e-12 * worst);
+  const json& single = m["single_point"];
+  EXPECT_GT(peak(single["gains"], 2.5), 1.45);  // else the test proves nothing
+  EXPECT_FALSE(single["feasible_on_all"].get<bool>());
+  EXPECT_NEAR(single["models"][1]["M_S"].get<double>(), peak(single["gains"], 2.5), 1e-3);
+  EXPECT_EQ(j["controller"]["loops"][0]["Kp"], l["gains"]["Kp"]);
+}
+
+TEST_F(TunePidStudy, MultiModelKeysAreCheckedWithTheirField) {
+  write("g.json", R"({"num":[1],"den":[1,4,6,4,1]})");
+  write("two.json", R"({"A": [[-1]], "B": [[1]], "C": [[1], [2]], "D": [[0], [0]],
+                        "outputs": ["y", "w"]})");
+  write("other_input.json", R"({"A": [[-1]], "B": [[1]], "C": [[1]], "D": [[0]],
+                                "inputs": ["v"], "outputs": ["y1"]})");
+  const std::pair<std::string, std::string> cases[] = {
+      {"    multi_model: mean\n", "applies with models only"},
+      {"    models: []\n", "loops[0].models"},
+      {"    models: {num: [1], den: [1, 1]}\n", "non-empty list"},
+      {"    models: [{num: [1], den: [1, 1]}]\n    multi_model: best\n", "not worst_case or mean"},
+      {"    models: [two.json]\n", "loops[0].models[0]"},
+      {"    models: [other_input.json]\n", "the loop's actuator"}};
+  for (const auto& [extra, fragment] : cases) {
+    try {
+      keelson::studies::TunePidStudy(write("e.yaml", siso_spec(extra)));
+      ADD_FAILURE() << "accepted: " << extra;
+    } catch (const keelson::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

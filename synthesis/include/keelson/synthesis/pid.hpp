@@ -242,6 +242,7 @@ enum class MultiModelCost { worst_case, mean };
 
 struct PidModelResult {
   std::string name;
+  PidTuningOptions options;  // resolved, as this model was evaluated (evaluate_pid with them)
   PidEvaluation evaluation;
   std::vector<std::string> active_constraints;  // this model's bounds within 1 % at the optimum
   double verified_objective = 0.0;              // as PidTuningResult's, on this model
@@ -266,6 +267,10 @@ struct MultiModelPidResult {
   std::string message;
 };
 
+// The result as a one-model tuning seen on model i (its evaluation, the baselines' on it, its
+// active constraints then the gain box's): what tune_pid returns for one model.
+PidTuningResult model_view(const MultiModelPidResult& r, size_t i = 0);
+
 MultiModelPidResult tune_pid_multi_model(const std::vector<PidPlant>& plants,
                                          const PidTuningOptions& options,
                                          MultiModelCost cost = MultiModelCost::worst_case,
@@ -289,6 +294,13 @@ lti::StateSpace cascade_outer_plant(const lti::StateSpace& G2, const Pid& inner)
 // The whole cascade as one LTI controller: inputs {"r", "y_outer", "y_inner"}, output {"u"}
 // (unlimited: the intermediate reference limit is a runtime matter, pid_cascade_controller.hpp).
 lti::StateSpace pid_cascade_state_space(const PidCascade& c);
+
+// The plants a cascade is tuned on, with the hold `delay` (2nd-order Pade) at the input: the
+// inner u -> y_inner (minimal: the outer state is unobservable from y_inner) and the outer
+// r_inner -> y_outer with `inner` closed (minimal).
+lti::StateSpace cascade_inner_plant(const lti::StateSpace& G2, double delay = 0.0);
+lti::StateSpace cascade_held_outer_plant(const lti::StateSpace& G2, const Pid& inner,
+                                         double delay = 0.0);
 
 struct PidCascadeTuning {
   PidTuningResult inner, outer;
