@@ -94,6 +94,32 @@ TEST_F(Examples, Remus100AutopilotsOfEveryKindInWaves) {
   expect_notebook_up_to_date("remus100-autopilots", out);
 }
 
+// The REMUS 100 cascades tuned once for 1.0-2.0 m/s: every loop meets its M_S bound on all three
+// speeds (the bounds of the example's specs), the single-point tuning beside it breaks a bound
+// somewhere in every loop, and the controller file is the reported cascade. (The tuner's
+// oracles are in tests/synthesis/pid_multi_model_test.cpp.)
+TEST_F(Examples, Remus100CascadesTunedOnceForTheSpeedEnvelope) {
+  const fs::path out = run_example("remus100-envelope-pid");
+  const std::map<std::string, std::pair<double, double>> bounds = {{"heading", {1.6, 1.6}},
+                                                                   {"depth", {2.2, 1.6}}};
+  for (const auto& [loop, bound] : bounds) {
+    const json l = read_json(out / (loop + ".json"))["loops"][0];
+    const json& m = l["multi_model"];
+    for (const auto& [part, ms_max] : {std::pair{"inner", bound.first}, {"outer", bound.second}}) {
+      ASSERT_EQ(m[part]["models"].size(), 3u) << loop;
+      for (const json& model : m[part]["models"])
+        EXPECT_LE(model["margins"]["M_S"].get<double>(), ms_max * (1.0 + 1e-6))
+            << loop << " " << part << " " << model["plant"];
+      EXPECT_EQ(m[part]["cost"], "worst_case");
+    }
+    EXPECT_FALSE(m["outer"]["single_point"]["feasible_on_all"].get<bool>()) << loop;
+    const json c = read_json(out / (loop + "-controller.json"));
+    EXPECT_EQ(c["type"], "pid_cascade");
+    EXPECT_EQ(c["outer"]["loops"][0]["Kp"], l["gains"]["Kp"]);
+    EXPECT_EQ(c["inner"]["loops"][0]["Ki"], l["inner_gains"]["Ki"]);
+  }
+}
+
 // The twin-propeller Otter USV, heading by differential thrust in a current: both kinds follow
 // the 10 deg/s heading ramps within 6 deg (the ramp lag of an integral loop), and the loop holds
 // the trim's surge speed through the turns (u is one of its states, not tracked).
