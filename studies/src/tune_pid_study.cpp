@@ -201,12 +201,11 @@ void read_delay(const SpecFile& spec, const YAML::Node& n, size_t i, Loop& l) {
   if (!l.vehicle_ref.empty())
     throw spec.error(n["delay"], field_of(i, "delay"),
                      "applies to a model plant only (the nonlinear vehicle check has no delays)");
-  if (!l.inner.empty())
-    throw spec.error(n["delay"], field_of(i, "delay"), "applies to a single loop, not a cascade");
-  l.options.delay =
-      spec.number(n["delay"], field_of(i, "delay"), keelson::modeling::Range::non_negative());
+  // A cascade's delay is the plant's input delay: the inner loop's (synthesis::tune_pid_cascade).
+  syn::PidTuningOptions& o = l.inner.empty() ? l.options : l.inner_options;
+  o.delay = spec.number(n["delay"], field_of(i, "delay"), keelson::modeling::Range::non_negative());
   if (n["pade_order"])
-    l.options.delay_pade_order = spec.integer(n["pade_order"], field_of(i, "pade_order"), 1, 10);
+    o.delay_pade_order = spec.integer(n["pade_order"], field_of(i, "pade_order"), 1, 10);
 }
 
 // `models`: the further plants (each a plant: node) of a multi-model tuning, and `multi_model`,
@@ -964,7 +963,8 @@ syn::PidCascadeTuning tune_cascade(const Loop& l, double Ts, json& multi) {
   std::vector<StateSpace> inner, single_outer;
   for (const auto& p : plants) {
     inner.push_back(syn::cascade_inner_plant(p.G2, Ts / 2.0));
-    single_outer.push_back(syn::cascade_held_outer_plant(p.G2, single.inner.pid, Ts / 2.0));
+    single_outer.push_back(syn::cascade_held_outer_plant(
+        p.G2, single.inner.pid, Ts / 2.0, l.inner_options.delay, l.inner_options.delay_pade_order));
   }
   multi = {
       {"inner", multi_model_json(m.inner, l.cost, inner, single.inner.pid, inner)},

@@ -95,17 +95,35 @@ lti::StateSpace cascade_inner_plant(const lti::StateSpace& G2, double delay) {
   return lti::minreal(output_row(with_hold(G2, delay), 0));
 }
 
-lti::StateSpace cascade_held_outer_plant(const lti::StateSpace& G2, const Pid& inner,
-                                         double delay) {
-  return lti::minreal(cascade_outer_plant(with_hold(G2, delay), inner));
+lti::StateSpace cascade_held_outer_plant(const lti::StateSpace& G2, const Pid& inner, double delay,
+                                         double input_delay, int pade_order) {
+  const lti::StateSpace G = input_delay > 0.0 ? lti::series(pade(input_delay, pade_order), G2) : G2;
+  return lti::minreal(cascade_outer_plant(with_hold(G, delay), inner));
 }
+
+namespace {
+
+void check_cascade_delays(const PidTuningOptions& outer) {
+  if (outer.delay != 0.0)
+    throw InputError(
+        "PID cascade: give the plant's input delay as the inner loop's delay (it is inside "
+        "the outer loop's plant), not the outer's");
+}
+
+lti::StateSpace outer_plant_of(const lti::StateSpace& G2, const Pid& inner_pid,
+                               const PidTuningOptions& inner, double delay) {
+  return cascade_held_outer_plant(G2, inner_pid, delay, inner.delay, inner.delay_pade_order);
+}
+
+}  // namespace
 
 PidCascadeTuning tune_pid_cascade(const lti::StateSpace& G2, const PidTuningOptions& inner,
                                   const PidTuningOptions& outer, double delay) {
+  check_cascade_delays(outer);
   PidCascadeTuning t;
   t.inner = tune_pid(cascade_inner_plant(G2, delay),
                      process_model_from_state_space(output_row(G2, 0), delay), inner);
-  t.outer_plant = cascade_held_outer_plant(G2, t.inner.pid, delay);
+  t.outer_plant = outer_plant_of(G2, t.inner.pid, inner, delay);
   t.outer = tune_pid(t.outer_plant, process_model_from_state_space(t.outer_plant), outer);
   return t;
 }
@@ -114,14 +132,18 @@ MultiModelCascadeTuning tune_pid_cascade_multi_model(const std::vector<CascadePl
                                                      const PidTuningOptions& inner,
                                                      const PidTuningOptions& outer,
                                                      MultiModelCost cost, double delay) {
+  check_cascade_delays(outer);
   std::vector<PidPlant> inner_models, outer_models;
   for (const CascadePlant& p : plants)
     inner_models.push_back({p.name, cascade_inner_plant(p.G2, delay),
-                            process_model_from_state_space(output_row(p.G2, 0), delay)});
+                            process_model_from_state_space(output_row(p.G2, 0), delay),
+                            inner.delay});
+  PidTuningOptions inner_common = inner;
+  inner_common.delay = 0.0;  // each model's, above
   MultiModelCascadeTuning t;
-  t.inner = tune_pid_multi_model(inner_models, inner, cost);
+  t.inner = tune_pid_multi_model(inner_models, inner_common, cost);
   for (const CascadePlant& p : plants) {
-    t.outer_plants.push_back(cascade_held_outer_plant(p.G2, t.inner.pid, delay));
+    t.outer_plants.push_back(outer_plant_of(p.G2, t.inner.pid, inner, delay));
     outer_models.push_back(
         {p.name, t.outer_plants.back(), process_model_from_state_space(t.outer_plants.back())});
   }

@@ -247,11 +247,48 @@ TEST_F(TunePidStudy, IseObjectiveIsTheWeightedSumOverTheLoops) {
 // `models`: one PI tuned on k/(s+1)^4 for k = 1 (the plant), 2.5 and 0.5 at once. M_S of each
 // model recomputed here on a dense grid from the returned gains (with the hold's 2nd-order Pade,
 // as tuned) is within the bound on every model, while the single-point tuning the report gives
+// A cascade's `delay` is the plant's input delay: the inner loop meets its bound with the exact
+// delay (closed-form sweep here, with the hold's 2nd-order Pade as tuned), the report's inner
+// M_S on the plant is that one, and the outer loop's plant holds it.
+TEST_F(TunePidStudy, CascadeDelayIsThePlantInputDelay) {
+  const std::string spec = R"(Ts: 0.05
+plant:
+  A: [[-1, 0], [1, 0]]
+  B: [[1], [0]]
+  C: [[1, 0], [0, 1]]
+  D: [[0], [0]]
+  inputs: [u]
+  outputs: [q, theta]
+loops:
+  - name: pitch
+    measurement: theta
+    inner: q
+    structure: PI
+    max_peak_sensitivity: 1.5
+    delay: 0.3
+    global_evaluations: 200
+    local_evaluations: 100
+)";
+  const json l = tune(write("c.yaml", spec))["loops"][0];
+  const json& gi = l["inner_gains"];
+  double inner_peak = 0.0;
+  for (int k = 0; k <= 100000; ++k) {
+    const Complex s(0.0, std::pow(10.0, -4.0 + 7.0 * k / 100000.0)), x = s * 0.025;
+    const Complex Gi = std::exp(-0.3 * s) / (s + 1.0) * (1.0 - x / 2.0 + x * x / 12.0) /
+                       (1.0 + x / 2.0 + x * x / 12.0);
+    const Complex C = gi["Kp"].get<double>() + gi["Ki"].get<double>() / s;
+    inner_peak = std::max(inner_peak, 1.0 / std::abs(1.0 + Gi * C));
+  }
+  EXPECT_LE(inner_peak, 1.5 * (1.0 + 1e-3));
+  EXPECT_GT(inner_peak, 1.4);  // the bound binds with the delay
+}
+
 // beside it breaks the bound on the high-gain model; and the loop's gains are the controller's.
 TEST_F(TunePidStudy, MultiModelLoopMeetsTheBoundOnEveryModel) {
   write("g.json", R"({"num":[1],"den":[1,4,6,4,1]})");
   const std::string extra =
-      "    structure: PI\n    t_final: 200\n    models:\n      - {num: [2.5], den: [1, 4, 6, 4, 1]}\n"
+      "    structure: PI\n    t_final: 200\n    models:\n      - {num: [2.5], den: [1, 4, 6, 4, "
+      "1]}\n"
       "      - {num: [0.5], den: [1, 4, 6, 4, 1]}\n";
   const json j = tune(write("m.yaml", siso_spec(extra)));
   const json& l = j["loops"][0];

@@ -162,5 +162,52 @@ TEST(PidCascade, TunesAnUnstableRatePlantInnerThenOuter) {
   EXPECT_LT(closed_loop_poles(G_delayed, fb).real().maxCoeff(), 0.0);
 }
 
+// A plant input delay in a cascade (inner.delay): u -> q = e^{-0.3 s}/(s + 1), theta' = q. The
+// inner loop's M_S with the EXACT delay, and the outer loop's with the exact delay inside the
+// inner loop, P_o = e^{-0.3 s} G_i C_r/(1 + e^{-0.3 s} G_i C_y)/s, both by a closed-form sweep
+// here; the inner PI tuned without the delay breaks its bound with it (else the test proves
+// nothing). The hold Ts/2 = 0.025 s is in both, as tuned (its 2nd-order Pade). The outer plant
+// holds the input delay's 6th-order Pade: its M_S agrees with the exact one
+// to 1 %.
+TEST(PidCascade, AnInputDelayIsExactInTheInnerLoopAndInsideTheOuterPlant) {
+  lti::StateSpace G;
+  G.A = (Eigen::MatrixXd(2, 2) << -1, 0, 1, 0).finished();
+  G.B = (Eigen::MatrixXd(2, 1) << 1, 0).finished();
+  G.C = Eigen::MatrixXd::Identity(2, 2);
+  G.D = Eigen::MatrixXd::Zero(2, 1);
+  G.inputs = {"u"};
+  G.outputs = {"q", "theta"};
+  G.states = {"q", "theta"};
+  PidTuningOptions inner, outer;
+  inner.structure = outer.structure = PidStructure::PI;
+  inner.max_peak_sensitivity = outer.max_peak_sensitivity = 1.5;
+  inner.global_evaluations = outer.global_evaluations = 300;
+  const double hold = 0.025;  // the sample-and-hold, by its 2nd-order Pade as tuned
+  const PidCascadeTuning blind = tune_pid_cascade(G, inner, outer, hold);
+  inner.delay = 0.3;
+  const PidCascadeTuning t = tune_pid_cascade(G, inner, outer, hold);
+  auto peaks = [](const PidCascadeTuning& c) {
+    double inner_peak = 0.0, outer_peak = 0.0;
+    for (double w : log_frequencies(1e-4, 1e3, 40000)) {
+      const Complex s(0.0, w), x = s * 0.025;
+      const Complex Gi = std::exp(-0.3 * s) / (s + 1.0) * (1.0 - x / 2.0 + x * x / 12.0) /
+                         (1.0 + x / 2.0 + x * x / 12.0);
+      const Complex Cy = feedback_channel(c.inner.pid, s), Cr = reference_channel(c.inner.pid, s);
+      const Complex Po = Gi * Cr / (1.0 + Gi * Cy) / s;
+      inner_peak = std::max(inner_peak, 1.0 / std::abs(1.0 + Gi * Cy));
+      outer_peak =
+          std::max(outer_peak, 1.0 / std::abs(1.0 + Po * feedback_channel(c.outer.pid, s)));
+    }
+    return std::pair{inner_peak, outer_peak};
+  };
+  const auto [inner_peak, outer_peak] = peaks(t);
+  EXPECT_LE(inner_peak, 1.5 * (1.0 + 1e-3));
+  EXPECT_NEAR(outer_peak, t.outer.evaluation.peak_sensitivity, 1e-2 * outer_peak);
+  EXPECT_LE(outer_peak, 1.5 * 1.01);
+  EXPECT_GT(peaks(blind).first, 1.6);
+  outer.delay = 0.3;  // the delay is the inner loop's
+  EXPECT_THROW(tune_pid_cascade(G, inner, outer, hold), InputError);
+}
+
 }  // namespace
 }  // namespace keelson::synthesis

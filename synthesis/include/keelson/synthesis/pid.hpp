@@ -297,10 +297,12 @@ lti::StateSpace pid_cascade_state_space(const PidCascade& c);
 
 // The plants a cascade is tuned on, with the hold `delay` (2nd-order Pade) at the input: the
 // inner u -> y_inner (minimal: the outer state is unobservable from y_inner) and the outer
-// r_inner -> y_outer with `inner` closed (minimal).
+// r_inner -> y_outer with `inner` closed (minimal), a plant input delay `input_delay` in it by
+// its Pade of `pade_order` (the inner loop takes it exactly: PidTuningOptions::delay).
 lti::StateSpace cascade_inner_plant(const lti::StateSpace& G2, double delay = 0.0);
 lti::StateSpace cascade_held_outer_plant(const lti::StateSpace& G2, const Pid& inner,
-                                         double delay = 0.0);
+                                         double delay = 0.0, double input_delay = 0.0,
+                                         int pade_order = 6);
 
 struct PidCascadeTuning {
   PidTuningResult inner, outer;
@@ -308,7 +310,9 @@ struct PidCascadeTuning {
 };
 // Tunes the inner PID on row 0 of G2, then the outer on cascade_outer_plant, each by tune_pid
 // with its options; each ProcessModel is read off its plant (process_model_from_state_space,
-// with `delay` added, e.g. the sample-and-hold Ts/2).
+// with `delay` added, e.g. the sample-and-hold Ts/2). `inner.delay` is an input delay of the
+// plant (it delays both outputs): exact in the inner loop's frequency-domain evaluations (M_S,
+// margins), by its Pade of inner.delay_pade_order in the outer plant; `outer.delay` must be 0.
 PidCascadeTuning tune_pid_cascade(const lti::StateSpace& G2, const PidTuningOptions& inner,
                                   const PidTuningOptions& outer, double delay = 0.0);
 
