@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <random>
 #include <vector>
 
 #include "keelson/common/error.hpp"
@@ -119,6 +120,40 @@ GeodeticPoint flat_earth_position(const GeodeticPoint& origin, double north, dou
   return {origin.latitude_deg + dlat * kDegPerRad, origin.longitude_deg + dlon * kDegPerRad};
 }
 
+SentenceSensors sentence_sensors(const modeling::navigation::SensorConfig& suite,
+                                 std::uint64_t seed) {
+  namespace nav = modeling::navigation;
+  const auto ins =
+      std::find_if(suite.sensors.begin(), suite.sensors.end(),
+                   [](const nav::SensorSpec& x) { return x.kind == nav::SensorKind::ins; });
+  if (ins == suite.sensors.end())
+    throw InputError(
+        "the sensor suite has no ins: the sentences carry an INS's heading, rate, "
+        "position and velocity");
+  if (!ins->lever_arm.isZero())
+    throw InputError("the ins lever_arm must be [0, 0, 0]: the sentences report the body origin");
+  const std::vector<std::string> names = nav::sensor_channel_names(*ins);
+  const auto error = [&](const char* channel) {
+    if (ins->errors.empty()) return nav::ChannelError{};
+    if (ins->errors.size() == 1) return ins->errors.front();
+    // Channel names are PREFIX_channel, in the order of the errors.
+    const std::string suffix = std::string("_") + channel;
+    std::size_t i = 0;
+    while (names[i].compare(names[i].size() - suffix.size(), suffix.size(), suffix) != 0) ++i;
+    return ins->errors[i];
+  };
+  SentenceSensors s;
+  s.enabled = true;
+  s.heading = error("psi");
+  s.rate_of_turn = error("wz");
+  s.latitude = error("lat");
+  s.longitude = error("lon");
+  s.north_velocity = error("vN");
+  s.east_velocity = error("vE");
+  s.seed = seed;
+  return s;
+}
+
 namespace {
 
 // One run: the state of the loop between the calls of the input law.
@@ -135,7 +170,8 @@ class Runner {
         lower_(m_.input_lower()),
         upper_(m_.input_upper()),
         rudder_(s.rudder_input.empty() ? -1 : m_.input_index(s.rudder_input)),
-        thrust_(s.thrust_input.empty() ? -1 : m_.input_index(s.thrust_input)) {
+        thrust_(s.thrust_input.empty() ? -1 : m_.input_index(s.thrust_input)),
+        rng_(s.sensors.seed) {
     if (s.protocol == HilProtocol::kSeed)
       servo_.emplace(s.servo,
                      std::clamp(s.rudder_sign * s.u0[rudder_], -s.servo.limit, s.servo.limit));
@@ -157,6 +193,16 @@ class Runner {
   bool apply_nmea(double t, const std::string& sentence);
   void event(double t, const char* what, std::string_view text);
   double wall() const { return static_cast<double>(monotonic_ns() - start_ns_) * 1e-9; }
+  // What the sensor reads of the true value x (x itself with the sensors off).
+  double sensed(const modeling::navigation::ChannelError& e, double x) {
+    return s_.sensors.enabled ? modeling::navigation::channel_reading(e, x, normal_, rng_) : x;
+  }
+  GeodeticPoint sensed_position(const Eigen::VectorXd& x) {
+    const GeodeticPoint p = flat_earth_position(s_.origin, state(x, "x"), state(x, "y"));
+    if (!s_.sensors.enabled) return p;
+    return {sensed(s_.sensors.latitude, p.latitude_deg / kDegPerRad) * kDegPerRad,
+            sensed(s_.sensors.longitude, p.longitude_deg / kDegPerRad) * kDegPerRad};
+  }
   double state(const Eigen::VectorXd& x, const char* name) const {
     const int i = m_.state_index(name);
     return i < 0 ? 0.0 : x[i];
@@ -176,6 +222,8 @@ class Runner {
   long steps_ = 0, cycle_ = 0;
   bool stopped_ = false;
   std::vector<double> lateness_, latency_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
   RunnerSummary r_;
 };
 
@@ -270,11 +318,11 @@ void Runner::send(double t, const Eigen::VectorXd& x) {
   const double angle =
       rudder_state_ >= 0 ? x[rudder_state_] : (rudder_ >= 0 ? applied_[rudder_] : 0.0);
   const double rudder_wire_deg = rudder_ >= 0 ? s_.rudder_sign * angle * kDegPerRad : std::nan("");
-  const double heading_deg = wrap_360(state(x, "psi") * kDegPerRad);
   if (s_.protocol == HilProtocol::kNmea) return send_nmea(t, x, rudder_wire_deg);
+  const double heading_deg = wrap_360(sensed(s_.sensors.heading, state(x, "psi")) * kDegPerRad);
   put(t, format_sentence(ModData{heading_deg, 'T', rudder_wire_deg}));
   if ((cycle_ - 1) % s_.magll_every == 0) {
-    const GeodeticPoint p = flat_earth_position(s_.origin, state(x, "x"), state(x, "y"));
+    const GeodeticPoint p = sensed_position(x);
     put(t, format_sentence(MaGllData{p.latitude_deg, p.longitude_deg}));
   }
 }
@@ -282,12 +330,16 @@ void Runner::send(double t, const Eigen::VectorXd& x) {
 void Runner::send_nmea(double t, const Eigen::VectorXd& x, double rudder_wire_deg) {
   const NmeaOutputs& n = s_.nmea;
   const double phi = state(x, "phi"), theta = state(x, "theta");
-  if (n.hdt) put(t, format_sentence(HdtData{wrap_360(state(x, "psi") * kDegPerRad)}, s_.talker));
+  if (n.hdt) {
+    const double psi = sensed(s_.sensors.heading, state(x, "psi"));
+    put(t, format_sentence(HdtData{wrap_360(psi * kDegPerRad)}, s_.talker));
+  }
   if (n.rot) {
     // psi_dot of the zyx Euler kinematics (Fossen 2011, sec. 2.2.1, T_Theta): (q sin phi + r cos
     // phi) / cos theta; the rate of turn of the heading, not the body yaw rate r.
     const double psi_dot =
-        (state(x, "q") * std::sin(phi) + state(x, "r") * std::cos(phi)) / std::cos(theta);
+        sensed(s_.sensors.rate_of_turn,
+               (state(x, "q") * std::sin(phi) + state(x, "r") * std::cos(phi)) / std::cos(theta));
     put(t, format_sentence(RotData{psi_dot * kDegPerRad * 60.0, true}, s_.talker));
   }
   if (n.rsa && std::isfinite(rudder_wire_deg)) {
@@ -296,7 +348,7 @@ void Runner::send_nmea(double t, const Eigen::VectorXd& x, double rudder_wire_de
     put(t, format_sentence(rsa, s_.talker));
   }
   if ((cycle_ - 1) % n.position_every != 0 || !(n.gga || n.vtg)) return;
-  const GeodeticPoint p = flat_earth_position(s_.origin, state(x, "x"), state(x, "y"));
+  const GeodeticPoint p = sensed_position(x);
   if (n.gga) {
     GgaData g;
     g.utc_time_s = std::fmod(t, 86400.0);  // model time as the time of day from midnight UTC
@@ -309,7 +361,8 @@ void Runner::send_nmea(double t, const Eigen::VectorXd& x, double rudder_wire_de
     // Velocity over ground: the model's own dx/dt, dy/dt (with the current) at this state.
     const Eigen::VectorXd xdot =
         m_.derivative(x, applied_, s_.environment ? s_.environment(t, x) : modeling::Environment{});
-    const double vn = xdot[m_.state_index("x")], ve = xdot[m_.state_index("y")];
+    const double vn = sensed(s_.sensors.north_velocity, xdot[m_.state_index("x")]);
+    const double ve = sensed(s_.sensors.east_velocity, xdot[m_.state_index("y")]);
     VtgData v;
     v.course_true_deg = wrap_360(std::atan2(ve, vn) * kDegPerRad);
     v.speed_knots = std::hypot(vn, ve) / kMetresPerSecondPerKnot;

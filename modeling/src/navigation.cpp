@@ -216,6 +216,11 @@ Eigen::VectorXd ideal_reading(const SensorSpec& spec, const NavigationTruth& x) 
   return z;
 }
 
+double channel_reading(const ChannelError& e, double x, std::normal_distribution<double>& normal,
+                       std::mt19937_64& rng) {
+  return (1.0 + e.scale_factor) * x + e.bias + e.noise_std * normal(rng);
+}
+
 SensorSuite::SensorSuite(std::vector<SensorSpec> sensors, std::uint64_t seed)
     : sensors_(std::move(sensors)), rng_(seed) {
   for (const SensorSpec& s : sensors_) {
@@ -247,7 +252,7 @@ Eigen::VectorXd SensorSuite::measure(const NavigationTruth& truth) {
         continue;
       }
       const ChannelError& e = s.errors.size() == 1 ? s.errors[0] : s.errors[i];
-      out.push_back((1.0 + e.scale_factor) * x(i) + e.bias + e.noise_std * normal(rng_));
+      out.push_back(channel_reading(e, x(i), normal, rng_));
     }
   }
   return Eigen::Map<const Eigen::VectorXd>(out.data(), static_cast<Eigen::Index>(out.size()));

@@ -1,6 +1,7 @@
 // A hardware-in-the-loop run from a spec (keelson/studies/hil_study.hpp; format in docs/hil.md).
 #include "keelson/studies/hil_study.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -149,6 +150,25 @@ void read_origin(const SpecFile& s, const YAML::Node& node, hil::RunnerSetup& r)
       s.number(node["longitude_deg"], "origin.longitude_deg", Range::between(-180.0, 180.0));
 }
 
+// sensors: {suite: NAME_OR_FILE, seed: N}: the INS errors of a sensor suite (the sensors-file
+// reader of `keelson simulate --sensors`, modeling/navigation.hpp) on the sentences.
+void read_sensors(const SpecFile& s, const YAML::Node& node, hil::RunnerSetup& r) {
+  s.check_keys(node, {"suite", "seed"}, "sensors");
+  if (!node["suite"])
+    throw s.error(node, "sensors.suite", "missing: a built-in sensor suite or a sensors file");
+  const std::string name = s.text(node["suite"], "sensors.suite");
+  const std::vector<std::string> builtin = modeling::navigation::builtin_sensor_config_names();
+  const bool is_builtin = std::find(builtin.begin(), builtin.end(), name) != builtin.end();
+  const modeling::navigation::SensorConfig suite =
+      s.with_context(node["suite"], "sensors.suite", [&] {
+        return modeling::navigation::load_sensor_config(is_builtin ? name : s.resolve(name));
+      });
+  std::uint64_t seed = suite.seed;
+  if (node["seed"]) seed = static_cast<std::uint64_t>(s.integer(node["seed"], "sensors.seed", 0));
+  r.sensors = s.with_context(node["suite"], "sensors.suite",
+                             [&] { return hil::sentence_sensors(suite, seed); });
+}
+
 void read_timing(const SpecFile& s, const YAML::Node& root, hil::RunnerSetup& r) {
   if (root["duration"]) r.duration = s.number(root["duration"], "duration", Range::positive());
   if (root["time_factor"])
@@ -186,7 +206,7 @@ HilStudy::HilStudy(const std::string& spec_path) : impl_(std::make_unique<Impl>(
   const YAML::Node& root = s.root();
   s.check_keys(root,
                {"design", "scenario", "duration", "time_factor", "protocol", "link", "origin",
-                "deadlines", "reply_wait", "nmea", "seed", "actuators"},
+                "deadlines", "reply_wait", "nmea", "seed", "actuators", "sensors"},
                "");
   if (!root["design"]) throw s.error(root, "design", "missing: the design spec of the vehicle");
   const std::string design = s.resolve(s.text(root["design"], "design"));
@@ -219,6 +239,7 @@ HilStudy::HilStudy(const std::string& spec_path) : impl_(std::make_unique<Impl>(
   read_actuators(s, root["actuators"], r);
   if (seed) read_seed(s, root["seed"] ? root["seed"] : YAML::Node(YAML::NodeType::Map), r);
   if (!seed && root["nmea"]) read_nmea(s, root["nmea"], r);
+  if (root["sensors"]) read_sensors(s, root["sensors"], r);
   r.keep_trajectory = false;  // the track is streamed to its file
 }
 

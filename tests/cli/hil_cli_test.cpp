@@ -70,6 +70,22 @@ TEST_F(HilCli, ARunWritesItsLogTrackAndSummary) {
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 51);
 }
 
+// sensors: the INS errors of a sensors file (the `keelson simulate --sensors` format) on the
+// sentences: a psi bias of 2 deg (0.034906585 rad) makes the first heading, 0 deg true at the
+// trim heading north, go out as 2.0.
+TEST_F(HilCli, TheSpecsSensorSuiteBiasesTheSentHeading) {
+  write("ins.yaml",
+        "origin: {latitude_deg: 50, longitude_deg: -4}\nseed: 5\nsensors:\n  - kind: ins\n"
+        "    errors: [{}, {}, {}, {}, {}, {}, {}, {}, {bias: 0.03490658503988659}, {}, {}, {}, "
+        "{}, {}, {}]\n");
+  const std::string s = spec(
+      "sensors: {suite: ins.yaml, seed: 9}\nnmea: {sentences: [HDT]}\n"
+      "deadlines: {miss_budget: 1000}\n");
+  const auto r = run_cli("hil " + s + " --log " + log());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(read(log()).find(" 0 tx $IIHDT,2.0,T*"), std::string::npos) << read(log());
+}
+
 // A cycle period of 50 ns cannot be kept: every cycle after the first is late, the budget of 2
 // is exceeded, the command exits 1 and the log and summary are written all the same.
 TEST_F(HilCli, ExceedingTheMissBudgetExitsOneWithTheRecordWritten) {
@@ -140,7 +156,15 @@ TEST_F(HilCli, EveryBadFieldIsNamedWithItsLine) {
        "hil.yaml:7: seed.servo.max_rate_deg_s: must be > 0"},
       {"scenario: storm\n", "^$", "hil.yaml:7: scenario: "},
       {"duration: -1\n", "^duration", "hil.yaml:6: duration: must be > 0"},
+      {"sensors: {seed: 3}\n", "^$", "hil.yaml:7: sensors.suite: missing"},
+      {"sensors: {suite: seed000-suite, seed: -3}\n", "^$", "hil.yaml:7: sensors.seed"},
+      {"sensors: {suite: no-such-suite}\n", "^$", "hil.yaml:7: sensors.suite: "},
+      // The built-in suite's INS has no lever arm; a suite of a depth gauge alone has no INS.
+      {"sensors: {suite: gauge.yaml}\n", "^$",
+       "hil.yaml:7: sensors.suite: the sensor suite has no ins"},
   };
+  write("gauge.yaml",
+        "origin: {latitude_deg: 50, longitude_deg: -4}\nsensors:\n  - kind: depth_gauge\n");
   for (const Case& c : cases) {
     const auto r = run_cli("hil " + spec(c.extra, c.drop) + " --log " + log());
     EXPECT_EQ(r.exit_code, 2) << c.expected << "\n" << r.err;

@@ -255,6 +255,133 @@ TEST(Runner, RefusesASetupThatCannotRun) {
   EXPECT_NE(message_of(s).find("x0"), std::string::npos);
 }
 
+// The sensors: a lifeboat turning (delta_r held at 0.1 rad) from a heading of 1 rad, no
+// autopilot; the sentences written are read back and compared with the true state at each cycle
+// (the trajectory at t_k). The suite goes through the sensors-file reader of `keelson simulate
+// --sensors` (modeling::navigation::parse_sensor_config).
+namespace nav = keelson::modeling::navigation;
+
+RunnerSetup turning_setup(double duration) {
+  RunnerSetup s = base_setup();
+  s.x0[lifeboat().state_index("psi")] = 1.0;
+  s.u0[lifeboat().input_index("delta_r")] = 0.1;
+  s.duration = duration;
+  s.time_factor = 0.005;  // 0.5 ms of wall time per cycle
+  s.nmea = {true, true, false, false, false, 1};
+  return s;
+}
+
+// One INS with an error for each of its 15 channels (lat lon h vN vE vD phi theta psi wx wy wz fx
+// fy fz): `psi` and `wz` as given, every other channel a bias the sentences must not show.
+SentenceSensors ins_errors(const std::string& psi, const std::string& wz, std::uint64_t seed) {
+  std::string errors;
+  for (const char* c : {"lat", "lon", "h", "vN", "vE", "vD", "phi", "theta", "psi", "wx", "wy",
+                        "wz", "fx", "fy", "fz"})
+    errors += std::string("      - ") +
+              (std::string(c) == "psi"  ? psi
+               : std::string(c) == "wz" ? wz
+                                        : "{bias: 0.5}") +
+              "\n";
+  return sentence_sensors(
+      nav::parse_sensor_config("origin: {latitude_deg: 50, longitude_deg: -4}\nsensors:\n"
+                               "  - kind: ins\n    errors:\n" +
+                               errors),
+      seed);
+}
+
+struct SentError {
+  std::vector<double> heading_deg, rate_deg_per_min;  // sent minus true, per cycle
+};
+
+SentError sent_minus_true(const ScriptedLink& link, const RunnerSummary& r) {
+  const Model& m = lifeboat();
+  const int psi = m.state_index("psi"), yaw_rate = m.state_index("r"), roll = m.state_index("phi");
+  SentError e;
+  std::size_t k = 0;
+  for (const std::string& line : link.written) {
+    const Eigen::VectorXd& x = r.trajectory.x[k * 5];  // cycle k at t = k sample_time
+    const Parsed<HdtData> hdt = parse_sentence<HdtData>(line);
+    const Parsed<RotData> rot = parse_sentence<RotData>(line);
+    if (hdt.ok())
+      e.heading_deg.push_back(std::remainder(hdt.value.heading_deg - x[psi] * 180.0 / M_PI, 360.0));
+    if (rot.ok()) {
+      // The 4-DOF lifeboat has roll but no pitch: psi_dot = r cos(phi) (Fossen 2011, sec. 2.2.1).
+      e.rate_deg_per_min.push_back(rot.value.rate_deg_per_min -
+                                   x[yaw_rate] * std::cos(x[roll]) * 180.0 / M_PI * 60.0);
+      ++k;
+    }
+  }
+  EXPECT_EQ(static_cast<long>(k), r.cycles);
+  return e;
+}
+
+// Bias only: the sent heading is the true heading + the psi bias, the rate the true rate + the wz
+// bias (closed form), to the wire's half resolution (0.05 deg, 0.05 deg/min); the other channels'
+// biases do not leak in.
+TEST(Sensors, ABiasOnlyShiftsTheSentValuesByTheBias) {
+  RunnerSetup s = turning_setup(2.0);
+  const double heading_bias = 2.0 * M_PI / 180.0, rate_bias = 0.5 * M_PI / 180.0 / 60.0;
+  s.sensors = ins_errors("{bias: 0.03490658503988659}", "{bias: 1.454441043328608e-04}", 7);
+  ScriptedLink link;
+  const RunnerSummary r = run_hil(s, link);
+  const SentError e = sent_minus_true(link, r);
+  ASSERT_EQ(e.heading_deg.size(), 21u);
+  for (std::size_t k = 0; k < e.heading_deg.size(); ++k) {
+    EXPECT_NEAR(e.heading_deg[k], heading_bias * 180.0 / M_PI, 0.05 + 1e-9) << k;
+    EXPECT_NEAR(e.rate_deg_per_min[k], rate_bias * 180.0 / M_PI * 60.0, 0.05 + 1e-9) << k;
+  }
+  // Exactly: the first HDT is the true heading (1 rad) + the bias, formatted.
+  EXPECT_EQ(link.written[0], format_sentence(HdtData{(1.0 + heading_bias) * (180.0 / M_PI)}, "II"));
+}
+
+// Noise only (sigma 1 deg on psi, N = 401 cycles): the sample mean m and standard deviation sd
+// of sent minus true against 4-sigma bounds of their sampling distributions, widened by the
+// wire's rounding (|rounding| <= q/2, q = 0.1 deg, which moves m and sd by at most q/2):
+//   |m| <= 4 sigma / sqrt(N) + q/2 (m ~ N(0, sigma^2 / N)),
+//   |sd - sigma| <= 4 sigma / sqrt(2 (N - 1)) + q/2 ((N - 1) sd^2 / sigma^2 ~ chi^2(N - 1), whose
+//   square root has standard deviation sigma / sqrt(2 (N - 1)) to first order).
+// Each bound fails a correct sampler with probability about 6e-5; the seed fixes the draws, and a
+// second run with the same seed repeats them exactly, another seed does not.
+TEST(Sensors, NoiseHasTheStatedStandardDeviationAndRepeatsWithItsSeed) {
+  RunnerSetup s = turning_setup(40.0);
+  const double sigma = 1.0, q = 0.1;
+  s.sensors = ins_errors("{noise_std: 0.017453292519943295}", "{}", 11);
+  ScriptedLink link;
+  const RunnerSummary r = run_hil(s, link);
+  const std::vector<double> e = sent_minus_true(link, r).heading_deg;
+  const double n = static_cast<double>(e.size());
+  ASSERT_EQ(e.size(), 401u);
+  double mean = 0.0, ss = 0.0;
+  for (double v : e) mean += v / n;
+  for (double v : e) ss += (v - mean) * (v - mean);
+  const double sd = std::sqrt(ss / (n - 1.0));
+  EXPECT_LT(std::fabs(mean), 4.0 * sigma / std::sqrt(n) + q / 2.0);
+  EXPECT_LT(std::fabs(sd - sigma), 4.0 * sigma / std::sqrt(2.0 * (n - 1.0)) + q / 2.0);
+  ScriptedLink again, other;
+  run_hil(s, again);
+  EXPECT_EQ(again.written, link.written);
+  s.sensors.seed = 12;
+  run_hil(s, other);
+  EXPECT_NE(other.written, link.written);
+}
+
+TEST(Sensors, ASuiteWithoutAnInsOrWithALeverArmIsRefused) {
+  const auto message = [](const std::string& text) {
+    try {
+      sentence_sensors(nav::parse_sensor_config(text), 1);
+    } catch (const keelson::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string origin = "origin: {latitude_deg: 50, longitude_deg: -4}\n";
+  EXPECT_NE(message(origin + "sensors:\n  - kind: depth_gauge\n").find("has no ins"),
+            std::string::npos);
+  EXPECT_NE(message(origin + "sensors:\n  - kind: ins\n    lever_arm: [1, 0, 0]\n")
+                .find("lever_arm must be [0, 0, 0]"),
+            std::string::npos);
+}
+
 // The autopilot's law: a proportional rudder order on the wire's heading, in wire units.
 double rudder_order_deg(double heading_deg) {
   double e = 10.0 - heading_deg;  // course 10 deg

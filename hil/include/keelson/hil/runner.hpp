@@ -61,6 +61,7 @@
 
 #include "keelson/hil/link.hpp"
 #include "keelson/hil/rudder_servo.hpp"
+#include "keelson/modeling/navigation.hpp"
 #include "keelson/modeling/simulation.hpp"
 
 namespace keelson::hil {
@@ -87,6 +88,28 @@ struct NmeaOutputs {
   int position_every = 1;  // GGA and VTG every n-th cycle (n >= 1)
 };
 
+// The navigation sensor between the model and the sentences: the channel errors of an INS
+// (modeling/navigation.hpp, z = (1 + scale_factor) x + bias + noise, Yoon et al. 2018) applied to
+// the true values the sentences carry, with a generator seeded by `seed`, so that a run repeats.
+// Drawn in a fixed order per cycle, one draw for each value sent. The rudder angle (RSA, MAMOD)
+// is sent true: modeling/ has no rudder angle sensor. There is no lag model; the wire's decimals
+// are the quantisation.
+struct SentenceSensors {
+  bool enabled = false;
+  modeling::navigation::ChannelError heading;              // psi [rad]: HDT, MAMOD (the INS's psi)
+  modeling::navigation::ChannelError rate_of_turn;         // psi_dot [rad/s]: ROT (the INS's wz)
+  modeling::navigation::ChannelError latitude, longitude;  // [rad]: GGA, MAGLL
+  modeling::navigation::ChannelError north_velocity, east_velocity;  // [m/s]: VTG
+  std::uint64_t seed = 1;
+};
+
+// The INS of a sensor suite (its psi, wz, lat, lon, vN, vE channel errors) as SentenceSensors.
+// The earth rate that an INS adds to wz is not added: ROT is the rate of turn of the heading.
+// InputError if the suite has no INS or its lever arm is not zero (the sentences report the body
+// origin).
+SentenceSensors sentence_sensors(const modeling::navigation::SensorConfig& suite,
+                                 std::uint64_t seed);
+
 struct RunnerSetup {
   const modeling::Model* model = nullptr;
   Eigen::VectorXd x0, u0;                // the initial state; inputs held until commanded
@@ -107,6 +130,7 @@ struct RunnerSetup {
   double rudder_sign = -1.0;             // wire angle = rudder_sign * input (+1 or -1)
   std::string thrust_input;              // kNmea: the input $PKLST drives; empty: none
   RudderServoParameters servo;           // kSeed: the steering gear
+  SentenceSensors sensors;               // disabled: the true values are sent
   std::ostream* log = nullptr;           // events (above); null: none
   std::ostream* track = nullptr;         // CSV of every RK4 step; null: none
   bool keep_trajectory = true;           // false: the summary keeps only the last sample

@@ -109,6 +109,12 @@ struct ChannelError {
   double noise_std = 0.0;
 };
 
+// One reading of a channel whose true value is x: (1 + scale_factor) x + bias + noise_std n, n
+// the next draw of `normal` (N(0, 1)) from `rng` (Yoon et al. 2018). The one error law of
+// SensorSuite::measure and of the sentences of a HIL run (hil/runner.hpp).
+double channel_reading(const ChannelError& e, double x, std::normal_distribution<double>& normal,
+                       std::mt19937_64& rng);
+
 enum class SensorKind { ins, dvl_bottom, dvl_water, em_log, depth_gauge };
 
 // One sensor: its kind, its lever arm r_s^b from the body origin [m] and its channel errors: one
