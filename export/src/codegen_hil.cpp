@@ -3,6 +3,7 @@
 // embeds hil/nmea_codec.inc (the sentences) and hil/link_posix.inc (the system calls) verbatim,
 // the texts the library itself compiles, so the simulation and the autopilot cannot disagree on
 // a byte or a termios flag; it adds only the mapping from sentences to the controller's signals.
+#include <array>
 #include <string>
 #include <vector>
 
@@ -49,10 +50,15 @@ namespace @NS@_hil {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadPerDeg = kPi / 180.0;
-// Where each measurement comes from: 0 heading (HDT, MAMOD), 1 rate of turn (ROT), 2 rudder
-// angle (RSA, MAMOD). Each command: 0 rudder order (ROR; the seed's two bytes), 1 thrust (PKLST).
-constexpr int kNumMeasurements = @NM@;
-constexpr std::array<int, kNumMeasurements> kMeasurementSource{{@SOURCES@}};
+// Where each input of the controller's step() comes from: 0 psi (HDT, MAMOD), 1 r (ROT), 2
+// delta_r (RSA, MAMOD), 3 u and 4 v over ground (VTG's speed and course with the heading), 5 the
+// set course psi_ref, 6 the course error e_psi = psi_ref - psi. Sentences: 0 heading, 1 ROT,
+// 2 rudder angle, 3 VTG; a sample waits for each one that kNeeds. Each command: 0 rudder order
+// (ROR; the seed's two bytes), 1 thrust (PKLST).
+constexpr int kNumInputs = @NI@;
+constexpr std::array<int, kNumInputs> kInputSource{{@SOURCES@}};
+constexpr int kNumSentences = 4;
+constexpr std::array<bool, kNumSentences> kNeeds{{@NEEDS@}};
 constexpr int kNumCommands = @NC@;
 constexpr std::array<int, kNumCommands> kCommandKind{{@KINDS@}};
 constexpr int kRudderCommand = @RUDDER@;  // index of the rudder command, -1: none
@@ -178,6 +184,9 @@ int parse(int argc, char** argv, Options& o) {
   if (!link) return usage("give --udp or --serial");
   if (o.seed && (kRudderCommand < 0 || !(o.servo_max_rate > 0.0)))
     return usage("--seed steers a rudder servo: give --servo-max-rate");
+  if (o.seed && (kNeeds[1] || kNeeds[3]))
+    return usage("--seed: $MAMOD carries the heading and the rudder angle only, and this "
+                 "controller needs ROT or VTG");
   return 0;
 }
 
@@ -218,35 +227,50 @@ class Autopilot {
       if (nmea_parse(text, length, &m).ok()) {
         heading_deg_ = m.heading_deg;
         rudder_wire_deg_ = m.rudder_deg;
-        measure(0, m.heading_deg * kRadPerDeg);
-        measure(2, o_.rudder_sign * m.rudder_deg * kRadPerDeg);
+        fresh_[0] = fresh_[2] = true;
       }
     } else {
       HdtData h;
       RotData r;
       RsaData s;
+      VtgData v;
       if (nmea_parse(text, length, &h).ok()) {
         heading_deg_ = h.heading_deg;
-        measure(0, h.heading_deg * kRadPerDeg);
+        fresh_[0] = true;
       } else if (nmea_parse(text, length, &r).ok() && r.valid) {
-        measure(1, r.rate_deg_per_min * kRadPerDeg / 60.0);
+        rate_ = r.rate_deg_per_min * kRadPerDeg / 60.0;
+        fresh_[1] = true;
       } else if (nmea_parse(text, length, &s).ok() && s.starboard_valid) {
-        measure(2, o_.rudder_sign * s.starboard_deg * kRadPerDeg);
+        rudder_wire_deg_ = s.starboard_deg;
+        fresh_[2] = true;
+      } else if (nmea_parse(text, length, &v).ok() && std::isfinite(v.course_true_deg) &&
+                 (std::isfinite(v.speed_kmh) || std::isfinite(v.speed_knots))) {
+        // km/h when given: its one decimal is the finer (0.028 m/s against 0.051 m/s).
+        speed_ = std::isfinite(v.speed_kmh) ? v.speed_kmh / 3.6 : v.speed_knots * 1852.0 / 3600.0;
+        course_over_ground_deg_ = v.course_true_deg;
+        fresh_[3] = true;
       }
     }
-    for (bool f : fresh_)
-      if (!f) return true;
+    for (std::size_t i = 0; i < fresh_.size(); ++i)
+      if (kNeeds[i] && !fresh_[i]) return true;
     return step();
   }
   long samples() const { return k_; }
 
  private:
-  void measure(int source, double value) {
-    for (int i = 0; i < kNumMeasurements; ++i)
-      if (kMeasurementSource[static_cast<std::size_t>(i)] == source) {
-        y_[static_cast<std::size_t>(i)] = value;
-        fresh_[static_cast<std::size_t>(i)] = true;
-      }
+  // The value of input source `source` (kInputSource) from the latest sentences [SI].
+  double input(int source, double course_rad) const {
+    const double psi = heading_deg_ * kRadPerDeg;
+    const double drift = (course_over_ground_deg_ - heading_deg_) * kRadPerDeg;
+    switch (source) {
+      case 0: return psi;
+      case 1: return rate_;
+      case 2: return o_.rudder_sign * rudder_wire_deg_ * kRadPerDeg;
+      case 3: return speed_ * std::cos(drift);
+      case 4: return speed_ * std::sin(drift);
+      case 5: return course_rad;
+      default: return course_rad - psi;
+    }
   }
 
   // Sample k at t_k = k kSampleTime: the controller's absolute step() and the replies.
@@ -254,9 +278,9 @@ class Autopilot {
     fresh_.fill(false);
     const double t = static_cast<double>(k_++) * @NS@::Controller<double>::kSampleTime;
     const double course = course_deg(o_, t);
-    @NS@::Controller<double>::Loops r{};
-    r.fill(course * kRadPerDeg);
-    const auto& u = controller_.step(r, y_);
+    std::array<double, kNumInputs> in{};
+    for (std::size_t i = 0; i < in.size(); ++i) in[i] = input(kInputSource[i], course * kRadPerDeg);
+@CALL@
     if (o_.seed) return send_seed(u[static_cast<std::size_t>(kRudderCommand)], course);
     for (int j = 0; j < kNumCommands; ++j) {
       const double v = u[static_cast<std::size_t>(j)];
@@ -298,9 +322,9 @@ class Autopilot {
   const Options& o_;
   const Link& link_;
   @NS@::Controller<double> controller_;
-  @NS@::Controller<double>::Loops y_{};
-  std::array<bool, kNumMeasurements> fresh_{};
-  double heading_deg_ = 0.0, rudder_wire_deg_ = 0.0;
+  std::array<bool, kNumSentences> fresh_{};
+  double heading_deg_ = 0.0, rudder_wire_deg_ = 0.0, rate_ = 0.0, speed_ = 0.0;
+  double course_over_ground_deg_ = 0.0;
   long k_ = 0;
 };
 
@@ -373,30 +397,53 @@ std::string names_of(const nlohmann::json& signals) {
   return s;
 }
 
-// The program's signal tables from the operating point: for each measurement the sentence that
-// carries it (0 psi, 1 r, 2 delta_r), for each command its sentence (0 ROR, 1 PKLST), the
-// rudder's command index (-1 none). `refuse` throws for a signal no sentence carries.
+// The program's signal tables from the operating point: for each input of step() its source
+// (kInputSource), the sentences a sample waits for, for each command its sentence (0 ROR, 1
+// PKLST), the rudder's command index (-1 none). The inputs of step(): a PID's and a cascade's
+// measurements (one per loop; outer, inner), a state-space controller's measurements then
+// references. `refuse` throws for a signal no sentence carries.
 struct SignalTables {
   std::string sources, kinds;
-  int rudder = -1, commands = 0;
+  std::array<bool, 4> needs{};  // heading, ROT, rudder angle, VTG
+  int inputs = 0, rudder = -1, commands = 0;
 };
 
 template <class Refuse>
-SignalTables signal_tables(const nlohmann::json& op, const Refuse& refuse) {
+void add_input(SignalTables& t, const std::string& n, bool reference, const Refuse& refuse) {
+  static const std::vector<std::string> measured = {"psi", "r", "delta_r", "u", "v", "", "e_psi"};
+  int source = -1;
+  for (int i = 0; i < static_cast<int>(measured.size()); ++i)
+    if (!reference && n == measured[static_cast<std::size_t>(i)]) source = i;
+  if (reference && n == "psi_ref") source = 5;
+  if (source < 0 && reference)
+    refuse("reference '" + n + "': the program sets a course (psi_ref) only");
+  if (source < 0)
+    refuse("measurement '" + n +
+           "' is not carried by the sentences of a HIL run (psi: HDT or MAMOD, r: ROT, delta_r: "
+           "RSA or MAMOD, u and v over ground: VTG with HDT, e_psi: the course minus HDT)");
+  if (source == 0 || source == 3 || source == 4 || source == 6) t.needs[0] = true;
+  if (source == 1) t.needs[1] = true;
+  if (source == 2) t.needs[2] = true;
+  if (source == 3 || source == 4) t.needs[3] = true;
+  t.sources += std::string(t.sources.empty() ? "" : ", ") + std::to_string(source);
+  ++t.inputs;
+}
+
+template <class Refuse>
+SignalTables signal_tables(const std::string& kind, const nlohmann::json& op,
+                           const Refuse& refuse) {
   SignalTables t;
-  for (const auto& m : op.at("measurements")) {
-    const std::string n = m.at("name");
-    const char* source = n == "psi" ? "0" : n == "r" ? "1" : n == "delta_r" ? "2" : nullptr;
-    if (!source)
-      refuse("measurement '" + n +
-             "' is not carried by the sentences of a HIL run (psi: HDT or "
-             "MAMOD, r: ROT, delta_r: RSA or MAMOD)");
-    t.sources += std::string(t.sources.empty() ? "" : ", ") + source;
+  for (const auto& m : op.at("measurements")) add_input(t, m.at("name"), false, refuse);
+  const nlohmann::json& refs = op.at("references");
+  for (std::size_t i = 0; i < refs.size(); ++i) {
+    const std::string n = refs[i].at("name");
+    if (kind == "state_space") {
+      add_input(t, n, true, refuse);
+    } else if (n != "psi_ref" && !(kind == "pid_cascade" && i == 1)) {
+      // A cascade's second reference is its inner setpoint, the outer loop's output.
+      refuse("reference '" + n + "': the program sets a course (psi_ref) only");
+    }
   }
-  for (const auto& r : op.at("references"))
-    if (r.at("name") != "psi_ref")
-      refuse("reference '" + r.at("name").get<std::string>() +
-             "': the program sets a course (psi_ref) only");
   for (const auto& u : op.at("outputs")) {
     const std::string n = u.at("name");
     if (n != "delta_r" && n != "n")
@@ -408,23 +455,44 @@ SignalTables signal_tables(const nlohmann::json& op, const Refuse& refuse) {
   return t;
 }
 
+// The call of the controller's absolute step() on the inputs `in` (kInputSource order) and the
+// course [deg], for each kind (export/src/codegen_pid.cpp, codegen_state_space.cpp).
+std::string step_call(const std::string& kind) {
+  if (kind == "pid")
+    return "    @NS@::Controller<double>::Loops r{}, y{};\n"
+           "    r.fill(course * kRadPerDeg);\n"
+           "    for (int i = 0; i < kNumInputs; ++i)\n"
+           "      y[static_cast<std::size_t>(i)] = in[static_cast<std::size_t>(i)];\n"
+           "    const auto& u = controller_.step(r, y);";
+  if (kind == "pid_cascade")
+    return "    const @NS@::Controller<double>::Measurements y{{in[0], in[1]}};  // outer, inner\n"
+           "    const auto& u = controller_.step(course * kRadPerDeg, y);";
+  return "    @NS@::Controller<double>::Input y{};  // measurements, then references\n"
+         "    for (int i = 0; i < kNumInputs; ++i)\n"
+         "      y[static_cast<std::size_t>(i)] = in[static_cast<std::size_t>(i)];\n"
+         "    const auto& u = controller_.step(y);";
+}
+
 }  // namespace
 
 GeneratedFile hil_autopilot(const nlohmann::json& report, const std::string& context) {
   const auto refuse = [&](const std::string& why) {
     throw InputError(context + ": --hil: " + why);
   };
-  if (report.value("kind", "") != "pid")
+  const std::string kind = report.value("kind", "?");
+  if (kind == "mpc")
     refuse(
-        "the autopilot program is generated for PID controllers (\"type\": \"pid\"); this "
-        "is a " +
-        report.value("kind", std::string("?")) + " controller");
+        "the autopilot program is not generated for an MPC (its absolute step() takes the "
+        "plant's state, or an observer's measurements, and a reference preview: that call is not "
+        "built); export the PID, cascade or state-space design");
+  if (kind != "pid" && kind != "pid_cascade" && kind != "state_space")
+    refuse("unknown controller kind '" + kind + "'");
   if (!report.contains("operating_point"))
     refuse(
         "the controller file has no \"operating_point\": the program exchanges the vehicle's "
         "absolute signals, so it needs the trim (keelson design writes it)");
   const nlohmann::json& op = report.at("operating_point");
-  const SignalTables t = signal_tables(op, refuse);
+  const SignalTables t = signal_tables(kind, op, refuse);
   const std::string ns = report.at("namespace");
   std::string text = banner(
       ns + "_autopilot.cpp: the " + ns +
@@ -436,19 +504,28 @@ GeneratedFile hil_autopilot(const nlohmann::json& report, const std::string& con
        "  or --serial /dev/ttyUSB0 38400; --seed for $MAMOD and the two-byte replies",
        "  (with --servo-max-rate DEG_S); --course-file FILE (\"t_s course_deg\" knots, linear);",
        "  --rudder-sign (wire angle = sign * delta_r, default -1, SNAME); --samples N.",
-       "Measurements: " + names_of(op.at("measurements")) + " (psi from HDT or MAMOD, r from ROT,",
-       "  delta_r from RSA or MAMOD); sample k (t_k = k kSampleTime) is taken when each has",
-       "  arrived since sample k-1; step(r, y) of " + ns + ".hpp with r = the course.",
+       "Inputs of step() (" + kind + "): " + names_of(op.at("measurements")) +
+           (kind == "state_space" && !op.at("references").empty()
+                ? ", " + names_of(op.at("references"))
+                : std::string()) +
+           " (psi from HDT or MAMOD, r from ROT,",
+       "  delta_r from RSA or MAMOD, u and v over ground from VTG and HDT, psi_ref the course,",
+       "  e_psi the course minus psi); sample k (t_k = k kSampleTime) is taken when each",
+       "  sentence they need has arrived since sample k-1; the course is psi_ref.",
        "Commands: " + names_of(op.at("outputs")) + " (delta_r as ROR, n as $PKLST on shaft 0 in",
        "  the vehicle's unit; with --seed the rudder byte drives towards the order at the speed",
        "  that reaches it in one sample, then the course-error byte).",
        "Exit: 0 after --samples or at SIGINT/SIGTERM; 1 a reply not sent; 2 bad arguments or a",
        "  link that does not open."});
+  std::string needs;
+  for (bool n : t.needs) needs += std::string(needs.empty() ? "" : ", ") + (n ? "true" : "false");
   std::string program = kProgram;
   replace_all(program, "@CODEC@", embedded_sources().at("nmea_codec"));
   replace_all(program, "@LINK@", embedded_sources().at("link_posix"));
-  replace_all(program, "@NM@", std::to_string(op.at("measurements").size()));
+  replace_all(program, "@CALL@", step_call(kind));
+  replace_all(program, "@NI@", std::to_string(t.inputs));
   replace_all(program, "@SOURCES@", t.sources);
+  replace_all(program, "@NEEDS@", needs);
   replace_all(program, "@NC@", std::to_string(t.commands));
   replace_all(program, "@KINDS@", t.kinds);
   replace_all(program, "@RUDDER@", std::to_string(t.rudder));

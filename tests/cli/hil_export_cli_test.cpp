@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -18,7 +20,11 @@
 #include "keelson/common/json_file.hpp"
 #include "keelson/hil/link.hpp"
 #include "keelson/hil/nmea.hpp"
+#include "keelson/lti/lti_json.hpp"
+#include "keelson/modeling/model.hpp"
+#include "keelson/synthesis/pid_cascade_controller.hpp"
 #include "keelson/synthesis/pid_controller.hpp"
+#include "keelson/verification/controllers.hpp"
 #include "support/scratch_dir.hpp"
 
 namespace {
@@ -170,16 +176,194 @@ TEST_F(HilExport, BadArgumentsAndALinkThatDoesNotOpenExitTwo) {
   EXPECT_NE(r.out.find("--seed steers a rudder servo: give --servo-max-rate"), std::string::npos);
 }
 
-// A controller the program cannot drive is refused by name: a cascade (another kind).
-TEST_F(HilExport, AControllerOtherThanPidIsRefused) {
-  const auto r = run_cli("export " + std::string(KEELSON_SOURCE_DIR) +
-                         "/tests/export/abs_pid_heading_controller.json --out " +
-                         (dir_ / "x").string() + " --hil");
+// ---- the other controller kinds: each program, fed scripted sentences, against the library ----
+
+const std::string kExportDir = std::string(KEELSON_SOURCE_DIR) + "/tests/export/";
+
+nlohmann::json without_operating_point(nlohmann::json j) {
+  j.erase("operating_point");
+  return j;
+}
+
+// The wire's rudder order of the absolute command u [rad]: -u (SNAME) in degrees.
+double wire_deg(double u) {
+  return -u * 180.0 / M_PI;
+}
+
+class HilExportKinds : public HilExport {
+ protected:
+  // Exports `file` with --hil as namespace `ns`, builds the program with g++ at the strict flags,
+  // starts it on loopback UDP (--course 1, `samples` samples) and, for each sample, sends its
+  // sentences and reads the ROR reply: the wire's rudder orders [deg].
+  std::vector<double> orders(const std::string& file, const std::string& ns,
+                             const std::vector<std::vector<std::string>>& samples) {
+    const auto e = run_cli("export " + kExportDir + file + " --out " + dir_.string() +
+                           " --namespace " + ns + " --hil");
+    EXPECT_EQ(e.exit_code, 0) << e.err;
+    const fs::path bin = dir_ / (ns + "_program");
+    const auto c = keelson::testing::compile("g++", dir_ / (ns + "_autopilot.cpp"), bin);
+    EXPECT_EQ(c.exit_code, 0) << c.out;
+    UdpLink sim(parse_udp_endpoint("127.0.0.1:0"), parse_udp_endpoint("127.0.0.1:9"));
+    const std::uint16_t port = free_port();
+    sim.set_remote({0x7f000001, port});
+    FILE* program =
+        popen(("timeout 60 " + bin.string() + " --udp 127.0.0.1:" + std::to_string(port) + " " +
+               to_string(sim.local()) + " --course 1 --samples " + std::to_string(samples.size()) +
+               " 2>&1")
+                  .c_str(),
+              "r");
+    EXPECT_NE(program, nullptr);
+    char line[256] = {};
+    EXPECT_NE(std::fgets(line, sizeof line, program), nullptr);
+    SentenceReader reader;
+    std::vector<double> out;
+    for (const auto& sentences : samples) {
+      for (const std::string& sentence : sentences) sim.write(sentence);
+      const Parsed<RorData> ror = parse_sentence<RorData>(read_sentence(sim, reader));
+      if (!ror.ok()) break;
+      out.push_back(ror.value.starboard_deg);
+    }
+    EXPECT_EQ(keelson::testing::pclose_after_reading(program), 0);
+    EXPECT_EQ(out.size(), samples.size());
+    return out;
+  }
+};
+
+// The library's discrete state-space controller on the deviations e (the file's A, B, C, D):
+// u = C x + D e, x+ = A x + B e; no output reaches a limit here (checked), so the anti-windup
+// term L (u - v) is zero and the header's law is this one.
+struct StateSpaceLaw {
+  keelson::lti::StateSpace k;
+  Eigen::VectorXd x;
+  explicit StateSpaceLaw(const std::string& file)
+      : k(keelson::lti::lti_from_json(keelson::read_json_file(kExportDir + file), file)),
+        x(Eigen::VectorXd::Zero(k.num_states())) {}
+  double step(const Eigen::VectorXd& e) {
+    const Eigen::VectorXd u = k.C * x + k.D * e;
+    x = k.A * x + k.B * e;
+    return u[0];
+  }
+};
+
+double trim_of(const std::string& file, const char* group, std::size_t i) {
+  return keelson::read_json_file(kExportDir + file)["operating_point"][group][i]["trim"];
+}
+
+constexpr double kLimit = 0.23736477827122882;  // REMUS 100 rudder limit [rad]
+constexpr double kCourse = M_PI / 180.0;        // --course 1 [rad]
+
+// H-infinity (state space, input e_psi = psi_ref - psi): HDT only; headings 0 .. 1.9 deg.
+TEST_F(HilExportKinds, HinfProgramEqualsTheLibraryLawOnTheErrorOfTheCourse) {
+  const std::string file = "abs_hinf_heading_controller.json";
+  std::vector<std::vector<std::string>> samples;
+  for (int k = 0; k < 20; ++k) samples.push_back({format_sentence(HdtData{0.1 * k}, "II")});
+  const std::vector<double> got = orders(file, "hinf_heading", samples);
+  StateSpaceLaw law(file);
+  const double u_trim = trim_of(file, "outputs", 0);
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    const double psi = parse_sentence<HdtData>(samples[k][0]).value.heading_deg * M_PI / 180.0;
+    const double u = u_trim + law.step(Eigen::VectorXd::Constant(1, kCourse - psi));
+    ASSERT_LT(std::fabs(u), kLimit) << k;                // unsaturated: the oracle holds
+    EXPECT_NEAR(got[k], wire_deg(u), 0.05 + 1e-9) << k;  // ROR's one decimal
+  }
+}
+
+// LQR with integral action (state space, inputs v, r, psi, psi_ref): v over ground from VTG
+// (speed 5.4 km/h = 1.5 m/s, course over ground 3 deg right of the heading: v = 1.5 sin 3 deg),
+// r from ROT (0.5 k deg/min), psi from HDT.
+TEST_F(HilExportKinds, LqrProgramEqualsTheLibraryLawOnVtgRotAndHdt) {
+  const std::string file = "abs_lqr_heading_controller.json";
+  std::vector<std::vector<std::string>> samples;
+  for (int k = 0; k < 20; ++k) {
+    const double heading = 0.1 * k;
+    VtgData v;
+    v.course_true_deg = heading + 3.0;
+    v.speed_knots = 2.9;  // 5.4 km/h is 2.916 kn: the program reads the km/h field
+    v.speed_kmh = 5.4;
+    samples.push_back({format_sentence(v, "II"), format_sentence(RotData{0.5 * k, true}, "II"),
+                       format_sentence(HdtData{heading}, "II")});
+  }
+  const std::vector<double> got = orders(file, "lqr_heading", samples);
+  // The library's LQR with integral action (the loop `keelson design` verifies): u = -K [v, r,
+  // psi - psi_ref, xi], xi the forward-Euler sum of psi - psi_ref, K = -D of the file (as
+  // tests/export/absolute_signals_test.cpp), in deviations about the file's trims.
+  const keelson::lti::StateSpace gain =
+      keelson::lti::lti_from_json(keelson::read_json_file(kExportDir + file), file);
+  const keelson::modeling::Model remus = keelson::modeling::load_model("remus100");
+  keelson::verification::ClosedLoopSetup setup;
+  setup.model = &remus;
+  setup.measured = {"v", "r", "psi"};
+  setup.tracked = {"psi"};
+  setup.commanded = {"delta_r"};
+  keelson::verification::StateFeedback law(-gain.D, gain.Ts, setup, {"psi"});
+  const double u_trim = trim_of(file, "outputs", 0);
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    const double psi = 0.1 * static_cast<double>(k) * M_PI / 180.0;
+    const double r = 0.5 * static_cast<double>(k) * M_PI / 180.0 / 60.0;
+    const double v = 1.5 * std::sin(3.0 * M_PI / 180.0);
+    const Eigen::Vector3d y(v - trim_of(file, "measurements", 0),
+                            r - trim_of(file, "measurements", 1),
+                            psi - trim_of(file, "measurements", 2));
+    const double u =
+        u_trim +
+        law.step(Eigen::VectorXd::Constant(1, kCourse - trim_of(file, "references", 0)), y)[0];
+    ASSERT_LT(std::fabs(u), kLimit) << k;
+    EXPECT_NEAR(got[k], wire_deg(u), 0.05 + 1e-9) << k;
+  }
+}
+
+// The heading PID cascade (outer psi, inner r): HDT and ROT; the library's PidCascadeController
+// in deviations about the file's trims.
+TEST_F(HilExportKinds, CascadeProgramEqualsTheLibraryCascadeOnHdtAndRot) {
+  const std::string file = "abs_pid_heading_controller.json";
+  std::vector<std::vector<std::string>> samples;
+  // Headings about the course (0.9, 1.0, 1.1 deg) and small rates: the order stays inside the
+  // rudder limit, where the library and the header agree without the anti-windup's share.
+  const auto heading = [](int k) { return 1.0 + 0.1 * (k % 3 - 1); };
+  const auto rate = [](int k) { return 0.2 * (k % 5 - 2); };  // [deg/min]
+  for (int k = 0; k < 20; ++k)
+    samples.push_back({format_sentence(RotData{rate(k), true}, "II"),
+                       format_sentence(HdtData{heading(k)}, "II")});
+  const std::vector<double> got = orders(file, "cascade_heading", samples);
+  keelson::synthesis::PidCascadeController cascade(keelson::synthesis::pid_cascade_config_from_json(
+      without_operating_point(keelson::read_json_file(kExportDir + file)), file));
+  const double u_trim = trim_of(file, "outputs", 0);
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    const double psi = heading(static_cast<int>(k)) * M_PI / 180.0;
+    const double r = rate(static_cast<int>(k)) * M_PI / 180.0 / 60.0;
+    const double u = u_trim + cascade.step(kCourse - trim_of(file, "references", 0),
+                                           psi - trim_of(file, "measurements", 0),
+                                           r - trim_of(file, "measurements", 1));
+    ASSERT_LT(std::fabs(u), kLimit) << k;
+    EXPECT_NEAR(got[k], wire_deg(u), 0.05 + 1e-9) << k;
+  }
+  // $MAMOD carries no rate of turn: --seed is refused for this controller.
+  const auto r = keelson::testing::run_command((dir_ / "cascade_heading_program").string() +
+                                               " --udp 127.0.0.1:1 127.0.0.1:2 --seed "
+                                               "--servo-max-rate 10");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--hil: the autopilot program is generated for PID controllers"),
+  EXPECT_NE(r.out.find("--seed: $MAMOD carries the heading and the rudder angle only"),
             std::string::npos)
-      << r.err;
-  EXPECT_FALSE(fs::exists(dir_ / "x"));
+      << r.out;
+}
+
+// Refused by name, exit 2, nothing written: an MPC (why: in the message), a cascade on depth (no
+// sentence carries z), a speed LQR (the program sets no speed reference).
+TEST_F(HilExportKinds, WhatTheSentencesCannotFeedIsRefusedByName) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"abs_mpc_heading_controller.json",
+       "--hil: the autopilot program is not generated for an MPC"},
+      {"abs_pid_depth_controller.json",
+       "--hil: measurement 'z' is not carried by the sentences of a HIL run"},
+      {"abs_lqr_speed_controller.json", "--hil: reference 'u_ref': the program sets a course"},
+  };
+  for (const auto& [file, expected] : cases) {
+    const auto r =
+        run_cli("export " + kExportDir + file + " --out " + (dir_ / "x").string() + " --hil");
+    EXPECT_EQ(r.exit_code, 2) << file;
+    EXPECT_NE(r.err.find(expected), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "x")) << file;
+  }
 }
 
 }  // namespace
