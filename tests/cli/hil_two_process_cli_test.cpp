@@ -12,7 +12,11 @@
 // degree/radian conversions: tolerance 1e-9 rad and m/s on every state. Without the rounding
 // in the oracle the tracks differ by up to 0.05 deg of heading (the wire's half step), which
 // the last test states.
-// Cost: 20 s of model time at 5 times real time, twice (4 s each), plus one g++ build (~3 s).
+// The seed protocol ($MAMOD out, the two reply bytes into the runner's rudder servo) runs the same
+// course change against the program's --seed mode, compared with the servo loop in process.
+// Cost: 20 s of model time at 5 times real time, three times (4 s each), plus one g++ build
+// (~3 s) per test.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -28,6 +32,8 @@
 #include "keelson/common/json_file.hpp"
 #include "keelson/hil/link.hpp"
 #include "keelson/hil/nmea.hpp"
+#include "keelson/hil/rudder_servo.hpp"
+#include "keelson/modeling/simulation.hpp"
 #include "keelson/studies/design_study.hpp"
 #include "keelson/synthesis/pid_controller.hpp"
 #include "keelson/verification/closed_loop.hpp"
@@ -44,6 +50,13 @@ const std::string kController = kSource + "/tests/hil/arun_pid_heading_controlle
 const std::string kDesign = kSource + "/examples/arun-lifeboat/spec.yaml";
 constexpr double kDuration = 20.0, kTs = 0.1;
 constexpr long kCycles = 201;  // t = 0, 0.1, ..., 20
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 std::uint16_t free_port() {
   const UdpLink probe(parse_udp_endpoint("127.0.0.1:0"), parse_udp_endpoint("127.0.0.1:9"));
@@ -120,18 +133,17 @@ class HilTwoProcess : public keelson::testing::ScratchDirTest {
     }
   }
 
-  std::string spec(const std::string& link) const {
-    return write("hil.yaml", "design: " + kDesign +
-                                 "\nscenario: heading-changes\nprotocol: nmea\n"
-                                 "nmea: {sentences: [HDT]}\nlink: " +
-                                 link +
+  std::string spec(const std::string& link,
+                   const std::string& protocol = "protocol: nmea\nnmea: {sentences: [HDT]}") const {
+    return write("hil.yaml", "design: " + kDesign + "\nscenario: heading-changes\n" + protocol +
+                                 "\nlink: " + link +
                                  "\norigin: {latitude_deg: 50.3667, longitude_deg: -4.1333}\n"
                                  "duration: 20\ntime_factor: 0.2\nreply_wait: 0.015\n"
                                  "deadlines: {late_tolerance: 0.01, miss_budget: 20}\n");
   }
 
-  std::string autopilot(const std::string& link) const {
-    return "timeout 60 " + program_.string() + " " + link + " --course-file " +
+  std::string autopilot(const std::string& link, const std::string& extra = "") const {
+    return "timeout 60 " + program_.string() + " " + link + extra + " --course-file " +
            (dir_ / "course.txt").string() + " --samples " + std::to_string(kCycles) + " 2>&1";
   }
 
@@ -184,6 +196,8 @@ class HilTwoProcess : public keelson::testing::ScratchDirTest {
         j["reply_latency_s"]["p99"].get<double>(), j["reply_latency_s"]["max"].get<double>());
   }
 
+  keelson::modeling::Trajectory seed_in_process() const;
+
   fs::path program_;
   std::unique_ptr<keelson::studies::DesignStudy> study_;
   keelson::studies::ScenarioWorld world_;
@@ -217,6 +231,102 @@ TEST_F(HilTwoProcess, CourseChangeOverUdpEqualsTheInProcessRun) {
   const double unrounded = compare(dir_ / "udp.csv", in_process(false));
   std::printf("[ figures  ] rounding of the wire: largest state difference %.3g\n", unrounded);
   EXPECT_GT(unrounded, 1e-9);
+}
+
+// The seed protocol's loop in process, as the runner and the program run it between them
+// (hil/runner.cpp, export/src/codegen_hil.cpp; docs/hil.md): the steering gear (hil::RudderServo,
+// 10 deg/s, 35 deg) moves under the held two-byte command at every RK4 step and its angle is the
+// rudder input; every cycle $MAMOD carries the heading and the actuator state delta_r, rounded as
+// the codec writes them (0.1 deg), the library PID orders a rudder angle on that heading, and the
+// rudder byte drives towards the order at the eighths of the full speed that reach it in one
+// sample (rounded, at most 8/8), braking at 0.
+keelson::modeling::Trajectory HilTwoProcess::seed_in_process() const {
+  const keelson::modeling::Model& m = *world_.model;
+  const int psi = m.state_index("psi"), rudder = m.state_index("delta_r");
+  const int dr = m.input_index("delta_r");
+  const double deg = 180.0 / M_PI, u_trim = world_.trim.u[dr];
+  nlohmann::json law = keelson::read_json_file(kController);
+  law.erase("operating_point");
+  keelson::synthesis::PidController pid(
+      keelson::synthesis::pid_controller_config_from_json(law, kController));
+  const RudderServoParameters gear{10.0 / deg, 35.0 / deg};
+  RudderServo servo(gear, std::clamp(-u_trim, -gear.limit, gear.limit));
+  Eigen::VectorXd u = world_.trim.u;
+  const Eigen::VectorXd lower = m.input_lower(), upper = m.input_upper();
+  long step = 0;
+  keelson::modeling::SimulationOptions o;
+  o.t_final = kDuration;
+  o.dt = world_.dt;
+  o.environment = world_.environment;
+  const auto input = [&](double t, const Eigen::VectorXd& x) {
+    if (step > 0) servo.advance(world_.dt);
+    u[dr] = -servo.angle();
+    if (step++ % 5 == 0) {
+      const Parsed<ModData> mod = parse_sentence<ModData>(format_sentence(ModData{
+          std::fmod(std::fmod(x[psi] * deg, 360.0) + 360.0, 360.0), 'T', -x[rudder] * deg}));
+      const double heading = wire_heading_continuous(x[psi]);
+      EXPECT_NEAR(std::remainder(heading * deg - mod.value.heading_deg, 360.0), 0.0, 1e-9);
+      const double order =
+          u_trim + pid.step(Eigen::VectorXd::Constant(1, world_.heading_reference(t)),
+                            Eigen::VectorXd::Constant(1, heading))[0];
+      const double error_deg = -order * deg - mod.value.rudder_deg;
+      RudderCommand c;
+      c.drive = true;
+      c.speed_eighths = static_cast<int>(std::min(8L, std::lround(std::fabs(error_deg) * 8.0)));
+      c.direction = c.speed_eighths == 0 ? RudderDirection::Brake
+                    : error_deg > 0.0    ? RudderDirection::Starboard
+                                         : RudderDirection::Port;
+      servo.command(c);
+      u = u.cwiseMax(lower).cwiseMin(upper);
+    }
+    return u;
+  };
+  return keelson::modeling::simulate(m, world_.x0, input, o);
+}
+
+// The seed protocol end to end (Browning 1990, ch. 9): $MAMOD (and $MAGLL every 50th cycle) to
+// the exported PID autopilot in --seed mode in another process over loopback UDP, its two bytes
+// back into the runner's rudder servo. Equal to the in-process loop above to 1e-9 on every state:
+// as in the NMEA runs, every reply makes its cycle, so the wall clock does not enter the track;
+// what remains is the generated header against the library PID (1e-12) and the radian/degree
+// conversions. (A speed exactly half an eighth from a rounding boundary could round differently
+// in the two: none of the 201 samples is within 1e-9 of one, or the track would differ by the
+// 1/16 deg that eighth moves the rudder.)
+TEST_F(HilTwoProcess, SeedProtocolCourseChangeEqualsTheInProcessServoLoop) {
+  const std::uint16_t pilot = free_port(), sim = free_port();
+  FILE* p = popen(
+      autopilot("--udp 127.0.0.1:" + std::to_string(pilot) + " 127.0.0.1:" + std::to_string(sim),
+                " --seed --servo-max-rate 10")
+          .c_str(),
+      "r");
+  ASSERT_NE(p, nullptr);
+  char line[256] = {};
+  ASSERT_NE(std::fgets(line, sizeof line, p), nullptr);
+  ASSERT_NE(std::string(line).find("ready on UDP port"), std::string::npos) << line;
+  const auto r = run_cli(
+      "hil " +
+      spec("{udp: {local: \"127.0.0.1:" + std::to_string(sim) +
+               "\", remote: \"127.0.0.1:" + std::to_string(pilot) + "\"}}",
+           "protocol: seed\nseed: {magll_every: 50, servo: {max_rate_deg_s: 10, limit_deg: 35}}") +
+      " --log " + (dir_ / "seed.log").string() + " --track " + (dir_ / "seed.csv").string() +
+      " --summary " + (dir_ / "seed.json").string());
+  EXPECT_EQ(keelson::testing::pclose_after_reading(p), 0);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expect_summary(dir_ / "seed.json");
+  const keelson::modeling::Trajectory ref = seed_in_process();
+  const auto rows = read_track(dir_ / "seed.csv");
+  ASSERT_EQ(rows.size(), ref.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    for (Eigen::Index i = 0; i < ref.x[k].size(); ++i)
+      worst = std::max(worst, std::fabs(rows[k][static_cast<std::size_t>(i) + 1] - ref.x[k][i]));
+  EXPECT_LT(worst, 1e-9);
+  // The servo loop turned the boat towards the 30 deg set from t = 10 s.
+  EXPECT_GT(ref.x.back()[world_.model->state_index("psi")], 5.0 * M_PI / 180.0);
+  const std::string log = read_file(dir_ / "seed.log");
+  EXPECT_NE(log.find(" tx $MAMOD,"), std::string::npos);
+  EXPECT_NE(log.find(" tx $MAGLL,"), std::string::npos);
+  EXPECT_NE(log.find(" rx-bytes "), std::string::npos);
 }
 
 TEST_F(HilTwoProcess, CourseChangeOverAPseudoTerminalEqualsTheInProcessRun) {
