@@ -16,6 +16,8 @@
 // course change against the program's --seed mode, compared with the servo loop in process.
 // Cost: 20 s of model time at 5 times real time, three times (4 s each), plus one g++ build
 // (~3 s) per test.
+// HilWaves (below): course keeping in waves on the REMUS 100 (why not the lifeboat: there), 4 s
+// and one build.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -35,6 +37,7 @@
 #include "keelson/hil/rudder_servo.hpp"
 #include "keelson/modeling/simulation.hpp"
 #include "keelson/studies/design_study.hpp"
+#include "keelson/synthesis/pid_cascade_controller.hpp"
 #include "keelson/synthesis/pid_controller.hpp"
 #include "keelson/verification/closed_loop.hpp"
 #include "support/scratch_dir.hpp"
@@ -349,6 +352,135 @@ TEST_F(HilTwoProcess, CourseChangeOverAPseudoTerminalEqualsTheInProcessRun) {
   EXPECT_EQ(keelson::testing::pclose_after_reading(p), 0);
   expect_summary(dir_ / "pty.json");
   EXPECT_LT(compare(dir_ / "pty.csv", in_process(true)), 1e-9);
+}
+
+// ---- course keeping in waves ----
+// The Arun lifeboat cannot be run in waves: the design spec's `waves:` are the G4 loads, a heave
+// force and a pitch moment (verification::wave_load_environment), and the lifeboat is a 4-DOF
+// model (surge, sway, roll, yaw) that has neither, so its run in waves is its calm-water run
+// (modeling::with_wave_disturbance refuses such a vehicle for that reason). The REMUS 100 of
+// examples/remus100-autopilots (6 DOF, waves of H_s 3 m in its spec) is used instead: the descent
+// scenario's start (5 m, heading 0), course keeping at 0 deg for 10 s with its heading PID cascade
+// (psi outer, r inner; tests/export/abs_pid_heading_controller.json, designed at this spec's
+// operating point) exported with --hil in another process over loopback UDP, HDT and ROT out.
+// In waves the boat pitches and rolls, so ROT's psi_dot = (q sin phi + r cos phi) / cos theta is
+// not the yaw rate r the cascade was designed on: the program is fed what the sentence carries,
+// and so is the in-process oracle below.
+const std::string kRemusDesign = kSource + "/examples/remus100-autopilots/spec.yaml";
+const std::string kRemusCascade = kSource + "/tests/export/abs_pid_heading_controller.json";
+
+class HilWaves : public keelson::testing::ScratchDirTest {
+ protected:
+  void SetUp() override {
+    ScratchDirTest::SetUp();
+    const auto e = run_cli("export " + kRemusCascade + " --out " + dir_.string() +
+                           " --namespace remus_heading --hil");
+    ASSERT_EQ(e.exit_code, 0) << e.err;
+    program_ = dir_ / "autopilot";
+    const auto c = keelson::testing::compile("g++", dir_ / "remus_heading_autopilot.cpp", program_);
+    ASSERT_EQ(c.exit_code, 0) << c.out;
+    study_ = std::make_unique<keelson::studies::DesignStudy>(kRemusDesign);
+    world_ = study_->scenario_world("descent");
+  }
+
+  // The loop in process: every 5th RK4 step (Ts 0.05 s, dt 0.01 s) the library cascade on the
+  // heading and psi_dot as HDT and ROT round them, its order as ROR rounds it, held; the model,
+  // its waves (the same seeded G4 series: world_.environment; `waves` false: calm water, the
+  // spec's current being 0) and initial state as the runner's.
+  keelson::modeling::Trajectory in_process(bool waves) const {
+    const keelson::modeling::Model& m = *world_.model;
+    const auto index = [&m](const char* n) { return m.state_index(n); };
+    const int dr = m.input_index("delta_r");
+    const nlohmann::json file = keelson::read_json_file(kRemusCascade);
+    const nlohmann::json& op = file["operating_point"];
+    nlohmann::json law = file;
+    law.erase("operating_point");
+    keelson::synthesis::PidCascadeController cascade(
+        keelson::synthesis::pid_cascade_config_from_json(law, kRemusCascade));
+    const double u_trim = op["outputs"][0]["trim"];
+    Eigen::VectorXd u = world_.trim.u;
+    const Eigen::VectorXd lower = m.input_lower(), upper = m.input_upper();
+    long step = 0;
+    keelson::modeling::SimulationOptions o;
+    o.t_final = 10.0;
+    o.dt = world_.dt;
+    if (waves) o.environment = world_.environment;
+    const auto input = [&](double, const Eigen::VectorXd& x) {
+      if (step++ % 5 == 0) {
+        const double phi = x[index("phi")], theta = x[index("theta")];
+        const double psi_dot =
+            (x[index("q")] * std::sin(phi) + x[index("r")] * std::cos(phi)) / std::cos(theta);
+        const double rot =
+            parse_sentence<RotData>(format_sentence(RotData{psi_dot * 180.0 / M_PI * 60.0, true}))
+                .value.rate_deg_per_min *
+            M_PI / 180.0 / 60.0;
+        const double order =
+            u_trim + cascade.step(0.0 - op["references"][0]["trim"].get<double>(),
+                                  wire_heading_continuous(x[index("psi")]) -
+                                      op["measurements"][0]["trim"].get<double>(),
+                                  rot - op["measurements"][1]["trim"].get<double>());
+        u[dr] = wire_rudder(order);
+        u = u.cwiseMax(lower).cwiseMin(upper);
+      }
+      return u;
+    };
+    return keelson::modeling::simulate(m, world_.x0, input, o);
+  }
+
+  fs::path program_;
+  std::unique_ptr<keelson::studies::DesignStudy> study_;
+  keelson::studies::ScenarioWorld world_;
+};
+
+// Tolerance 1e-9 on every state, for the reason of the course change above (every reply makes
+// its cycle; the header against the library cascade, 1e-12, and the unit conversions remain).
+// Cost: 10 s of model time at 0.4 times real time (4 s), one g++ build.
+TEST_F(HilWaves, CourseKeepingInWavesOverUdpEqualsTheInProcessRun) {
+  const std::uint16_t pilot = free_port(), sim = free_port();
+  FILE* p = popen(("timeout 60 " + program_.string() + " --udp 127.0.0.1:" + std::to_string(pilot) +
+                   " 127.0.0.1:" + std::to_string(sim) + " --course 0 --samples 201 2>&1")
+                      .c_str(),
+                  "r");
+  ASSERT_NE(p, nullptr);
+  char line[256] = {};
+  ASSERT_NE(std::fgets(line, sizeof line, p), nullptr);
+  const std::string spec = write(
+      "hil.yaml", "design: " + kRemusDesign +
+                      "\nscenario: descent\nprotocol: nmea\nnmea: {sentences: [HDT, ROT]}\n"
+                      "link: {udp: {local: \"127.0.0.1:" +
+                      std::to_string(sim) + "\", remote: \"127.0.0.1:" + std::to_string(pilot) +
+                      "\"}}\norigin: {latitude_deg: 41.5, longitude_deg: -70.7}\n"
+                      "duration: 10\ntime_factor: 0.4\nreply_wait: 0.015\n"
+                      "deadlines: {late_tolerance: 0.01, miss_budget: 20}\n");
+  const auto r =
+      run_cli("hil " + spec + " --track " + (dir_ / "waves.csv").string() + " --summary " +
+              (dir_ / "waves.json").string() + " --log " + (dir_ / "waves.log").string());
+  EXPECT_EQ(keelson::testing::pclose_after_reading(p), 0);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = keelson::read_json_file((dir_ / "waves.json").string());
+  EXPECT_EQ(j["cycles"], 201);
+  EXPECT_EQ(j["replies_missing"], 0) << "a reply took longer than reply_wait on this machine";
+  const keelson::modeling::Trajectory ref = in_process(true);
+  const auto rows = read_track(dir_ / "waves.csv");
+  ASSERT_EQ(rows.size(), ref.size());
+  double worst = 0.0;
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    for (Eigen::Index i = 0; i < ref.x[k].size(); ++i)
+      worst = std::max(worst, std::fabs(rows[k][static_cast<std::size_t>(i) + 1] - ref.x[k][i]));
+  EXPECT_LT(worst, 1e-9);
+  // The waves act: the same loop in calm water flies another track.
+  const keelson::modeling::Trajectory calm = in_process(false);
+  const int q = world_.model->state_index("q"), psi = world_.model->state_index("psi");
+  double dq = 0.0, dpsi = 0.0;
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    dq = std::max(dq, std::fabs(ref.x[k][q] - calm.x[k][q]));
+    dpsi = std::max(dpsi, std::fabs(ref.x[k][psi] - calm.x[k][psi]));
+  }
+  std::printf(
+      "[ figures  ] waves against calm: pitch rate %.3g rad/s, heading %.3g rad; "
+      "two-process against in-process: %.3g\n",
+      dq, dpsi, worst);
+  EXPECT_GT(dq, 1e-3);
 }
 
 }  // namespace
