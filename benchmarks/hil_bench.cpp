@@ -1,11 +1,16 @@
 // The HIL protocols and links (hil/): what one cycle of a HIL run spends on the wire, for the
 // runner's time budget (docs/hil.md, docs/performance.md "Hardware in the loop").
+#include <atomic>
+#include <cmath>
 #include <string>
+#include <thread>
 
 #include <benchmark/benchmark.h>
 
 #include "keelson/hil/link.hpp"
 #include "keelson/hil/nmea.hpp"
+#include "keelson/hil/runner.hpp"
+#include "keelson/modeling/model.hpp"
 
 namespace {
 
@@ -96,6 +101,49 @@ void BM_PtyRoundTrip(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PtyRoundTrip)->UseRealTime();
+
+// The runner's cycle (hil/runner.hpp): run_hil on the Arun lifeboat over loopback UDP, 100
+// cycles per iteration (0.1 s of model time each: five RK4 steps of 0.02 s, the model's
+// derivative four times a step), with the clock out of the way (time_factor 1e-9: every cycle is
+// due at once, none sleeps; the misses are not the point here). Per cycle: the model steps, HDT
+// ROT RSA formatted and sent as datagrams, the link read. range(0) = 1: a peer thread answers
+// every HDT with a ROR, which the runner reads and applies when it has arrived (reply_wait 0: a
+// wait would need a wall period longer than the round trip, and the cycle would be the period);
+// 0: the peer reads and does not answer.
+void BM_RunnerCycleUdp(benchmark::State& state) {
+  const keelson::modeling::Model m = keelson::modeling::load_model("arun-lifeboat");
+  RunnerSetup s;
+  s.model = &m;
+  s.x0 = m.state_vector({{"u", 5.0}});
+  s.u0 = Eigen::VectorXd::Zero(m.num_inputs());
+  s.u0[m.input_index("n")] = 600.0;
+  s.duration = 9.9;  // cycles at t = 0, 0.1, ..., 9.9: 100
+  s.time_factor = 1e-9;
+  s.miss_budget = 1L << 40;
+  s.keep_trajectory = false;
+  const bool reply = state.range(0) == 1;
+  UdpLink sim(parse_udp_endpoint("127.0.0.1:0"), parse_udp_endpoint("127.0.0.1:9"));
+  UdpLink pilot(parse_udp_endpoint("127.0.0.1:0"), sim.local());
+  sim.set_remote(pilot.local());
+  std::atomic<bool> done{false};
+  std::thread peer([&] {
+    SentenceReader reader;
+    const std::string ror = format_sentence(RorData{2.0, true, std::nan(""), false, 'B'}, "AP");
+    while (!done)
+      if (pilot.wait_readable(0.01))
+        for (const std::string& line : reader.feed(pilot.read_available()))
+          if (reply && line.compare(3, 3, "HDT") == 0) pilot.write(ror);
+  });
+  long cycles = 0;
+  for (auto _ : state) cycles += run_hil(s, sim).cycles;
+  done = true;
+  peer.join();
+  state.SetItemsProcessed(cycles);
+  // Wall seconds per cycle (the rate of cycles, inverted).
+  state.counters["cycle_s"] = benchmark::Counter(
+      static_cast<double>(cycles), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_RunnerCycleUdp)->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
