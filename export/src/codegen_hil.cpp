@@ -1,4 +1,5 @@
-// `keelson export --hil`: beside an exported PID controller, an autopilot program that talks to a
+// `keelson export --hil`: beside an exported controller (PID, PID cascade, state space, MPC with
+// an observer of its states), an autopilot program that talks to a
 // hardware-in-the-loop run (keelson hil, docs/hil.md) over UDP or a serial port. The program
 // embeds hil/nmea_codec.inc (the sentences) and hil/link_posix.inc (the system calls) verbatim,
 // the texts the library itself compiles, so the simulation and the autopilot cannot disagree on
@@ -400,8 +401,9 @@ std::string names_of(const nlohmann::json& signals) {
 // The program's signal tables from the operating point: for each input of step() its source
 // (kInputSource), the sentences a sample waits for, for each command its sentence (0 ROR, 1
 // PKLST), the rudder's command index (-1 none). The inputs of step(): a PID's and a cascade's
-// measurements (one per loop; outer, inner), a state-space controller's measurements then
-// references. `refuse` throws for a signal no sentence carries.
+// measurements (one per loop; outer, inner) and an MPC's (its plant states, which its observer
+// measures), a state-space controller's measurements then references. `refuse` throws for a
+// signal no sentence carries.
 struct SignalTables {
   std::string sources, kinds;
   std::array<bool, 4> needs{};  // heading, ROT, rudder angle, VTG
@@ -456,7 +458,8 @@ SignalTables signal_tables(const std::string& kind, const nlohmann::json& op,
 }
 
 // The call of the controller's absolute step() on the inputs `in` (kInputSource order) and the
-// course [deg], for each kind (export/src/codegen_pid.cpp, codegen_state_space.cpp).
+// course [deg], for each kind (export/src/codegen_pid.cpp, codegen_state_space.cpp,
+// codegen_mpc.cpp).
 std::string step_call(const std::string& kind) {
   if (kind == "pid")
     return "    @NS@::Controller<double>::Loops r{}, y{};\n"
@@ -467,6 +470,13 @@ std::string step_call(const std::string& kind) {
   if (kind == "pid_cascade")
     return "    const @NS@::Controller<double>::Measurements y{{in[0], in[1]}};  // outer, inner\n"
            "    const auto& u = controller_.step(course * kRadPerDeg, y);";
+  if (kind == "mpc")
+    return "    @NS@::Controller<double>::Measurement y{};  // the observer's: the states\n"
+           "    for (int i = 0; i < kNumInputs; ++i)\n"
+           "      y[static_cast<std::size_t>(i)] = in[static_cast<std::size_t>(i)];\n"
+           "    @NS@::Controller<double>::Preview r{};  // the course held over the horizon\n"
+           "    r.fill(course * kRadPerDeg);\n"
+           "    const auto& u = controller_.step(y, r);";
   return "    @NS@::Controller<double>::Input y{};  // measurements, then references\n"
          "    for (int i = 0; i < kNumInputs; ++i)\n"
          "      y[static_cast<std::size_t>(i)] = in[static_cast<std::size_t>(i)];\n"
@@ -480,12 +490,15 @@ GeneratedFile hil_autopilot(const nlohmann::json& report, const std::string& con
     throw InputError(context + ": --hil: " + why);
   };
   const std::string kind = report.value("kind", "?");
-  if (kind == "mpc")
+  if (kind == "mpc" && !report.value("observer_measures_states", false))
     refuse(
-        "the autopilot program is not generated for an MPC (its absolute step() takes the "
-        "plant's state, or an observer's measurements, and a reference preview: that call is not "
-        "built); export the PID, cascade or state-space design");
-  if (kind != "pid" && kind != "pid_cascade" && kind != "state_space")
+        "the program feeds an MPC through its observer when that measures the plant's states "
+        "themselves (C = [I 0]); this MPC has " +
+        std::string(report.value("observer_measurements", 0) > 0 ? "another observer"
+                                                                 : "no observer") +
+        " (design it with every state measured, or export the PID, cascade or state-space "
+        "design)");
+  if (kind != "pid" && kind != "pid_cascade" && kind != "state_space" && kind != "mpc")
     refuse("unknown controller kind '" + kind + "'");
   if (!report.contains("operating_point"))
     refuse(

@@ -135,6 +135,16 @@ json report_of(const synthesis::PidCascadeConfig& cfg, const ExportOptions& opti
           {"selftest_samples", options.selftest_samples}};
 }
 
+// Whether the MPC's observer measures its plant's states themselves, in order (C = [I 0] on the
+// estimate [x; d]): then its measurements are the operating point's states (export --hil).
+bool observer_measures_states(const MpcLoop& loop) {
+  if (!loop.observer) return false;
+  const json observer = loop.observer->to_json();
+  const MatrixXd C = optional_matrix(observer, "C", "the MPC's observer");
+  const Eigen::Index nx = loop.mpc.spec().plant.num_states();
+  return C.rows() == nx && C.leftCols(nx).isIdentity(0.0) && C.rightCols(C.cols() - nx).isZero(0.0);
+}
+
 json report_of(const MpcLoop& loop, const ExportOptions& options) {
   const synthesis::MpcController& mpc = loop.mpc;
   const auto& s = mpc.spec();
@@ -154,6 +164,7 @@ json report_of(const MpcLoop& loop, const ExportOptions& options) {
       {"qp_condition", mpc_qp_condition(mpc)},
       {"preview", loop.preview},
       {"observer_measurements", loop.observer ? static_cast<int>(loop.observer->gain().cols()) : 0},
+      {"observer_measures_states", observer_measures_states(loop)},
       {"discretisation", {{"method", "none (discrete)"}, {"was_continuous", false}}},
       {"selftest_samples", options.selftest_samples}};
 }

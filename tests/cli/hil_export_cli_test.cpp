@@ -18,6 +18,7 @@
 #include "cli/cli_runner.hpp"
 #include "export/compile_helpers.hpp"
 #include "keelson/common/json_file.hpp"
+#include "keelson/export/internal/steps.hpp"
 #include "keelson/hil/link.hpp"
 #include "keelson/hil/nmea.hpp"
 #include "keelson/lti/lti_json.hpp"
@@ -347,12 +348,51 @@ TEST_F(HilExportKinds, CascadeProgramEqualsTheLibraryCascadeOnHdtAndRot) {
       << r.out;
 }
 
-// Refused by name, exit 2, nothing written: an MPC (why: in the message), a cascade on depth (no
-// sentence carries z), a speed LQR (the program sets no speed reference).
+// The heading MPC (plant states v, r, psi, measured by its observer; the course held over the
+// horizon): VTG, ROT and HDT as for the LQR; the library's verification::ModelPredictive (the
+// MPC and its observer, the loop `keelson design` verifies; r held), in deviations.
+TEST_F(HilExportKinds, MpcProgramEqualsTheLibraryMpcOnVtgRotAndHdt) {
+  const std::string file = "abs_mpc_heading_controller.json";
+  std::vector<std::vector<std::string>> samples;
+  for (int k = 0; k < 20; ++k) {
+    VtgData v;
+    v.course_true_deg = 0.1 * k + 3.0;
+    v.speed_knots = 2.9;
+    v.speed_kmh = 5.4;
+    samples.push_back({format_sentence(v, "II"), format_sentence(RotData{0.5 * k, true}, "II"),
+                       format_sentence(HdtData{0.1 * k}, "II")});
+  }
+  const std::vector<double> got = orders(file, "mpc_heading", samples);
+  const keelson::exporting::MpcLoop loop = keelson::exporting::read_mpc_loop(
+      without_operating_point(keelson::read_json_file(kExportDir + file)), file);
+  const keelson::modeling::Model remus = keelson::modeling::load_model("remus100");
+  keelson::verification::ClosedLoopSetup setup;
+  setup.model = &remus;
+  setup.measured = {"v", "r", "psi"};
+  setup.tracked = {"psi"};
+  setup.commanded = {"delta_r"};
+  keelson::verification::ModelPredictive law(loop.mpc, setup, false, loop.observer);
+  const double u_trim = trim_of(file, "outputs", 0);
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    const double psi = 0.1 * static_cast<double>(k) * M_PI / 180.0;
+    const double r = 0.5 * static_cast<double>(k) * M_PI / 180.0 / 60.0;
+    const double v = 1.5 * std::sin(3.0 * M_PI / 180.0);
+    const Eigen::Vector3d y(v - trim_of(file, "measurements", 0),
+                            r - trim_of(file, "measurements", 1),
+                            psi - trim_of(file, "measurements", 2));
+    const double u =
+        u_trim +
+        law.step(Eigen::VectorXd::Constant(1, kCourse - trim_of(file, "references", 0)), y)[0];
+    ASSERT_LT(std::fabs(u), kLimit) << k;
+    EXPECT_NEAR(got[k], wire_deg(u), 0.05 + 1e-9) << k;
+  }
+}
+
+// Refused by name, exit 2, nothing written: a cascade on depth (no sentence carries z), a speed
+// LQR (the program sets no speed reference), an MPC without an observer.
 TEST_F(HilExportKinds, WhatTheSentencesCannotFeedIsRefusedByName) {
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"abs_mpc_heading_controller.json",
-       "--hil: the autopilot program is not generated for an MPC"},
+      {"mpc_depth_controller.json", "--hil: the program feeds an MPC through its observer"},
       {"abs_pid_depth_controller.json",
        "--hil: measurement 'z' is not carried by the sentences of a HIL run"},
       {"abs_lqr_speed_controller.json", "--hil: reference 'u_ref': the program sets a course"},
