@@ -14,6 +14,7 @@
 #include <nlopt.hpp>
 
 #include "keelson/common/error.hpp"
+#include "keelson/synthesis/pid.hpp"
 
 namespace keelson::synthesis::internal {
 
@@ -81,6 +82,16 @@ inline void optimize(nlopt::opt& opt, std::vector<double>& x, double& f, const s
     throw NumericalError(what + ": the optimiser (NLopt " + opt.get_algorithm_name() +
                          ") failed: " + e.what());
   }
+}
+
+// How the models' objectives of a multi-model tuning combine into the one minimised (pid.hpp).
+inline double combined_cost(const std::vector<double>& objectives, MultiModelCost cost) {
+  double worst = 0.0, sum = 0.0;
+  for (double f : objectives) {
+    worst = std::max(worst, f);
+    sum += f;
+  }
+  return cost == MultiModelCost::worst_case ? worst : sum / static_cast<double>(objectives.size());
 }
 
 }  // namespace keelson::synthesis::internal

@@ -267,24 +267,66 @@ double peak_excess(const MultiloopPeaks& p, const MultiloopPidOptions& o, double
   return c;
 }
 
-// One candidate controller fully evaluated (dense peaks); infeasible ones have objective inf.
+// One model of a (multi-model) tuning: the plant, its settings (the common options, its own
+// loops' time scales), and the optimiser's grid and the 10x denser check grid about them.
+struct Model {
+  const lti::StateSpace& G;
+  Settings s;
+  PeakGrid grid, dense;
+};
+
+// One controller on one model, fully evaluated (dense peaks); objective inf if infeasible.
+struct ModelEvaluation {
+  std::vector<double> loops = {};
+  MultiloopPeaks peaks = {.S = kInf, .T = kInf, .KS = kInf, .loop_S = {}, .loop_T = {}};
+  double slowest = kInf;
+  double objective = kInf;
+};
+
+ModelEvaluation evaluate_on(const Model& m, const std::vector<Pid>& pids,
+                            const Eigen::MatrixXd& W) {
+  ModelEvaluation e;
+  const lti::StateSpace cl = multiloop_closed_loop(m.G, pids, W);
+  const Eigen::VectorXcd p = lti::poles(cl);
+  e.slowest = p.real().maxCoeff();
+  if (e.slowest >= -m.s.o.decay_margin) return e;
+  e.peaks = m.dense.peaks(pids, W);
+  if (peak_excess(e.peaks, m.s.o, 1.0) > 0.0) return e;
+  e.loops = loop_objectives(cl, m.s.o);
+  e.objective = weighted_sum(e.loops, m.s.o.loop_weights);
+  return e;
+}
+
+// One candidate controller evaluated on every model; objective inf unless feasible on all.
 struct Candidate {
   std::vector<Pid> pids;
   Eigen::MatrixXd W;
   double objective = kInf;
-  std::vector<double> loops = {};
-  MultiloopPeaks peaks = {.S = kInf, .T = kInf, .KS = kInf, .loop_S = {}, .loop_T = {}};
-  double slowest = kInf;
+  std::vector<ModelEvaluation> models = {};
 };
 
+Candidate evaluate_candidate(const std::vector<Model>& models, MultiModelCost cost,
+                             const std::vector<Pid>& pids, const Eigen::MatrixXd& W) {
+  Candidate c{.pids = pids, .W = W};
+  std::vector<double> objectives;
+  for (const Model& m : models) {
+    c.models.push_back(evaluate_on(m, pids, W));
+    if (!std::isfinite(c.models.back().objective)) return c;
+    objectives.push_back(c.models.back().objective);
+  }
+  c.objective = internal::combined_cost(objectives, cost);
+  return c;
+}
+
 // The decision vector: per loop (Kp, Ki[, Kd]) over signed references (the start's gains), then
-// the off-diagonal entries of W (row by row) when W is free.
+// the off-diagonal entries of W (row by row) when W is free. The objective combines the models'
+// (worst case or mean); every constraint holds on every model.
 class Problem {
  public:
-  Problem(const lti::StateSpace& G, const Settings& s, const PeakGrid& grid, const PeakGrid& dense,
-          const Candidate& start, bool free_W)
-      : G_(G), s_(s), grid_(grid), dense_(dense), W0_(start.W), free_W_(free_W) {
-    const int m = s.o.structure == PidStructure::PID ? 3 : 2;
+  Problem(const std::vector<Model>& models, MultiModelCost cost, const Candidate& start,
+          bool free_W)
+      : models_(models), o_(models.front().s.o), cost_(cost), W0_(start.W), free_W_(free_W) {
+    const int m = o_.structure == PidStructure::PID ? 3 : 2;
     for (const Pid& p : start.pids) {
       const double sign = (p.Kp != 0.0 ? p.Kp : p.Ki) < 0.0 ? -1.0 : 1.0;
       const double g[3] = {p.Kp, p.Ki, p.Kd};
@@ -296,7 +338,7 @@ class Problem {
       }
     }
     if (free_W_) {
-      double bound = s.o.decoupler_bound;
+      double bound = o_.decoupler_bound;
       if (bound <= 0.0) {
         bound = 2.0;
         for (Eigen::Index i = 0; i < W0_.rows(); ++i)
@@ -314,7 +356,7 @@ class Problem {
 
   std::vector<double> decision(const Candidate& c) const {
     std::vector<double> x;
-    const int m = s_.o.structure == PidStructure::PID ? 3 : 2;
+    const int m = o_.structure == PidStructure::PID ? 3 : 2;
     for (size_t i = 0; i < c.pids.size(); ++i) {
       const double g[3] = {c.pids[i].Kp, c.pids[i].Ki, c.pids[i].Kd};
       for (int k = 0; k < m; ++k) x.push_back(g[k] / reference_[i * m + k]);
@@ -327,12 +369,12 @@ class Problem {
     return x;
   }
   std::vector<Pid> pids(const std::vector<double>& x) const {
-    const int m = s_.o.structure == PidStructure::PID ? 3 : 2;
+    const int m = o_.structure == PidStructure::PID ? 3 : 2;
     std::vector<Pid> out;
-    for (size_t i = 0; i < s_.o.Tf.size(); ++i) {
+    for (size_t i = 0; i < o_.Tf.size(); ++i) {
       Pid p{.Kp = x[i * m] * reference_[i * m],
             .Ki = x[i * m + 1] * reference_[i * m + 1],
-            .Tf = s_.o.Tf[i]};
+            .Tf = o_.Tf[i]};
       if (m == 3) p.Kd = x[i * m + 2] * reference_[i * m + 2];
       out.push_back(p);
     }
@@ -350,18 +392,29 @@ class Problem {
 
   double objective(const std::vector<double>& x) {
     ++evaluations;
-    const lti::StateSpace cl = multiloop_closed_loop(G_, pids(x), decoupler(x));
-    const Eigen::VectorXcd p = lti::poles(cl);
-    if (p.real().maxCoeff() >= 0.0) return 1e9;  // unstable: the decay constraint steers back
-    const double J = weighted_sum(loop_objectives(cl, s_.o), s_.o.loop_weights);
-    return std::isfinite(J) ? J : 1e9;  // a final error (ISE): as unstable
+    std::vector<double> J;
+    for (const Model& m : models_) {
+      const lti::StateSpace cl = multiloop_closed_loop(m.G, pids(x), decoupler(x));
+      const Eigen::VectorXcd p = lti::poles(cl);
+      if (p.real().maxCoeff() >= 0.0) return 1e9;  // unstable: the decay constraint steers back
+      J.push_back(weighted_sum(loop_objectives(cl, o_), o_.loop_weights));
+      if (!std::isfinite(J.back())) return 1e9;  // a final error (ISE): as unstable
+    }
+    return internal::combined_cost(J, cost_);
   }
   double peak_constraint(const std::vector<double>& x) const {
-    return peak_excess(grid_.peaks(pids(x), decoupler(x)), s_.o, 1.0 - backoff);
+    double c = -kInf;
+    for (const Model& m : models_)
+      c = std::max(c, peak_excess(m.grid.peaks(pids(x), decoupler(x)), o_, 1.0 - backoff));
+    return c;
   }
   double decay_constraint(const std::vector<double>& x) const {
-    const Eigen::VectorXcd p = lti::poles(multiloop_closed_loop(G_, pids(x), decoupler(x)));
-    return (p.real().maxCoeff() + s_.o.decay_margin) * s_.scales.front();
+    double c = -kInf;
+    for (const Model& m : models_) {
+      const Eigen::VectorXcd p = lti::poles(multiloop_closed_loop(m.G, pids(x), decoupler(x)));
+      c = std::max(c, (p.real().maxCoeff() + o_.decay_margin) * m.s.scales.front());
+    }
+    return c;
   }
 
   std::vector<double> solve(std::vector<double> x) {
@@ -373,7 +426,7 @@ class Problem {
                                   1e-9);
     opt.add_inequality_constraint(&internal::nlopt_member<Problem, &Problem::decay_constraint>,
                                   this, 1e-9);
-    opt.set_maxeval(s_.o.local_evaluations);
+    opt.set_maxeval(o_.local_evaluations);
     opt.set_xtol_rel(1e-7);
     opt.set_ftol_rel(1e-9);
     opt.set_initial_step(0.05);
@@ -383,42 +436,24 @@ class Problem {
   }
 
   Candidate evaluate(const std::vector<Pid>& pids, const Eigen::MatrixXd& W) const {
-    return evaluate_candidate(G_, s_, dense_, pids, W);
-  }
-
-  static Candidate evaluate_candidate(const lti::StateSpace& G, const Settings& s,
-                                      const PeakGrid& dense, const std::vector<Pid>& pids,
-                                      const Eigen::MatrixXd& W) {
-    Candidate c{.pids = pids, .W = W};
-    const lti::StateSpace cl = multiloop_closed_loop(G, pids, W);
-    const Eigen::VectorXcd p = lti::poles(cl);
-    c.slowest = p.real().maxCoeff();
-    if (c.slowest >= -s.o.decay_margin) return c;
-    c.peaks = dense.peaks(pids, W);
-    if (peak_excess(c.peaks, s.o, 1.0) > 0.0) return c;
-    c.loops = loop_objectives(cl, s.o);
-    c.objective = weighted_sum(c.loops, s.o.loop_weights);
-    return c;
+    return evaluate_candidate(models_, cost_, pids, W);
   }
 
   int evaluations = 0;
   double backoff = 1e-3;  // grid-peak safety factor; raised if the dense check fails
 
  private:
-  const lti::StateSpace& G_;
-  const Settings& s_;
-  const PeakGrid& grid_;
-  const PeakGrid& dense_;
+  const std::vector<Model>& models_;
+  const MultiloopPidOptions& o_;  // the options every model shares
+  MultiModelCost cost_;
   Eigen::MatrixXd W0_;
   bool free_W_;
   std::vector<double> reference_, lower_, upper_;
 };
 
 struct Context {
-  const lti::StateSpace& G;
-  const Settings& s;
-  const PeakGrid& grid;
-  const PeakGrid& dense;
+  const std::vector<Model>& models;
+  MultiModelCost cost;
   int evaluations = 0;
 };
 
@@ -426,7 +461,7 @@ struct Context {
 // local optima (a point feasible on the optimiser's grid but not on the dense one raises the
 // grid backoff and is solved again).
 Candidate improve(Context& ctx, const Candidate& start, bool free_W) {
-  Problem problem(ctx.G, ctx.s, ctx.grid, ctx.dense, start, free_W);
+  Problem problem(ctx.models, ctx.cost, start, free_W);
   Candidate best = problem.evaluate(start.pids, start.W);
   std::vector<double> x0 = problem.decision(start);
   for (int round = 0; round < 4; ++round) {
@@ -477,14 +512,19 @@ double tighter(double a, double b) {
   return b > 0.0 ? std::min(a, b) : a;
 }
 
-// The PIDs with W fixed: each loop tuned alone on (G W)_ii, then the MIMO problem from those
-// gains and from them detuned (interaction can push the SISO optimum over the MIMO bound).
+// The PIDs with W fixed: each loop tuned alone on (G W)_ii of every model (one model: tune_pid),
+// then the MIMO problem from those gains and from them detuned (interaction can push the SISO
+// optimum over the MIMO bound).
 Candidate tune_fixed(Context& ctx, const Eigen::MatrixXd& W) {
-  const int n = ctx.G.num_outputs();
-  const MultiloopPidOptions& mo = ctx.s.o;
+  const int n = ctx.models.front().G.num_outputs();
+  const MultiloopPidOptions& mo = ctx.models.front().s.o;
   std::vector<Pid> siso;
   for (int i = 0; i < n; ++i) {
-    const lti::StateSpace g = diagonal_of(ctx.G, W, i);
+    std::vector<PidPlant> diagonals;
+    for (const Model& m : ctx.models) {
+      const lti::StateSpace g = diagonal_of(m.G, W, i);
+      diagonals.push_back({"", g, process_model_from_state_space(g)});
+    }
     PidTuningOptions o{.structure = mo.structure,
                        .objective = mo.objective,
                        .Tf = mo.Tf[size_t(i)],
@@ -502,7 +542,7 @@ Candidate tune_fixed(Context& ctx, const Eigen::MatrixXd& W) {
                        .global_evaluations = 300,
                        .local_evaluations = 150,
                        .seed = mo.seed};
-    siso.push_back(tune_pid(g, process_model_from_state_space(g), o).pid);
+    siso.push_back(tune_pid_multi_model(diagonals, o, ctx.cost).pid);
   }
   Candidate best;
   for (double detune : {1.0, 0.6, 0.3}) {
@@ -590,57 +630,143 @@ lti::StateSpace effective_loop_gain(const lti::StateSpace& G, const std::vector<
   return lti::series(pid_loop_controller(pids[size_t(i)]), g);
 }
 
+namespace {
+
+// The settings of every model: each resolved on its own plant (which checks it), then the
+// options shared (one controller: one Tf per loop, one horizon): Tf from the first model, the
+// longest horizon the models' defaults ask for, and its decay margin.
+std::vector<Settings> resolve_models(const std::vector<lti::StateSpace>& plants,
+                                     const MultiloopPidOptions& in) {
+  std::vector<Settings> settings;
+  for (const lti::StateSpace& G : plants) settings.push_back(resolve(G, in));
+  MultiloopPidOptions common = settings.front().o;
+  if (in.t_final <= 0.0)
+    for (const Settings& s : settings) common.t_final = std::max(common.t_final, s.o.t_final);
+  if (in.decay_margin <= 0.0) common.decay_margin = 5.0 / common.t_final;
+  for (Settings& s : settings) s.o = common;
+  return settings;
+}
+
+std::vector<Model> models_of(const std::vector<lti::StateSpace>& plants,
+                             const std::vector<Settings>& settings) {
+  std::vector<Model> models;
+  for (size_t k = 0; k < plants.size(); ++k) {
+    const Settings& s = settings[k];
+    const double shortest = *std::min_element(s.scales.begin(), s.scales.end()),
+                 longest = *std::max_element(s.scales.begin(), s.scales.end());
+    const double lo = 1e-3 / longest, hi = 1e3 / shortest;
+    models.push_back({plants[k], s, PeakGrid(plants[k], log_frequencies(lo, hi, s.o.frequencies)),
+                      PeakGrid(plants[k], log_frequencies(lo, hi, 10 * s.o.frequencies))});
+  }
+  return models;
+}
+
+// The best controller: with W fixed, or W's off-diagonal entries tuned jointly from the fixed-W
+// optima for W0 and for I, so the joint result is never worse than either.
+Candidate search(Context& ctx, const Eigen::MatrixXd& W0, bool joint, std::string& message) {
+  const int n = ctx.models.front().G.num_outputs();
+  if (!joint) {
+    message = "PIDs tuned with the decoupler fixed (LN_COBYLA from SISO tunings)";
+    return tune_fixed(ctx, W0);
+  }
+  // Diagonal fixed at 1: scale column k into loop k's gains (pid_decoupling.hpp).
+  Eigen::MatrixXd Wn = W0;
+  for (int k = 0; k < n; ++k) {
+    if (W0(k, k) == 0.0)
+      throw InputError("tune_multiloop_pid: a joint decoupler needs a nonzero diagonal in W0");
+    Wn.col(k) /= W0(k, k);
+  }
+  Candidate best;
+  for (const Eigen::MatrixXd& W : {Wn, Eigen::MatrixXd(Eigen::MatrixXd::Identity(n, n))}) {
+    const Candidate fixed = tune_fixed(ctx, W);
+    if (!std::isfinite(fixed.objective)) continue;
+    const Candidate c = improve(ctx, fixed, true);
+    if (c.objective < best.objective) best = c;
+  }
+  message = "PIDs and decoupler tuned jointly (LN_COBYLA from the fixed-W optima)";
+  return best;
+}
+
+// The reported objectives from a kPidReportRefinement finer step than the optimiser's (IAE and
+// ITAE are trapezoid integrals of ZOH samples, whose error falls as the step squared), each
+// re-verified at a kPidVerificationRefinement finer step: a disagreement beyond
+// kPidVerificationTolerance is a numerical failure, as in tune_pid (issue #28). ISE is exact.
+void refine_and_verify(const std::vector<Model>& models, MultiModelCost cost, Candidate& c) {
+  const MultiloopPidOptions& o = models.front().s.o;
+  if (o.objective == PidObjective::ISE) return;
+  std::vector<double> objectives;
+  for (size_t k = 0; k < models.size(); ++k) {
+    const lti::StateSpace cl = multiloop_closed_loop(models[k].G, c.pids, c.W);
+    MultiloopPidOptions fine = o, finer = o;
+    fine.samples = kPidReportRefinement * (o.samples - 1) + 1;
+    finer.samples = kPidVerificationRefinement * (o.samples - 1) + 1;
+    ModelEvaluation& e = c.models[k];
+    e.loops = loop_objectives(cl, fine);
+    e.objective = weighted_sum(e.loops, o.loop_weights);
+    const double check = weighted_sum(loop_objectives(cl, finer), o.loop_weights);
+    if (std::abs(check - e.objective) > kPidVerificationTolerance * std::abs(e.objective) + 1e-12)
+      throw NumericalError("tune_multiloop_pid: numerical failure: the objective of the result, " +
+                           std::to_string(e.objective) + ", is " + std::to_string(check) +
+                           " at a " + std::to_string(kPidVerificationRefinement) +
+                           "x finer step than the optimiser's (tolerance 0.5 %); raise samples");
+    objectives.push_back(e.objective);
+  }
+  c.objective = internal::combined_cost(objectives, cost);
+}
+
+MultiloopModelResult model_result(const ModelEvaluation& e) {
+  return {.objective = e.objective,
+          .loop_objectives = e.loops,
+          .peak_sensitivity = e.peaks.S,
+          .peak_complementary_sensitivity = e.peaks.T,
+          .peak_control_effort = e.peaks.KS,
+          .loop_peak_sensitivity = e.peaks.loop_S,
+          .loop_peak_complementary_sensitivity = e.peaks.loop_T,
+          .slowest_pole_real = e.slowest};
+}
+
+}  // namespace
+
+MultiloopPidResult tune_multiloop_pid_multi_model(const std::vector<lti::StateSpace>& plants,
+                                                  const Eigen::MatrixXd& W0,
+                                                  const MultiloopPidOptions& options,
+                                                  MultiModelCost cost) {
+  if (plants.empty()) throw InputError("tune_multiloop_pid: no plant to tune on");
+  for (const lti::StateSpace& G : plants) check_sizes(G, size_t(plants.front().num_outputs()), W0);
+  const std::vector<Settings> settings = resolve_models(plants, options);
+  const std::vector<Model> models = models_of(plants, settings);
+  Context ctx{.models = models, .cost = cost};
+  std::string message;
+  Candidate best = search(ctx, W0, settings.front().o.tune_decoupler, message);
+  const MultiloopPidOptions& o = settings.front().o;
+  if (!std::isfinite(best.objective))
+    throw NumericalError("tune_multiloop_pid: no gains found with " + bounds_text(o) +
+                         " and closed-loop poles left of -" + std::to_string(o.decay_margin) +
+                         " 1/s" + (plants.size() > 1 ? " on every model" : "") +
+                         "; relax the bounds or choose another decoupler");
+  refine_and_verify(models, cost, best);
+  const MultiloopModelResult first = model_result(best.models.front());
+  MultiloopPidResult r{
+      .pids = best.pids,
+      .decoupler = best.W,
+      .objective = best.objective,
+      .loop_objectives = first.loop_objectives,
+      .peak_sensitivity = first.peak_sensitivity,
+      .peak_complementary_sensitivity = first.peak_complementary_sensitivity,
+      .peak_control_effort = first.peak_control_effort,
+      .loop_peak_sensitivity = first.loop_peak_sensitivity,
+      .loop_peak_complementary_sensitivity = first.loop_peak_complementary_sensitivity,
+      .slowest_pole_real = first.slowest_pole_real,
+      .t_final = o.t_final,
+      .evaluations = ctx.evaluations,
+      .message = message};
+  for (const ModelEvaluation& e : best.models) r.models.push_back(model_result(e));
+  return r;
+}
+
 MultiloopPidResult tune_multiloop_pid(const lti::StateSpace& G, const Eigen::MatrixXd& W0,
                                       const MultiloopPidOptions& options) {
-  check_sizes(G, size_t(G.num_outputs()), W0);
-  const Settings s = resolve(G, options);
-  double shortest = kInf, longest = 0.0;
-  for (double t : s.scales) {
-    shortest = std::min(shortest, t);
-    longest = std::max(longest, t);
-  }
-  const PeakGrid grid(G, log_frequencies(1e-3 / longest, 1e3 / shortest, s.o.frequencies));
-  const PeakGrid dense(G, log_frequencies(1e-3 / longest, 1e3 / shortest, 10 * s.o.frequencies));
-  Context ctx{.G = G, .s = s, .grid = grid, .dense = dense};
-  const int n = G.num_outputs();
-  Candidate best;
-  std::string message;
-  if (!s.o.tune_decoupler) {
-    best = tune_fixed(ctx, W0);
-    message = "PIDs tuned with the decoupler fixed (LN_COBYLA from SISO tunings)";
-  } else {
-    // Diagonal fixed at 1: scale column k into loop k's gains (pid_decoupling.hpp).
-    Eigen::MatrixXd Wn = W0;
-    for (int k = 0; k < n; ++k) {
-      if (W0(k, k) == 0.0)
-        throw InputError("tune_multiloop_pid: a joint decoupler needs a nonzero diagonal in W0");
-      Wn.col(k) /= W0(k, k);
-    }
-    for (const Eigen::MatrixXd& W : {Wn, Eigen::MatrixXd(Eigen::MatrixXd::Identity(n, n))}) {
-      const Candidate fixed = tune_fixed(ctx, W);
-      if (!std::isfinite(fixed.objective)) continue;
-      const Candidate c = improve(ctx, fixed, true);
-      if (c.objective < best.objective) best = c;
-    }
-    message = "PIDs and decoupler tuned jointly (LN_COBYLA from the fixed-W optima)";
-  }
-  if (!std::isfinite(best.objective))
-    throw NumericalError("tune_multiloop_pid: no gains found with " + bounds_text(s.o) +
-                         " and closed-loop poles left of -" + std::to_string(s.o.decay_margin) +
-                         " 1/s; relax the bounds or choose another decoupler");
-  return MultiloopPidResult{.pids = best.pids,
-                            .decoupler = best.W,
-                            .objective = best.objective,
-                            .loop_objectives = best.loops,
-                            .peak_sensitivity = best.peaks.S,
-                            .peak_complementary_sensitivity = best.peaks.T,
-                            .peak_control_effort = best.peaks.KS,
-                            .loop_peak_sensitivity = best.peaks.loop_S,
-                            .loop_peak_complementary_sensitivity = best.peaks.loop_T,
-                            .slowest_pole_real = best.slowest,
-                            .t_final = s.o.t_final,
-                            .evaluations = ctx.evaluations,
-                            .message = message};
+  return tune_multiloop_pid_multi_model({G}, W0, options);
 }
 
 }  // namespace keelson::synthesis

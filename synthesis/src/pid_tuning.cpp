@@ -242,16 +242,6 @@ struct TuningModel {
   GridSensitivity grid;
 };
 
-// How the models' objectives combine into the one minimised.
-double combined(const std::vector<double>& objectives, MultiModelCost cost) {
-  double worst = 0.0, sum = 0.0;
-  for (double f : objectives) {
-    worst = std::max(worst, f);
-    sum += f;
-  }
-  return cost == MultiModelCost::worst_case ? worst : sum / static_cast<double>(objectives.size());
-}
-
 // One controller evaluated on every model.
 struct JointEvaluation {
   std::vector<PidEvaluation> models;
@@ -273,7 +263,7 @@ class Problem {
       f.push_back(fast_evaluate(m.G_time, s_.pid(x), m.o).objective);
       if (!std::isfinite(f.back())) return 1e6;  // unstable: see the decay constraint
     }
-    return combined(f, cost_);
+    return internal::combined_cost(f, cost_);
   }
   // All peak bounds of all models as one constraint: the worst ratio of peak to (backed-off)
   // bound.
@@ -577,7 +567,7 @@ JointEvaluation evaluate_joint(const std::vector<TuningModel>& models, const Pid
     j.feasible = j.feasible && j.models.back().feasible;
     objectives.push_back(j.models.back().objective);
   }
-  j.cost = combined(objectives, cost);
+  j.cost = internal::combined_cost(objectives, cost);
   return j;
 }
 

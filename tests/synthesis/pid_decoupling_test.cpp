@@ -28,10 +28,12 @@ lti::StateSpace channel(double k, double tau, double theta) {
   return realize(ProcessModel{.gain = k, .time_constants = {tau}, .delay = theta}, 4);
 }
 
-// [[G11, G12], [G21, G22]] as one 2x2 model: the inputs fan out, the outputs add.
-lti::StateSpace wood_berry() {
-  const lti::StateSpace g[2][2] = {{channel(12.8, 16.7, 1.0), channel(-18.9, 21.0, 3.0)},
-                                   {channel(6.6, 10.9, 7.0), channel(-19.4, 14.4, 3.0)}};
+// [[G11, G12], [G21, G22]] as one 2x2 model: the inputs fan out, the outputs add. `gain` scales
+// every element (an operating point where the column responds more strongly).
+lti::StateSpace wood_berry(double gain = 1.0) {
+  const double k = gain;
+  const lti::StateSpace g[2][2] = {{channel(12.8 * k, 16.7, 1.0), channel(-18.9 * k, 21.0, 3.0)},
+                                   {channel(6.6 * k, 10.9, 7.0), channel(-19.4 * k, 14.4, 3.0)}};
   int n = 0;
   for (const auto& row : g)
     for (const auto& c : row) n += c.num_states();
@@ -233,6 +235,33 @@ TEST(MultiloopPid, JointDecouplerBeatsNoneAndStaticAtTheSameMimoPeakBound) {
   const double w_c = loop_crossover(G, joint);
   const Eigen::MatrixXcd Gw = lti::freqresp(G, w_c);
   EXPECT_LT(rga_number(Gw * joint.decoupler), rga_number(Gw)) << "w_c = " << w_c;
+}
+
+// One set of PI loops for two models of the column (its gains and 1.8x them), worst case: the
+// MIMO peak of each model, recomputed here on a dense grid from the returned gains, is within the
+// bound, while the PIs tuned on the nominal model alone break it on the stronger one (else the
+// test proves nothing); the per-model figures are those of each model; the reported objective,
+// re-verified inside at a 16x finer step, is the worse model's.
+TEST(MultiloopPid, OneSetOfLoopsMeetsTheMimoPeakOnEveryModel) {
+  const lti::StateSpace G = wood_berry(), G_strong = wood_berry(1.8);
+  const MultiloopPidOptions o = setpoint_pi(1.6);
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(2, 2);
+  const MultiloopPidResult nominal = tune_multiloop_pid(G, I, o);
+  const MultiloopPidResult both = tune_multiloop_pid_multi_model({G, G_strong}, I, o);
+  ASSERT_EQ(both.models.size(), 2u);
+  const DensePeaks p[2] = {dense_peaks(G, both), dense_peaks(G_strong, both)};
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_LE(p[k].S, 1.6 * (1.0 + 1e-3)) << k;
+    EXPECT_NEAR(p[k].S, both.models[size_t(k)].peak_sensitivity, 2e-3 * p[k].S) << k;
+  }
+  EXPECT_GT(dense_peaks(G_strong, nominal).S, 1.65);
+  EXPECT_DOUBLE_EQ(both.objective, std::max(both.models[0].objective, both.models[1].objective));
+  EXPECT_EQ(nominal.models.size(), 1u);
+  EXPECT_DOUBLE_EQ(nominal.objective, nominal.models[0].objective);
+  std::cout << "[ figures  ] nominal-only PIs on the 1.8x column: sigma_max(S) "
+            << dense_peaks(G_strong, nominal).S << "; both models: " << p[0].S << ", " << p[1].S
+            << ", objectives " << both.models[0].objective << ", " << both.models[1].objective
+            << " (nominal-only " << nominal.objective << ")\n";
 }
 
 // |S_ii(jw)| = |1 - T_ii(jw)| from the MIMO closed loop's own realisation (r -> y is T for PI

@@ -150,6 +150,15 @@ struct MultiloopPidOptions {
   unsigned seed = 1;             // for the starting SISO tunings (tune_pid)
 };
 
+// One model's figures of a multi-loop result (as MultiloopPidResult's of the first model).
+struct MultiloopModelResult {
+  double objective = 0.0;
+  std::vector<double> loop_objectives;
+  double peak_sensitivity = 0.0, peak_complementary_sensitivity = 0.0, peak_control_effort = 0.0;
+  std::vector<double> loop_peak_sensitivity, loop_peak_complementary_sensitivity;
+  double slowest_pole_real = 0.0;
+};
+
 struct MultiloopPidResult {
   std::vector<Pid> pids;                // loop order
   Eigen::MatrixXd decoupler;            // W, diagonal 1 when tuned jointly
@@ -162,6 +171,9 @@ struct MultiloopPidResult {
   double t_final = 0.0;  // [s] the resolved horizon of the objective
   int evaluations = 0;
   std::string message;
+  // Per model, in the order given (one entry for tune_multiloop_pid); the fields above are the
+  // first model's, except `objective`, the models' combined cost.
+  std::vector<MultiloopModelResult> models = {};
 };
 
 // The MIMO closed loop: inputs r_1..r_n, d_1..d_n (loads at the plant inputs), outputs y.
@@ -189,8 +201,20 @@ lti::StateSpace effective_loop_gain(const lti::StateSpace& G, const std::vector<
 // from those gains detuned, for a start that meets the MIMO bounds despite interaction; then
 // LN_COBYLA on the MIMO problem. With tune_decoupler, also from the fixed-W optima for W0
 // and for I, so the joint result is never worse than either. The result's peaks are re-checked
-// on a grid 10x denser. NumericalError if nothing meets the bounds.
+// on a grid 10x denser, and the objective reported from a kPidReportRefinement finer step,
+// re-verified at kPidVerificationRefinement (NumericalError beyond kPidVerificationTolerance).
+// NumericalError if nothing meets the bounds.
 MultiloopPidResult tune_multiloop_pid(const lti::StateSpace& G, const Eigen::MatrixXd& W0,
                                       const MultiloopPidOptions& o);
+
+// The same for several models of the plant at once (operating points across the envelope): one
+// set of PIDs and one W, the models' objectives combined by `cost` (worst case or mean), every
+// bound on every model (pid.hpp, "one PID for several models"). Tf and the horizon are shared:
+// Tf from the first model, the longest default horizon. Each start is every loop tuned by
+// tune_pid_multi_model on that loop's diagonal element of every model.
+MultiloopPidResult tune_multiloop_pid_multi_model(const std::vector<lti::StateSpace>& models,
+                                                  const Eigen::MatrixXd& W0,
+                                                  const MultiloopPidOptions& o,
+                                                  MultiModelCost cost = MultiModelCost::worst_case);
 
 }  // namespace keelson::synthesis
