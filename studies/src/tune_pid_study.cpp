@@ -84,6 +84,11 @@ struct Mimo {
   StateSpace G;               // the plant tuned on: its delays (if any) by Pade
   syn::DelayedPlant delayed;  // rational part and explicit delays, for a dynamic decoupler
   int pade_order = 4;
+  // `models`: further plants the loops are tuned on together with G (multi-model), cut and
+  // delayed like G, and how their objectives combine.
+  std::vector<StateSpace> models;
+  std::vector<std::string> model_names;
+  syn::MultiModelCost cost = syn::MultiModelCost::worst_case;
 };
 
 struct Spec {
@@ -424,12 +429,67 @@ void read_delays(const SpecFile& spec, const YAML::Node& n, Mimo& m) {
   m.G = syn::realize(m.delayed, m.pade_order);
 }
 
+// The square plant of the loops: P's rows `measurements`, its columns `actuators`, in loop order.
+StateSpace square_plant(const SpecFile& spec, const YAML::Node& node, const StateSpace& P,
+                        const std::vector<std::string>& measurements,
+                        const std::vector<std::string>& actuators, const std::string& field) {
+  if (P.is_discrete()) throw spec.error(node, field, "must be continuous (Ts = 0)");
+  const StateSpace rows = rows_of(spec, node, P, measurements, field);
+  StateSpace G = rows;
+  G.B.resize(rows.num_states(), static_cast<Eigen::Index>(actuators.size()));
+  G.D.resize(rows.num_outputs(), static_cast<Eigen::Index>(actuators.size()));
+  for (size_t k = 0; k < actuators.size(); ++k) {
+    const auto c =
+        std::find(rows.inputs.begin(), rows.inputs.end(), actuators[k]) - rows.inputs.begin();
+    if (c == static_cast<std::ptrdiff_t>(rows.inputs.size()))
+      throw spec.error(node, field, "has no input '" + actuators[k] + "' (a loop's actuator)");
+    G.B.col(static_cast<Eigen::Index>(k)) = rows.B.col(c);
+    G.D.col(static_cast<Eigen::Index>(k)) = rows.D.col(c);
+  }
+  G.inputs = actuators;
+  return G;
+}
+
+// `mimo.models`: further plants of the same loops (each a plant: node), tuned on together with
+// the plant (synthesis::tune_multiloop_pid_multi_model), with the same delays; `multi_model`:
+// worst_case (default) or mean. A dynamic decoupler is built from one plant's transfer
+// functions, so it is refused with models.
+void read_mimo_models(const SpecFile& spec, const YAML::Node& n,
+                      const std::vector<std::string>& measurements,
+                      const std::vector<std::string>& actuators, Mimo& m) {
+  if (n["multi_model"] && !n["models"])
+    throw spec.error(n["multi_model"], "mimo.multi_model", "applies with models only");
+  if (!n["models"]) return;
+  const YAML::Node list = n["models"];
+  if (!list.IsSequence() || list.size() == 0)
+    throw spec.error(list, "mimo.models", "must be a non-empty list of plants");
+  if (m.kind == DecouplerKind::dynamic)
+    throw spec.error(list, "mimo.models",
+                     "a dynamic decoupler is built from one plant's transfer functions: use "
+                     "none, static, crossover or joint with models");
+  for (size_t k = 0; k < list.size(); ++k) {
+    const std::string field = "mimo.models[" + std::to_string(k) + "]";
+    const keelson::studies::Plant p = keelson::studies::read_plant(spec, list[k]);
+    StateSpace G = square_plant(spec, list[k], p.model, measurements, actuators, field);
+    if (m.delayed.delays.size() > 0) G = syn::realize({G, m.delayed.delays}, m.pade_order);
+    m.models.push_back(G);
+    m.model_names.push_back(p.description);
+  }
+  if (n["multi_model"]) {
+    const std::string c = spec.text(n["multi_model"], "mimo.multi_model");
+    if (c != "worst_case" && c != "mean")
+      throw spec.error(n["multi_model"], "mimo.multi_model",
+                       "'" + c + "' is not worst_case or mean");
+    m.cost = c == "mean" ? syn::MultiModelCost::mean : syn::MultiModelCost::worst_case;
+  }
+}
+
 Mimo read_mimo(const SpecFile& spec, const YAML::Node& n, const std::vector<Loop>& loops) {
   spec.check_keys(n,
                   {"decoupler", "w_c", "structure", "objective", "max_peak_sensitivity",
                    "max_peak_complementary_sensitivity", "max_control_effort", "load_weight",
                    "setpoint_weight", "t_final", "decay_margin", "local_evaluations",
-                   "decoupler_bound", "seed", "delays", "pade_order"},
+                   "decoupler_bound", "seed", "delays", "pade_order", "models", "multi_model"},
                   "mimo");
   Mimo m;
   if (n["decoupler"]) m.kind_name = spec.text(n["decoupler"], "mimo.decoupler");
@@ -499,24 +559,13 @@ Mimo read_mimo(const SpecFile& spec, const YAML::Node& n, const std::vector<Loop
         throw spec.error(spec.root()["loops"][i], field_of(i, "measurement"),
                          "loops " + std::to_string(j) + " and " + std::to_string(i) +
                              " share a measurement or an actuator (one pairing per loop)");
-  const keelson::studies::Plant& plant = loops.front().plant;
-  if (plant.model.is_discrete())
-    throw spec.error(spec.root()["plant"], "plant", "must be continuous (Ts = 0)");
-  const StateSpace rows = rows_of(spec, spec.root()["plant"], plant.model, measurements, "plant");
-  m.G = rows;
-  m.G.B.resize(rows.num_states(), static_cast<Eigen::Index>(actuators.size()));
-  m.G.D.resize(rows.num_outputs(), static_cast<Eigen::Index>(actuators.size()));
-  for (size_t k = 0; k < actuators.size(); ++k) {
-    const auto c =
-        std::find(rows.inputs.begin(), rows.inputs.end(), actuators[k]) - rows.inputs.begin();
-    m.G.B.col(static_cast<Eigen::Index>(k)) = rows.B.col(c);
-    m.G.D.col(static_cast<Eigen::Index>(k)) = rows.D.col(c);
-  }
-  m.G.inputs = actuators;
+  m.G = square_plant(spec, spec.root()["plant"], loops.front().plant.model, measurements, actuators,
+                     "plant");
   if (n["delays"] && !loops.front().vehicle_ref.empty())
     throw spec.error(n["delays"], "mimo.delays",
                      "applies to a model plant only (the nonlinear vehicle check has no delays)");
   read_delays(spec, n, m);
+  read_mimo_models(spec, n, measurements, actuators, m);
   return m;
 }
 
@@ -1113,14 +1162,34 @@ Decoupled decoupled_plant(const SpecFile& spec, const Mimo& m, double Ts) {
   return d;
 }
 
+// Every model's figures of a multi-model `mimo:` tuning: {"cost", "models": [{"plant",
+// "objective", "loop_objectives", "sigma_max_S", "sigma_max_T", "sigma_max_KS"}]}.
+json mimo_models_json(const Spec& s, const Mimo& m, const syn::MultiloopPidResult& r) {
+  json models = json::array();
+  for (size_t k = 0; k < r.models.size(); ++k) {
+    const syn::MultiloopModelResult& e = r.models[k];
+    models.push_back({{"plant", k == 0 ? s.loops.front().plant.description : m.model_names[k - 1]},
+                      {"objective", e.objective},
+                      {"loop_objectives", e.loop_objectives},
+                      {"sigma_max_S", e.peak_sensitivity},
+                      {"sigma_max_T", e.peak_complementary_sensitivity},
+                      {"sigma_max_KS", e.peak_control_effort}});
+  }
+  return {{"cost", cost_name(m.cost)}, {"models", models}};
+}
+
 void run_mimo(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out) {
   const Mimo& m = *s.mimo;
   const int n = m.G.num_outputs();
   const YAML::Node node = spec.root()["mimo"];
   const Decoupled dp = decoupled_plant(spec, m, s.Ts);
   const StateSpace& G = dp.G;  // G D for a dynamic decoupler
-  const syn::MultiloopPidResult r =
-      spec.with_context(node, "mimo", [&] { return syn::tune_multiloop_pid(G, dp.W0, m.options); });
+  std::vector<StateSpace> plants{G};
+  for (const StateSpace& M : m.models)
+    plants.push_back(keelson::lti::series(input_holds(n, s.Ts), M));
+  const syn::MultiloopPidResult r = spec.with_context(node, "mimo", [&] {
+    return syn::tune_multiloop_pid_multi_model(plants, dp.W0, m.options, m.cost);
+  });
   const bool has_w = m.kind != DecouplerKind::none && m.kind != DecouplerKind::dynamic;
   const syn::PidControllerConfig cfg =
       controller_config(s, r.pids, v, has_w ? r.decoupler : Eigen::MatrixXd(), dp.dynamic);
@@ -1139,6 +1208,7 @@ void run_mimo(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out
                        {"evaluations", r.evaluations},
                        {"message", r.message}};
   if (m.kind == DecouplerKind::crossover) out.extra["mimo"]["w_c"] = m.w_c;
+  if (!m.models.empty()) out.extra["mimo"]["multi_model"] = mimo_models_json(s, m, r);
   if (dp.dynamic)
     out.extra["mimo"]["dynamic_decoupler"] = {
         {"kind", m.kind_name},
@@ -1149,6 +1219,10 @@ void run_mimo(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out
            << r.objective << ", sigma_max(S) " << r.peak_sensitivity << ", sigma_max(T) "
            << r.peak_complementary_sensitivity << ", sigma_max(W C S) " << r.peak_control_effort
            << "\n";
+  for (const json& model :
+       out.extra["mimo"].value("multi_model", json::object()).value("models", json::array()))
+    out.text << "  on " << model["plant"].get<std::string>() << ": objective " << model["objective"]
+             << ", sigma_max(S) " << model["sigma_max_S"] << "\n";
   if (dp.dynamic)
     out.text << "  D(s) " << m.kind_name << " (" << dp.dynamic->D.num_states()
              << " states), the loops tuned on G D; D(0) = "

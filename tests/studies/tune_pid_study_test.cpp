@@ -205,6 +205,47 @@ TEST_F(TunePidStudy, JointDecouplerMeetsTheMimoPeakAndBeatsNoneAndStatic) {
   EXPECT_TRUE(none["controller"]["decoupler"].is_null());
 }
 
+// `mimo.models`: the coupled plant and the same plant with twice its gains, one set of PIs and
+// one static decoupler for both. sigma_max(S) of each recomputed here from the transfer
+// functions (the 2x plant as the decoupler doubled: G (2 W) C = (2 G) W C) is within the bound,
+// and equals the report's per-model figure.
+TEST_F(TunePidStudy, MimoLoopsTunedOnTwoModelsMeetTheBoundOnBoth) {
+  std::string spec = mimo_spec(
+      "  decoupler: static\n  structure: PI\n  max_peak_sensitivity: 1.5\n  setpoint_weight: 1\n"
+      "  load_weight: 0\n  local_evaluations: 200\n  models:\n"
+      "    - A: [[-1, 0, 0, 0], [1, -1, 0, 0], [0, 0, -0.5, 0], [0, 0, 0.5, -0.5]]\n"
+      "      B: [[2, 0], [0, 0], [0, 1], [0, 0]]\n"
+      "      C: [[0, 1, 0, 0.8], [0, 0.6, 0, 1]]\n"
+      "      D: [[0, 0], [0, 0]]\n"
+      "      inputs: [u1, u2]\n      outputs: [y1, y2]\n");
+  const json j = tune(write("m.yaml", spec));
+  const Decoupler W = static_decoupler(j);
+  const Decoupler W2 = [W](int r, int c, Complex s) { return 2.0 * W(r, c, s); };
+  const double sigma[2] = {mimo_peaks(j, W).sigma, mimo_peaks(j, W2).sigma};
+  const json& models = j["mimo"]["multi_model"]["models"];
+  ASSERT_EQ(models.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_LE(sigma[k], 1.5 * (1.0 + 1e-3)) << k;
+    EXPECT_NEAR(models[k]["sigma_max_S"].get<double>(), sigma[k], 2e-3 * sigma[k]) << k;
+  }
+  EXPECT_EQ(j["mimo"]["multi_model"]["cost"], "worst_case");
+  EXPECT_DOUBLE_EQ(
+      j["mimo"]["objective"].get<double>(),
+      std::max(models[0]["objective"].get<double>(), models[1]["objective"].get<double>()));
+  const std::pair<std::string, std::string> bad[] = {
+      {"  multi_model: mean\n", "applies with models only"},
+      {"  decoupler: simplified\n  models: [{num: [1], den: [1, 1]}]\n", "dynamic decoupler"},
+      {"  models: [{num: [1], den: [1, 1]}]\n", "mimo.models[0]"}};
+  for (const auto& [extra, fragment] : bad) {
+    try {
+      keelson::studies::TunePidStudy(write("e.yaml", mimo_spec(extra)));
+      ADD_FAILURE() << "accepted: " << extra;
+    } catch (const keelson::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST_F(TunePidStudy, PerLoopPeakBoundHoldsWithTheOtherLoopClosed) {
   // Loop one's |S_11| bounded below the 1.5 that bounds sigma_max(S) >= |S_11|, and the
   // control effort sigma_max(W C S) above its floor sigma_max(G(0)^-1) = 3.2788
