@@ -13,6 +13,7 @@
 #include "keelson/modeling/model.hpp"
 #include "keelson/modeling/vehicle.hpp"
 #include "keelson/modeling/yaml_input.hpp"
+#include "keelson/studies/vehicle_sampler.hpp"
 
 namespace keelson::studies {
 
@@ -165,14 +166,41 @@ lti::StateSpace select_outputs(const lti::StateSpace& sys,
   return out;
 }
 
+// `draw: {index: K, seed: S}`: the vehicle with its parameters drawn from its `uncertainty`
+// section (studies::VehicleSampler, draw K of the stream of seed S, default 1), e.g. one of the
+// models of a multi-model PID tuning; a rejected draw (outside the bounds, or a mass matrix not
+// positive definite) is an error naming its reason.
+modeling::Model drawn_model(const SpecFile& spec, const YAML::Node& node, const std::string& path,
+                            std::string& description) {
+  spec.check_keys(node, {"index", "seed"}, "plant.draw");
+  if (!node["index"]) throw spec.error(node, "plant.draw.index", "missing: which draw (0, 1, ..)");
+  const int index = spec.integer(node["index"], "plant.draw.index", 0, 1000000000);
+  const int seed = node["seed"] ? spec.integer(node["seed"], "plant.draw.seed", 0, 2147483647) : 1;
+  return spec.with_context(node, "plant.draw", [&] {
+    const VehicleSampler sampler(
+        modeling::load_vehicle(path),
+        {.seed = std::uint64_t(seed), .use_uncertainty = true, .ranges = {}});
+    const ParameterDraw d = sampler.draw(std::uint64_t(index));
+    if (!d.accepted())
+      throw InputError("draw " + std::to_string(index) + " (seed " + std::to_string(seed) +
+                       ") is rejected (" + d.rejection + "); take another index");
+    description = ", draw " + std::to_string(index) + " (seed " + std::to_string(seed) + ")";
+    return modeling::Model(sampler.vehicle(d.values));
+  });
+}
+
 Plant vehicle_plant(const SpecFile& spec, const YAML::Node& node) {
-  spec.check_keys(node, {"vehicle", "speed", "depth", "subsystem", "inputs", "outputs"}, "plant");
+  spec.check_keys(node, {"vehicle", "speed", "depth", "subsystem", "inputs", "outputs", "draw"},
+                  "plant");
   const std::string name = spec.text(node["vehicle"], "plant.vehicle");
   const auto builtin = modeling::builtin_vehicle_names();
   const bool is_builtin = std::find(builtin.begin(), builtin.end(), name) != builtin.end();
-  const modeling::Model model = spec.with_context(node["vehicle"], "plant.vehicle", [&] {
-    return modeling::load_model(is_builtin ? name : spec.resolve(name));
-  });
+  const std::string path = is_builtin ? name : spec.resolve(name);
+  std::string drawn;
+  const modeling::Model model = node["draw"]
+                                    ? drawn_model(spec, node["draw"], path, drawn)
+                                    : spec.with_context(node["vehicle"], "plant.vehicle",
+                                                        [&] { return modeling::load_model(path); });
   if (!node["speed"])
     throw spec.error(node, "plant.speed", "missing: the operating speed U [m/s] to trim at");
   linearize::OperatingPoint op;
@@ -190,7 +218,7 @@ Plant vehicle_plant(const SpecFile& spec, const YAML::Node& node) {
   p.vehicle_trim = vehicle_trim(model, *p.trim);
   lti::StateSpace sys =
       spec.with_context(node, "plant", [&] { return linearize::linearize(model, *p.trim); });
-  p.description = p.vehicle + " at " + node["speed"].Scalar() + " m/s";
+  p.description = p.vehicle + drawn + " at " + node["speed"].Scalar() + " m/s";
   if (const YAML::Node sub = node["subsystem"]) {
     const YAML::Node inputs = node["inputs"];
     sys = spec.with_context(sub, "plant.subsystem", [&] {

@@ -12,6 +12,8 @@
 //     subsystem: diving                     # speed | steering | diving | [state names]
 //     inputs: [delta_s]                     # optional: inputs of a custom subsystem
 //     outputs: [z]                          # optional: C rows, by state name
+//     draw: {index: 3, seed: 1}             # optional: the vehicle's parameters drawn from its
+//                                           #   uncertainty section (studies::VehicleSampler)
 //
 // A vehicle plant is trimmed (linearize/trim.hpp), linearised exactly about the trim and cut to
 // the subsystem (linearize/linearization.hpp); without `subsystem` it is the full model.
