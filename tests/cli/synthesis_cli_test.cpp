@@ -205,4 +205,44 @@ TEST_F(SynthesisCli, HinfNamesTheFailedAssumption) {
   EXPECT_NE(r.err.find("W_S has a pole at s = 0: use a small A_S"), std::string::npos) << r.err;
 }
 
+// keelson place / acker on the double integrator: (s + 1)(s + 2) = s^2 + 3 s + 2 gives K = [2, 3]
+// by hand; the companion form s^3 + 2 s^2 + 3 s + 4 placed at (s^2 + 2 s + 5)(s + 3) needs
+// K = [11, 8, 3] (tests/synthesis/place_test.cpp).
+TEST_F(SynthesisCli, PlaceAndAckerByHand) {
+  const std::string di =
+      write("di.json", R"({"A":[[0,1],[0,0]],"B":[[0],[1]],"C":[[1,0]],"D":[[0]]})");
+  const std::string out = (dir_ / "k.json").string();
+  const json p = run_json("place --plant " + di + " --poles=-1,-2 --out " + out);
+  EXPECT_NEAR(p["K"][0][0].get<double>(), 2.0, 1e-12);
+  EXPECT_NEAR(p["K"][0][1].get<double>(), 3.0, 1e-12);
+  EXPECT_EQ(p["closed_loop_poles"].size(), 2u);
+  std::ifstream in(out);
+  EXPECT_NEAR(json::parse(in)["D"][0][1].get<double>(), -3.0, 1e-12);
+  const std::string companion = write(
+      "c.json", R"({"A":[[0,1,0],[0,0,1],[-4,-3,-2]],"B":[[0],[0],[1]],"C":[[1,0,0]],"D":[[0]]})");
+  const json a = run_json("acker --plant " + companion + " --poles '[[-1,2],[-1,-2],-3]'");
+  EXPECT_NEAR(a["K"][0][0].get<double>(), 11.0, 1e-11);
+  EXPECT_NEAR(a["K"][0][1].get<double>(), 8.0, 1e-11);
+  EXPECT_NEAR(a["K"][0][2].get<double>(), 3.0, 1e-11);
+}
+
+TEST_F(SynthesisCli, PlaceErrorsExitTwoNamingTheCause) {
+  const std::string stuck =
+      write("u.json", R"({"A":[[-1,0],[0,-2]],"B":[[1],[0]],"C":[[1,1]],"D":[[0]]})");
+  const CliResult unc = run_cli("place --plant " + stuck + " --poles=-3,-4");
+  EXPECT_EQ(unc.exit_code, 2) << unc.err;
+  EXPECT_NE(unc.err.find("not controllable"), std::string::npos) << unc.err;
+  const std::string di =
+      write("di.json", R"({"A":[[0,1],[0,0]],"B":[[0],[1]],"C":[[1,0]],"D":[[0]]})");
+  const CliResult rep = run_cli("place --plant " + di + " --poles=-1,-1");
+  EXPECT_EQ(rep.exit_code, 2) << rep.err;
+  EXPECT_NE(rep.err.find("requested 2 times but B has rank 1"), std::string::npos) << rep.err;
+  const CliResult conj = run_cli("acker --plant " + di + " --poles '[[-1,1],-2]'");
+  EXPECT_EQ(conj.exit_code, 2) << conj.err;
+  EXPECT_NE(conj.err.find("without its conjugate"), std::string::npos) << conj.err;
+  const CliResult form = run_cli("place --plant " + di + " --poles '[\"a\",-2]'");
+  EXPECT_EQ(form.exit_code, 2) << form.err;
+  EXPECT_NE(form.err.find("--poles: expected a list of poles"), std::string::npos) << form.err;
+}
+
 }  // namespace
