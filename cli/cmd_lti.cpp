@@ -8,7 +8,8 @@
 //                                                  "realisation":"given"|"minimal"}
 //   keelson reduce P.json --order K --json     -> {"model":{..},"hankel_singular_values":[..],
 //                                                  "error_bound":..}
-//   keelson norm P.json --json                 -> {"hinf":..,"h2":..,"peak_frequency":..}
+//   keelson norm P.json --json                 -> {"hinf":..,"peak_frequency":..,"h2":..,
+//                                                  "linf":..,"linf_peak_frequency":..,"stable":..}
 //   keelson d2c P.json --method zoh|foh|tustin [--prewarp W] --json  -> state-space JSON
 //   keelson dcgain P.json --json               -> {"dc_gain":[[..]],"infinite":[[i, j],..]}
 //   keelson bode P.json (--w W1,W2,.. | --w-min A --w-max B [--points N]) --json
@@ -120,18 +121,40 @@ void run_reduce(const Options& o) {
   keelson::cli::print_result(out, text_of(out), o.json);
 }
 
+// Infinite norms are null in JSON with a "<name>_note" saying why: H-infinity and H2 of an
+// unstable model, H2 of a continuous model with D != 0, L-infinity with a pole on the axis.
 void run_norm(const Options& o) {
   const keelson::lti::StateSpace sys = lti::load_lti_file(o.model);
-  const lti::HinfNorm hinf = lti::hinf_norm(sys);
-  json out{{"hinf", hinf.value}, {"peak_frequency", finite_or_null(hinf.peak_frequency)}};
-  // A continuous model with D != 0 has an infinite H2 norm: reported as null with the reason.
-  const bool h2_infinite = !sys.is_discrete() && sys.D.norm() != 0.0;
-  out["h2"] = h2_infinite ? json(nullptr) : json(lti::h2_norm(sys));
-  if (h2_infinite) out["h2_note"] = "infinite: D != 0 in a continuous model";
-  std::string human = "H-infinity norm " + keelson::format_double(hinf.value) + " at " +
-                      keelson::format_double(hinf.peak_frequency) + " rad/s\nH2 norm " +
-                      (h2_infinite ? std::string("infinite (D != 0)")
-                                   : keelson::format_double(out["h2"].get<double>()));
+  const bool stable = lti::is_stable(sys);
+  const lti::HinfNorm linf = lti::linf_norm(sys);
+  json out{{"stable", stable},
+           {"linf", finite_or_null(linf.value)},
+           {"linf_peak_frequency", finite_or_null(linf.peak_frequency)}};
+  if (!std::isfinite(linf.value))
+    out["linf_note"] = "infinite: a pole on the " +
+                       std::string(sys.is_discrete() ? "unit circle" : "imaginary axis") + " at " +
+                       keelson::format_double(linf.peak_frequency) + " rad/s";
+  // For a stable model the L-infinity norm is the H-infinity norm (the same computation).
+  out["hinf"] = stable ? json(linf.value) : json(nullptr);
+  out["peak_frequency"] = stable ? out["linf_peak_frequency"] : json(nullptr);
+  if (!stable) out["hinf_note"] = "infinite: the model is unstable";
+  const bool d_term = !sys.is_discrete() && sys.D.norm() != 0.0;
+  out["h2"] = stable && !d_term ? json(lti::h2_norm(sys)) : json(nullptr);
+  if (!stable) out["h2_note"] = "infinite: the model is unstable";
+  if (stable && d_term) out["h2_note"] = "infinite: D != 0 in a continuous model";
+  // "<value> at <w> rad/s", or why it is infinite.
+  auto line = [&](const char* label, const char* name, const char* at) {
+    std::string text = std::string(label) + " norm ";
+    if (out[name].is_null()) return text + out[std::string(name) + "_note"].get<std::string>();
+    text += keelson::format_double(out[name].get<double>());
+    if (at)
+      text += out[at].is_null() ? " as w -> infinity"
+                                : " at " + keelson::format_double(out[at].get<double>()) + " rad/s";
+    return text;
+  };
+  const std::string human = line("H-infinity", "hinf", "peak_frequency") + "\n" +
+                            line("L-infinity", "linf", "linf_peak_frequency") + "\n" +
+                            line("H2", "h2", nullptr);
   keelson::cli::print_result(out, human, o.json);
 }
 
@@ -281,8 +304,8 @@ const bool registered_bode = register_lti_command(
 const bool registered_gram =
     register_lti_command("gram", "controllability and observability Gramians of a stable model",
                          "stable model (SS or TF JSON)", run_gram, nullptr);
-const bool registered_norm =
-    register_lti_command("norm", "H-infinity and H2 norms of a stable LTI model",
-                         "stable model (SS or TF JSON)", run_norm, nullptr);
+const bool registered_norm = register_lti_command(
+    "norm", "H-infinity, L-infinity and H2 norms (infinite ones: null, with why)",
+    "model (SS or TF JSON)", run_norm, nullptr);
 
 }  // namespace

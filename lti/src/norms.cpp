@@ -67,10 +67,10 @@ HinfNorm hinf_continuous(const StateSpace& sys, double rel_tol) {
   std::vector<double> trial{0.0};
   const Eigen::VectorXcd p = poles(sys);
   for (Eigen::Index i = 0; i < p.size(); ++i) trial.push_back(std::abs(p(i)));
-  // The model is stable (checked by the caller), so a point freqresp refuses is not on a pole
-  // but too ill-conditioned to evaluate (w = 0 beside an integrator shifted to -4e-5 and a weight
-  // pole at -1e7): it is skipped; the log sweep and the level-set iteration still bracket every
-  // peak, a DC peak through the sweep's lowest points a decade below the slowest pole.
+  // The model has no pole on the axis (checked by the caller), so a point freqresp refuses is not
+  // on a pole but too ill-conditioned to evaluate (w = 0 beside an integrator shifted to -4e-5 and
+  // a weight pole at -1e7): it is skipped; the log sweep and the level-set iteration still bracket
+  // every peak, a DC peak through the sweep's lowest points a decade below the slowest pole.
   auto try_frequency = [&](double w) {
     try {
       const double s = sigma_max(sys, w);
@@ -117,6 +117,30 @@ HinfNorm hinf_norm(const StateSpace& input, double rel_tol) {
   if (!sys.is_discrete()) return hinf_continuous(detail::balanced(sys), rel_tol);
   // The bilinear map z = (1 + s Ts/2)/(1 - s Ts/2) takes the imaginary axis onto the unit
   // circle, so the norms agree; w_d = (2/Ts) atan(w_c Ts/2).
+  HinfNorm n = hinf_continuous(detail::balanced(d2c(sys, Discretization::Tustin)), rel_tol);
+  n.peak_frequency = 2.0 / sys.Ts * std::atan(n.peak_frequency * sys.Ts / 2.0);
+  return n;
+}
+
+HinfNorm linf_norm(const StateSpace& input, double rel_tol) {
+  const StateSpace given = detail::checked(input, "linf_norm");
+  if (!(rel_tol > 0.0) || rel_tol > 0.1)
+    throw InputError("linf_norm: rel_tol must be in (0, 0.1], got " + std::to_string(rel_tol));
+  // A pole on the axis makes G unbounded there unless it cancels: decided on the minimal
+  // realisation, which removes an uncontrollable or unobservable mode on the axis.
+  auto on_axis = [&](std::complex<double> p) {
+    return given.is_discrete() ? std::abs(std::abs(p) - 1.0) <= 1e-12
+                               : std::abs(p.real()) <= 1e-12 * std::max(1.0, std::abs(p));
+  };
+  const Eigen::VectorXcd p = poles(given);
+  const bool axis_pole = std::any_of(p.data(), p.data() + p.size(), on_axis);
+  const StateSpace sys = axis_pole ? minimal_realisation(given) : given;
+  const Eigen::VectorXcd q = axis_pole ? poles(sys) : p;
+  for (Eigen::Index i = 0; i < q.size(); ++i)
+    if (on_axis(q(i)))
+      return {std::numeric_limits<double>::infinity(),
+              sys.is_discrete() ? std::abs(std::arg(q(i))) / sys.Ts : std::abs(q(i).imag())};
+  if (!sys.is_discrete()) return hinf_continuous(detail::balanced(sys), rel_tol);
   HinfNorm n = hinf_continuous(detail::balanced(d2c(sys, Discretization::Tustin)), rel_tol);
   n.peak_frequency = 2.0 / sys.Ts * std::atan(n.peak_frequency * sys.Ts / 2.0);
   return n;

@@ -330,9 +330,9 @@ TEST_F(BadInputMatrix, ModelFiles) {
        "norm @/p.json",
        2,
        {"p.json", "the denominator is zero"}},
-      {"norm_of_unstable_model",
+      {"gramians_of_unstable_model",
        {{"p.json", R"({"A":[[1]],"B":[[1]],"C":[[1]],"D":[[0]]})"}},
-       "norm @/p.json",
+       "gram @/p.json",
        1,
        {"the model is not stable", "pole 1"}},
   });

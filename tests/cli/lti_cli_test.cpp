@@ -145,6 +145,8 @@ TEST_F(LtiCli, NormsOfFirstOrderLag) {
   EXPECT_NEAR(j["hinf"].get<double>(), 1.5, 1e-12);
   EXPECT_NEAR(j["h2"].get<double>(), 1.5, 1e-14);
   EXPECT_EQ(j["peak_frequency"].get<double>(), 0.0);
+  EXPECT_EQ(j["linf"].get<double>(), j["hinf"].get<double>());  // the same for a stable model
+  EXPECT_TRUE(j["stable"].get<bool>());
 }
 
 TEST_F(LtiCli, BadInputExitsTwoNamingFileAndField) {
@@ -203,10 +205,21 @@ TEST_F(LtiCli, D2cDcgainBodeAndGram) {
   EXPECT_EQ(run_cli("gram " + write("u.json", R"({"num":[1],"den":[1,-1]})")).exit_code, 1);
 }
 
-TEST_F(LtiCli, UnstablePlantNormExitsOne) {
-  const CliResult r = run_cli("norm " + write("u.json", R"({"num":[1],"den":[1,-1]})") + " --json");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("not stable"), std::string::npos) << r.err;
+// An unstable model's H-infinity and H2 norms are infinite, stated as null with a note; its
+// L-infinity norm is finite: 1/(s - 1) peaks at 1 at w = 0 (|G(jw)| = 1/sqrt(1 + w^2)).
+TEST_F(LtiCli, UnstablePlantNormsAreStatedInfinite) {
+  const json j = run_json("norm " + write("u.json", R"({"num":[1],"den":[1,-1]})"));
+  EXPECT_FALSE(j["stable"].get<bool>());
+  EXPECT_TRUE(j["hinf"].is_null());
+  EXPECT_TRUE(j["h2"].is_null());
+  EXPECT_EQ(j["h2_note"], "infinite: the model is unstable");
+  EXPECT_NEAR(j["linf"].get<double>(), 1.0, 1e-12);
+  EXPECT_EQ(j["linf_peak_frequency"].get<double>(), 0.0);
+  // A pole on the axis: the L-infinity norm is infinite too, at the pole's frequency.
+  const json axis = run_json("norm " + write("a.json", R"({"num":[4],"den":[1,0,4]})"));
+  EXPECT_TRUE(axis["linf"].is_null());
+  EXPECT_NEAR(axis["linf_peak_frequency"].get<double>(), 2.0, 1e-12);
+  EXPECT_NE(axis["linf_note"].get<std::string>().find("imaginary axis"), std::string::npos);
 }
 
 }  // namespace

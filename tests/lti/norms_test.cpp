@@ -113,6 +113,54 @@ TEST(LtiNorms, UndefinedNormsAreNumericalErrors) {
                                       {"rel_tol"});
 }
 
+TEST(LtiNorms, LinfOfUnstableModelsClosedForms) {
+  // 1/(s - 1): |G(jw)| = 1/sqrt(1 + w^2), largest at w = 0.
+  const HinfNorm first = linf_norm(testing::first_order(-1.0));
+  EXPECT_NEAR(first.value, 1.0, 1e-12);
+  EXPECT_EQ(first.peak_frequency, 0.0);
+  // wn^2/(s^2 - 2 zeta wn s + wn^2), the mirror of a resonance in the right half-plane: the same
+  // |G(jw)|, peak 1/(2 zeta sqrt(1 - zeta^2)) at wn sqrt(1 - 2 zeta^2).
+  for (double zeta : {0.3, 0.05}) {
+    const double wn = 2.0;
+    const HinfNorm n = linf_norm(testing::second_order(wn, -zeta));
+    const double expected = 1.0 / (2 * zeta * std::sqrt(1 - zeta * zeta));
+    EXPECT_NEAR(n.value, expected, 3e-9 * expected) << zeta;
+    EXPECT_NEAR(n.peak_frequency, wn * std::sqrt(1 - 2 * zeta * zeta), 1e-4 * wn) << zeta;
+  }
+  // Discrete 1/(z - 2): |G(e^{j theta})| = 1/|e^{j theta} - 2|, largest (1) at theta = 0.
+  const lti::StateSpace d = testing::make(MatrixXd::Constant(1, 1, 2.0), MatrixXd::Ones(1, 1),
+                                          MatrixXd::Ones(1, 1), MatrixXd::Zero(1, 1), 0.5);
+  EXPECT_NEAR(linf_norm(d).value, 1.0, 1e-12);
+  // A stable model: the H-infinity norm (Octave's value in MimoMatchesOctaveAndSweep).
+  EXPECT_NEAR(linf_norm(testing::mimo4()).value, 1.3887308503751505, 1e-9 * 1.3887308503751505);
+}
+
+TEST(LtiNorms, LinfOfUnstableMimoAgreesWithDenseSweep) {
+  // mimo4 with A replaced by -A' (poles mirrored into the right half-plane) and one entry
+  // shifted: no point of a dense sweep exceeds the norm, and the sweep comes within 1e-4.
+  lti::StateSpace s = testing::mimo4();
+  s.A = -s.A.transpose();
+  s.A(2, 2) -= 5.0;  // not a mere mirror: poles 0.5 +- 1j, 10 and -3 (numpy.linalg.eigvals)
+  ASSERT_FALSE(is_stable(s));
+  const HinfNorm n = linf_norm(s);
+  const double peak = sweep_peak(s, 1e-3, 1e3, 20000);
+  EXPECT_LE(peak, n.value * (1 + 1e-9));
+  EXPECT_GE(peak, n.value * (1 - 1e-4));
+  EXPECT_NEAR(sigma(s, n.peak_frequency)[0], n.value, 1e-9 * n.value);
+}
+
+TEST(LtiNorms, LinfWithAPoleOnTheAxisIsInfinite) {
+  // 4/(s^2 + 4): unbounded at w = 2. An uncontrollable integrator beside 1/(s + 2) is not a
+  // pole of G = 1/(s + 2): finite, 1/2 at w = 0.
+  const HinfNorm n = linf_norm(testing::second_order(2.0, 0.0));
+  EXPECT_TRUE(std::isinf(n.value));
+  EXPECT_NEAR(n.peak_frequency, 2.0, 1e-12);
+  const lti::StateSpace cancelled =
+      testing::make((MatrixXd(2, 2) << 0, 0, 0, -2).finished(), (MatrixXd(2, 1) << 0, 1).finished(),
+                    (MatrixXd(1, 2) << 1, 1).finished(), MatrixXd::Zero(1, 1));
+  EXPECT_NEAR(linf_norm(cancelled).value, 0.5, 1e-12);
+}
+
 TEST(LtiNorms, BalancedTruncationMatchesOctaveAndMeetsBound) {
   const lti::StateSpace s = testing::mimo4();
   const std::vector<double> octave_hsv{0.92483200794278275, 0.65772622903575495,
