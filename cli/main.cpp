@@ -101,7 +101,9 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& command_gro
       {"Identification", {"identify"}},
       {"Linear models",
        {"c2d", "d2c", "tf", "ss", "zeros", "reduce", "norm", "dcgain", "bode", "gram", "margins"}},
-      {"Controller design", {"lqr", "lqe", "place", "acker", "hinf", "mpc", "tune-pid", "design"}},
+      {"Controller design",
+       {"lqr", "lqe", "place", "acker", "hinf", "augw", "hinfsyn", "h2syn", "mpc", "tune-pid",
+        "design"}},
       {"Code generation", {"export"}},
       {"Hardware in the loop", {"hil"}},
   };

@@ -1,6 +1,7 @@
 // H-infinity synthesis by the Glover-Doyle two-Riccati formulas with gamma bisection, mixed
 // sensitivity plants and weights (hinf.hpp).
 #include "keelson/synthesis/hinf.hpp"
+#include "keelson/synthesis/general_plant.hpp"
 
 #include <cmath>
 #include <optional>
@@ -31,10 +32,10 @@ struct Blocks {
   int p2() const { return static_cast<int>(C2.rows()); }
 };
 
-Blocks split(const lti::StateSpace& P, int nmeas, int ncon) {
+Blocks split(const lti::StateSpace& P, int nmeas, int ncon, const std::string& who) {
   const int m1 = P.num_inputs() - ncon, p1 = P.num_outputs() - nmeas;
   if (ncon < 1 || nmeas < 1 || m1 < 1 || p1 < 1)
-    throw InputError("hinfsyn: need 1 <= ncon < inputs and 1 <= nmeas < outputs (the plant has " +
+    throw InputError(who + ": need 1 <= ncon < inputs and 1 <= nmeas < outputs (the plant has " +
                      std::to_string(P.num_inputs()) + " inputs, " +
                      std::to_string(P.num_outputs()) + " outputs; ncon = " + std::to_string(ncon) +
                      ", nmeas = " + std::to_string(nmeas) + ")");
@@ -57,19 +58,21 @@ struct Normalised {
   MatrixXd Ru, Ty;
 };
 
-Normalised normalise(const Blocks& p) {
+Normalised normalise(const Blocks& p, const std::string& who) {
   const int m1 = p.m1(), m2 = p.m2(), p1 = p.p1(), p2 = p.p2();
   Eigen::JacobiSVD<MatrixXd> s12(p.D12, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::JacobiSVD<MatrixXd> s21(p.D21.transpose(), Eigen::ComputeFullU | Eigen::ComputeFullV);
   const auto sv12 = s12.singularValues(), sv21 = s21.singularValues();
   if (p1 < m2 || sv12(m2 - 1) <= 1e-10 * std::max(1.0, sv12(0)))
     throw InputError(
-        "hinfsyn: D12 does not have full column rank (assumption A2: every control must reach "
+        who +
+        ": D12 does not have full column rank (assumption A2: every control must reach "
         "the performance outputs at high frequency); in mixed sensitivity give W_U a nonzero "
         "high-frequency gain, e.g. a constant W_U");
   if (m1 < p2 || sv21(p2 - 1) <= 1e-10 * std::max(1.0, sv21(0)))
     throw InputError(
-        "hinfsyn: D21 does not have full row rank (assumption A2: every measurement must carry "
+        who +
+        ": D21 does not have full row rank (assumption A2: every measurement must carry "
         "disturbance/noise at high frequency); add measurement noise to the generalised plant");
   const MatrixXd& U = s12.matrixU();
   MatrixXd theta_z(p1, p1);
@@ -197,22 +200,22 @@ std::string fmt(double v) {
 }
 
 // Assumptions A1, A3, A4 of ZDG sec. 17.1, reported by name.
-void check_assumptions(const Blocks& b) {
+void check_assumptions(const Blocks& b, const std::string& who) {
   const Eigen::VectorXcd modes = Eigen::EigenSolver<MatrixXd>(b.A).eigenvalues();
   for (auto l : modes) {
     if (l.real() < -1e-9 * std::max(1.0, std::abs(l))) continue;
     if (internal::pbh_margin(b.A, b.B2, l, false) < 1e-10)
-      throw InputError(
-          "hinfsyn: assumption A1 fails: (A, B2) is not stabilisable, the mode at "
-          "s = " +
-          format_complex(l) + " cannot be moved by the controls");
+      throw InputError(who +
+                       ": assumption A1 fails: (A, B2) is not stabilisable, the mode at "
+                       "s = " +
+                       format_complex(l) + " cannot be moved by the controls");
     if (internal::pbh_margin(b.A, b.C2, l, true) < 1e-10)
-      throw InputError(
-          "hinfsyn: assumption A1 fails: (C2, A) is not detectable, the mode at "
-          "s = " +
-          format_complex(l) +
-          " is not seen by the measurements (an unstable or integrating weight "
-          "outside the loop?)");
+      throw InputError(who +
+                       ": assumption A1 fails: (C2, A) is not detectable, the mode at "
+                       "s = " +
+                       format_complex(l) +
+                       " is not seen by the measurements (an unstable or integrating weight "
+                       "outside the loop?)");
   }
   auto axis_zero = [](const lti::StateSpace& sys) -> std::optional<std::complex<double>> {
     for (auto z : lti::transmission_zeros(sys))
@@ -221,14 +224,15 @@ void check_assumptions(const Blocks& b) {
   };
   lti::StateSpace p12{b.A, b.B2, b.C1, b.D12, 0.0, {}, {}, {}};
   if (auto z = axis_zero(p12))
-    throw InputError(
-        "hinfsyn: assumption A3 fails: P12 = (A, B2, C1, D12) has an invariant zero "
-        "on the imaginary axis at s = " +
-        format_complex(*z) + " (a plant zero there, or a W_U / W_T zero on the axis)");
+    throw InputError(who +
+                     ": assumption A3 fails: P12 = (A, B2, C1, D12) has an invariant zero "
+                     "on the imaginary axis at s = " +
+                     format_complex(*z) + " (a plant zero there, or a W_U / W_T zero on the axis)");
   lti::StateSpace p21{b.A, b.B1, b.C2, b.D21, 0.0, {}, {}, {}};
   if (auto z = axis_zero(p21))
     throw InputError(
-        "hinfsyn: assumption A4 fails: P21 = (A, B1, C2, D21) has an invariant zero "
+        who +
+        ": assumption A4 fails: P21 = (A, B1, C2, D21) has an invariant zero "
         "on the imaginary axis at s = " +
         format_complex(*z) +
         " (in mixed sensitivity: a pole of G on the axis, e.g. an integrator, which the "
@@ -260,9 +264,9 @@ std::optional<Verified> verify(const lti::StateSpace& P, const lti::StateSpace& 
 HinfDesign hinfsyn(const lti::StateSpace& P, int nmeas, int ncon, const HinfOptions& options) {
   P.validate("hinfsyn: plant");
   if (P.is_discrete()) throw InputError("hinfsyn: the plant must be continuous (Ts = 0)");
-  const Blocks raw = split(P, nmeas, ncon);
-  const Normalised nm = normalise(raw);
-  check_assumptions(nm.b);
+  const Blocks raw = split(P, nmeas, ncon, "hinfsyn");
+  const Normalised nm = normalise(raw, "hinfsyn");
+  check_assumptions(nm.b, "hinfsyn");
 
   HinfDesign d;
   double lo = d11_bound(nm.b), hi = std::max(1.0, 2.0 * lo);
@@ -317,6 +321,49 @@ HinfDesign hinfsyn(const lti::StateSpace& P, int nmeas, int ncon, const HinfOpti
   }
   throw NumericalError("hinfsyn: the controller built at gamma = " + fmt(hi) +
                        " failed verification (closed loop unstable or norm above gamma)");
+}
+
+namespace {
+
+// The H2-optimal controller of ZDG Thm 14.7 for the normalised plant (D12 = [0; I],
+// D21 = [0, I], D22 = 0): X2 and Y2 stabilise the two Riccati equations
+//   A'X + X A - (X B2 + C1'D12)(B2'X + D12'C1) + C1'C1 = 0,     F2 = -(B2'X2 + D12'C1),
+//   A Y + Y A' - (Y C2' + B1 D21')(C2 Y + D21 B1') + B1 B1' = 0, L2 = -(Y2 C2' + B1 D21'),
+// and K0 = [A + B2 F2 + L2 C2, -L2; F2, 0] (the observer-based LQG form, u = K0 y).
+lti::StateSpace h2_controller(const Blocks& b) {
+  const int m2 = b.m2(), p2 = b.p2();
+  const RiccatiSolution x = care(b.A, b.B2, b.C1.transpose() * b.C1, MatrixXd::Identity(m2, m2),
+                                 b.C1.transpose() * b.D12);
+  const RiccatiSolution y = care(b.A.transpose(), b.C2.transpose(), b.B1 * b.B1.transpose(),
+                                 MatrixXd::Identity(p2, p2), b.B1 * b.D21.transpose());
+  const MatrixXd F2 = -x.K, L2 = -y.K.transpose();
+  return lti::StateSpace{
+      b.A + b.B2 * F2 + L2 * b.C2, -L2, F2, MatrixXd::Zero(m2, p2), 0.0, {}, {}, {}};
+}
+
+}  // namespace
+
+H2Design h2syn(const lti::StateSpace& P, int nmeas, int ncon) {
+  P.validate("h2syn: plant");
+  if (P.is_discrete()) throw InputError("h2syn: the plant must be continuous (Ts = 0)");
+  const Blocks raw = split(P, nmeas, ncon, "h2syn");
+  if (raw.D11.size() > 0 && raw.D11.cwiseAbs().maxCoeff() != 0.0)
+    throw InputError(
+        "h2syn: D11 (performance outputs from disturbances) must be zero: with D11 != 0 the "
+        "closed loop has a direct feedthrough and an infinite H2 norm for every strictly "
+        "proper controller");
+  const Normalised nm = normalise(raw, "h2syn");
+  check_assumptions(nm.b, "h2syn");
+  H2Design d;
+  d.controller = unnormalised(h2_controller(nm.b), nm, raw.D22);
+  d.closed_loop = lti::lft(P, d.controller, nmeas, ncon);
+  d.closed_loop_poles = lti::poles(d.closed_loop);
+  if (!lti::is_stable(d.closed_loop))
+    throw NumericalError(
+        "h2syn: the closed loop of the H2 controller is not stable (the "
+        "Riccati solutions are too ill-conditioned to trust)");
+  d.gamma = lti::h2_norm(d.closed_loop);
+  return d;
 }
 
 }  // namespace keelson::synthesis

@@ -12,6 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_runner.hpp"
+#include "keelson/lti/lti.hpp"
+#include "keelson/lti/lti_json.hpp"
+#include "keelson/lti/norms.hpp"
 
 namespace {
 
@@ -243,6 +246,54 @@ TEST_F(SynthesisCli, PlaceErrorsExitTwoNamingTheCause) {
   const CliResult form = run_cli("place --plant " + di + " --poles '[\"a\",-2]'");
   EXPECT_EQ(form.exit_code, 2) << form.err;
   EXPECT_NE(form.err.find("--poles: expected a list of poles"), std::string::npos) << form.err;
+}
+
+// keelson augw -> hinfsyn on Skogestad & Postlethwaite 2005, Example 2.11 (gamma ~ 1.37 with
+// W_S = (s/1.5 + 10)/(s + 1e-3), W_U = 1): the reported gamma is the H-infinity norm of
+// lft(P, K), recomputed here from the files the commands wrote.
+TEST_F(SynthesisCli, AugwThenHinfsynOnAGeneralPlant) {
+  const std::string g = write("g.json", R"({"num":[200],"den":[0.025,1.0025,10.1,1]})");
+  const std::string w1 = write("w1.json", R"({"num":[0.6666666666666666,10],"den":[1,0.001]})");
+  const json P = run_json("augw --plant " + g + " --w1 " + w1 + " --w2 1");
+  EXPECT_EQ(P["inputs"].size(), 2u);
+  EXPECT_EQ(P["outputs"].size(), 3u);  // [W1 e; W2 u; e]
+  const std::string p = write("p.json", P.dump());
+  const std::string out = (dir_ / "k.json").string();
+  const json h = run_json("hinfsyn " + p + " --nmeas 1 --ncon 1 --out " + out);
+  EXPECT_NEAR(h["gamma"].get<double>(), 1.37, 0.01);
+  const keelson::lti::StateSpace cl =
+      keelson::lti::lft(keelson::lti::load_lti_file(p), keelson::lti::load_lti_file(out), 1, 1);
+  EXPECT_NEAR(keelson::lti::hinf_norm(cl).value, h["gamma"].get<double>(),
+              1e-6 * h["gamma"].get<double>());
+  EXPECT_LE(h["gamma_lower"].get<double>(), h["gamma"].get<double>());
+}
+
+// keelson h2syn on the scalar LQG plant x' = x + w1 + u, z = [x; u], y = x + w2: both Riccati
+// equations are 2 X - X^2 + 1 = 0, and the optimal cost is sqrt(X + X^3), X = 1 + sqrt(2)
+// (tests/synthesis/general_plant_test.cpp).
+TEST_F(SynthesisCli, H2synScalarLqgClosedForm) {
+  const std::string p = write("p.json", R"({"A":[[1]],"B":[[1,0,1]],"C":[[1],[0],[1]],)"
+                                        R"("D":[[0,0,0],[0,0,1],[0,1,0]]})");
+  const json h = run_json("h2syn " + p + " --nmeas 1 --ncon 1");
+  const double X = 1.0 + std::sqrt(2.0);
+  EXPECT_NEAR(h["gamma"].get<double>(), std::sqrt(X + X * X * X), 1e-10);
+  EXPECT_EQ(h["controller"]["A"].size(), 1u);
+}
+
+TEST_F(SynthesisCli, GeneralPlantErrorsExitTwoNamingTheCause) {
+  const std::string d11 = write("d11.json", R"({"A":[[1]],"B":[[1,0,1]],"C":[[1],[0],[1]],)"
+                                            R"("D":[[1,0,0],[0,0,1],[0,1,0]]})");
+  const CliResult h2 = run_cli("h2syn " + d11 + " --nmeas 1 --ncon 1");
+  EXPECT_EQ(h2.exit_code, 2) << h2.err;
+  EXPECT_NE(h2.err.find("h2syn: D11"), std::string::npos) << h2.err;
+  const CliResult part = run_cli("hinfsyn " + d11 + " --nmeas 0 --ncon 1");
+  EXPECT_EQ(part.exit_code, 2) << part.err;
+  EXPECT_NE(part.err.find("hinfsyn: need 1 <= ncon < inputs and 1 <= nmeas < outputs"),
+            std::string::npos)
+      << part.err;
+  const CliResult none = run_cli("augw --plant " + d11);
+  EXPECT_EQ(none.exit_code, 2) << none.err;
+  EXPECT_NE(none.err.find("at least one of --w1, --w2, --w3"), std::string::npos) << none.err;
 }
 
 }  // namespace
