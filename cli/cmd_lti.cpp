@@ -6,8 +6,9 @@
 //   keelson ss TF.json --json                  -> state-space JSON (minimal realisation)
 //   keelson zeros P.json [--minimal] --json    -> {"zeros":[[re, im],..],"poles":[[re, im],..],
 //                                                  "realisation":"given"|"minimal"}
-//   keelson reduce P.json --order K --json     -> {"model":{..},"hankel_singular_values":[..],
-//                                                  "error_bound":..}
+//   keelson reduce P.json --order K [--method truncate|matchdc] --json
+//       -> {"model":{..},"hankel_singular_values":[..],"error_bound":..}
+//   keelson modred P.json --eliminate x2,3 [--method matchdc|truncate] --json -> SS JSON
 //   keelson norm P.json --json                 -> {"hinf":..,"peak_frequency":..,"h2":..,
 //                                                  "linf":..,"linf_peak_frequency":..,"stable":..}
 //   keelson d2c P.json --method zoh|foh|tustin [--prewarp W] --json  -> state-space JSON
@@ -18,7 +19,9 @@
 //   keelson gram P.json --json                 -> {"controllability":[[..]],"observability":..,
 //                                                  "hankel_singular_values":[..]}
 // Every model argument accepts the state-space or transfer-function JSON forms (lti_json.hpp).
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -30,6 +33,7 @@
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/lti_json.hpp"
 #include "keelson/lti/norms.hpp"
+#include "keelson/lti/reduction.hpp"
 #include "keelson/lti/transfer_function.hpp"
 
 namespace {
@@ -46,7 +50,9 @@ struct Options {
   std::vector<double> w;            // bode: the frequencies [rad/s]
   double w_min = 0.0, w_max = 0.0;  // bode: a logarithmic grid instead
   int points = 200;
-  bool minimal = false;  // zeros: of the minimal realisation rather than the given one
+  bool minimal = false;   // zeros: of the minimal realisation rather than the given one
+  std::string reduction;  // reduce: truncate (default) | matchdc; modred: matchdc (default)
+  std::vector<std::string> eliminate;  // modred: state names or 1-based indices
   bool json = false;
 };
 
@@ -111,8 +117,16 @@ void run_zeros(const Options& o) {
   keelson::cli::print_result(out, human.str(), o.json);
 }
 
+lti::Reduction parse_reduction(const std::string& name, lti::Reduction fallback) {
+  if (name.empty()) return fallback;
+  if (name == "truncate") return lti::Reduction::Truncate;
+  if (name == "matchdc") return lti::Reduction::MatchDc;
+  throw keelson::InputError("--method: unknown reduction '" + name + "'; use truncate or matchdc");
+}
+
 void run_reduce(const Options& o) {
-  const lti::BalancedReduction r = lti::balred(lti::load_lti_file(o.model), o.order);
+  const lti::BalancedReduction r = lti::balred(
+      lti::load_lti_file(o.model), o.order, parse_reduction(o.reduction, lti::Reduction::Truncate));
   const Eigen::VectorXd& hsv = r.hankel_singular_values;
   const json out{
       {"model", lti::to_json(r.reduced)},
@@ -156,6 +170,33 @@ void run_norm(const Options& o) {
                             line("L-infinity", "linf", "linf_peak_frequency") + "\n" +
                             line("H2", "h2", nullptr);
   keelson::cli::print_result(out, human, o.json);
+}
+
+// --eliminate items: a state's name, or its 1-based position (as MATLAB's modred counts).
+std::vector<int> state_indices(const lti::StateSpace& sys, const std::vector<std::string>& items) {
+  std::vector<int> out;
+  for (const std::string& item : items) {
+    const auto named = std::find(sys.states.begin(), sys.states.end(), item);
+    if (named != sys.states.end()) {
+      out.push_back(static_cast<int>(named - sys.states.begin()));
+      continue;
+    }
+    char* end = nullptr;
+    const long k = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || k < 1 || k > sys.num_states())
+      throw keelson::InputError("--eliminate: '" + item + "' is neither a state name nor a " +
+                                "position in 1.." + std::to_string(sys.num_states()));
+    out.push_back(static_cast<int>(k - 1));
+  }
+  return out;
+}
+
+void run_modred(const Options& o) {
+  lti::StateSpace sys = lti::load_lti_file(o.model);
+  lti::assign_default_names(sys);
+  const json out = lti::to_json(lti::modred(sys, state_indices(sys, o.eliminate),
+                                            parse_reduction(o.reduction, lti::Reduction::MatchDc)));
+  keelson::cli::print_result(out, text_of(out), o.json);
 }
 
 void run_d2c(const Options& o) {
@@ -283,6 +324,16 @@ const bool registered_reduce = register_lti_command(
     "reduce", "balanced truncation with Hankel singular values and error bound",
     "stable model (SS or TF JSON)", run_reduce, [](CLI::App& app, Options& o) {
       app.add_option("--order", o.order, "order of the reduced model")->required();
+      app.add_option("--method", o.reduction,
+                     "truncate (default) or matchdc (residualise: keeps the DC gain)");
+    });
+const bool registered_modred = register_lti_command(
+    "modred", "remove given states, residualised (matchdc, keeps the DC gain) or truncated",
+    "model (SS or TF JSON)", run_modred, [](CLI::App& app, Options& o) {
+      app.add_option("--eliminate", o.eliminate, "states to remove: names or 1-based positions")
+          ->required()
+          ->delimiter(',');
+      app.add_option("--method", o.reduction, "matchdc (default) or truncate");
     });
 const bool registered_d2c = register_lti_command(
     "d2c", "continuous model of a discrete one (zoh, foh, tustin: the inverse of c2d)",

@@ -9,12 +9,14 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 
 #include "internal.hpp"
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/matrix_equations.hpp"
+#include "keelson/lti/reduction.hpp"
 
 namespace keelson::lti {
 
@@ -50,7 +52,52 @@ Gramians gramians(const StateSpace& input) {
   return g;
 }
 
-BalancedReduction balred(const StateSpace& input, int order) {
+// sys restricted to the states `keep` (in order), the others removed as `method` says: truncated,
+// or residualised (their derivatives, discrete: their increments, set to zero).
+StateSpace modred(const StateSpace& input, const std::vector<int>& eliminate, Reduction method) {
+  const StateSpace sys = detail::checked(input, "modred");
+  const int n = sys.num_states();
+  std::vector<bool> gone(static_cast<size_t>(n), false);
+  for (int i : eliminate) {
+    if (i < 0 || i >= n)
+      throw InputError("modred: state index " + std::to_string(i) + " is outside [0, " +
+                       std::to_string(n - 1) + "]");
+    if (gone[static_cast<size_t>(i)])
+      throw InputError("modred: state " + sys.states[static_cast<size_t>(i)] + " is listed twice");
+    gone[static_cast<size_t>(i)] = true;
+  }
+  std::vector<Eigen::Index> k1, k2;
+  for (int i = 0; i < n; ++i) (gone[static_cast<size_t>(i)] ? k2 : k1).push_back(i);
+  StateSpace r = sys;
+  r.A = sys.A(k1, k1);
+  r.B = sys.B(k1, Eigen::all);
+  r.C = sys.C(Eigen::all, k1);
+  r.states.clear();
+  for (Eigen::Index i : k1) r.states.push_back(sys.states[static_cast<size_t>(i)]);
+  if (method == Reduction::Truncate || k2.empty()) return r;
+  // Continuous: 0 = A21 x1 + A22 x2 + B2 u; discrete: x2 = A21 x1 + A22 x2 + B2 u. Either way
+  // x2 = -M^-1 (A21 x1 + B2 u) with M = A22 (continuous) or A22 - I (discrete), substituted
+  // (Liu & Anderson 1989, "Singular perturbation approximation of balanced systems", Int. J.
+  // Control 50(4), eq. 2): G_r(0) = G(0) (discrete G_r(1) = G(1)).
+  MatrixXd M = sys.A(k2, k2);
+  if (sys.is_discrete()) M -= MatrixXd::Identity(M.rows(), M.cols());
+  const Eigen::FullPivLU<MatrixXd> lu(M);
+  if (!lu.isInvertible() || lu.rcond() < 1e-14)
+    throw NumericalError(std::string("modred: the eliminated states have a pole at ") +
+                         (sys.is_discrete() ? "z = 1" : "s = 0") +
+                         " (an integrator): they cannot be residualised; use truncation or "
+                         "keep those states");
+  const MatrixXd A21 = sys.A(k2, k1), B2 = sys.B(k2, Eigen::all);
+  const MatrixXd MiA21 = lu.solve(A21), MiB2 = lu.solve(B2);
+  const MatrixXd A12 = sys.A(k1, k2), C2 = sys.C(Eigen::all, k2);
+  r.A -= A12 * MiA21;
+  r.B -= A12 * MiB2;
+  r.C -= C2 * MiA21;
+  r.D = sys.D - C2 * MiB2;
+  return r;
+}
+
+BalancedReduction balred(const StateSpace& input, int order, Reduction method) {
   const StateSpace sys = detail::checked(input, "balred");
   const int n = sys.num_states();
   if (order < 0 || order > n)
@@ -79,10 +126,17 @@ BalancedReduction balred(const StateSpace& input, int order) {
   BalancedReduction out;
   out.hankel_singular_values = hsv;
   out.error_bound = 2.0 * hsv.tail(n - order).sum();
-  const Eigen::VectorXd scale = hsv.head(order).cwiseSqrt().cwiseInverse();
+  // Truncation projects onto the `order` leading balanced states; matchdc onto all states with a
+  // nonzero Hankel singular value (the minimal balanced realisation, the same transfer function)
+  // and then residualises the trailing ones, which keeps the same error bound (Liu & Anderson
+  // 1989, Thm 3.2) and G(0).
+  const int kept = method == Reduction::Truncate
+                       ? order
+                       : static_cast<int>(detail::numerical_rank(hsv, 1e-14, hsv(0)));
+  const Eigen::VectorXd scale = hsv.head(kept).cwiseSqrt().cwiseInverse();
   const MatrixXd Tl =
-      scale.asDiagonal() * svd.matrixU().leftCols(order).transpose() * Lo.transpose();
-  const MatrixXd Tr = Lc * svd.matrixV().leftCols(order) * scale.asDiagonal();
+      scale.asDiagonal() * svd.matrixU().leftCols(kept).transpose() * Lo.transpose();
+  const MatrixXd Tr = Lc * svd.matrixV().leftCols(kept) * scale.asDiagonal();
   StateSpace& r = out.reduced;
   r.A = Tl * sys.A * Tr;
   r.B = Tl * sys.B;
@@ -92,7 +146,16 @@ BalancedReduction balred(const StateSpace& input, int order) {
   r.inputs = sys.inputs;
   r.outputs = sys.outputs;
   assign_default_names(r);
+  if (kept > order) {
+    std::vector<int> trailing;
+    for (int i = order; i < kept; ++i) trailing.push_back(i);
+    r = modred(r, trailing, Reduction::MatchDc);
+  }
   return out;
+}
+
+BalancedReduction balred(const StateSpace& sys, int order) {
+  return balred(sys, order, Reduction::Truncate);
 }
 
 }  // namespace keelson::lti

@@ -222,4 +222,36 @@ TEST_F(LtiCli, UnstablePlantNormsAreStatedInfinite) {
   EXPECT_NE(axis["linf_note"].get<std::string>().find("imaginary axis"), std::string::npos);
 }
 
+// keelson modred on 10/((s + 1)(s + 10)) (x1' = -x1 + x2, x2' = -10 x2 + 10 u, y = x1): x2' = 0
+// gives x2 = u, the lag 1/(s + 1) with the same G(0) = 1 (by hand); reduce --method matchdc keeps
+// G(0) = 1 too, where truncation to one state does not.
+TEST_F(LtiCli, ModredAndReduceMatchDcKeepTheDcGain) {
+  const std::string p = write("p.json", R"({"A":[[-1,1],[0,-10]],"B":[[0],[10]],"C":[[1,0]],)"
+                                        R"("D":[[0]],"states":["slow","fast"]})");
+  const json r = run_json("modred " + p + " --eliminate fast");
+  EXPECT_EQ(r["states"], json({"slow"}));
+  EXPECT_EQ(r["A"][0][0].get<double>(), -1.0);
+  EXPECT_EQ(r["B"][0][0].get<double>(), 1.0);
+  const json t = run_json("modred " + p + " --eliminate 2 --method truncate");
+  EXPECT_EQ(t["B"][0][0].get<double>(), 0.0);
+  const json m = run_json("reduce " + p + " --order 1 --method matchdc");
+  const std::string reduced = write("r.json", m["model"].dump());
+  EXPECT_NEAR(run_json("dcgain " + reduced)["dc_gain"][0][0].get<double>(), 1.0, 1e-12);
+  const json b = run_json("reduce " + p + " --order 1");
+  const std::string truncated = write("t.json", b["model"].dump());
+  EXPECT_GT(std::abs(run_json("dcgain " + truncated)["dc_gain"][0][0].get<double>() - 1.0), 1e-3);
+  EXPECT_EQ(m["error_bound"], b["error_bound"]);
+  // Errors: an unknown state, an unknown method (exit 2); an integrator residualised (exit 1).
+  const CliResult bad = run_cli("modred " + p + " --eliminate x9");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("'x9' is neither a state name nor a position in 1..2"), std::string::npos)
+      << bad.err;
+  EXPECT_EQ(run_cli("reduce " + p + " --order 1 --method cut").exit_code, 2);
+  const std::string integ = write("i.json", R"({"A":[[-1,1],[0,0]],"B":[[1],[1]],"C":[[1,0]],)"
+                                            R"("D":[[0]]})");
+  const CliResult pole = run_cli("modred " + integ + " --eliminate 2");
+  EXPECT_EQ(pole.exit_code, 1) << pole.err;
+  EXPECT_NE(pole.err.find("pole at s = 0"), std::string::npos) << pole.err;
+}
+
 }  // namespace
