@@ -75,7 +75,9 @@ TEST(Modred, BalancedMatchDcKeepsTheDcGainAndTheErrorBound) {
     EXPECT_LE(hinf_norm(parallel(s, minus)).value, m.error_bound + 1e-10) << order;
     // Truncation of the same order misses G(0) (so the check above can fail).
     const BalancedReduction t = balred(s, order);
-    if (order > 0) EXPECT_GT((dc_gain(t.reduced) - g0).norm(), 1e-6 * g0.norm()) << order;
+    if (order > 0) {
+      EXPECT_GT((dc_gain(t.reduced) - g0).norm(), 1e-6 * g0.norm()) << order;
+    }
     EXPECT_EQ(t.error_bound, m.error_bound);
   }
 }
