@@ -296,4 +296,24 @@ TEST_F(SynthesisCli, GeneralPlantErrorsExitTwoNamingTheCause) {
   EXPECT_NE(none.err.find("at least one of --w1, --w2, --w3"), std::string::npos) << none.err;
 }
 
+// keelson margins on a MIMO loop: Doyle's spinning satellite (tests/synthesis/
+// disk_margins_test.cpp): each loop alone is 1/s (alpha = 2), both at once alpha = 0.0997512
+// (scipy brute-force mu, committed there); a non-square loop is exit 2.
+TEST_F(SynthesisCli, MimoDiskMarginsOfTheSpinningSatellite) {
+  const std::string L = write("l.json", R"({"A":[[0,10],[-10,0]],"B":[[1,0],[0,1]],)"
+                                        R"("C":[[1,10],[-10,1]],"D":[[0,0],[0,0]]})");
+  const json m = run_json("margins --loop " + L);
+  ASSERT_EQ(m["loop_at_a_time"].size(), 2u);
+  EXPECT_NEAR(m["loop_at_a_time"][0]["alpha"].get<double>(), 2.0, 1e-6);
+  // Any gain in (0, inf): alpha = 2 to rounding, so gain_low = (2 - alpha)/(2 + alpha) ~ 0.
+  EXPECT_LT(m["loop_at_a_time"][0]["gain_low"].get<double>(), 1e-12);
+  EXPECT_NEAR(m["multiloop"]["alpha"].get<double>(), 0.09975124224178056, 1e-6);
+  // 2 atan(alpha / 2) in degrees.
+  EXPECT_NEAR(m["multiloop"]["phase_deg"].get<double>(), 5.71059, 1e-4);
+  const std::string wide = write("w.json", R"({"A":[[-1]],"B":[[1,1]],"C":[[1]],"D":[[0,0]]})");
+  const CliResult bad = run_cli("margins --loop " + wide);
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("L must be square"), std::string::npos) << bad.err;
+}
+
 }  // namespace
