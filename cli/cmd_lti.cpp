@@ -6,7 +6,8 @@
 //   keelson ss TF.json --json                  -> state-space JSON (minimal realisation)
 //   keelson zeros P.json [--minimal] --json    -> {"zeros":[[re, im],..],"poles":[[re, im],..],
 //                                                  "realisation":"given"|"minimal"}
-//   keelson reduce P.json --order K [--method truncate|matchdc] --json
+//   keelson reduce P.json --order K [--method truncate|matchdc]
+//                  [--input-weight V.json] [--output-weight W.json] --json
 //       -> {"model":{..},"hankel_singular_values":[..],"error_bound":..}
 //   keelson modred P.json --eliminate x2,3 [--method matchdc|truncate] --json -> SS JSON
 //   keelson norm P.json --json                 -> {"hinf":..,"peak_frequency":..,"h2":..,
@@ -23,6 +24,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -52,7 +54,8 @@ struct Options {
   int points = 200;
   bool minimal = false;   // zeros: of the minimal realisation rather than the given one
   std::string reduction;  // reduce: truncate (default) | matchdc; modred: matchdc (default)
-  std::vector<std::string> eliminate;  // modred: state names or 1-based indices
+  std::vector<std::string> eliminate;       // modred: state names or 1-based indices
+  std::string input_weight, output_weight;  // reduce: frequency weights (SS/TF JSON files)
   bool json = false;
 };
 
@@ -124,14 +127,29 @@ lti::Reduction parse_reduction(const std::string& name, lti::Reduction fallback)
   throw keelson::InputError("--method: unknown reduction '" + name + "'; use truncate or matchdc");
 }
 
+// With --input-weight / --output-weight: frequency-weighted balanced truncation (Enns 1984),
+// whose error_bound is null (none exists).
+lti::BalancedReduction reduction(const Options& o) {
+  const lti::StateSpace sys = lti::load_lti_file(o.model);
+  const lti::Reduction method = parse_reduction(o.reduction, lti::Reduction::Truncate);
+  if (o.input_weight.empty() && o.output_weight.empty()) return lti::balred(sys, o.order, method);
+  if (method != lti::Reduction::Truncate)
+    throw keelson::InputError("reduce: --method matchdc is not offered with frequency weights");
+  auto weight = [](const std::string& path, int channels) {
+    return path.empty() ? std::optional<lti::StateSpace>() : lti::load_lti_file(path, channels);
+  };
+  const auto V = weight(o.input_weight, sys.num_inputs());
+  const auto W = weight(o.output_weight, sys.num_outputs());
+  return lti::balred_weighted(sys, o.order, V ? &*V : nullptr, W ? &*W : nullptr);
+}
+
 void run_reduce(const Options& o) {
-  const lti::BalancedReduction r = lti::balred(
-      lti::load_lti_file(o.model), o.order, parse_reduction(o.reduction, lti::Reduction::Truncate));
+  const lti::BalancedReduction r = reduction(o);
   const Eigen::VectorXd& hsv = r.hankel_singular_values;
   const json out{
       {"model", lti::to_json(r.reduced)},
       {"hankel_singular_values", std::vector<double>(hsv.data(), hsv.data() + hsv.size())},
-      {"error_bound", r.error_bound}};
+      {"error_bound", finite_or_null(r.error_bound)}};
   keelson::cli::print_result(out, text_of(out), o.json);
 }
 
@@ -326,6 +344,10 @@ const bool registered_reduce = register_lti_command(
       app.add_option("--order", o.order, "order of the reduced model")->required();
       app.add_option("--method", o.reduction,
                      "truncate (default) or matchdc (residualise: keeps the DC gain)");
+      app.add_option("--input-weight", o.input_weight,
+                     "frequency weight V on the inputs (Enns: W (G - G_r) V small), SS/TF JSON");
+      app.add_option("--output-weight", o.output_weight,
+                     "frequency weight W on the outputs, SS/TF JSON");
     });
 const bool registered_modred = register_lti_command(
     "modred", "remove given states, residualised (matchdc, keeps the DC gain) or truncated",

@@ -1,4 +1,5 @@
-// Gramians and square-root balanced truncation (lti.hpp: gramians, balred).
+// Gramians, square-root balanced truncation and residualisation, frequency-weighted balanced
+// truncation (Enns 1984) and state elimination (lti.hpp: gramians, balred; reduction.hpp).
 //
 // Tombs & Postlethwaite, "Truncated balanced realization of a stable non-minimal state-space
 // system", Int. J. Control 46(4), 1987: with gramian factors Wc = Lc Lc^T, Wo = Lo Lo^T and the
@@ -8,6 +9,7 @@
 // Int. J. Control 39(6); Al-Saggaf & Franklin 1987 for discrete time).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -97,28 +99,21 @@ StateSpace modred(const StateSpace& input, const std::vector<int>& eliminate, Re
   return r;
 }
 
-BalancedReduction balred(const StateSpace& input, int order, Reduction method) {
-  const StateSpace sys = detail::checked(input, "balred");
+namespace {
+
+// Projection of sys (n > 0 states) onto its `order` leading states balanced for the Gramians
+// Wc = Lc Lc' and Wo = Lo Lo' (Tombs & Postlethwaite 1987), truncated or, for MatchDc,
+// residualised: all states with a nonzero singular value of Lo' Lc (the minimal balanced
+// realisation, the same transfer function) are kept and the trailing ones residualised, which
+// keeps the error bound (Liu & Anderson 1989, Thm 3.2) and G(0).
+BalancedReduction balance_and_reduce(const StateSpace& sys, const MatrixXd& Lc, const MatrixXd& Lo,
+                                     int order, Reduction method, const std::string& who) {
   const int n = sys.num_states();
-  if (order < 0 || order > n)
-    throw InputError("balred: order " + std::to_string(order) + " is outside [0, " +
-                     std::to_string(n) + "] (the model has " + std::to_string(n) + " states)");
-  detail::require_stable(sys, "balred");
-  if (n == 0) {  // a static gain is its own reduction (and Eigen's SVD is not called on 0 x 0)
-    BalancedReduction out;
-    out.reduced = sys;
-    out.hankel_singular_values = Eigen::VectorXd(0);
-    out.error_bound = 0.0;
-    return out;
-  }
-  const MatrixXd Lc = square_root_factor(gramian(sys, sys.A, sys.B * sys.B.transpose()));
-  const MatrixXd Lo =
-      square_root_factor(gramian(sys, sys.A.transpose(), sys.C.transpose() * sys.C));
   const Eigen::JacobiSVD<MatrixXd> svd(Lo.transpose() * Lc,
                                        Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd& hsv = svd.singularValues();
   if (order > 0 && !(hsv(order - 1) > 1e-14 * hsv(0)))
-    throw InputError("balred: order " + std::to_string(order) +
+    throw InputError(who + ": order " + std::to_string(order) +
                      " exceeds the number of nonzero Hankel singular values (the minimal order "
                      "is " +
                      std::to_string(detail::numerical_rank(hsv, 1e-14, hsv(0))) +
@@ -126,10 +121,6 @@ BalancedReduction balred(const StateSpace& input, int order, Reduction method) {
   BalancedReduction out;
   out.hankel_singular_values = hsv;
   out.error_bound = 2.0 * hsv.tail(n - order).sum();
-  // Truncation projects onto the `order` leading balanced states; matchdc onto all states with a
-  // nonzero Hankel singular value (the minimal balanced realisation, the same transfer function)
-  // and then residualises the trailing ones, which keeps the same error bound (Liu & Anderson
-  // 1989, Thm 3.2) and G(0).
   const int kept = method == Reduction::Truncate
                        ? order
                        : static_cast<int>(detail::numerical_rank(hsv, 1e-14, hsv(0)));
@@ -151,6 +142,80 @@ BalancedReduction balred(const StateSpace& input, int order, Reduction method) {
     for (int i = order; i < kept; ++i) trailing.push_back(i);
     r = modred(r, trailing, Reduction::MatchDc);
   }
+  return out;
+}
+
+// The checks both reductions share; true for a static gain (its own reduction).
+bool trivial_reduction(const StateSpace& sys, int order, const std::string& who) {
+  const int n = sys.num_states();
+  if (order < 0 || order > n)
+    throw InputError(who + ": order " + std::to_string(order) + " is outside [0, " +
+                     std::to_string(n) + "] (the model has " + std::to_string(n) + " states)");
+  detail::require_stable(sys, who);
+  return n == 0;  // and Eigen's SVD is not called on 0 x 0
+}
+
+BalancedReduction unchanged(const StateSpace& sys) {
+  BalancedReduction out;
+  out.reduced = sys;
+  out.hankel_singular_values = Eigen::VectorXd(0);
+  out.error_bound = 0.0;
+  return out;
+}
+
+// The (1, 1) block of the controllability Gramian of G V (V feeding G's input) and of the
+// observability Gramian of W G (Enns 1984, eqs. 8-9).
+MatrixXd input_weighted_gramian(const StateSpace& G, const StateSpace& V) {
+  const Eigen::Index n = G.num_states(), nv = V.num_states();
+  MatrixXd A = MatrixXd::Zero(n + nv, n + nv), B(n + nv, V.num_inputs());
+  A << G.A, G.B * V.C, MatrixXd::Zero(nv, n), V.A;
+  B << G.B * V.D, V.B;
+  return gramian(G, A, B * B.transpose()).topLeftCorner(n, n);
+}
+
+MatrixXd output_weighted_gramian(const StateSpace& G, const StateSpace& W) {
+  const Eigen::Index n = G.num_states(), nw = W.num_states();
+  MatrixXd A = MatrixXd::Zero(n + nw, n + nw), C(W.num_outputs(), n + nw);
+  A << G.A, MatrixXd::Zero(n, nw), W.B * G.C, W.A;
+  C << W.D * G.C, W.C;
+  return gramian(G, A.transpose(), C.transpose() * C).topLeftCorner(n, n);
+}
+
+StateSpace checked_weight(const StateSpace* w, int channels, double Ts, const std::string& what) {
+  if (!w) return StateSpace::gain(MatrixXd::Identity(channels, channels), Ts);
+  const StateSpace out = detail::checked(*w, "balred_weighted: " + what);
+  if (out.num_inputs() != channels || out.num_outputs() != channels)
+    throw InputError("balred_weighted: " + what + " must be " + std::to_string(channels) + "x" +
+                     std::to_string(channels) + ", is " + std::to_string(out.num_outputs()) + "x" +
+                     std::to_string(out.num_inputs()));
+  if (out.Ts != Ts)
+    throw InputError("balred_weighted: " + what + " has another sample time than the model");
+  detail::require_stable(out, "balred_weighted: " + what);
+  return out;
+}
+
+}  // namespace
+
+BalancedReduction balred(const StateSpace& input, int order, Reduction method) {
+  const StateSpace sys = detail::checked(input, "balred");
+  if (trivial_reduction(sys, order, "balred")) return unchanged(sys);
+  const MatrixXd Lc = square_root_factor(gramian(sys, sys.A, sys.B * sys.B.transpose()));
+  const MatrixXd Lo =
+      square_root_factor(gramian(sys, sys.A.transpose(), sys.C.transpose() * sys.C));
+  return balance_and_reduce(sys, Lc, Lo, order, method, "balred");
+}
+
+BalancedReduction balred_weighted(const StateSpace& input, int order,
+                                  const StateSpace* input_weight, const StateSpace* output_weight) {
+  const StateSpace sys = detail::checked(input, "balred_weighted");
+  const StateSpace V = checked_weight(input_weight, sys.num_inputs(), sys.Ts, "input weight");
+  const StateSpace W = checked_weight(output_weight, sys.num_outputs(), sys.Ts, "output weight");
+  if (trivial_reduction(sys, order, "balred_weighted")) return unchanged(sys);
+  BalancedReduction out =
+      balance_and_reduce(sys, square_root_factor(input_weighted_gramian(sys, V)),
+                         square_root_factor(output_weighted_gramian(sys, W)), order,
+                         Reduction::Truncate, "balred_weighted");
+  out.error_bound = std::numeric_limits<double>::quiet_NaN();  // none for two-sided weights
   return out;
 }
 

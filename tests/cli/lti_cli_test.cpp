@@ -254,4 +254,22 @@ TEST_F(LtiCli, ModredAndReduceMatchDcKeepTheDcGain) {
   EXPECT_NE(pole.err.find("pole at s = 0"), std::string::npos) << pole.err;
 }
 
+// reduce with an output weight: the Enns reduction (its weighted error against plain balanced
+// truncation is checked in tests/lti/modred_test.cpp); no a-priori error bound (null).
+TEST_F(LtiCli, ReduceWithAFrequencyWeight) {
+  const std::string p =
+      write("p.json", R"({"A":[[-0.1,0,0,0],[0,-1,0,0],[0,0,-10,0],[0,0,0,-100]],)"
+                      R"("B":[[1],[1],[1],[1]],"C":[[0.1,1,10,100]],"D":[[0]]})");
+  const std::string w = write("w.json", R"({"num":[100,100],"den":[1,100]})");
+  const json r = run_json("reduce " + p + " --order 2 --output-weight " + w);
+  EXPECT_EQ(r["model"]["A"].size(), 2u);
+  EXPECT_TRUE(r["error_bound"].is_null());
+  const json plain = run_json("reduce " + p + " --order 2");
+  EXPECT_NE(r["hankel_singular_values"][0], plain["hankel_singular_values"][0]);
+  const CliResult bad = run_cli("reduce " + p + " --order 2 --method matchdc --output-weight " + w);
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("matchdc is not offered with frequency weights"), std::string::npos)
+      << bad.err;
+}
+
 }  // namespace

@@ -1,6 +1,7 @@
 // State elimination (modred) and balanced residualisation (balred with Reduction::MatchDc):
 // hand-residualised models, the DC gain kept exactly, the Liu & Anderson 1989 error bound
 // against the recomputed error norm.
+#include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -97,6 +98,62 @@ TEST(Modred, BadRequestsAreNamed) {
   expect_error_containing<NumericalError>([&] { modred(integrating, {1}); },
                                           {"pole at s = 0", "truncation"});
   EXPECT_NO_THROW(modred(integrating, {1}, Reduction::Truncate));
+}
+
+// Four real modes, 0.1 .. 100 rad/s: sum_k c_k / (s + p_k).
+StateSpace four_modes() {
+  const Eigen::Vector4d p(0.1, 1.0, 10.0, 100.0), c(0.1, 1.0, 10.0, 100.0);
+  return testing::make(MatrixXd((-p).asDiagonal()), MatrixXd::Ones(4, 1), c.transpose(),
+                       MatrixXd::Zero(1, 1));
+}
+
+StateSpace negated(StateSpace s) {
+  s.C = -s.C;
+  s.D = -s.D;
+  return s;
+}
+
+TEST(BalredWeighted, NoWeightsIsBalancedTruncation) {
+  const BalancedReduction plain = balred(four_modes(), 2);
+  const BalancedReduction weighted = balred_weighted(four_modes(), 2, nullptr, nullptr);
+  EXPECT_LT((plain.hankel_singular_values - weighted.hankel_singular_values).norm(), 1e-12);
+  for (double w : {0.0, 0.3, 3.0, 30.0})
+    EXPECT_LT(std::abs(freqresp(plain.reduced, w)(0, 0) - freqresp(weighted.reduced, w)(0, 0)),
+              1e-10)
+        << w;
+  EXPECT_TRUE(std::isnan(weighted.error_bound));
+}
+
+TEST(BalredWeighted, AnOutputWeightMovesTheErrorOutOfItsBand) {
+  // W = 100 (s + 1)/(s + 100): 1 at low frequency, 100 above 100 rad/s. Weighted by W, the
+  // error of the Enns reduction is smaller than that of plain balanced truncation (the
+  // H-infinity norms of W (G - G_r), recomputed here).
+  const StateSpace W =
+      testing::make(MatrixXd::Constant(1, 1, -100.0), MatrixXd::Ones(1, 1),
+                    MatrixXd::Constant(1, 1, -9900.0), MatrixXd::Constant(1, 1, 100.0));
+  const StateSpace G = four_modes();
+  for (int order : {1, 2}) {
+    const StateSpace enns = balred_weighted(G, order, nullptr, &W).reduced;
+    const StateSpace plain = balred(G, order).reduced;
+    const double e_enns = hinf_norm(series(parallel(G, negated(enns)), W)).value;
+    const double e_plain = hinf_norm(series(parallel(G, negated(plain)), W)).value;
+    EXPECT_LT(e_enns, e_plain) << order;
+  }
+}
+
+TEST(BalredWeighted, BadWeightsAreNamed) {
+  expect_error_containing<InputError>(
+      [] {
+        const StateSpace W2 = StateSpace::gain(MatrixXd::Identity(2, 2));
+        balred_weighted(four_modes(), 2, &W2, nullptr);
+      },
+      {"input weight must be 1x1, is 2x2"});
+  expect_error_containing<NumericalError>(
+      [] {
+        const StateSpace U = testing::first_order(-1.0);
+        balred_weighted(four_modes(), 2, nullptr, &U);
+      },
+      {"output weight", "not stable"});
 }
 
 }  // namespace
