@@ -134,13 +134,15 @@ int knv_sweeps(MatrixXcd& X, const std::vector<MatrixXcd>& S, const std::vector<
 
 // The gain with the poles and the eigenvector condition of A - B K, computed afresh from it.
 PolePlacement finish(const MatrixXd& A, const MatrixXd& B, MatrixXd K, int sweeps) {
-  const Eigen::EigenSolver<MatrixXd> eig(A - B * K);
-  const Eigen::VectorXd sv = Eigen::JacobiSVD<MatrixXcd>(eig.eigenvectors()).singularValues();
   PolePlacement out;
-  out.closed_loop_poles = eig.eigenvalues();
-  out.eigenvector_condition = sv.size() ? sv(0) / sv(sv.size() - 1) : 1.0;
   out.iterations = sweeps;
+  out.eigenvector_condition = 1.0;
   out.K = std::move(K);
+  if (A.rows() == 0) return out;  // a static plant: no poles (and no 0 x 0 eigenproblem)
+  const Eigen::EigenSolver<MatrixXd> eig(A - B * out.K);
+  const Eigen::VectorXd sv = Eigen::JacobiSVD<MatrixXcd>(eig.eigenvectors()).singularValues();
+  out.closed_loop_poles = eig.eigenvalues();
+  out.eigenvector_condition = sv(0) / sv(sv.size() - 1);
   return out;
 }
 
@@ -150,6 +152,10 @@ PolePlacement place(const lti::StateSpace& plant, const std::vector<cplx>& poles
   plant.validate("place: plant");
   const MatrixXd &A = plant.A, &B = plant.B;
   const Eigen::Index n = A.rows(), m = B.cols();
+  if (n == 0) {  // a static plant: nothing to place, and any pole is one too many
+    ordered_poles(poles, 0, 0, "place");
+    return finish(A, B, MatrixXd::Zero(m, 0), 0);
+  }
   const Eigen::JacobiSVD<MatrixXd> svd_b(B);
   const Eigen::Index rank =
       (svd_b.singularValues().array() > 1e-12 * std::max(1.0, svd_b.singularValues().maxCoeff()))
@@ -192,6 +198,7 @@ PolePlacement acker(const lti::StateSpace& plant, const std::vector<cplx>& poles
     throw InputError("acker: Ackermann's formula is for a single-input plant, this one has " +
                      std::to_string(B.cols()) + " inputs: use place");
   const std::vector<cplx> p = ordered_poles(poles, static_cast<int>(n), 0, "acker");
+  if (n == 0) return finish(A, B, MatrixXd::Zero(1, 0), 0);  // a static plant: nothing to place
   require_controllable(A, B, "acker");
   // phi(s) = prod (s - p_i) = s^n + c_1 s^(n-1) + .. + c_n (real: conjugate pairs).
   Eigen::VectorXcd c = Eigen::VectorXcd::Zero(n + 1);

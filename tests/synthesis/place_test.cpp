@@ -167,6 +167,14 @@ TEST(Place, ComplexPoleWithoutItsConjugateIsRefused) {
       "without its conjugate");
 }
 
+TEST(Place, AStaticPlantHasNothingToPlace) {
+  // No states: the empty gain (inputs x 0), no poles; any requested pole is one too many.
+  const StateSpace gain = StateSpace::gain(Eigen::MatrixXd::Ones(1, 1));
+  EXPECT_EQ(place(gain, {}).K.cols(), 0);
+  EXPECT_EQ(acker(gain, {}).closed_loop_poles.size(), 0);
+  expect_input_error([&] { place(gain, {-1.0}); }, "1 poles requested for a plant of 0 states");
+}
+
 TEST(Place, WrongCountAndAckerOnSeveralInputsAreRefused) {
   const StateSpace p = plant(knv_A(), knv_B());
   expect_input_error([&] { place(p, {-1.0, -2.0}); }, "2 poles requested for a plant of 4 states");
