@@ -6,9 +6,12 @@
 //   keelson ss TF.json --json                  -> state-space JSON (minimal realisation)
 //   keelson zeros P.json [--minimal] --json    -> {"zeros":[[re, im],..],"poles":[[re, im],..],
 //                                                  "realisation":"given"|"minimal"}
-//   keelson reduce P.json --order K --json     -> {"model":{..},"hankel_singular_values":[..],
-//                                                  "error_bound":..}
-//   keelson norm P.json --json                 -> {"hinf":..,"h2":..,"peak_frequency":..}
+//   keelson reduce P.json --order K [--method truncate|matchdc]
+//                  [--input-weight V.json] [--output-weight W.json] --json
+//       -> {"model":{..},"hankel_singular_values":[..],"error_bound":..}
+//   keelson modred P.json --eliminate x2,3 [--method matchdc|truncate] --json -> SS JSON
+//   keelson norm P.json --json                 -> {"hinf":..,"peak_frequency":..,"h2":..,
+//                                                  "linf":..,"linf_peak_frequency":..,"stable":..}
 //   keelson d2c P.json --method zoh|foh|tustin [--prewarp W] --json  -> state-space JSON
 //   keelson dcgain P.json --json               -> {"dc_gain":[[..]],"infinite":[[i, j],..]}
 //   keelson bode P.json (--w W1,W2,.. | --w-min A --w-max B [--points N]) --json
@@ -17,8 +20,11 @@
 //   keelson gram P.json --json                 -> {"controllability":[[..]],"observability":..,
 //                                                  "hankel_singular_values":[..]}
 // Every model argument accepts the state-space or transfer-function JSON forms (lti_json.hpp).
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -29,6 +35,7 @@
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/lti_json.hpp"
 #include "keelson/lti/norms.hpp"
+#include "keelson/lti/reduction.hpp"
 #include "keelson/lti/transfer_function.hpp"
 
 namespace {
@@ -45,7 +52,10 @@ struct Options {
   std::vector<double> w;            // bode: the frequencies [rad/s]
   double w_min = 0.0, w_max = 0.0;  // bode: a logarithmic grid instead
   int points = 200;
-  bool minimal = false;  // zeros: of the minimal realisation rather than the given one
+  bool minimal = false;   // zeros: of the minimal realisation rather than the given one
+  std::string reduction;  // reduce: truncate (default) | matchdc; modred: matchdc (default)
+  std::vector<std::string> eliminate;       // modred: state names or 1-based indices
+  std::string input_weight, output_weight;  // reduce: frequency weights (SS/TF JSON files)
   bool json = false;
 };
 
@@ -110,29 +120,101 @@ void run_zeros(const Options& o) {
   keelson::cli::print_result(out, human.str(), o.json);
 }
 
+lti::Reduction parse_reduction(const std::string& name, lti::Reduction fallback) {
+  if (name.empty()) return fallback;
+  if (name == "truncate") return lti::Reduction::Truncate;
+  if (name == "matchdc") return lti::Reduction::MatchDc;
+  throw keelson::InputError("--method: unknown reduction '" + name + "'; use truncate or matchdc");
+}
+
+// With --input-weight / --output-weight: frequency-weighted balanced truncation (Enns 1984),
+// whose error_bound is null (none exists).
+lti::BalancedReduction reduction(const Options& o) {
+  const lti::StateSpace sys = lti::load_lti_file(o.model);
+  const lti::Reduction method = parse_reduction(o.reduction, lti::Reduction::Truncate);
+  if (o.input_weight.empty() && o.output_weight.empty()) return lti::balred(sys, o.order, method);
+  if (method != lti::Reduction::Truncate)
+    throw keelson::InputError("reduce: --method matchdc is not offered with frequency weights");
+  auto weight = [](const std::string& path, int channels) {
+    return path.empty() ? std::optional<lti::StateSpace>() : lti::load_lti_file(path, channels);
+  };
+  const auto V = weight(o.input_weight, sys.num_inputs());
+  const auto W = weight(o.output_weight, sys.num_outputs());
+  return lti::balred_weighted(sys, o.order, V ? &*V : nullptr, W ? &*W : nullptr);
+}
+
 void run_reduce(const Options& o) {
-  const lti::BalancedReduction r = lti::balred(lti::load_lti_file(o.model), o.order);
+  const lti::BalancedReduction r = reduction(o);
   const Eigen::VectorXd& hsv = r.hankel_singular_values;
   const json out{
       {"model", lti::to_json(r.reduced)},
       {"hankel_singular_values", std::vector<double>(hsv.data(), hsv.data() + hsv.size())},
-      {"error_bound", r.error_bound}};
+      {"error_bound", finite_or_null(r.error_bound)}};
   keelson::cli::print_result(out, text_of(out), o.json);
 }
 
+// Infinite norms are null in JSON with a "<name>_note" saying why: H-infinity and H2 of an
+// unstable model, H2 of a continuous model with D != 0, L-infinity with a pole on the axis.
 void run_norm(const Options& o) {
   const keelson::lti::StateSpace sys = lti::load_lti_file(o.model);
-  const lti::HinfNorm hinf = lti::hinf_norm(sys);
-  json out{{"hinf", hinf.value}, {"peak_frequency", finite_or_null(hinf.peak_frequency)}};
-  // A continuous model with D != 0 has an infinite H2 norm: reported as null with the reason.
-  const bool h2_infinite = !sys.is_discrete() && sys.D.norm() != 0.0;
-  out["h2"] = h2_infinite ? json(nullptr) : json(lti::h2_norm(sys));
-  if (h2_infinite) out["h2_note"] = "infinite: D != 0 in a continuous model";
-  std::string human = "H-infinity norm " + keelson::format_double(hinf.value) + " at " +
-                      keelson::format_double(hinf.peak_frequency) + " rad/s\nH2 norm " +
-                      (h2_infinite ? std::string("infinite (D != 0)")
-                                   : keelson::format_double(out["h2"].get<double>()));
+  const bool stable = lti::is_stable(sys);
+  const lti::HinfNorm linf = lti::linf_norm(sys);
+  json out{{"stable", stable},
+           {"linf", finite_or_null(linf.value)},
+           {"linf_peak_frequency", finite_or_null(linf.peak_frequency)}};
+  if (!std::isfinite(linf.value))
+    out["linf_note"] = "infinite: a pole on the " +
+                       std::string(sys.is_discrete() ? "unit circle" : "imaginary axis") + " at " +
+                       keelson::format_double(linf.peak_frequency) + " rad/s";
+  // For a stable model the L-infinity norm is the H-infinity norm (the same computation).
+  out["hinf"] = stable ? json(linf.value) : json(nullptr);
+  out["peak_frequency"] = stable ? out["linf_peak_frequency"] : json(nullptr);
+  if (!stable) out["hinf_note"] = "infinite: the model is unstable";
+  const bool d_term = !sys.is_discrete() && sys.D.norm() != 0.0;
+  out["h2"] = stable && !d_term ? json(lti::h2_norm(sys)) : json(nullptr);
+  if (!stable) out["h2_note"] = "infinite: the model is unstable";
+  if (stable && d_term) out["h2_note"] = "infinite: D != 0 in a continuous model";
+  // "<value> at <w> rad/s", or why it is infinite.
+  auto line = [&](const char* label, const char* name, const char* at) {
+    std::string text = std::string(label) + " norm ";
+    if (out[name].is_null()) return text + out[std::string(name) + "_note"].get<std::string>();
+    text += keelson::format_double(out[name].get<double>());
+    if (at)
+      text += out[at].is_null() ? " as w -> infinity"
+                                : " at " + keelson::format_double(out[at].get<double>()) + " rad/s";
+    return text;
+  };
+  const std::string human = line("H-infinity", "hinf", "peak_frequency") + "\n" +
+                            line("L-infinity", "linf", "linf_peak_frequency") + "\n" +
+                            line("H2", "h2", nullptr);
   keelson::cli::print_result(out, human, o.json);
+}
+
+// --eliminate items: a state's name, or its 1-based position (as MATLAB's modred counts).
+std::vector<int> state_indices(const lti::StateSpace& sys, const std::vector<std::string>& items) {
+  std::vector<int> out;
+  for (const std::string& item : items) {
+    const auto named = std::find(sys.states.begin(), sys.states.end(), item);
+    if (named != sys.states.end()) {
+      out.push_back(static_cast<int>(named - sys.states.begin()));
+      continue;
+    }
+    char* end = nullptr;
+    const long k = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || k < 1 || k > sys.num_states())
+      throw keelson::InputError("--eliminate: '" + item + "' is neither a state name nor a " +
+                                "position in 1.." + std::to_string(sys.num_states()));
+    out.push_back(static_cast<int>(k - 1));
+  }
+  return out;
+}
+
+void run_modred(const Options& o) {
+  lti::StateSpace sys = lti::load_lti_file(o.model);
+  lti::assign_default_names(sys);
+  const json out = lti::to_json(lti::modred(sys, state_indices(sys, o.eliminate),
+                                            parse_reduction(o.reduction, lti::Reduction::MatchDc)));
+  keelson::cli::print_result(out, text_of(out), o.json);
 }
 
 void run_d2c(const Options& o) {
@@ -260,6 +342,20 @@ const bool registered_reduce = register_lti_command(
     "reduce", "balanced truncation with Hankel singular values and error bound",
     "stable model (SS or TF JSON)", run_reduce, [](CLI::App& app, Options& o) {
       app.add_option("--order", o.order, "order of the reduced model")->required();
+      app.add_option("--method", o.reduction,
+                     "truncate (default) or matchdc (residualise: keeps the DC gain)");
+      app.add_option("--input-weight", o.input_weight,
+                     "frequency weight V on the inputs (Enns: W (G - G_r) V small), SS/TF JSON");
+      app.add_option("--output-weight", o.output_weight,
+                     "frequency weight W on the outputs, SS/TF JSON");
+    });
+const bool registered_modred = register_lti_command(
+    "modred", "remove given states, residualised (matchdc, keeps the DC gain) or truncated",
+    "model (SS or TF JSON)", run_modred, [](CLI::App& app, Options& o) {
+      app.add_option("--eliminate", o.eliminate, "states to remove: names or 1-based positions")
+          ->required()
+          ->delimiter(',');
+      app.add_option("--method", o.reduction, "matchdc (default) or truncate");
     });
 const bool registered_d2c = register_lti_command(
     "d2c", "continuous model of a discrete one (zoh, foh, tustin: the inverse of c2d)",
@@ -281,8 +377,8 @@ const bool registered_bode = register_lti_command(
 const bool registered_gram =
     register_lti_command("gram", "controllability and observability Gramians of a stable model",
                          "stable model (SS or TF JSON)", run_gram, nullptr);
-const bool registered_norm =
-    register_lti_command("norm", "H-infinity and H2 norms of a stable LTI model",
-                         "stable model (SS or TF JSON)", run_norm, nullptr);
+const bool registered_norm = register_lti_command(
+    "norm", "H-infinity, L-infinity and H2 norms (infinite ones: null, with why)",
+    "model (SS or TF JSON)", run_norm, nullptr);
 
 }  // namespace

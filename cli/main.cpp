@@ -100,8 +100,11 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& command_gro
       {"Nonlinear model", {"derivative", "simulate", "trim", "linearize"}},
       {"Identification", {"identify"}},
       {"Linear models",
-       {"c2d", "d2c", "tf", "ss", "zeros", "reduce", "norm", "dcgain", "bode", "gram", "margins"}},
-      {"Controller design", {"lqr", "lqe", "hinf", "mpc", "tune-pid", "design"}},
+       {"c2d", "d2c", "tf", "ss", "zeros", "reduce", "modred", "norm", "dcgain", "bode", "gram",
+        "margins"}},
+      {"Controller design",
+       {"lqr", "lqe", "place", "acker", "hinf", "augw", "hinfsyn", "h2syn", "mpc", "tune-pid",
+        "design"}},
       {"Code generation", {"export"}},
       {"Hardware in the loop", {"hil"}},
   };

@@ -145,6 +145,8 @@ TEST_F(LtiCli, NormsOfFirstOrderLag) {
   EXPECT_NEAR(j["hinf"].get<double>(), 1.5, 1e-12);
   EXPECT_NEAR(j["h2"].get<double>(), 1.5, 1e-14);
   EXPECT_EQ(j["peak_frequency"].get<double>(), 0.0);
+  EXPECT_EQ(j["linf"].get<double>(), j["hinf"].get<double>());  // the same for a stable model
+  EXPECT_TRUE(j["stable"].get<bool>());
 }
 
 TEST_F(LtiCli, BadInputExitsTwoNamingFileAndField) {
@@ -203,10 +205,71 @@ TEST_F(LtiCli, D2cDcgainBodeAndGram) {
   EXPECT_EQ(run_cli("gram " + write("u.json", R"({"num":[1],"den":[1,-1]})")).exit_code, 1);
 }
 
-TEST_F(LtiCli, UnstablePlantNormExitsOne) {
-  const CliResult r = run_cli("norm " + write("u.json", R"({"num":[1],"den":[1,-1]})") + " --json");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("not stable"), std::string::npos) << r.err;
+// An unstable model's H-infinity and H2 norms are infinite, stated as null with a note; its
+// L-infinity norm is finite: 1/(s - 1) peaks at 1 at w = 0 (|G(jw)| = 1/sqrt(1 + w^2)).
+TEST_F(LtiCli, UnstablePlantNormsAreStatedInfinite) {
+  const json j = run_json("norm " + write("u.json", R"({"num":[1],"den":[1,-1]})"));
+  EXPECT_FALSE(j["stable"].get<bool>());
+  EXPECT_TRUE(j["hinf"].is_null());
+  EXPECT_TRUE(j["h2"].is_null());
+  EXPECT_EQ(j["h2_note"], "infinite: the model is unstable");
+  EXPECT_NEAR(j["linf"].get<double>(), 1.0, 1e-12);
+  EXPECT_EQ(j["linf_peak_frequency"].get<double>(), 0.0);
+  // A pole on the axis: the L-infinity norm is infinite too, at the pole's frequency.
+  const json axis = run_json("norm " + write("a.json", R"({"num":[4],"den":[1,0,4]})"));
+  EXPECT_TRUE(axis["linf"].is_null());
+  EXPECT_NEAR(axis["linf_peak_frequency"].get<double>(), 2.0, 1e-12);
+  EXPECT_NE(axis["linf_note"].get<std::string>().find("imaginary axis"), std::string::npos);
+}
+
+// keelson modred on 10/((s + 1)(s + 10)) (x1' = -x1 + x2, x2' = -10 x2 + 10 u, y = x1): x2' = 0
+// gives x2 = u, the lag 1/(s + 1) with the same G(0) = 1 (by hand); reduce --method matchdc keeps
+// G(0) = 1 too, where truncation to one state does not.
+TEST_F(LtiCli, ModredAndReduceMatchDcKeepTheDcGain) {
+  const std::string p = write("p.json", R"({"A":[[-1,1],[0,-10]],"B":[[0],[10]],"C":[[1,0]],)"
+                                        R"("D":[[0]],"states":["slow","fast"]})");
+  const json r = run_json("modred " + p + " --eliminate fast");
+  EXPECT_EQ(r["states"], json({"slow"}));
+  EXPECT_EQ(r["A"][0][0].get<double>(), -1.0);
+  EXPECT_EQ(r["B"][0][0].get<double>(), 1.0);
+  const json t = run_json("modred " + p + " --eliminate 2 --method truncate");
+  EXPECT_EQ(t["B"][0][0].get<double>(), 0.0);
+  const json m = run_json("reduce " + p + " --order 1 --method matchdc");
+  const std::string reduced = write("r.json", m["model"].dump());
+  EXPECT_NEAR(run_json("dcgain " + reduced)["dc_gain"][0][0].get<double>(), 1.0, 1e-12);
+  const json b = run_json("reduce " + p + " --order 1");
+  const std::string truncated = write("t.json", b["model"].dump());
+  EXPECT_GT(std::abs(run_json("dcgain " + truncated)["dc_gain"][0][0].get<double>() - 1.0), 1e-3);
+  EXPECT_EQ(m["error_bound"], b["error_bound"]);
+  // Errors: an unknown state, an unknown method (exit 2); an integrator residualised (exit 1).
+  const CliResult bad = run_cli("modred " + p + " --eliminate x9");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("'x9' is neither a state name nor a position in 1..2"), std::string::npos)
+      << bad.err;
+  EXPECT_EQ(run_cli("reduce " + p + " --order 1 --method cut").exit_code, 2);
+  const std::string integ = write("i.json", R"({"A":[[-1,1],[0,0]],"B":[[1],[1]],"C":[[1,0]],)"
+                                            R"("D":[[0]]})");
+  const CliResult pole = run_cli("modred " + integ + " --eliminate 2");
+  EXPECT_EQ(pole.exit_code, 1) << pole.err;
+  EXPECT_NE(pole.err.find("pole at s = 0"), std::string::npos) << pole.err;
+}
+
+// reduce with an output weight: the Enns reduction (its weighted error against plain balanced
+// truncation is checked in tests/lti/modred_test.cpp); no a-priori error bound (null).
+TEST_F(LtiCli, ReduceWithAFrequencyWeight) {
+  const std::string p =
+      write("p.json", R"({"A":[[-0.1,0,0,0],[0,-1,0,0],[0,0,-10,0],[0,0,0,-100]],)"
+                      R"("B":[[1],[1],[1],[1]],"C":[[0.1,1,10,100]],"D":[[0]]})");
+  const std::string w = write("w.json", R"({"num":[100,100],"den":[1,100]})");
+  const json r = run_json("reduce " + p + " --order 2 --output-weight " + w);
+  EXPECT_EQ(r["model"]["A"].size(), 2u);
+  EXPECT_TRUE(r["error_bound"].is_null());
+  const json plain = run_json("reduce " + p + " --order 2");
+  EXPECT_NE(r["hankel_singular_values"][0], plain["hankel_singular_values"][0]);
+  const CliResult bad = run_cli("reduce " + p + " --order 2 --method matchdc --output-weight " + w);
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("matchdc is not offered with frequency weights"), std::string::npos)
+      << bad.err;
 }
 
 }  // namespace

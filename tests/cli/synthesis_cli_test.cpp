@@ -12,6 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_runner.hpp"
+#include "keelson/lti/lti.hpp"
+#include "keelson/lti/lti_json.hpp"
+#include "keelson/lti/norms.hpp"
 
 namespace {
 
@@ -203,6 +206,114 @@ TEST_F(SynthesisCli, HinfNamesTheFailedAssumption) {
       run_cli("hinf --plant " + g + " --ws " + ws0 + " --wu " + write("wu.json", "1"));
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("W_S has a pole at s = 0: use a small A_S"), std::string::npos) << r.err;
+}
+
+// keelson place / acker on the double integrator: (s + 1)(s + 2) = s^2 + 3 s + 2 gives K = [2, 3]
+// by hand; the companion form s^3 + 2 s^2 + 3 s + 4 placed at (s^2 + 2 s + 5)(s + 3) needs
+// K = [11, 8, 3] (tests/synthesis/place_test.cpp).
+TEST_F(SynthesisCli, PlaceAndAckerByHand) {
+  const std::string di =
+      write("di.json", R"({"A":[[0,1],[0,0]],"B":[[0],[1]],"C":[[1,0]],"D":[[0]]})");
+  const std::string out = (dir_ / "k.json").string();
+  const json p = run_json("place --plant " + di + " --poles=-1,-2 --out " + out);
+  EXPECT_NEAR(p["K"][0][0].get<double>(), 2.0, 1e-12);
+  EXPECT_NEAR(p["K"][0][1].get<double>(), 3.0, 1e-12);
+  EXPECT_EQ(p["closed_loop_poles"].size(), 2u);
+  std::ifstream in(out);
+  EXPECT_NEAR(json::parse(in)["D"][0][1].get<double>(), -3.0, 1e-12);
+  const std::string companion = write(
+      "c.json", R"({"A":[[0,1,0],[0,0,1],[-4,-3,-2]],"B":[[0],[0],[1]],"C":[[1,0,0]],"D":[[0]]})");
+  const json a = run_json("acker --plant " + companion + " --poles '[[-1,2],[-1,-2],-3]'");
+  EXPECT_NEAR(a["K"][0][0].get<double>(), 11.0, 1e-11);
+  EXPECT_NEAR(a["K"][0][1].get<double>(), 8.0, 1e-11);
+  EXPECT_NEAR(a["K"][0][2].get<double>(), 3.0, 1e-11);
+}
+
+TEST_F(SynthesisCli, PlaceErrorsExitTwoNamingTheCause) {
+  const std::string stuck =
+      write("u.json", R"({"A":[[-1,0],[0,-2]],"B":[[1],[0]],"C":[[1,1]],"D":[[0]]})");
+  const CliResult unc = run_cli("place --plant " + stuck + " --poles=-3,-4");
+  EXPECT_EQ(unc.exit_code, 2) << unc.err;
+  EXPECT_NE(unc.err.find("not controllable"), std::string::npos) << unc.err;
+  const std::string di =
+      write("di.json", R"({"A":[[0,1],[0,0]],"B":[[0],[1]],"C":[[1,0]],"D":[[0]]})");
+  const CliResult rep = run_cli("place --plant " + di + " --poles=-1,-1");
+  EXPECT_EQ(rep.exit_code, 2) << rep.err;
+  EXPECT_NE(rep.err.find("requested 2 times but B has rank 1"), std::string::npos) << rep.err;
+  const CliResult conj = run_cli("acker --plant " + di + " --poles '[[-1,1],-2]'");
+  EXPECT_EQ(conj.exit_code, 2) << conj.err;
+  EXPECT_NE(conj.err.find("without its conjugate"), std::string::npos) << conj.err;
+  const CliResult form = run_cli("place --plant " + di + " --poles '[\"a\",-2]'");
+  EXPECT_EQ(form.exit_code, 2) << form.err;
+  EXPECT_NE(form.err.find("--poles: expected a list of poles"), std::string::npos) << form.err;
+}
+
+// keelson augw -> hinfsyn on Skogestad & Postlethwaite 2005, Example 2.11 (gamma ~ 1.37 with
+// W_S = (s/1.5 + 10)/(s + 1e-3), W_U = 1): the reported gamma is the H-infinity norm of
+// lft(P, K), recomputed here from the files the commands wrote.
+TEST_F(SynthesisCli, AugwThenHinfsynOnAGeneralPlant) {
+  const std::string g = write("g.json", R"({"num":[200],"den":[0.025,1.0025,10.1,1]})");
+  const std::string w1 = write("w1.json", R"({"num":[0.6666666666666666,10],"den":[1,0.001]})");
+  const json P = run_json("augw --plant " + g + " --w1 " + w1 + " --w2 1");
+  EXPECT_EQ(P["inputs"].size(), 2u);
+  EXPECT_EQ(P["outputs"].size(), 3u);  // [W1 e; W2 u; e]
+  const std::string p = write("p.json", P.dump());
+  const std::string out = (dir_ / "k.json").string();
+  const json h = run_json("hinfsyn " + p + " --nmeas 1 --ncon 1 --out " + out);
+  EXPECT_NEAR(h["gamma"].get<double>(), 1.37, 0.01);
+  const keelson::lti::StateSpace cl =
+      keelson::lti::lft(keelson::lti::load_lti_file(p), keelson::lti::load_lti_file(out), 1, 1);
+  EXPECT_NEAR(keelson::lti::hinf_norm(cl).value, h["gamma"].get<double>(),
+              1e-6 * h["gamma"].get<double>());
+  EXPECT_LE(h["gamma_lower"].get<double>(), h["gamma"].get<double>());
+}
+
+// keelson h2syn on the scalar LQG plant x' = x + w1 + u, z = [x; u], y = x + w2: both Riccati
+// equations are 2 X - X^2 + 1 = 0, and the optimal cost is sqrt(X + X^3), X = 1 + sqrt(2)
+// (tests/synthesis/general_plant_test.cpp).
+TEST_F(SynthesisCli, H2synScalarLqgClosedForm) {
+  const std::string p = write("p.json", R"({"A":[[1]],"B":[[1,0,1]],"C":[[1],[0],[1]],)"
+                                        R"("D":[[0,0,0],[0,0,1],[0,1,0]]})");
+  const json h = run_json("h2syn " + p + " --nmeas 1 --ncon 1");
+  const double X = 1.0 + std::sqrt(2.0);
+  EXPECT_NEAR(h["gamma"].get<double>(), std::sqrt(X + X * X * X), 1e-10);
+  EXPECT_EQ(h["controller"]["A"].size(), 1u);
+}
+
+TEST_F(SynthesisCli, GeneralPlantErrorsExitTwoNamingTheCause) {
+  const std::string d11 = write("d11.json", R"({"A":[[1]],"B":[[1,0,1]],"C":[[1],[0],[1]],)"
+                                            R"("D":[[1,0,0],[0,0,1],[0,1,0]]})");
+  const CliResult h2 = run_cli("h2syn " + d11 + " --nmeas 1 --ncon 1");
+  EXPECT_EQ(h2.exit_code, 2) << h2.err;
+  EXPECT_NE(h2.err.find("h2syn: D11"), std::string::npos) << h2.err;
+  const CliResult part = run_cli("hinfsyn " + d11 + " --nmeas 0 --ncon 1");
+  EXPECT_EQ(part.exit_code, 2) << part.err;
+  EXPECT_NE(part.err.find("hinfsyn: need 1 <= ncon < inputs and 1 <= nmeas < outputs"),
+            std::string::npos)
+      << part.err;
+  const CliResult none = run_cli("augw --plant " + d11);
+  EXPECT_EQ(none.exit_code, 2) << none.err;
+  EXPECT_NE(none.err.find("at least one of --w1, --w2, --w3"), std::string::npos) << none.err;
+}
+
+// keelson margins on a MIMO loop: Doyle's spinning satellite (tests/synthesis/
+// disk_margins_test.cpp): each loop alone is 1/s (alpha = 2), both at once alpha = 0.0997512
+// (scipy brute-force mu, committed there); a non-square loop is exit 2.
+TEST_F(SynthesisCli, MimoDiskMarginsOfTheSpinningSatellite) {
+  const std::string L = write("l.json", R"({"A":[[0,10],[-10,0]],"B":[[1,0],[0,1]],)"
+                                        R"("C":[[1,10],[-10,1]],"D":[[0,0],[0,0]]})");
+  const json m = run_json("margins --loop " + L);
+  ASSERT_EQ(m["loop_at_a_time"].size(), 2u);
+  EXPECT_NEAR(m["loop_at_a_time"][0]["alpha"].get<double>(), 2.0, 1e-6);
+  // Any gain in (0, inf): alpha = 2 to rounding, so gain_low = (2 - alpha)/(2 + alpha) ~ 0.
+  EXPECT_LT(m["loop_at_a_time"][0]["gain_low"].get<double>(), 1e-12);
+  EXPECT_NEAR(m["multiloop"]["alpha"].get<double>(), 0.09975124224178056, 1e-6);
+  // 2 atan(alpha / 2) in degrees.
+  EXPECT_NEAR(m["multiloop"]["phase_deg"].get<double>(), 5.71059, 1e-4);
+  const std::string wide = write("w.json", R"({"A":[[-1]],"B":[[1,1]],"C":[[1]],"D":[[0,0]]})");
+  const CliResult bad = run_cli("margins --loop " + wide);
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("L must be square"), std::string::npos) << bad.err;
 }
 
 }  // namespace
