@@ -102,16 +102,6 @@ std::optional<keelson::synthesis::LoopMargins> input_margins(const keelson::lti:
   return keelson::synthesis::loop_margins(loop);
 }
 
-json rows_of(const Eigen::MatrixXd& M) {
-  json out = json::array();
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    json row = json::array();
-    for (Eigen::Index k = 0; k < M.cols(); ++k) row.push_back(M(i, k));
-    out.push_back(row);
-  }
-  return out;
-}
-
 void run(const Options& o) {
   keelson::lti::StateSpace plant = keelson::lti::load_lti_file(o.plant);
   keelson::lti::assign_default_names(plant);
@@ -122,8 +112,8 @@ void run(const Options& o) {
   const auto d = keelson::synthesis::lqr(plant, Q, R, N);
   json poles = json::array();
   for (auto p : d.closed_loop_poles) poles.push_back({p.real(), p.imag()});
-  json result = {{"K", rows_of(d.K)},
-                 {"X", rows_of(d.X)},
+  json result = {{"K", keelson::lti::matrix_to_json(d.K)},
+                 {"X", keelson::lti::matrix_to_json(d.X)},
                  {"closed_loop_poles", poles},
                  {"relative_residual", d.relative_residual},
                  {"discrete", plant.is_discrete()}};
@@ -170,8 +160,8 @@ void run_lqe(const LqeOptions& o) {
   const keelson::synthesis::KalmanFilter kf = keelson::synthesis::lqe(plant, G, Qn, Rn, Nn);
   json poles = json::array();
   for (auto z : kf.estimator_poles) poles.push_back({z.real(), z.imag()});
-  const json result = {{"L", rows_of(kf.L)},
-                       {"P", rows_of(kf.P)},
+  const json result = {{"L", keelson::lti::matrix_to_json(kf.L)},
+                       {"P", keelson::lti::matrix_to_json(kf.P)},
                        {"estimator_poles", poles},
                        {"discrete", plant.is_discrete()}};
   std::ostringstream text;

@@ -46,16 +46,6 @@ std::vector<std::complex<double>> read_poles(const std::string& text) {
   return out;
 }
 
-json rows_of(const Eigen::MatrixXd& M) {
-  json out = json::array();
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    json row = json::array();
-    for (Eigen::Index k = 0; k < M.cols(); ++k) row.push_back(M(i, k));
-    out.push_back(row);
-  }
-  return out;
-}
-
 void run(const Options& o, bool ackermann) {
   keelson::lti::StateSpace plant = keelson::lti::load_lti_file(o.plant);
   keelson::lti::assign_default_names(plant);
@@ -65,7 +55,7 @@ void run(const Options& o, bool ackermann) {
   json computed = json::array();
   for (auto p : d.closed_loop_poles) computed.push_back({p.real(), p.imag()});
   const json result = {
-      {"K", rows_of(d.K)},
+      {"K", keelson::lti::matrix_to_json(d.K)},
       {"closed_loop_poles", computed},
       {"eigenvector_condition",
        std::isfinite(d.eigenvector_condition) ? json(d.eigenvector_condition) : json(nullptr)},

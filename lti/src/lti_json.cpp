@@ -249,17 +249,19 @@ StateSpace load_lti_file(const std::string& path, int channels) {
   return lti_from_json(read_json_file(path), path, channels);
 }
 
+json matrix_to_json(const Eigen::MatrixXd& M) {
+  json out = json::array();
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    json row = json::array();
+    for (Eigen::Index k = 0; k < M.cols(); ++k) row.push_back(M(i, k));
+    out.push_back(row);
+  }
+  return out;
+}
+
 json to_json(const StateSpace& input) {
   const StateSpace sys = detail::checked(input, "to_json");
-  auto rows = [](const MatrixXd& M) {
-    json out = json::array();
-    for (Eigen::Index i = 0; i < M.rows(); ++i) {
-      json row = json::array();
-      for (Eigen::Index k = 0; k < M.cols(); ++k) row.push_back(M(i, k));
-      out.push_back(row);
-    }
-    return out;
-  };
+  const auto rows = [](const MatrixXd& M) { return matrix_to_json(M); };
   return {{"A", rows(sys.A)},     {"B", rows(sys.B)},      {"C", rows(sys.C)},
           {"D", rows(sys.D)},     {"Ts", sys.Ts},          {"states", sys.states},
           {"inputs", sys.inputs}, {"outputs", sys.outputs}};

@@ -23,6 +23,7 @@
 
 #include "keelson/common/format.hpp"
 #include "keelson/lti/lti.hpp"
+#include "keelson/lti/lti_json.hpp"
 #include "keelson/modeling/model.hpp"
 #include "keelson/modeling/simulation.hpp"
 #include "keelson/modeling/vehicle.hpp"
@@ -789,16 +790,6 @@ json metrics_json(const ver::TrackingMetrics& m) {
           {"max_abs_error", m.max_abs_error}};
 }
 
-json matrix_json(const Eigen::MatrixXd& M) {
-  json rows = json::array();
-  for (Eigen::Index r = 0; r < M.rows(); ++r) {
-    json row = json::array();
-    for (Eigen::Index c = 0; c < M.cols(); ++c) row.push_back(M(r, c));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 // ---- the controller and the nonlinear check -------------------------------------------------
 
 // The vehicle every loop is on, for the nonlinear check (none for model plants).
@@ -1197,23 +1188,24 @@ void run_mimo(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out
   syn::pid_controller_config_from_json(out.controller, "tune-pid output");  // the exporter's view
   const StateSpace cl = syn::multiloop_closed_loop(G, r.pids, r.decoupler);
   const double t_final = r.t_final;
-  out.extra["mimo"] = {{"decoupler_kind", m.kind_name},
-                       {"decoupler", dp.dynamic ? json(nullptr) : matrix_json(r.decoupler)},
-                       {"objective", r.objective},
-                       {"sigma_max_S", r.peak_sensitivity},
-                       {"sigma_max_T", r.peak_complementary_sensitivity},
-                       {"sigma_max_KS", r.peak_control_effort},
-                       {"max_peak_sensitivity", m.options.max_peak_sensitivity},
-                       {"slowest_pole_real", r.slowest_pole_real},
-                       {"evaluations", r.evaluations},
-                       {"message", r.message}};
+  out.extra["mimo"] = {
+      {"decoupler_kind", m.kind_name},
+      {"decoupler", dp.dynamic ? json(nullptr) : keelson::lti::matrix_to_json(r.decoupler)},
+      {"objective", r.objective},
+      {"sigma_max_S", r.peak_sensitivity},
+      {"sigma_max_T", r.peak_complementary_sensitivity},
+      {"sigma_max_KS", r.peak_control_effort},
+      {"max_peak_sensitivity", m.options.max_peak_sensitivity},
+      {"slowest_pole_real", r.slowest_pole_real},
+      {"evaluations", r.evaluations},
+      {"message", r.message}};
   if (m.kind == DecouplerKind::crossover) out.extra["mimo"]["w_c"] = m.w_c;
   if (!m.models.empty()) out.extra["mimo"]["multi_model"] = mimo_models_json(s, m, r);
   if (dp.dynamic)
     out.extra["mimo"]["dynamic_decoupler"] = {
         {"kind", m.kind_name},
         {"states", dp.dynamic->D.num_states()},
-        {"dc_gain", matrix_json(keelson::lti::dc_gain(dp.D))}};
+        {"dc_gain", keelson::lti::matrix_to_json(keelson::lti::dc_gain(dp.D))}};
   out.text << "\n"
            << n << " loops tuned together, decoupler " << m.kind_name << ": objective "
            << r.objective << ", sigma_max(S) " << r.peak_sensitivity << ", sigma_max(T) "
@@ -1226,9 +1218,9 @@ void run_mimo(const SpecFile& spec, const Spec& s, const Vehicle& v, Report& out
   if (dp.dynamic)
     out.text << "  D(s) " << m.kind_name << " (" << dp.dynamic->D.num_states()
              << " states), the loops tuned on G D; D(0) = "
-             << matrix_json(keelson::lti::dc_gain(dp.D)).dump() << "\n";
+             << keelson::lti::matrix_to_json(keelson::lti::dc_gain(dp.D)).dump() << "\n";
   else
-    out.text << "  W = " << matrix_json(r.decoupler).dump() << "\n";
+    out.text << "  W = " << keelson::lti::matrix_to_json(r.decoupler).dump() << "\n";
   const StateSpace G_plain = keelson::lti::series(input_holds(n, s.Ts), m.G);
   for (int i = 0; i < n; ++i) {
     const Loop& l = s.loops[static_cast<size_t>(i)];

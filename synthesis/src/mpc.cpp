@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "keelson/common/error.hpp"
+#include "keelson/lti/lti_json.hpp"
 #include "keelson/synthesis/mpc_sparse.hpp"
 #include "keelson/synthesis/riccati.hpp"
 
@@ -98,17 +99,6 @@ Eigen::MatrixXd dare_terminal_weight(const MpcSpec& s) {
   const Eigen::MatrixXd Q = C.transpose() * s.output_weight.asDiagonal() * C;
   const Eigen::MatrixXd R = s.input_weight.asDiagonal();
   return dare(s.plant.A, s.plant.B, Q, R).X;
-}
-
-template <typename M>
-nlohmann::json mat(const M& m) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    nlohmann::json row = nlohmann::json::array();
-    for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
-    rows.push_back(row);
-  }
-  return rows;
 }
 
 }  // namespace
@@ -525,16 +515,17 @@ nlohmann::json MpcController::to_json() const {
   j["states"] = spec_.plant.states;
   j["inputs"] = spec_.plant.inputs;
   j["outputs"] = spec_.plant.outputs;
-  j["A"] = mat(spec_.plant.A);
-  j["B"] = mat(spec_.plant.B);
-  j["C"] = mat(spec_.plant.C);
+  j["A"] = lti::matrix_to_json(spec_.plant.A);
+  j["B"] = lti::matrix_to_json(spec_.plant.B);
+  j["C"] = lti::matrix_to_json(spec_.plant.C);
   j["horizon"] = spec_.horizon;
   j["move_blocks"] = blocks_;
   j["output_weight"] = vec(spec_.output_weight);
   j["input_weight"] = vec(spec_.input_weight);
   j["input_rate_weight"] = vec(spec_.input_rate_weight);
-  j["terminal_weight"] =
-      spec_.terminal_weight.size() > 0 ? mat(spec_.terminal_weight) : nlohmann::json(nullptr);
+  j["terminal_weight"] = spec_.terminal_weight.size() > 0
+                             ? lti::matrix_to_json(spec_.terminal_weight)
+                             : nlohmann::json(nullptr);
   j["u_min"] = vec(spec_.u_min);
   j["u_max"] = vec(spec_.u_max);
   j["du_min"] = vec(spec_.du_min);
@@ -543,8 +534,8 @@ nlohmann::json MpcController::to_json() const {
   j["y_max"] = vec(spec_.y_max);
   j["soft_penalty"] = {spec_.soft_penalty_linear, spec_.soft_penalty_quadratic};
   j["disturbance"] = dist[static_cast<int>(spec_.disturbance)];
-  j["Bd"] = mat(Bd_);
-  j["Cd"] = mat(Cd_);
+  j["Bd"] = lti::matrix_to_json(Bd_);
+  j["Cd"] = lti::matrix_to_json(Cd_);
   j["target"] = "ramp";
   j["max_iterations"] = spec_.max_iterations;
   j["form"] = spec_.form == QpForm::Condensed ? "condensed" : "sparse";
@@ -552,8 +543,8 @@ nlohmann::json MpcController::to_json() const {
   nlohmann::json qp;
   qp["n"] = H_.rows();
   qp["m"] = A_.rows();
-  qp["H"] = mat(H_);
-  qp["A"] = mat(A_);
+  qp["H"] = lti::matrix_to_json(H_);
+  qp["A"] = lti::matrix_to_json(A_);
   std::vector<int> kind, stage, channel;
   for (const Row& r : rows_) {
     kind.push_back(static_cast<int>(r.kind));
@@ -636,7 +627,10 @@ void MpcObserver::predict(const Eigen::VectorXd& u_applied) {
 }
 
 nlohmann::json MpcObserver::to_json() const {
-  return {{"A", mat(A_)}, {"B", mat(B_)}, {"C", mat(C_)}, {"L", mat(L_)}};
+  return {{"A", lti::matrix_to_json(A_)},
+          {"B", lti::matrix_to_json(B_)},
+          {"C", lti::matrix_to_json(C_)},
+          {"L", lti::matrix_to_json(L_)}};
 }
 
 MpcObserver MpcObserver::from_matrices(int nx, Eigen::MatrixXd A, Eigen::MatrixXd B,

@@ -170,16 +170,6 @@ DynamicDecoupler dynamic_decoupler_from_json(const json& j, const std::string& w
   return d;
 }
 
-json matrix_to_json(const Eigen::MatrixXd& m) {
-  json rows = json::array();
-  for (Eigen::Index r = 0; r < m.rows(); ++r) {
-    json row = json::array();
-    for (Eigen::Index k = 0; k < m.cols(); ++k) row.push_back(m(r, k));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 json limit_to_json(double v) {
   return std::isfinite(v) ? json(v) : json(nullptr);
 }
@@ -382,7 +372,7 @@ json to_json(const PidControllerConfig& c) {
                      {"Tt", l.anti_windup == AntiWindup::back_calculation ? l.Tt : 0.0}});
   }
   json decoupler = nullptr, limits = nullptr;
-  if (c.decoupler.size() > 0) decoupler = matrix_to_json(c.decoupler);
+  if (c.decoupler.size() > 0) decoupler = lti::matrix_to_json(c.decoupler);
   if (c.decoupler.size() > 0 || c.dynamic_decoupler) {
     limits = json::array();
     for (const auto& [lo, hi] : c.actuator_limits)

@@ -30,6 +30,8 @@ StateSpace lti_from_json(const nlohmann::json& j, const std::string& context, in
 StateSpace load_lti_file(const std::string& path, int channels = -1);
 
 nlohmann::json to_json(const StateSpace& sys);
+// A matrix as the rows [[a11, a12, ..], ..] every keelson JSON file writes.
+nlohmann::json matrix_to_json(const Eigen::MatrixXd& M);
 nlohmann::json to_json(const TransferFunction& tf);
 nlohmann::json to_json(const TransferMatrix& tf);
 
