@@ -12,9 +12,10 @@
 # pointer-overflow check reports (cmake/ubsan_ignorelist.txt). -O1 with line tables keeps the
 # build affordable and the stack traces readable; NDEBUG stays undefined so that Eigen's bounds
 # and size assertions are checked as well.
-# Left out by default: 17 NLopt tuning loops of the synthesis suite (PID tuning with its margin
+# Left out by default: 24 NLopt tuning loops of the synthesis suite (PID tuning with its margin
 # constraints, multi-loop, cascade and dynamic-decoupler tunings, the 40-tuning benchmark batch:
-# 378 s and 420 s, and two PI-then-PID searches: 110 s and 72 s) and the 5 tuning studies of the
+# 378 s and 420 s, two PI-then-PID searches: 110 s and 72 s, the multi-model tunings and the
+# cascade with an input delay) and the tuning studies of the
 # studies suite (TunePidStudy: the same tuners on specs), which repeat one closed-loop
 # evaluation thousands of times; under ASan + UBSan each takes 20 s to 820 s (1312 s for the
 # lot with -j2, docs/reliability.md), and the evaluation they repeat is covered once by the
@@ -36,7 +37,7 @@ else
   cmake --build build-san -j"$JOBS" --target "${targets[@]}"
   ctest_args=(-L "^($(IFS='|'; echo "$*"))\$")
 fi
-tuning='^PidTuning\.(NegativeGain|ComplementarySensitivity|IseObjective|FourthOrderLag|FirstOrderWithDelay|IntegratingPlantPi|BeatsSimcAndAmigo)|^PidMarginConstraints\.GainAndPhase|^MultiloopPid\.(JointDecoupler|PerLoopPeak|ExactIse)|^PidCascade\.Tunes|^DynamicDecoupler\.WoodBerryLoopsTuned|^TunePidStudy\.|^PidBenchmark\.|^PidTuningSearch\.(PidIsNeverWorseThanItsOwnPi|GainBoxComesFromThePlantNotTheHold)'
+tuning='^PidTuning\.(NegativeGain|ComplementarySensitivity|IseObjective|FourthOrderLag|FirstOrderWithDelay|IntegratingPlantPi|BeatsSimcAndAmigo)|^PidMarginConstraints\.GainAndPhase|^MultiloopPid\.(JointDecoupler|PerLoopPeak|ExactIse)|^PidCascade\.Tunes|^DynamicDecoupler\.WoodBerryLoopsTuned|^TunePidStudy\.|^PidBenchmark\.|^PidTuningSearch\.(PidIsNeverWorseThanItsOwnPi|GainBoxComesFromThePlantNotTheHold)|^PidMultiModel\.(OneController|CopiesOf|NegativeGain|EachModel|Infeasible)|^MultiloopPid\.OneSetOfLoops|^PidCascade\.AnInputDelay'
 exclude="${KEELSON_SANITIZE_EXCLUDE-$tuning}"
 if [ -n "$exclude" ]; then ctest_args+=(-E "$exclude"); fi
 built=$(date +%s)
