@@ -90,7 +90,12 @@ StateSpace modred(const StateSpace& input, const std::vector<int>& eliminate, Re
                          " (an integrator): they cannot be residualised; use truncation or "
                          "keep those states");
   const MatrixXd A21 = sys.A(k2, k1), B2 = sys.B(k2, Eigen::all);
-  const MatrixXd MiA21 = lu.solve(A21), MiB2 = lu.solve(B2);
+  // Eigen's FullPivLU::solve binds a reference to the data of an empty right-hand side (UBSan:
+  // null), so an empty block (no states kept) is solved as what it is.
+  const auto solve = [&lu](const MatrixXd& X) {
+    return X.size() == 0 ? MatrixXd(X.rows(), X.cols()) : MatrixXd(lu.solve(X));
+  };
+  const MatrixXd MiA21 = solve(A21), MiB2 = solve(B2);
   const MatrixXd A12 = sys.A(k1, k2), C2 = sys.C(Eigen::all, k2);
   r.A -= A12 * MiA21;
   r.B -= A12 * MiB2;

@@ -139,7 +139,7 @@ TEST(LtiNorms, LinfOfUnstableMimoAgreesWithDenseSweep) {
   // mimo4 with A replaced by -A' (poles mirrored into the right half-plane) and one entry
   // shifted: no point of a dense sweep exceeds the norm, and the sweep comes within 1e-4.
   lti::StateSpace s = testing::mimo4();
-  s.A = -s.A.transpose();
+  s.A = (-s.A.transpose()).eval();  // not in place: A = -A' aliases
   s.A(2, 2) -= 5.0;  // not a mere mirror: poles 0.5 +- 1j, 10 and -3 (numpy.linalg.eigvals)
   ASSERT_FALSE(is_stable(s));
   const HinfNorm n = linf_norm(s);

@@ -70,8 +70,8 @@ TEST(DiskMargins, DecoupledLoopsMultiloopIsTheSmallerChannel) {
 
 TEST(DiskMargins, NonSquareLoopIsRefused) {
   lti::StateSpace L = spinning_satellite();
-  L.C = L.C.topRows(1);
-  L.D = L.D.topRows(1);
+  L.C = L.C.topRows(1).eval();  // a block of itself: evaluated first, or the copy aliases
+  L.D = L.D.topRows(1).eval();
   EXPECT_NE(keelson::testing::input_error([&] { disk_margins(L); }).find("L must be square"),
             std::string::npos);
 }
