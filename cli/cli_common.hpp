@@ -12,8 +12,11 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/common/json_file.hpp"
+#include "keelson/lti/lti_json.hpp"
+#include "keelson/lti/state_space.hpp"
 
 namespace keelson::cli {
 
@@ -63,6 +66,17 @@ inline nlohmann::json read_json_argument(const std::string& text) {
                      ": neither a file nor a JSON number/list nor a comma list of numbers (" +
                      std::string(e.what()) + ")");
   }
+}
+
+// `--out` of a state-feedback design (lqr, place, acker): u = -K x as a gain model whose inputs
+// are the plant's states and outputs its inputs, with the plant's sample time, written
+// atomically (the file keelson export and the LTI commands read).
+inline void write_state_feedback(const std::string& path, const Eigen::MatrixXd& K,
+                                 const lti::StateSpace& plant) {
+  lti::StateSpace k = lti::StateSpace::gain(-K, plant.Ts);
+  k.inputs = plant.states;
+  k.outputs = plant.inputs;
+  write_file_atomically(path, lti::to_json(k).dump(2) + "\n");
 }
 
 inline std::vector<double> to_std(const Eigen::VectorXd& v) {

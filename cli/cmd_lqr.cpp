@@ -21,7 +21,6 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/lti/lti_json.hpp"
 #include "keelson/studies/spec_file.hpp"
@@ -119,12 +118,7 @@ void run(const Options& o) {
                  {"discrete", plant.is_discrete()}};
   const auto margins = input_margins(plant, d.K);
   result["margins"] = margins ? keelson::studies::margins_json(*margins) : json(nullptr);
-  if (!o.out.empty()) {
-    keelson::lti::StateSpace k = keelson::lti::StateSpace::gain(-d.K, plant.Ts);
-    k.inputs = plant.states;
-    k.outputs = plant.inputs;
-    keelson::write_file_atomically(o.out, keelson::lti::to_json(k).dump(2) + "\n");
-  }
+  if (!o.out.empty()) keelson::cli::write_state_feedback(o.out, d.K, plant);
   std::ostringstream text;
   text << "LQR gain K (u = -K x), " << (plant.is_discrete() ? "discrete" : "continuous") << ":\n"
        << d.K << "\nclosed-loop poles:\n"

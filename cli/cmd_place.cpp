@@ -15,7 +15,6 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/lti/lti_json.hpp"
 #include "keelson/synthesis/place.hpp"
@@ -61,12 +60,7 @@ void run(const Options& o, bool ackermann) {
        std::isfinite(d.eigenvector_condition) ? json(d.eigenvector_condition) : json(nullptr)},
       {"iterations", d.iterations},
       {"discrete", plant.is_discrete()}};
-  if (!o.out.empty()) {
-    keelson::lti::StateSpace k = keelson::lti::StateSpace::gain(-d.K, plant.Ts);
-    k.inputs = plant.states;
-    k.outputs = plant.inputs;
-    keelson::write_file_atomically(o.out, keelson::lti::to_json(k).dump(2) + "\n");
-  }
+  if (!o.out.empty()) keelson::cli::write_state_feedback(o.out, d.K, plant);
   std::ostringstream text;
   text << (ackermann ? "Ackermann" : "robust (Kautsky-Nichols-Van Dooren)")
        << " pole placement, u = -K x:\n"
