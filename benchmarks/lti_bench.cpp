@@ -3,8 +3,12 @@
 // Run: ./build/benchmarks/lti_bench
 #include <random>
 
+#include <cmath>
+#include <vector>
+
 #include <benchmark/benchmark.h>
 
+#include "keelson/lti/frequency_response.hpp"
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/matrix_equations.hpp"
 #include "keelson/lti/norms.hpp"
@@ -60,6 +64,37 @@ void BM_TransmissionZeros(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(keelson::lti::transmission_zeros(s));
 }
 BENCHMARK(BM_TransmissionZeros)->Arg(10)->Arg(30)->Unit(benchmark::kMicrosecond);
+
+// 200 points of G(jw), 1e-2..1e2 rad/s: one FrequencyResponse (balanced and reduced to Hessenberg
+// form once, O(n^2) per point) against a fresh lti::freqresp per point (checks, balances and
+// reduces again every time, as every sweep here did before).
+std::vector<double> sweep_frequencies() {
+  std::vector<double> w;
+  for (int k = 0; k < 200; ++k) w.push_back(std::pow(10.0, -2.0 + 4.0 * k / 199.0));
+  return w;
+}
+
+void BM_FrequencySweepOneEvaluator(benchmark::State& state) {
+  const keelson::lti::StateSpace s = random_stable(static_cast<int>(state.range(0)));
+  const std::vector<double> w = sweep_frequencies();
+  for (auto _ : state) {
+    const keelson::lti::FrequencyResponse G(s);
+    for (double x : w) benchmark::DoNotOptimize(G(x));
+  }
+}
+BENCHMARK(BM_FrequencySweepOneEvaluator)->Arg(10)->Arg(40)->Arg(100)->Unit(benchmark::kMicrosecond);
+
+void BM_FrequencySweepPerPointFreqresp(benchmark::State& state) {
+  const keelson::lti::StateSpace s = random_stable(static_cast<int>(state.range(0)));
+  const std::vector<double> w = sweep_frequencies();
+  for (auto _ : state)
+    for (double x : w) benchmark::DoNotOptimize(keelson::lti::freqresp(s, x));
+}
+BENCHMARK(BM_FrequencySweepPerPointFreqresp)
+    ->Arg(10)
+    ->Arg(40)
+    ->Arg(100)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -4,11 +4,11 @@
 #include <complex>
 #include <limits>
 #include <numbers>
-#include <optional>
 
 #include <Eigen/Eigenvalues>
 
 #include "internal.hpp"
+#include "keelson/lti/frequency_response.hpp"
 #include "keelson/lti/lti.hpp"
 
 namespace keelson::lti {
@@ -18,57 +18,6 @@ namespace {
 using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 using cd = std::complex<double>;
-
-std::string point_text(cd x) {
-  return std::to_string(x.real()) + (x.imag() < 0 ? " - " : " + ") +
-         std::to_string(std::abs(x.imag())) + "i";
-}
-
-// (x I - A)^-1 B with the rows and columns of (x I - A) scaled to unit max-norm (LAPACK xGEEQU's
-// equilibration), or nullopt if even that is singular to working precision.
-std::optional<MatrixXcd> equilibrated_solve(MatrixXcd M, const MatrixXcd& B) {
-  auto inverse_or_one = [](double v) { return v > 0.0 && std::isfinite(v) ? 1.0 / v : 1.0; };
-  const Eigen::VectorXd row = M.cwiseAbs().rowwise().maxCoeff().unaryExpr(inverse_or_one);
-  M = row.asDiagonal() * M;
-  const Eigen::VectorXd col =
-      M.cwiseAbs().colwise().maxCoeff().transpose().unaryExpr(inverse_or_one);
-  M = M * col.asDiagonal();
-  const Eigen::PartialPivLU<MatrixXcd> lu(M);
-  if (!(lu.rcond() > 10 * std::numeric_limits<double>::epsilon())) return std::nullopt;
-  return col.asDiagonal() * lu.solve(row.asDiagonal() * B);
-}
-
-// C (x I - A)^-1 B + D at a complex point x (s or z), on the balanced realisation: the
-// conditioning test then judges the model, not the scaling of its states.
-MatrixXcd evaluate(const StateSpace& unscaled, cd x, const std::string& where) {
-  const StateSpace sys = detail::balanced(unscaled);
-  const Eigen::Index n = sys.num_states();
-  // No states, or no channel to respond in (Eigen's triangular solve is undefined on no columns).
-  if (n == 0 || sys.D.size() == 0) return sys.D.cast<cd>();
-  MatrixXcd M = -sys.A.cast<cd>();
-  M.diagonal().array() += x;
-  const MatrixXcd B = sys.B.cast<cd>();
-  // LU with partial pivoting is backward stable: the response is that of a model perturbed in the
-  // last digits of the balanced (x I - A), the best any method can give. Only a matrix singular
-  // to working precision (x on a pole) is refused; ill-conditioned points (an integrator beside a
-  // 1e7 rad/s weight pole, rcond ~ 1e-14) are answered. A matrix that only looks singular
-  // because its rows differ in scale (a pole at -1e-8 beside one at -1e8: rcond 1e-16, yet
-  // exact on the diagonal) is solved again equilibrated; ordinary points keep the plain solve.
-  const Eigen::PartialPivLU<MatrixXcd> lu(M);
-  std::optional<MatrixXcd> X;
-  if (lu.rcond() > 10 * std::numeric_limits<double>::epsilon())
-    X = lu.solve(B);
-  else
-    X = equilibrated_solve(M, B);
-  if (!X)
-    throw NumericalError(where + ": the model has a pole at (or numerically at) " + point_text(x) +
-                         ", so the response there is infinite");
-  const MatrixXcd G = sys.C.cast<cd>() * *X + sys.D.cast<cd>();
-  if (!G.allFinite())
-    throw NumericalError(where + ": the response at " + point_text(x) +
-                         " overflows double precision");
-  return G;
-}
 
 // The continuous-time eigenvalue s of a mode: s itself, or log(z)/Ts for a discrete model.
 cd continuous_eigenvalue(const StateSpace& sys, cd lambda) {
@@ -85,7 +34,7 @@ Eigen::VectorXcd poles(const StateSpace& input) {
 
 Eigen::MatrixXd dc_gain(const StateSpace& input) {
   const StateSpace sys = detail::checked(input, "dc_gain");
-  return evaluate(sys, sys.is_discrete() ? cd(1.0) : cd(0.0), "dc_gain").real();
+  return FrequencyResponse(sys, "dc_gain").at(sys.is_discrete() ? cd(1.0) : cd(0.0)).real();
 }
 
 DcGain dc_gain_by_channel(const StateSpace& input) {
@@ -115,22 +64,16 @@ DcGain dc_gain_by_channel(const StateSpace& input) {
   return out;
 }
 
-Eigen::MatrixXcd freqresp(const StateSpace& input, double w) {
-  const StateSpace sys = detail::checked(input, "freqresp");
-  if (!std::isfinite(w)) throw InputError("freqresp: the frequency must be finite");
-  const cd jw(0.0, w);
-  return evaluate(sys, sys.is_discrete() ? std::exp(jw * sys.Ts) : jw, "freqresp");
-}
-
 Bode bode(const StateSpace& input, const std::vector<double>& w) {
   const StateSpace sys = detail::checked(input, "bode");
+  const FrequencyResponse response(sys, "bode");
   Bode out;
   out.w = w;
   for (size_t k = 0; k < w.size(); ++k) {
     if (!std::isfinite(w[k]) || w[k] < 0.0)
       throw InputError("bode: frequency " + std::to_string(k) + " must be finite and >= 0, got " +
                        std::to_string(w[k]));
-    const MatrixXcd G = freqresp(sys, w[k]);
+    const MatrixXcd G = response(w[k]);
     Eigen::MatrixXd phase = G.array().arg().matrix();
     // Each channel's phase continuous along w: the 2 pi branch nearest the previous point.
     if (k > 0)

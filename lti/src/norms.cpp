@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "internal.hpp"
+#include "keelson/lti/frequency_response.hpp"
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/matrix_equations.hpp"
 
@@ -19,10 +20,9 @@ namespace {
 
 using Eigen::MatrixXd;
 
-double sigma_max(const StateSpace& sys, double w) {
-  if (std::isinf(w))
-    return sys.D.size() == 0 ? 0.0 : Eigen::JacobiSVD<MatrixXd>(sys.D).singularValues()(0);
-  const Eigen::MatrixXcd G = freqresp(sys, w);
+double sigma_max(const FrequencyResponse& response, const MatrixXd& D, double w) {
+  if (std::isinf(w)) return D.size() == 0 ? 0.0 : Eigen::JacobiSVD<MatrixXd>(D).singularValues()(0);
+  const Eigen::MatrixXcd G = response(w);
   return G.size() == 0 ? 0.0 : Eigen::JacobiSVD<Eigen::MatrixXcd>(G).singularValues()(0);
 }
 
@@ -62,7 +62,8 @@ std::vector<double> imaginary_axis_frequencies(const MatrixXd& H) {
 
 HinfNorm hinf_continuous(const StateSpace& sys, double rel_tol) {
   // Initial lower bound from w = 0, infinity and the pole magnitudes (where resonances are).
-  HinfNorm best{sigma_max(sys, std::numeric_limits<double>::infinity()),
+  const FrequencyResponse response(sys, "hinf_norm");
+  HinfNorm best{sigma_max(response, sys.D, std::numeric_limits<double>::infinity()),
                 std::numeric_limits<double>::infinity()};
   std::vector<double> trial{0.0};
   const Eigen::VectorXcd p = poles(sys);
@@ -73,7 +74,7 @@ HinfNorm hinf_continuous(const StateSpace& sys, double rel_tol) {
   // every peak, a DC peak through the sweep's lowest points a decade below the slowest pole.
   auto try_frequency = [&](double w) {
     try {
-      const double s = sigma_max(sys, w);
+      const double s = sigma_max(response, sys.D, w);
       if (s > best.value) best = {s, w};
     } catch (const NumericalError&) {
     }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "keelson/common/error.hpp"
+#include "keelson/lti/frequency_response.hpp"
 #include "keelson/lti/lti.hpp"
 #include "keelson/synthesis/robustness.hpp"
 
@@ -77,11 +78,12 @@ std::pair<double, double> peak_mu(const lti::StateSpace& L) {
   const int m = L.num_inputs();
   const MatrixXcd I = MatrixXcd::Identity(m, m);
   VectorXd x = VectorXd::Zero(m);
+  const lti::FrequencyResponse Lw(L, "disk_margins");
   // A frequency at a pole of L (an integrator at w = 0) has S = 0 there, where mu(-I/2) = 1/2
   // is below any peak of a stable loop (S - I/2 tends to I/2 at high frequency too).
   auto mu = [&](double w) {
     try {
-      const MatrixXcd S = (I + lti::freqresp(L, w)).inverse();
+      const MatrixXcd S = (I + Lw(w)).inverse();
       return mu_upper_bound(S - 0.5 * I, x);
     } catch (const NumericalError&) {
       return 0.5;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "keelson/common/error.hpp"
+#include "keelson/lti/frequency_response.hpp"
 #include "keelson/lti/lti.hpp"
 #include "keelson/synthesis/robustness.hpp"
 
@@ -92,8 +93,9 @@ Eigen::MatrixXd crossover_decoupler(const lti::StateSpace& G, double w_c) {
   // ALIGN's columns change continuously with w; following them from four decades below w_c
   // (nearly the DC inverse) fixes the sign of each the way the steady state does.
   const std::vector<double> w = log_frequencies(1e-4 * w_c, w_c, 200);
-  Eigen::MatrixXd W = align(lti::freqresp(G, w.front()));
-  for (double x : w) W = align(lti::freqresp(G, x), W);
+  const lti::FrequencyResponse Gw(G, "crossover_decoupler");
+  Eigen::MatrixXd W = align(Gw(w.front()));
+  for (double x : w) W = align(Gw(x), W);
   return W;
 }
 

@@ -12,6 +12,7 @@
 
 #include "internal.hpp"
 #include "keelson/common/error.hpp"
+#include "keelson/lti/frequency_response.hpp"
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/matrix_equations.hpp"
 #include "keelson/synthesis/pid_decoupling.hpp"
@@ -212,7 +213,8 @@ double weighted_sum(const std::vector<double>& J, const std::vector<double>& w) 
 class PeakGrid {
  public:
   PeakGrid(const lti::StateSpace& G, const std::vector<double>& w) : w_(w) {
-    for (double x : w) g_.push_back(lti::freqresp(G, x));
+    const lti::FrequencyResponse Gw(G, "tune_multiloop_pid");
+    for (double x : w) g_.push_back(Gw(x));
   }
   MultiloopPeaks peaks(const std::vector<Pid>& pids, const Eigen::MatrixXd& W) const {
     const Eigen::Index n = W.rows();

@@ -12,6 +12,7 @@
 
 #include "internal.hpp"
 #include "keelson/common/error.hpp"
+#include "keelson/lti/frequency_response.hpp"
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/matrix_equations.hpp"
 #include "keelson/synthesis/pid.hpp"
@@ -134,7 +135,8 @@ void add_crossovers(std::complex<double> a, std::complex<double> b, Peaks& m) {
 class GridSensitivity {
  public:
   GridSensitivity(const lti::StateSpace& G, const std::vector<double>& w, double delay) : w_(w) {
-    for (double x : w) g_.push_back(lti::freqresp(G, x)(0, 0) * std::polar(1.0, -x * delay));
+    const lti::FrequencyResponse Gw(G, "tune_pid");
+    for (double x : w) g_.push_back(Gw(x)(0, 0) * std::polar(1.0, -x * delay));
   }
   Peaks peaks(const Pid& pid) const {
     Peaks m;

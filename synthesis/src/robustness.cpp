@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "keelson/common/error.hpp"
+#include "keelson/lti/frequency_response.hpp"
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/norms.hpp"
 #include "keelson/synthesis/pid.hpp"
@@ -20,8 +21,8 @@ namespace {
 using Complex = std::complex<double>;
 
 // L(jw) e^{-jw delay}: the delay evaluated exactly.
-Complex response(const lti::StateSpace& L, double w, double delay = 0.0) {
-  const Complex l = lti::freqresp(L, w)(0, 0);
+Complex response(const lti::FrequencyResponse& L, double w, double delay = 0.0) {
+  const Complex l = L(w)(0, 0);
   return delay > 0.0 ? l * std::polar(1.0, -w * delay) : l;
 }
 
@@ -85,7 +86,7 @@ std::pair<double, double> sampled_frequency_range(const lti::StateSpace& L) {
 // one gain crossover remains outside the grid. The range is extended a decade at a time while
 // ln |L| at its end moves towards 0 (a crossover ahead), so that bracketing covers the whole
 // frequency axis (bounded: 40 decades, and only where the response can be evaluated).
-std::pair<double, double> extended_to_crossovers(const lti::StateSpace& L, double w_lo,
+std::pair<double, double> extended_to_crossovers(const lti::FrequencyResponse& L, double w_lo,
                                                  double w_hi) {
   auto distance = [&](double w) { return std::abs(std::log(std::abs(response(L, w)))); };
   auto extend = [&](double w, double factor) {
@@ -186,8 +187,9 @@ std::pair<double, double> grid_peak(const std::vector<double>& w, const std::vec
 // M_S, M_T and the disk margin of a loop with an exact delay: S and T are not rational, so their
 // peaks are grid maxima refined by grid_peak. Closed-loop stability (and the poles) from the
 // loop with the delay's Pade approximation of order pade_order.
-void delayed_peaks(const lti::StateSpace& L, double delay, int pade_order,
-                   const std::vector<double>& w, const std::vector<Complex>& L_w, LoopMargins& m) {
+void delayed_peaks(const lti::StateSpace& L, const lti::FrequencyResponse& Lw, double delay,
+                   int pade_order, const std::vector<double>& w, const std::vector<Complex>& L_w,
+                   LoopMargins& m) {
   const lti::StateSpace S = lti::feedback(unit_gain(), lti::series(pade(delay, pade_order), L), -1);
   m.closed_loop_poles = lti::poles(S);
   m.closed_loop_stable = lti::is_stable(S);
@@ -196,7 +198,7 @@ void delayed_peaks(const lti::StateSpace& L, double delay, int pade_order,
   auto peak = [&](const std::function<double(Complex)>& of_S) {
     std::vector<double> f_w(w.size());
     for (size_t k = 0; k < w.size(); ++k) f_w[k] = of_S(1.0 / (1.0 + L_w[k]));
-    return grid_peak(w, f_w, [&](double x) { return of_S(1.0 / (1.0 + response(L, x, delay))); });
+    return grid_peak(w, f_w, [&](double x) { return of_S(1.0 / (1.0 + response(Lw, x, delay))); });
   };
   std::tie(m.peak_sensitivity, m.peak_sensitivity_frequency) =
       peak([](Complex s) { return std::abs(s); });
@@ -266,13 +268,15 @@ LoopMargins loop_margins(const lti::StateSpace& L, double delay, int pade_order)
     throw InputError(
         "loop_margins: a delay on a sampled loop: include it in L as z^-k (a multiple of Ts)");
   LoopMargins m;
+  // Balanced and reduced to Hessenberg form once: the scans below evaluate L at hundreds of points.
+  const lti::FrequencyResponse Lw(L, "loop_margins");
   const auto [range_lo, range_hi] =
       L.is_discrete() ? sampled_frequency_range(L) : frequency_range(L);
-  auto [w_lo, w_hi] = extended_to_crossovers(L, range_lo, range_hi);
+  auto [w_lo, w_hi] = extended_to_crossovers(Lw, range_lo, range_hi);
   if (L.is_discrete()) w_hi = range_hi;  // the Nyquist frequency: the axis ends there
   std::vector<double> w = margin_grid(w_lo, w_hi, delay);
   if (L.is_discrete()) w.back() = w_hi;  // exactly pi/Ts (the grid's rounding may miss it)
-  auto l_of = [&](double x) { return response(L, x, delay); };
+  auto l_of = [&](double x) { return response(Lw, x, delay); };
   std::vector<Complex> L_w(w.size());  // evaluated once: the scans below read it
   std::vector<double> im_w(w.size()), gain_w(w.size());
   for (size_t k = 0; k < w.size(); ++k) {
@@ -300,7 +304,7 @@ LoopMargins loop_margins(const lti::StateSpace& L, double delay, int pade_order)
   }
   // Gain crossovers: |L| = 1. Phase margin pi + arg L; delay margin min PM (mod 2 pi) / w_c.
   m.gain_crossovers = grid_roots(
-      w, gain_w, [&](double x) { return std::abs(response(L, x)) - 1.0; },
+      w, gain_w, [&](double x) { return std::abs(response(Lw, x)) - 1.0; },
       [](double) { return true; });
   for (double wc : m.gain_crossovers) {
     const double pm = phase_margin_at(l_of(wc));
@@ -315,7 +319,7 @@ LoopMargins loop_margins(const lti::StateSpace& L, double delay, int pade_order)
   }
 
   if (delay > 0.0)
-    delayed_peaks(L, delay, pade_order, w, L_w, m);
+    delayed_peaks(L, Lw, delay, pade_order, w, L_w, m);
   else
     rational_peaks(L, m);
   if (m.closed_loop_stable) disk_ranges(m);
@@ -332,8 +336,9 @@ SensitivitySigmas sensitivity_sigmas(const lti::StateSpace& G, const lti::StateS
   SensitivitySigmas out;
   out.w = w;
   const Eigen::Index p = G.num_outputs();
+  const lti::FrequencyResponse Gw(G, "sensitivity_sigmas: G"), Kw(K, "sensitivity_sigmas: K");
   for (double x : w) {
-    const Eigen::MatrixXcd g = lti::freqresp(G, x), k = lti::freqresp(K, x);
+    const Eigen::MatrixXcd g = Gw(x), k = Kw(x);
     const Eigen::MatrixXcd s = (Eigen::MatrixXcd::Identity(p, p) + g * k).inverse();
     auto sv = [](const Eigen::MatrixXcd& M) {
       return Eigen::JacobiSVD<Eigen::MatrixXcd>(M).singularValues();

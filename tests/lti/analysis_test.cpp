@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "keelson/common/error.hpp"
+#include "keelson/lti/frequency_response.hpp"
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/transfer_function.hpp"
 #include "test_systems.hpp"
@@ -138,6 +139,57 @@ TEST(LtiAnalysis, BodePhaseIsContinuousAndMatchesScipy) {
     EXPECT_NEAR(db.phase[k](0, 0) * 180.0 / M_PI, phase_deg[k], 1e-11);
   }
   expect_error_containing<InputError>([&] { bode(g, {1.0, -1.0}); }, {"bode", "frequency 1"});
+}
+
+// The Hessenberg evaluator against the modal closed form: A = T diag(p) T^-1 with 40 real poles
+// over five decades (and a +-2j oscillator) gives G(x) = (C T) diag(1 / (x - p)) (T^-1 B) + D,
+// one division per pole, with no solve at all. Continuous and discrete (z = e^{j w Ts}); at the
+// oscillator's frequency the response is infinite and refused by name.
+TEST(LtiAnalysis, FrequencyResponseMatchesTheModalClosedForm) {
+  const int n = 40;
+  Eigen::VectorXcd p(n);
+  for (int i = 0; i < n - 2; ++i) p(i) = -std::pow(10.0, -2.0 + 5.0 * i / (n - 3));
+  p(n - 2) = cd(0.0, 2.0);
+  p(n - 1) = cd(0.0, -2.0);
+  // Real A: the oscillator as the real block [[0, 2], [-2, 0]], whose eigenvectors are
+  // [1, +-j] / sqrt 2.
+  MatrixXd Lambda = MatrixXd::Zero(n, n);
+  for (int i = 0; i < n - 2; ++i) Lambda(i, i) = p(i).real();
+  Lambda(n - 2, n - 1) = 2.0;
+  Lambda(n - 1, n - 2) = -2.0;
+  Eigen::MatrixXcd V = Eigen::MatrixXcd::Identity(n, n);  // Lambda = V diag(p) V^-1
+  V.block(n - 2, n - 2, 2, 2) << 1.0, 1.0, cd(0.0, 1.0), cd(0.0, -1.0);
+  std::srand(7);
+  const MatrixXd T = MatrixXd::Identity(n, n) + 0.3 * MatrixXd::Random(n, n) / std::sqrt(n);
+  const MatrixXd B = MatrixXd::Random(n, 2), C = MatrixXd::Random(3, n), D = MatrixXd::Random(3, 2);
+  for (const double Ts : {0.0, 0.05}) {
+    lti::StateSpace sys;
+    // Discrete: the same modes mapped to z = e^{p Ts} (the oscillator to a rotation by 2 Ts).
+    Eigen::VectorXcd q = p;
+    MatrixXd L = Lambda;
+    if (Ts > 0.0) {
+      for (int i = 0; i < n; ++i) q(i) = std::exp(p(i) * Ts);
+      for (int i = 0; i < n - 2; ++i) L(i, i) = q(i).real();
+      L.block(n - 2, n - 2, 2, 2) << std::cos(2 * Ts), std::sin(2 * Ts), -std::sin(2 * Ts),
+          std::cos(2 * Ts);
+    }
+    sys.A = T * L * T.inverse();
+    sys.B = B;
+    sys.C = C;
+    sys.D = D;
+    sys.Ts = Ts;
+    const Eigen::MatrixXcd CTV = C * T * V, VTB = V.inverse() * T.inverse() * B;
+    const FrequencyResponse G(sys);
+    for (double w = 1e-3; w < 1e4 && (Ts == 0.0 || w < M_PI / Ts); w *= 1.37) {
+      const cd x = Ts > 0.0 ? std::exp(cd(0.0, w * Ts)) : cd(0.0, w);
+      const Eigen::MatrixXcd expected =
+          CTV * (x - q.array()).inverse().matrix().asDiagonal() * VTB + D.cast<cd>();
+      const Eigen::MatrixXcd got = G(w);
+      EXPECT_LE((got - expected).norm(), 1e-10 * expected.norm()) << "Ts " << Ts << " w " << w;
+      EXPECT_LE((freqresp(sys, w) - got).norm(), 1e-10 * expected.norm());
+    }
+    expect_error_containing<NumericalError>([&] { G(2.0); }, {"freqresp", "pole"});
+  }
 }
 
 // [1/(s + 1), 2/s]: only the second entry integrates; the first stays 1 (dc_gain alone refuses
