@@ -165,6 +165,26 @@ keelson_module(keelson_studies studies keelson_verification keelson_export keels
 # package needs no Boost.
 target_link_libraries(keelson_studies PRIVATE $<BUILD_INTERFACE:Boost::headers>)
 add_subdirectory(cli)
+# The Python module `keelson` (python/, docs/python.md): built with the rest when pybind11
+# (python3-pybind11) and the headers of Debian's /usr/bin/python3 (python3-dev) are found;
+# -DKEELSON_PYTHON=OFF leaves it out (the sanitized tree does: scripts/configure_sanitized.sh).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)  # not a pyenv interpreter earlier on PATH
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 2.10 CONFIG QUIET)
+set(keelson_python_found OFF)
+if(Python3_FOUND AND pybind11_FOUND)
+  set(keelson_python_found ON)
+endif()
+option(KEELSON_PYTHON "Build the Python module keelson (python/)" ${keelson_python_found})
+if(KEELSON_PYTHON)
+  if(NOT keelson_python_found)
+    message(FATAL_ERROR "KEELSON_PYTHON needs the Debian packages python3-dev and "
+                        "python3-pybind11 (scripts/setup.sh), or -DKEELSON_PYTHON=OFF")
+  endif()
+  add_subdirectory(python)
+endif()
 # keelson::keelson: every library (the installed package's "all of it" target).
 add_library(keelson_keelson INTERFACE)
 target_link_libraries(keelson_keelson INTERFACE keelson_studies keelson_verification keelson_export

@@ -9,6 +9,9 @@ PACKAGES=(
   libboost-dev  # Boost.Math, header-only (studies/: quantiles of the sampler and statistics)
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev  # scripts/fuzz.sh: clang++ and the libFuzzer / sanitizer runtimes
+  # The Python module (python/, docs/python.md) and its pytest suite (tests/python), whose
+  # oracles are numpy and scipy: scipy is a test dependency only.
+  python3-dev python3-pybind11 python3-numpy python3-pytest python3-scipy
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

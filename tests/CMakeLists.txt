@@ -84,3 +84,24 @@ set_tests_properties(package.headers package.cmake_consumer package.pkg_config_c
 set_tests_properties(package.install package.headers package.cmake_consumer
                      package.pkg_config_consumer
                      PROPERTIES LABELS package TIMEOUT ${KEELSON_TEST_TIMEOUT})
+
+# The Python module (python/, docs/python.md): the pytest suite of tests/python, one ctest per
+# file, label "python", run on the module in the build tree (PYTHONPATH) with numpy / scipy
+# oracles computed in the tests; and package.python_module, the module installed by the
+# package fixture above imported from its prefix. Cost: about 10 s (docs/python.md).
+if(KEELSON_PYTHON)
+  file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(t ${python_tests})
+    get_filename_component(name ${t} NAME_WE)
+    add_test(NAME python.${name}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
+    set_tests_properties(python.${name} PROPERTIES
+      LABELS python TIMEOUT ${KEELSON_TEST_TIMEOUT}
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;KEELSON_CLI=${PROJECT_BINARY_DIR}/cli/keelson;KEELSON_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
+  add_test(NAME package.python_module
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/package/python_module.py
+                   ${package_dir}/prefix/${KEELSON_PYTHON_INSTALL_DIR})
+  set_tests_properties(package.python_module PROPERTIES
+    FIXTURES_REQUIRED keelson_package LABELS "package;python" TIMEOUT ${KEELSON_TEST_TIMEOUT})
+endif()

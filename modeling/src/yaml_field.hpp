@@ -33,7 +33,7 @@ struct Field {
   YamlReader reader() const { return YamlReader(origin); }
 
   [[noreturn]] void fail(const std::string& message) const {
-    throw YamlError(reader().where_line(line, path) + message);
+    throw reader().error_at(line, path, message);
   }
 
   bool has(const std::string& key) const { return node.IsMap() && node[key]; }

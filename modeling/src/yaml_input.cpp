@@ -13,6 +13,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/common/format.hpp"
 #include "keelson/common/input_text.hpp"
+#include "keelson/modeling/yaml_reader.hpp"
 
 namespace keelson::modeling {
 
@@ -82,9 +83,10 @@ class DocumentCheck : public YAML::EventHandler {
     if (f.at_key && scalar) {
       const auto [it, inserted] = f.keys.emplace(*scalar, mark.line + 1);
       if (!inserted)
-        throw InputError(origin_ + ":" + std::to_string(mark.line + 1) + ": duplicate key '" +
-                         echo(*scalar) + "' (first given at line " + std::to_string(it->second) +
-                         "); give each key once");
+        throw YamlReader(origin_).error_at(
+            mark.line + 1, "",
+            "duplicate key '" + echo(*scalar) + "' (first given at line " +
+                std::to_string(it->second) + "); give each key once");
     }
     f.at_key = !f.at_key;
   }
@@ -136,8 +138,7 @@ YAML::Node load_yaml(const std::string& text, const std::string& origin, const Y
     parser.HandleNextDocument(check);
     return YAML::Load(text);
   } catch (const YAML::ParserException& e) {
-    throw InputError(origin + ":" + std::to_string(e.mark.line + 1) +
-                     ": YAML syntax error: " + e.msg);
+    throw YamlReader(origin).error_at(e.mark.line + 1, "", "YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
     throw InputError(origin + ": YAML error: " + e.msg);
   }

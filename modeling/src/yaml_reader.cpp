@@ -23,7 +23,11 @@ std::string YamlReader::where(const YAML::Node& node, const std::string& field) 
 
 YamlError YamlReader::error(const YAML::Node& node, const std::string& field,
                             const std::string& what) const {
-  return YamlError(where(node, field) + what);
+  return error_at(line_of(node), field, what);
+}
+
+YamlError YamlReader::error_at(int line, const std::string& field, const std::string& what) const {
+  return YamlError(where_line(line, field) + what, origin_, line > 0 ? line : 0, field);
 }
 
 void YamlReader::fail(const YAML::Node& node, const std::string& field,

@@ -103,6 +103,25 @@ TEST_F(YamlReaderTest, ItsErrorsAreInputErrorsThatNameTheirPlace) {
   EXPECT_EQ(r.where_line(0, "x"), "spec.yaml: x: ");
 }
 
+// The place is also kept as data (YamlError::origin, line, field: the Python module's attributes),
+// equal to what the message says: a field error, an absent key (no line), a syntax error and a
+// duplicate key of load_yaml (a line, no field).
+TEST_F(YamlReaderTest, KeepsTheFileLineAndFieldApart) {
+  const auto place = [](auto&& f) {
+    try {
+      f();
+    } catch (const YamlError& e) {
+      return e.origin() + "|" + std::to_string(e.line()) + "|" + e.field();
+    }
+    return std::string("no YamlError");
+  };
+  EXPECT_EQ(place([&] { r.number(root["ten"], "ten"); }), "spec.yaml|6|ten");
+  EXPECT_EQ(place([&] { r.number(root["flags"], "speed", "flags"); }), "spec.yaml|5|flags.speed");
+  EXPECT_EQ(place([&] { r.number(root["speed"], "speed"); }), "spec.yaml|0|speed");
+  EXPECT_EQ(place([] { load_yaml("a: 1\nb: [2\n", "bad.yaml"); }).substr(0, 9), "bad.yaml|");
+  EXPECT_EQ(place([] { load_yaml("a: 1\nb: 2\na: 3\n", "dup.yaml"); }), "dup.yaml|3|");
+}
+
 // The same bad number in each kind of file modeling/ reads gives the same form of message.
 TEST(YamlReaderFormat, EveryModelingFileKindReportsTheOneForm) {
   const std::regex form(

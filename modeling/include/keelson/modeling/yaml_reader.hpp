@@ -22,6 +22,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -31,10 +32,22 @@
 
 namespace keelson::modeling {
 
-// An InputError whose message already names the file, line and field.
+// An InputError whose message already names the file, line and field, which it also keeps apart
+// for callers that show them as data (the Python module's InputError.file, .line and .field).
 class YamlError : public InputError {
  public:
-  using InputError::InputError;
+  // `message` is the whole text ("ORIGIN:LINE: FIELD: what"); `line` 0 and `field` "" for none.
+  YamlError(const std::string& message, std::string origin, int line, std::string field)
+      : InputError(message), origin_(std::move(origin)), line_(line), field_(std::move(field)) {}
+
+  const std::string& origin() const noexcept { return origin_; }
+  int line() const noexcept { return line_; }  // 1-based; 0: the message names no line
+  const std::string& field() const noexcept { return field_; }  // dotted path; "": none
+
+ private:
+  std::string origin_;
+  int line_ = 0;
+  std::string field_;
 };
 
 class YamlReader {
@@ -47,6 +60,7 @@ class YamlReader {
   std::string where(const YAML::Node& node, const std::string& field) const;
   std::string where_line(int line, const std::string& field) const;  // line 0: none
   YamlError error(const YAML::Node& node, const std::string& field, const std::string& what) const;
+  YamlError error_at(int line, const std::string& field, const std::string& what) const;  // 0: none
   [[noreturn]] void fail(const YAML::Node& node, const std::string& field,
                          const std::string& what) const;
 

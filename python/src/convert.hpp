@@ -1,0 +1,27 @@
+// python/src/convert.hpp: the conversion the binding files share: a numpy array from the
+// libraries' sequences of matrices (frequency and time responses).
+#pragma once
+
+#include <vector>
+
+#include <pybind11/numpy.h>
+#include <Eigen/Dense>
+
+namespace keelson::python {
+
+// A sequence of equally sized matrices as one array of shape (k, rows, cols).
+template <typename Scalar>
+pybind11::array_t<Scalar> stack(const std::vector<Eigen::Matrix<Scalar, -1, -1>>& ms,
+                                Eigen::Index rows, Eigen::Index cols) {
+  pybind11::array_t<Scalar> out({static_cast<pybind11::ssize_t>(ms.size()),
+                                 static_cast<pybind11::ssize_t>(rows),
+                                 static_cast<pybind11::ssize_t>(cols)});
+  auto view = out.template mutable_unchecked<3>();
+  for (std::size_t k = 0; k < ms.size(); ++k)
+    for (Eigen::Index i = 0; i < rows; ++i)
+      for (Eigen::Index j = 0; j < cols; ++j)
+        view(static_cast<pybind11::ssize_t>(k), i, j) = ms[k](i, j);
+  return out;
+}
+
+}  // namespace keelson::python
