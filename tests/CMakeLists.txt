@@ -97,7 +97,7 @@ if(KEELSON_PYTHON)
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
     set_tests_properties(python.${name} PROPERTIES
       LABELS python TIMEOUT ${KEELSON_TEST_TIMEOUT}
-      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;KEELSON_CLI=${PROJECT_BINARY_DIR}/cli/keelson;KEELSON_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+      ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;PYTHONPATH=${PROJECT_BINARY_DIR}/python;KEELSON_CLI=${PROJECT_BINARY_DIR}/cli/keelson;KEELSON_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   endforeach()
   add_test(NAME package.python_module
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/package/python_module.py
