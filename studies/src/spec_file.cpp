@@ -48,9 +48,9 @@ SpecFile::SpecFile(const std::string& path) : reader_(path) {
   } catch (const SpecError&) {
     throw;
   } catch (const InputError& e) {
-    throw SpecError(e.what());
+    throw SpecError(e.what(), path, 0, "");
   }
-  if (!root_.IsMap()) throw SpecError(path + ": expected a mapping of spec keys");
+  if (!root_.IsMap()) throw SpecError(path + ": expected a mapping of spec keys", path, 0, "");
   check_keys_are_names(reader_, root_);
 }
 
