@@ -50,6 +50,15 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math (studies/)
 find_package(PkgConfig REQUIRED)
+# LAPACK (Debian's OpenBLAS build, libopenblas-dev): the ordered real Schur and QZ forms and the
+# quasi-triangular Sylvester solver behind the Lyapunov and Riccati equations (lti/internal/lapack.hpp).
+find_package(LAPACK REQUIRED)
+# Ceres pulls in ATLAS's generic libf77blas, and which BLAS a LAPACK call (drot, daxpy, dgemm)
+# binds to was the link order's choice: ATLAS made DARE at n = 100 3x slower, and two binaries
+# binding differently gave Kalman gains 1e-11 apart. OpenBLAS (BLAS and LAPACK in one library)
+# is therefore the first library of every target, kept even where --as-needed would drop it.
+add_link_options(LINKER:--no-as-needed)
+link_libraries(${LAPACK_LIBRARIES})
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 # Debian ships two NLoptConfig.cmake (C and C++); the C++ one defines NLopt::nlopt_cxx.
 find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/x86_64-linux-gnu/cmake/nlopt_cxx /usr/lib/aarch64-linux-gnu/cmake/nlopt_cxx NO_DEFAULT_PATH)
@@ -128,9 +137,9 @@ keelson_module(keelson_common common Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_definitions(keelson_common PRIVATE KEELSON_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(modeling)
-# The LTI toolbox needs only Eigen (and the JSON reader of common/); trim and linearisation,
+# The LTI toolbox needs only Eigen and LAPACK (and the JSON reader of common/); trim and linearisation,
 # which solve with Ceres and Ipopt, are a library of their own on top of it and the model.
-keelson_module(keelson_lti lti keelson_common)
+keelson_module(keelson_lti lti keelson_common LAPACK::LAPACK)
 keelson_module(keelson_linearize linearize keelson_lti keelson_modeling Ceres::ceres PkgConfig::IPOPT)
 # CHOLMOD's include and library paths are found again by the installed package (keelsonConfig.cmake).
 keelson_module(keelson_synthesis synthesis keelson_lti keelson_modeling NLopt::nlopt_cxx PkgConfig::IPOPT

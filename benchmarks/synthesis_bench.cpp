@@ -1,10 +1,14 @@
-// Timing of the synthesis kernels: CARE / DARE at n = 12, 50, 100 (m = n/4 inputs, seeded random
-// data) and H-infinity mixed-sensitivity synthesis (gamma bisection to the default relative
-// tolerance 1e-3 + verification): the REMUS 100 diving subsystem at 1.5 m/s (delta_s -> z, four
-// states) with second-order W_S and W_T and a constant W_U (augmented order 8), and a random
-// stable SISO plant of order 20 (augmented order 21).
+// Timing of the synthesis kernels: CARE / DARE at n = 12, 50, 100, 200 (m = n/4 inputs,
+// deterministic data that benchmarks/riccati_octave.m times in Octave) and H-infinity
+// mixed-sensitivity synthesis (gamma bisection to the default relative tolerance 1e-3 +
+// verification): the REMUS 100 diving subsystem at 1.5 m/s (delta_s -> z, four states) with
+// second-order W_S and W_T and a constant W_U (augmented order 8), and a random stable SISO plant
+// of order 20 (augmented order 21).
 //
-//   cmake --build build --target synthesis_bench && ./build/benchmarks/synthesis_bench
+//   cmake --build build --target synthesis_bench &&
+//     OPENBLAS_NUM_THREADS=1 ./build/benchmarks/synthesis_bench
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include <benchmark/benchmark.h>
@@ -13,37 +17,46 @@
 #include "keelson/modeling/model.hpp"
 #include "keelson/synthesis/hinf.hpp"
 #include "keelson/synthesis/riccati.hpp"
+#include "support/riccati_problems.hpp"
 
 namespace {
 
 using Eigen::MatrixXd;
 
-struct Data {
-  MatrixXd A, B, Q, R;
-};
+using Data = keelson::testing::RiccatiProblem;
+using keelson::testing::riccati_problem;
 
-Data random_problem(int n, double a_scale) {
-  std::mt19937 rng(42);
-  std::normal_distribution<double> normal;
-  const int m = std::max(1, n / 4);
-  auto rnd = [&](int r, int c) {
-    return MatrixXd(MatrixXd::NullaryExpr(r, c, [&] { return normal(rng); }));
-  };
-  return {a_scale * rnd(n, n) / std::sqrt(n), rnd(n, m), MatrixXd::Identity(n, n),
-          MatrixXd::Identity(m, m)};
+// Run with OPENBLAS_NUM_THREADS=1 (scripts/bench.sh sets it): single-core figures, as Octave's.
+template <auto Solve>
+void riccati_bench(benchmark::State& state, double a_scale) {
+  const Data d = riccati_problem(static_cast<int>(state.range(0)), a_scale);
+  keelson::synthesis::RiccatiSolution r;
+  for (auto _ : state) benchmark::DoNotOptimize(r = Solve(d.A, d.B, d.Q, d.R, MatrixXd(), {}));
+  state.counters["relative_residual"] = r.relative_residual;
+  state.counters["refinement_steps"] = r.refinement_steps;
 }
 
 void BM_Care(benchmark::State& state) {
-  const Data d = random_problem(static_cast<int>(state.range(0)), 1.0);
-  for (auto _ : state) benchmark::DoNotOptimize(keelson::synthesis::care(d.A, d.B, d.Q, d.R));
+  riccati_bench<keelson::synthesis::care>(state, 1.0);
 }
-BENCHMARK(BM_Care)->Arg(12)->Arg(50)->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Care)->Arg(12)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
 
 void BM_Dare(benchmark::State& state) {
-  const Data d = random_problem(static_cast<int>(state.range(0)), 0.9);
-  for (auto _ : state) benchmark::DoNotOptimize(keelson::synthesis::dare(d.A, d.B, d.Q, d.R));
+  riccati_bench<keelson::synthesis::dare>(state, 0.9);
 }
-BENCHMARK(BM_Dare)->Arg(12)->Arg(50)->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Dare)->Arg(12)->Arg(50)->Arg(100)->Arg(200)->Unit(benchmark::kMillisecond);
+
+// The ill-posed CARE of issue 25: n = 100 states driven by m = 3 inputs, whose controllability
+// is lost to rounding beyond the first Krylov blocks. keelson refuses it (status counter: the
+// RiccatiStatus, 4 = kSingularSubspace on 2026-12-24; Octave returns an X with residual 6.9e-3).
+void BM_CareIllPosedRefusal(benchmark::State& state) {
+  const Data d = riccati_problem(static_cast<int>(state.range(0)), 1.0, 3);
+  keelson::synthesis::RiccatiSolution r;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(r = keelson::synthesis::solve_care(d.A, d.B, d.Q, d.R));
+  state.counters["status"] = static_cast<double>(r.status);
+}
+BENCHMARK(BM_CareIllPosedRefusal)->Arg(100)->Unit(benchmark::kMillisecond);
 
 // A stable random SISO plant of order n (eigenvalues shifted into Re < -0.1).
 keelson::lti::StateSpace random_plant(int n) {

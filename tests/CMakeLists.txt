@@ -18,7 +18,10 @@ function(keelson_test_suite module)
     add_dependencies(${module}_tests keelson)
   endif()
   # The module as a label: `ctest -L modeling` runs one suite (scripts/sanitize.sh).
-  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${KEELSON_TEST_TIMEOUT} LABELS ${module})
+  # One OpenBLAS thread: the tests run two at a time on two cores, and LAPACK's results must not
+  # depend on a thread count (docs/performance.md).
+  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${KEELSON_TEST_TIMEOUT} LABELS ${module}
+                       ENVIRONMENT OPENBLAS_NUM_THREADS=1)
 endfunction()
 
 keelson_test_suite(common keelson_common)

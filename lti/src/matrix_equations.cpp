@@ -1,22 +1,25 @@
 // Bartels-Stewart solvers for the Sylvester and Lyapunov equations (matrix_equations.hpp).
 //
-// Eigen provides the Schur decompositions but no Sylvester/Lyapunov solver, and SLICOT (SB03MD,
-// SB04MD) would add a Fortran dependency, so the triangular back-substitution of Bartels &
-// Stewart (1972) is written here. The complex Schur form is used throughout: it makes the
-// triangular systems 1x1-diagonal (no 2x2 blocks of the real form) at the price of complex
-// arithmetic; the result's imaginary part is rounding error and is dropped.
+// On the real Schur form (LAPACK DGEES, lti/internal/lapack.hpp), by block back-substitution
+// written here: the Sylvester and Lyapunov equations as Bartels & Stewart (1972, CACM 15(9)),
+// the Stein equation as Kitagawa (1977). LAPACK's DTRSYL perturbs small pivots relative to the
+// matrix norm (wrong for stiff models, see solve_quasi_triangular_sylvester) and LAPACK has no
+// Stein solver (SLICOT SB03MX would add a Fortran library). Real arithmetic throughout: a complex
+// Schur form costs about four times the flops. Singular equations are refused before the solve, by
+// a pivot test over every pair of eigenvalues that names the pair.
 #include "keelson/lti/matrix_equations.hpp"
 
 #include <cmath>
 #include <complex>
 #include <limits>
-#include <optional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 
 #include "keelson/common/error.hpp"
+#include "keelson/lti/internal/lapack.hpp"
 
 namespace keelson::lti {
 
@@ -79,30 +82,149 @@ std::string unresolved_note(cd pivot, double magnitude, double delta, Eigen::Ind
   return out.str();
 }
 
-// Solves TA Y + Y TB = F for upper-triangular TA (n x n) and TB (m x m): column j of Y follows
-// from (TA + TB(j,j) I) y_j = f_j - sum_{k<j} y_k TB(k,j) (Bartels & Stewart 1972, eq. 2.4).
-MatrixXcd solve_triangular_sylvester(const MatrixXcd& TA, const MatrixXcd& TB, const MatrixXcd& F,
-                                     double delta, const char* function) {
-  const Eigen::Index n = TA.rows(), m = TB.rows();
-  MatrixXcd Y(n, m);
-  for (Eigen::Index j = 0; j < m; ++j) {
-    Eigen::VectorXcd rhs = F.col(j);
-    if (j > 0) rhs -= Y.leftCols(j) * TB.col(j).head(j);
-    MatrixXcd T = TA;
-    T.diagonal().array() += TB(j, j);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double magnitude = std::abs(TA(i, i)) + std::abs(TB(j, j));
-      if (!is_singular_pivot(T(i, i), magnitude, delta, n + m)) continue;
+// The equation is singular when an eigenvalue of A and one of B sum to zero (lyap: B = A'):
+// every pair is tested before the solve, so that the refusal names the two eigenvalues.
+void require_regular_sylvester(const Eigen::VectorXcd& la, const Eigen::VectorXcd& lb, double delta,
+                               const char* function) {
+  const Eigen::Index n = la.size() + lb.size();
+  for (Eigen::Index j = 0; j < lb.size(); ++j)
+    for (Eigen::Index i = 0; i < la.size(); ++i) {
+      const cd pivot = la(i) + lb(j);
+      const double magnitude = std::abs(la(i)) + std::abs(lb(j));
+      if (!is_singular_pivot(pivot, magnitude, delta, n)) continue;
       throw NumericalError(
           std::string(function) + ": the equation is singular: eigenvalues " +
-          format_complex(TA(i, i)) + " and " + format_complex(TB(j, j)) +
+          format_complex(la(i)) + " and " + format_complex(lb(j)) +
           (std::string(function) == "lyap"
                ? " of A sum to (nearly) zero (A has eigenvalues symmetric about the imaginary "
                  "axis, e.g. a pole at 0); a gramian needs a stable A"
                : " of A and B sum to (nearly) zero, so the solution is not unique") +
-          unresolved_note(T(i, i), magnitude, delta, n + m));
+          unresolved_note(pivot, magnitude, delta, n));
     }
-    Y.col(j) = T.triangularView<Eigen::Upper>().solve(rhs);
+}
+
+// The Stein equation is singular when two eigenvalues of A have a product of 1: the pivot
+// conj(l_j) l_i - 1, with rounding relative to 1 + |l_i l_j| and the eigenvalue perturbation
+// delta times |l_i| + |l_j|.
+void require_regular_stein(const Eigen::VectorXcd& l, double delta) {
+  const Eigen::Index n = l.size();
+  for (Eigen::Index j = n - 1; j >= 0; --j)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const cd pivot = std::conj(l(j)) * l(i) - 1.0;
+      const double li = std::abs(l(i)), lj = std::abs(l(j));
+      if (!is_singular_pivot(pivot, 1.0 + li * lj, delta * (1.0 + li + lj), 2 * n)) continue;
+      throw NumericalError("dlyap: the equation is singular: eigenvalues " + format_complex(l(i)) +
+                           " and " + format_complex(l(j)) +
+                           " of A have a product of 1 (an eigenvalue on or mirrored about the "
+                           "unit circle, e.g. a pole at z = 1; a gramian needs |z| < 1)" +
+                           unresolved_note(pivot, 1.0 + li * lj, delta * (1.0 + li + lj), 2 * n));
+    }
+}
+
+// The first rows of the 1x1 and 2x2 diagonal blocks of a quasi-triangular T.
+std::vector<Eigen::Index> block_starts(const MatrixXd& T) {
+  std::vector<Eigen::Index> starts;
+  for (Eigen::Index i = 0; i < T.rows();) {
+    starts.push_back(i);
+    i += (i + 1 < T.rows() && T(i + 1, i) != 0.0) ? 2 : 1;
+  }
+  return starts;
+}
+
+Eigen::Index block_size(const std::vector<Eigen::Index>& starts, size_t b, Eigen::Index n) {
+  return (b + 1 < starts.size() ? starts[b + 1] : n) - starts[b];
+}
+
+// K vec(Y) = vec(C) for one block pair (Y is p x q, p, q <= 2, so K is at most 4 x 4).
+using Kronecker = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4>;
+MatrixXd solve_block(const Kronecker& K, const MatrixXd& C) {
+  const Eigen::Index p = C.rows(), q = C.cols();
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4, 1> v(p * q);
+  for (Eigen::Index b = 0; b < q; ++b) v.segment(p * b, p) = C.col(b);
+  const auto y = K.fullPivLu().solve(v).eval();
+  MatrixXd Y(p, q);
+  for (Eigen::Index b = 0; b < q; ++b) Y.col(b) = y.segment(p * b, p);
+  return Y;
+}
+
+// T_kk Y T_ll' - Y = C: (T_ll kron T_kk - I) vec(Y) = vec(C).
+MatrixXd solve_stein_block(const MatrixXd& Tkk, const MatrixXd& Tll, const MatrixXd& C) {
+  const Eigen::Index p = Tkk.rows(), q = Tll.rows();
+  Kronecker K(p * q, p * q);
+  for (Eigen::Index b = 0; b < q; ++b)
+    for (Eigen::Index a = 0; a < p; ++a)
+      for (Eigen::Index d = 0; d < q; ++d)
+        for (Eigen::Index c = 0; c < p; ++c) K(a + p * b, c + p * d) = Tll(b, d) * Tkk(a, c);
+  K.diagonal().array() -= 1.0;
+  return solve_block(K, C);
+}
+
+// A_ii Y + Y B_ll = C: (I kron A_ii + B_ll' kron I) vec(Y) = vec(C).
+MatrixXd solve_sylvester_block(const MatrixXd& Aii, const MatrixXd& Bll, const MatrixXd& C) {
+  const Eigen::Index p = Aii.rows(), q = Bll.rows();
+  Kronecker K = Kronecker::Zero(p * q, p * q);
+  for (Eigen::Index b = 0; b < q; ++b)
+    for (Eigen::Index a = 0; a < p; ++a) {
+      for (Eigen::Index c = 0; c < p; ++c) K(a + p * b, c + p * b) += Aii(a, c);
+      for (Eigen::Index d = 0; d < q; ++d) K(a + p * b, a + p * d) += Bll(d, b);
+    }
+  return solve_block(K, C);
+}
+
+// TA Y + Y TB = F for a quasi-upper-triangular TA and a quasi-upper (or, with `lower_b`,
+// quasi-lower: a transposed Schur form) TB, block column by block column in the order TB's
+// triangle dictates, each by block back-substitution on TA (Bartels & Stewart 1972, eq. 2.4, on
+// the real Schur forms). LAPACK's DTRSYL does the same but perturbs every pivot below
+// eps max(||TA||, ||TB||), which flipped the sign of the gramian entry of a pole at -1e-8 beside
+// one at -1e8; here the pivot test is require_regular_sylvester's, relative to the eigenvalues.
+MatrixXd solve_quasi_triangular_sylvester(const MatrixXd& TA, const MatrixXd& TB, bool lower_b,
+                                          const MatrixXd& F) {
+  const Eigen::Index m = TA.rows(), n = TB.rows();
+  const std::vector<Eigen::Index> rows = block_starts(TA);
+  const std::vector<Eigen::Index> cols = block_starts(lower_b ? MatrixXd(TB.transpose()) : TB);
+  MatrixXd Y = MatrixXd::Zero(m, n);
+  for (size_t step = 0; step < cols.size(); ++step) {
+    const size_t bl = lower_b ? cols.size() - 1 - step : step;
+    const Eigen::Index c = cols[bl], q = block_size(cols, bl, n);
+    const MatrixXd Bll = TB.block(c, c, q, q);
+    MatrixXd C = F.middleCols(c, q);
+    // The columns already solved: before c (upper TB) or after it (lower TB).
+    if (!lower_b && c > 0) C.noalias() -= Y.leftCols(c) * TB.block(0, c, c, q);
+    if (lower_b && c + q < n)
+      C.noalias() -= Y.rightCols(n - c - q) * TB.block(c + q, c, n - c - q, q);
+    for (size_t bk = rows.size(); bk-- > 0;) {
+      const Eigen::Index r = rows[bk], p = block_size(rows, bk, m), below = m - r - p;
+      MatrixXd rhs = C.middleRows(r, p);
+      if (below > 0) rhs.noalias() -= TA.block(r, r + p, p, below) * Y.block(r + p, c, below, q);
+      Y.block(r, c, p, q) = solve_sylvester_block(TA.block(r, r, p, p), Bll, rhs);
+    }
+  }
+  return Y;
+}
+
+// T Y T' - Y = -F for a quasi-upper-triangular T (the real Schur form): block column l from the
+// last, within it block row k from the last (Kitagawa 1977, Int. J. Control 25(5); Barraud 1977,
+// IEEE TAC 22(5)). (T Y T')_kl = sum_{i >= k} T_ki W_il with W_il = Y_il T_ll' + sum_{j > l}
+// Y_ij T_lj', whose second part is known for every row once the later columns are: O(n^3).
+MatrixXd solve_quasi_triangular_stein(const MatrixXd& T, const MatrixXd& F) {
+  const Eigen::Index n = T.rows();
+  const std::vector<Eigen::Index> starts = block_starts(T);
+  MatrixXd Y = MatrixXd::Zero(n, n);
+  for (size_t bl = starts.size(); bl-- > 0;) {
+    const Eigen::Index c = starts[bl], q = block_size(starts, bl, n), later = n - c - q;
+    const MatrixXd Tll = T.block(c, c, q, q);
+    MatrixXd C = -F.middleCols(c, q);
+    if (later > 0)
+      C.noalias() -= T * (Y.rightCols(later) * T.block(c, c + q, q, later).transpose());
+    MatrixXd Z(n, q);  // Y_il T_ll' for the block rows solved so far
+    for (size_t bk = starts.size(); bk-- > 0;) {
+      const Eigen::Index r = starts[bk], p = block_size(starts, bk, n), below = n - r - p;
+      MatrixXd rhs = C.middleRows(r, p);
+      if (below > 0) rhs.noalias() -= T.block(r, r + p, p, below) * Z.bottomRows(below);
+      const MatrixXd Ykl = solve_stein_block(T.block(r, r, p, p), Tll, rhs);
+      Y.block(r, c, p, q) = Ykl;
+      Z.middleRows(r, p) = Ykl * Tll.transpose();
+    }
   }
   return Y;
 }
@@ -111,15 +233,14 @@ MatrixXcd solve_triangular_sylvester(const MatrixXcd& TA, const MatrixXcd& TB, c
 MatrixXd solve_sylvester(const MatrixXd& A, const MatrixXd& B, const MatrixXd& C,
                          const char* function) {
   if (A.size() == 0 || B.size() == 0) return MatrixXd::Zero(A.rows(), B.rows());
-  // A = U TA U^H, B = V TB V^H; then TA Y + Y TB = U^H C V with X = U Y V^H.
-  const SchurForm sa = complex_schur(A.cast<cd>(), std::string(function) + ": A");
-  const SchurForm sb = complex_schur(B.cast<cd>(), std::string(function) + ": B");
-  const MatrixXcd& U = sa.U;
-  const MatrixXcd& V = sb.U;
-  const double delta = sa.backward_error + sb.backward_error;
-  const MatrixXcd F = U.adjoint() * C.cast<cd>() * V;
-  const MatrixXcd Y = solve_triangular_sylvester(sa.T, sb.T, F, delta, function);
-  const MatrixXd X = (U * Y * V.adjoint()).real();
+  // A = U TA U', B = V TB V'; then TA Y + Y TB = U' C V with X = U Y V'.
+  const internal::RealSchurForm sa = internal::real_schur(A, std::string(function) + ": A");
+  const internal::RealSchurForm sb = internal::real_schur(B, std::string(function) + ": B");
+  require_regular_sylvester(sa.eigenvalues, sb.eigenvalues, sa.backward_error + sb.backward_error,
+                            function);
+  const MatrixXd F = sa.U.transpose() * C * sb.U;
+  const MatrixXd Y = solve_quasi_triangular_sylvester(sa.T, sb.T, false, F);
+  const MatrixXd X = sa.U * Y * sb.U.transpose();
   require_finite_result(X, function);
   return X;
 }
@@ -165,7 +286,15 @@ MatrixXd lyap(const MatrixXd& A, const MatrixXd& Q) {
                      ", A is " + std::to_string(A.rows()) + "x" + std::to_string(A.cols()));
   require_finite(A, "A", "lyap");
   require_finite(Q, "Q", "lyap");
-  const MatrixXd X = solve_sylvester(A, A.transpose(), -Q, "lyap");
+  if (A.size() == 0) return MatrixXd::Zero(0, 0);
+  // One Schur form A = U T U' serves both sides: T Y + Y T' = -U' Q U with X = U Y U'. The
+  // eigenvalues of A' are those of A, each perturbed by the backward error (hence twice it).
+  const internal::RealSchurForm s = internal::real_schur(A, "lyap: A");
+  require_regular_sylvester(s.eigenvalues, s.eigenvalues, 2.0 * s.backward_error, "lyap");
+  const MatrixXd F = -(s.U.transpose() * Q * s.U);
+  const MatrixXd Y = solve_quasi_triangular_sylvester(s.T, s.T.transpose(), true, F);
+  const MatrixXd X = s.U * Y * s.U.transpose();
+  require_finite_result(X, "lyap");
   return 0.5 * (X + X.transpose());
 }
 
@@ -179,35 +308,11 @@ MatrixXd dlyap(const MatrixXd& A, const MatrixXd& Q) {
   require_finite(Q, "Q", "dlyap");
   const Eigen::Index n = A.rows();
   if (n == 0) return MatrixXd::Zero(0, 0);
-  // A = U T U^H, Y = U^H X U: T Y T^H - Y = -F with F = U^H Q U. T^H is lower triangular, so
-  // column j needs the columns k > j: (conj(T(j,j)) T - I) y_j = -f_j - T sum_{k>j} y_k
-  // conj(T(j,k)) (the Stein-equation analogue of Bartels-Stewart; Barraud 1977, IEEE TAC 22(5)).
-  const SchurForm schur = complex_schur(A.cast<cd>(), "dlyap: A");
-  const MatrixXcd& U = schur.U;
-  const MatrixXcd& T = schur.T;
-  const MatrixXcd F = U.adjoint() * Q.cast<cd>() * U;
-  const double delta = schur.backward_error;
-  MatrixXcd Y = MatrixXcd::Zero(n, n);
-  for (Eigen::Index j = n - 1; j >= 0; --j) {
-    Eigen::VectorXcd rhs = -F.col(j);
-    const Eigen::Index later = n - 1 - j;
-    if (later > 0) rhs -= T * (Y.rightCols(later) * T.row(j).tail(later).adjoint());
-    MatrixXcd M = std::conj(T(j, j)) * T;
-    M.diagonal().array() -= 1.0;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      // The pivot conj(l_j) l_i - 1: rounding relative to 1 + |l_i l_j|, and the eigenvalue
-      // perturbation delta times |l_i| + |l_j|.
-      const double li = std::abs(T(i, i)), lj = std::abs(T(j, j));
-      if (!is_singular_pivot(M(i, i), 1.0 + li * lj, delta * (1.0 + li + lj), 2 * n)) continue;
-      throw NumericalError("dlyap: the equation is singular: eigenvalues " +
-                           format_complex(T(i, i)) + " and " + format_complex(T(j, j)) +
-                           " of A have a product of 1 (an eigenvalue on or mirrored about the "
-                           "unit circle, e.g. a pole at z = 1; a gramian needs |z| < 1)" +
-                           unresolved_note(M(i, i), 1.0 + li * lj, delta * (1.0 + li + lj), 2 * n));
-    }
-    Y.col(j) = M.triangularView<Eigen::Upper>().solve(rhs);
-  }
-  const MatrixXd X = (U * Y * U.adjoint()).real();
+  // A = U T U', Y = U' X U: T Y T' - Y = -U' Q U on the real Schur form.
+  const internal::RealSchurForm schur = internal::real_schur(A, "dlyap: A");
+  require_regular_stein(schur.eigenvalues, schur.backward_error);
+  const MatrixXd Y = solve_quasi_triangular_stein(schur.T, schur.U.transpose() * Q * schur.U);
+  const MatrixXd X = schur.U * Y * schur.U.transpose();
   require_finite_result(X, "dlyap");
   return 0.5 * (X + X.transpose());
 }

@@ -34,15 +34,15 @@
 #include <vector>
 
 #include "internal.hpp"
+#include "keelson/lti/internal/staircase.hpp"
 #include "keelson/lti/lti.hpp"
 
 namespace keelson::lti {
 
-namespace {
+namespace internal {
 
 using Eigen::Index;
 using Eigen::MatrixXd;
-using Indices = std::vector<Index>;
 
 // Orthonormal basis of span[B, A B, A^2 B, ...]: the first block's rank relative to ||B||, the
 // later blocks' relative to ||A|| (each is A times an orthonormal basis).
@@ -64,6 +64,15 @@ MatrixXd controllable_basis(const MatrixXd& A, const MatrixXd& B, double tol) {
   }
   return V;
 }
+
+}  // namespace internal
+
+namespace {
+
+using Eigen::Index;
+using Eigen::MatrixXd;
+using internal::controllable_basis;
+using Indices = std::vector<Index>;
 
 // If the basis spans coordinate axes only (every row of V has norm 0 or 1), the indices of
 // those axes: then the reduction is a selection of the original, named, states.

@@ -1,10 +1,12 @@
 // Algebraic Riccati equations by the Schur method (Laub 1979) with symplectic balancing and
 // Newton refinement.
 //
-// Why hand-written: the reference implementations (SLICOT SB02OD/SB02MD, used by MATLAB and
-// Octave) are Fortran; keelson depends on Eigen only for dense linear algebra. Eigen provides the
-// complex Schur form but no reordering (LAPACK ZTRSEN), so the adjacent-eigenvalue swap of
-// ZTREXC is implemented here (swap_adjacent).
+// As SLICOT SB02OD (the solver behind MATLAB's and Octave's care/dare): the continuous equation
+// by the real Schur form of the Hamiltonian ordered with its stable half first, the discrete one
+// by the real QZ form of the compressed extended symplectic pencil, both from LAPACK (DGEES +
+// DTRSEN, DGGES + DTGSEN; lti/internal/lapack.hpp). Beyond SB02OD: the symplectic balancing, a
+// Newton step on the residual when it is above rounding, and the existence conditions, which
+// name the mode that makes a problem unsolvable.
 #include "keelson/synthesis/riccati.hpp"
 
 #include <algorithm>
@@ -17,18 +19,18 @@
 
 #include "internal.hpp"
 #include "keelson/common/error.hpp"
+#include "keelson/lti/internal/lapack.hpp"
+#include "keelson/lti/internal/staircase.hpp"
 #include "keelson/lti/matrix_equations.hpp"
 
 namespace keelson::synthesis {
 namespace {
 
 using Complex = std::complex<double>;
-using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 using Eigen::VectorXcd;
 using Eigen::VectorXd;
 using internal::format_complex;
-using internal::pbh_margin;
 
 enum class Time { kContinuous, kDiscrete };
 
@@ -89,8 +91,10 @@ Reduced reduce(const Problem& p) {
   const MatrixXd RinvBt = lu.solve(p.B.transpose());
   const MatrixXd RinvSt = lu.solve(p.S.transpose());
   Reduced r{p.A - p.B * RinvSt, p.B * RinvBt, p.Q - p.S * RinvSt};
-  r.G = 0.5 * (r.G + r.G.transpose());
-  r.Qr = 0.5 * (r.Qr + r.Qr.transpose());
+  // .eval(): `M = 0.5 * (M + M')` without it reads entries it has already overwritten (Eigen's
+  // aliasing), leaving M unsymmetric.
+  r.G = (0.5 * (r.G + r.G.transpose())).eval();
+  r.Qr = (0.5 * (r.Qr + r.Qr.transpose())).eval();
   return r;
 }
 
@@ -167,52 +171,18 @@ MatrixXd unscaled_solution(const MatrixXd& Y, const Scaling& s) {
   return s.sigma * (Dinv * Y * Dinv);
 }
 
-// Swaps the adjacent diagonal entries p, p+1 of the upper triangular T by a unitary rotation Z
-// (LAPACK ZTREXC): the first column of Z is the eigenvector [t12; t22 - t11] of the 2x2 block
-// for t22, so Z^H T Z is again triangular with t22 first. U accumulates the rotations.
-void swap_adjacent(MatrixXcd& T, MatrixXcd& U, Eigen::Index p) {
-  const Complex t11 = T(p, p), t22 = T(p + 1, p + 1);
-  Eigen::Vector2cd v(T(p, p + 1), t22 - t11);
-  const double norm = v.norm();
-  if (norm == 0.0) return;  // equal eigenvalues, nothing to swap
-  v /= norm;
-  Eigen::Matrix2cd Z;
-  Z << v(0), -std::conj(v(1)), v(1), std::conj(v(0));
-  T.middleRows(p, 2) = (Z.adjoint() * T.middleRows(p, 2)).eval();
-  T.middleCols(p, 2) = (T.middleCols(p, 2) * Z).eval();
-  U.middleCols(p, 2) = (U.middleCols(p, 2) * Z).eval();
-  T(p + 1, p) = 0.0;
-  T(p, p) = t22;
-  T(p + 1, p + 1) = t11;
-}
-
+// The leading n columns of an orthogonal basis whose span is the stable invariant subspace
+// (continuous) or the stable deflating subspace (discrete), with every eigenvalue and the
+// measured backward error of the decomposition. The eigenvalues are pairs (alpha, beta): lambda
+// = alpha for the Hamiltonian, z = alpha / beta for the pencil.
 struct StableSubspace {
-  MatrixXcd basis;        // N x n, orthonormal, spans the invariant subspace of the n
-                          // eigenvalues with the smallest real parts
-  VectorXcd eigenvalues;  // all N eigenvalues, selected ones first
-  double backward_error;  // ||M - U T U^H||_F of the Schur form, measured
+  MatrixXd basis;          // N x n
+  Eigen::Index selected;   // how many stable eigenvalues LAPACK counted (n when well posed)
+  bool reordering_failed;  // the reordering could not separate the spectrum
+  VectorXcd alpha;         // N, stable ones first
+  VectorXd beta;           // N (1 for the Hamiltonian)
+  double backward_error;
 };
-
-// Ordered complex Schur form M = U T U^H with the n eigenvalues of smallest real part first.
-StableSubspace ordered_schur_basis(const MatrixXcd& M, Eigen::Index n) {
-  const lti::SchurForm schur = lti::complex_schur(M, "Riccati: the Hamiltonian");
-  MatrixXcd T = schur.T;
-  MatrixXcd U = schur.U;
-  const Eigen::Index N = M.rows();
-  std::vector<Eigen::Index> order(N);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](Eigen::Index a, Eigen::Index b) { return T(a, a).real() < T(b, b).real(); });
-  const double threshold = T(order[n - 1], order[n - 1]).real();
-  Eigen::Index placed = 0;
-  for (Eigen::Index j = 0; j < N && placed < n; ++j) {
-    // Bubble each selected eigenvalue up to position `placed` (an O(N^3) total, as ZTRSEN).
-    if (T(j, j).real() > threshold) continue;
-    for (Eigen::Index i = j; i > placed; --i) swap_adjacent(T, U, i - 1);
-    ++placed;
-  }
-  return {U.leftCols(n), T.diagonal(), schur.backward_error};
-}
 
 // Eigenvalues of A with the backward error of their Schur form (0 for a triangular A, which is
 // its own Schur form): the perturbation a mode test must allow on top of its relative tolerance.
@@ -226,6 +196,19 @@ Modes modes_of(const MatrixXd& A) {
   // A defective eigenvalue (a Jordan block: an integrator chain) moves by sqrt(delta ||A||) for
   // a backward error delta, so that is the allowance (0 for a triangular A).
   return {schur.T.diagonal(), std::sqrt(schur.backward_error * A.norm())};
+}
+
+// The modes that B cannot move: A on the orthogonal complement of the controllable subspace of
+// (A, B) (the controllability staircase, lti/internal/staircase.hpp), whose rank decisions are
+// the PBH test's tolerance. One staircase for every mode: the PBH test took one complex SVD of
+// [A - lambda I, B] per unstable mode (1.6 s to refuse an ill-posed n = 100, m = 3 problem).
+Modes uncontrollable_modes(const MatrixXd& A, const MatrixXd& B, double rank_tol) {
+  const Eigen::Index n = A.rows();
+  const MatrixXd V = lti::internal::controllable_basis(A, B, rank_tol);
+  if (V.cols() == n) return {VectorXcd(0), 0.0};
+  const MatrixXd Q = Eigen::HouseholderQR<MatrixXd>(V).householderQ();
+  const MatrixXd Vperp = Q.rightCols(n - V.cols());
+  return modes_of(Vperp.transpose() * A * Vperp);
 }
 
 bool is_positive_semidefinite(const MatrixXd& M) {
@@ -243,8 +226,9 @@ RiccatiSolution regulator_conditions(const Problem& p, Time time) {
   if (!is_positive_semidefinite(p.R) || !is_positive_semidefinite(r.Qr)) return result;
   // Mode tests relative to the mode (a pole at -1e-8 is stable beside one at -1e8), widened by
   // the measured backward error of the eigenvalues.
-  const Modes lambda = modes_of(p.A), lambda_r = modes_of(r.Ar);
   const double kModeTol = 1e-8, kRankTol = 1e-10;
+  const Modes lambda = uncontrollable_modes(p.A, p.B, kRankTol);
+  const Modes lambda_r = uncontrollable_modes(r.Ar.transpose(), r.Qr, kRankTol);  // unobservable
   const bool discrete = time == Time::kDiscrete;
   const char* region = discrete ? "|z| >= 1" : "Re(s) >= 0";
   const char* var = discrete ? "z" : "s";
@@ -252,7 +236,7 @@ RiccatiSolution regulator_conditions(const Problem& p, Time time) {
     const double slack = kModeTol * std::abs(l) + lambda.backward_error;
     const bool unstable =
         discrete ? std::abs(l) >= 1.0 - kModeTol - lambda.backward_error : l.real() >= -slack;
-    if (unstable && pbh_margin(p.A, p.B, l, false) < kRankTol) {
+    if (unstable) {
       result.status = RiccatiStatus::kNotStabilisable;
       result.message = std::string("not stabilisable: the mode at ") + var + " = " +
                        format_complex(l) + " (" + region +
@@ -265,7 +249,7 @@ RiccatiSolution regulator_conditions(const Problem& p, Time time) {
     const bool on_boundary =
         discrete ? std::abs(std::abs(l) - 1.0) <= kModeTol + lambda_r.backward_error
                  : std::abs(l.real()) <= kModeTol * std::abs(l) + lambda_r.backward_error;
-    if (on_boundary && pbh_margin(r.Ar, r.Qr, l, true) < kRankTol) {
+    if (on_boundary) {
       result.status = RiccatiStatus::kNotDetectable;
       result.message = std::string("not detectable: the mode at ") + var + " = " +
                        format_complex(l) +
@@ -280,44 +264,42 @@ RiccatiSolution regulator_conditions(const Problem& p, Time time) {
   return result;
 }
 
-// The matrix whose stable invariant subspace is the graph [I; Y] of the scaled solution.
-// Continuous: the Hamiltonian [A_r, -G; -Q_r, -A_r']. Discrete: the extended pencil
-//   M - z L,  M = [A, 0, B; -Q, I, -S; S', 0, R],  L = [I, 0, 0; 0, A', 0; 0, -B', 0]
-// (Van Dooren 1981; no inverse of A or R needed), turned into a standard eigenproblem by the
-// Cayley transform mu = (z - zeta)/(z + zeta), |zeta| = 1, which maps |z| < 1 onto Re(mu) < 0:
-// (M + zeta L)^-1 (M - zeta L). zeta is chosen among the eighth roots of unity for the best
-// conditioned M + zeta L (zeta = -z for an eigenvalue z would make it singular).
-MatrixXcd subspace_matrix(const Problem& p, Time time) {
+// The stable invariant subspace of the Hamiltonian [A_r, -G; -Q_r, -A_r'] by the real Schur
+// form ordered with the left half plane first (LAPACK DGEES + DTRSEN; Laub 1979, IEEE TAC 24(6)).
+StableSubspace hamiltonian_subspace(const Problem& p) {
+  const Eigen::Index n = p.A.rows();
+  const Reduced r = reduce(p);
+  MatrixXd H(2 * n, 2 * n);
+  H << r.Ar, -r.G, -r.Qr, -r.Ar.transpose();
+  const lti::internal::RealSchurForm f = lti::internal::real_schur(
+      H, "Riccati: the Hamiltonian", lti::internal::Leading::kLeftHalfPlane);
+  return {f.U.leftCols(n),       f.selected,      f.reordering_failed, f.eigenvalues,
+          VectorXd::Ones(2 * n), f.backward_error};
+}
+
+// The stable deflating subspace of the extended symplectic pencil (Van Dooren 1981, SIAM J. Sci.
+// Stat. Comput. 2(2); no inverse of A or R needed)
+//   M - z L,  M = [A, 0, B; -Q, I, -S; S', 0, R],  L = [I, 0, 0; 0, A', 0; 0, -B', 0],
+// compressed to 2n x 2n as SLICOT SB02OD does: with [B; -S; R] = Q_w [R_w; 0], the last 2n
+// columns W of Q_w have W' [B; -S; R] = 0, so W' M and W' L without their last m columns keep
+// the finite spectrum and the deflating subspace [I; X] (the m infinite eigenvalues drop out).
+// Then the real QZ form ordered with |z| < 1 first (LAPACK DGGES + DTGSEN).
+StableSubspace symplectic_pencil_subspace(const Problem& p) {
   const Eigen::Index n = p.A.rows(), m = p.B.cols();
-  if (time == Time::kContinuous) {
-    const Reduced r = reduce(p);
-    MatrixXd H(2 * n, 2 * n);
-    H << r.Ar, -r.G, -r.Qr, -r.Ar.transpose();
-    return H.cast<Complex>();
-  }
-  MatrixXd M = MatrixXd::Zero(2 * n + m, 2 * n + m), L = MatrixXd::Zero(2 * n + m, 2 * n + m);
-  M.block(0, 0, n, n) = p.A;
-  M.block(0, 2 * n, n, m) = p.B;
-  M.block(n, 0, n, n) = -p.Q;
-  M.block(n, n, n, n).setIdentity();
-  M.block(n, 2 * n, n, m) = -p.S;
-  M.block(2 * n, 0, m, n) = p.S.transpose();
-  M.block(2 * n, 2 * n, m, m) = p.R;
-  L.block(0, 0, n, n).setIdentity();
+  MatrixXd Bext(2 * n + m, m);
+  Bext << p.B, -p.S, p.R;
+  const MatrixXd W = Eigen::HouseholderQR<MatrixXd>(Bext).householderQ() *
+                     MatrixXd::Identity(2 * n + m, 2 * n + m);
+  const MatrixXd Wt = W.rightCols(2 * n).transpose();
+  MatrixXd M(2 * n + m, 2 * n), L = MatrixXd::Zero(2 * n + m, 2 * n);
+  M << p.A, MatrixXd::Zero(n, n), -p.Q, MatrixXd::Identity(n, n), p.S.transpose(),
+      MatrixXd::Zero(m, n);
+  L.topLeftCorner(n, n).setIdentity();
   L.block(n, n, n, n) = p.A.transpose();
-  L.block(2 * n, n, m, n) = -p.B.transpose();
-  double best_rcond = -1.0;
-  MatrixXcd best;
-  for (int k = 0; k < 8; ++k) {
-    const Complex zeta = std::polar(1.0, k * M_PI / 4.0);
-    Eigen::PartialPivLU<MatrixXcd> lu(M.cast<Complex>() + zeta * L.cast<Complex>());
-    const double rc = lu.rcond();
-    if (rc > best_rcond) {
-      best_rcond = rc;
-      best = lu.solve(M.cast<Complex>() - zeta * L.cast<Complex>());
-    }
-  }
-  return best;
+  L.bottomRightCorner(m, n) = -p.B.transpose();
+  const lti::internal::QzForm f = lti::internal::ordered_qz(
+      Wt * M, Wt * L, "Riccati: the symplectic pencil", lti::internal::Leading::kInsideUnitCircle);
+  return {f.Z.leftCols(n), f.selected, f.reordering_failed, f.alpha, f.beta, f.backward_error};
 }
 
 // The residual and the gain for a candidate X (original or scaled data).
@@ -344,7 +326,7 @@ Evaluation evaluate(const Problem& p, const MatrixXd& X, Time time) {
     const double terms = p.Q.norm() + AtXA.norm() + X.norm() + quad.norm();
     e.relative_residual = e.residual.norm() / std::max(terms, 1e-300);
   }
-  e.residual = 0.5 * (e.residual + e.residual.transpose());
+  e.residual = (0.5 * (e.residual + e.residual.transpose())).eval();  // .eval(): see reduce()
   return e;
 }
 
@@ -363,7 +345,10 @@ int refine(const Problem& p, MatrixXd& X, Time time, int max_steps) {
       break;  // closed loop (nearly) on the boundary: keep the Schur solution
     }
     MatrixXd candidate = X + dX;
-    candidate = 0.5 * (candidate + candidate.transpose());
+    // Not in place: `candidate = 0.5 * (candidate + candidate')` aliased (Eigen reads entries it
+    // has already written), so that each Newton step went only part of the way and refinement
+    // always took the six steps allowed.
+    candidate = (0.5 * (candidate + candidate.transpose())).eval();
     const Evaluation next = evaluate(p, candidate, time);
     if (!(next.relative_residual < e.relative_residual)) break;
     X = candidate;
@@ -387,27 +372,41 @@ RiccatiSolution failure(RiccatiStatus status, std::string message) {
   return r;
 }
 
+// Whether exactly n eigenvalues lie strictly inside the stable region, none of them on its
+// boundary: the one nearest the boundary on each side is tested, within rounding relative to
+// the eigenvalue plus ten times the measured backward error of the decomposition (a threshold
+// relative to ||M|| put the Hamiltonian eigenvalues of a mode at -1e-8 "on the axis" when the
+// plant also had a pole at -1e8). Continuous: Re(lambda); discrete: (|alpha| - beta) / (|alpha|
+// + beta), the distance of |z| = |alpha| / beta from 1 on a scale that stays finite at z = inf.
+bool separates_the_spectrum(const StableSubspace& sub, Eigen::Index n, Time time) {
+  if (sub.reordering_failed || sub.selected != n) return false;
+  const Eigen::Index N = sub.alpha.size();
+  VectorXd signed_distance(N), allowance(N);
+  for (Eigen::Index i = 0; i < N; ++i) {
+    const double a = std::abs(sub.alpha(i)), b = sub.beta(i);
+    if (time == Time::kContinuous) {
+      signed_distance(i) = sub.alpha(i).real();
+      allowance(i) = 1e-10 * a + 10.0 * sub.backward_error;
+    } else {
+      signed_distance(i) = (a - b) / (a + b);  // NaN for 0/0: a singular pencil
+      allowance(i) = 1e-10 + 10.0 * sub.backward_error / (a + b);
+    }
+  }
+  Eigen::Index last = 0, first = 0;
+  signed_distance.head(n).maxCoeff(&last);
+  signed_distance.tail(N - n).minCoeff(&first);
+  first += n;
+  return signed_distance(last) < -allowance(last) && signed_distance(first) > allowance(first);
+}
+
 RiccatiSolution schur_solve(const Problem& original, Time time, const RiccatiOptions& options) {
   const std::string who = time == Time::kContinuous ? "care: " : "dare: ";
   const Eigen::Index n = original.A.rows();
   const Scaling scaling = choose_scaling(original, options.balance);
   const Problem p = scaled(original, scaling);
-  const MatrixXcd M = subspace_matrix(p, time);
-  const StableSubspace sub = ordered_schur_basis(M, n);
-
-  // Eigenvalues on the boundary: the n-th and (n+1)-th real parts straddle zero within rounding,
-  // relative to each eigenvalue plus the measured backward error of the Schur form (a threshold
-  // relative to ||M|| put the Hamiltonian eigenvalues of a mode at -1e-8 "on the axis" when the
-  // plant also has a pole at -1e8).
-  auto near_axis = [&](Complex l) {
-    return std::abs(l.real()) <= 1e-10 * std::abs(l) + 10.0 * sub.backward_error;
-  };
-  Eigen::Index last = 0, first = n;
-  sub.eigenvalues.head(n).real().maxCoeff(&last);
-  sub.eigenvalues.tail(M.rows() - n).real().minCoeff(&first);
-  const Complex last_selected = sub.eigenvalues(last), first_rest = sub.eigenvalues(n + first);
-  if (last_selected.real() > 0.0 || first_rest.real() < 0.0 || near_axis(last_selected) ||
-      near_axis(first_rest)) {
+  const StableSubspace sub =
+      time == Time::kContinuous ? hamiltonian_subspace(p) : symplectic_pencil_subspace(p);
+  if (!separates_the_spectrum(sub, n, time)) {
     return failure(RiccatiStatus::kBoundaryEigenvalues,
                    who +
                        (time == Time::kContinuous
@@ -417,17 +416,17 @@ RiccatiSolution schur_solve(const Problem& original, Time time, const RiccatiOpt
                        "unobservable there, or an H-infinity level gamma that is too small)");
   }
 
-  const MatrixXcd U1 = sub.basis.topRows(n), U2 = sub.basis.middleRows(n, n);
-  // X U1 = U2 -> X = U2 U1^-1, solved as U1^T X^T = U2^T. Real by conjugate symmetry.
-  Eigen::PartialPivLU<MatrixXcd> lu(U1.transpose());
+  const MatrixXd U1 = sub.basis.topRows(n), U2 = sub.basis.middleRows(n, n);
+  // X U1 = U2 -> X = U2 U1^-1, solved as U1^T X^T = U2^T.
+  Eigen::PartialPivLU<MatrixXd> lu(U1.transpose());
   if (!(lu.rcond() > 1e-13))
     return failure(RiccatiStatus::kSingularSubspace,
                    who +
                        "the stable invariant subspace is not a graph [I; X] (U11 has "
                        "reciprocal condition " +
                        std::to_string(lu.rcond()) + "): no stabilising solution exists");
-  MatrixXd Y = lu.solve(U2.transpose()).transpose().real();
-  Y = 0.5 * (Y + Y.transpose());
+  MatrixXd Y = lu.solve(U2.transpose()).transpose();
+  Y = (0.5 * (Y + Y.transpose())).eval();  // .eval(): see reduce()
   if (!Y.allFinite())
     return failure(RiccatiStatus::kSingularSubspace, who + "the solution is not finite");
 
@@ -438,7 +437,7 @@ RiccatiSolution schur_solve(const Problem& original, Time time, const RiccatiOpt
   result.K = e.K;
   result.relative_residual = e.relative_residual;
   result.closed_loop_eigenvalues =
-      Eigen::EigenSolver<MatrixXd>(original.A - original.B * e.K).eigenvalues();
+      Eigen::EigenSolver<MatrixXd>(original.A - original.B * e.K, false).eigenvalues();
   if (!is_stabilising(result.closed_loop_eigenvalues, time)) {
     result.status = RiccatiStatus::kSingularSubspace;
     result.message = who + "the computed solution does not stabilise A - B K";

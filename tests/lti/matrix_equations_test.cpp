@@ -99,6 +99,49 @@ TEST(LtiMatrixEquations, RandomAndBadlyScaledResiduals) {
   }
 }
 
+// The real Schur form has 2x2 blocks for complex pairs: a matrix with two complex pairs and
+// three real poles, checked against the Kronecker form of each equation solved by dense LU (a
+// second method): vec(A X + X A') = (I kron A + A kron I) vec(X), vec(A X A') = (A kron A)
+// vec(X), vec(A X + X B) = (I kron A + B' kron I) vec(X).
+MatrixXd kron(const MatrixXd& P, const MatrixXd& Q) {
+  MatrixXd K(P.rows() * Q.rows(), P.cols() * Q.cols());
+  for (Eigen::Index i = 0; i < P.rows(); ++i)
+    for (Eigen::Index j = 0; j < P.cols(); ++j)
+      K.block(i * Q.rows(), j * Q.cols(), Q.rows(), Q.cols()) = P(i, j) * Q;
+  return K;
+}
+
+MatrixXd unvec(const Eigen::VectorXd& v, Eigen::Index rows) {
+  return Eigen::Map<const MatrixXd>(v.data(), rows, v.size() / rows);
+}
+
+TEST(LtiMatrixEquations, ComplexPairsMatchTheKroneckerSolution) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal;
+  MatrixXd D = MatrixXd::Zero(7, 7);  // poles -0.3 +- 2j, -1 +- 0.5j, -0.2, -1.5, -4
+  D.block(0, 0, 2, 2) << -0.3, 2, -2, -0.3;
+  D.block(2, 2, 2, 2) << -1, 0.5, -0.5, -1;
+  D.diagonal().tail(3) << -0.2, -1.5, -4;
+  const MatrixXd V = MatrixXd::NullaryExpr(7, 7, [&] { return normal(rng); });
+  const MatrixXd A = V * D * V.inverse();
+  const MatrixXd R = MatrixXd::NullaryExpr(7, 7, [&] { return normal(rng); });
+  const MatrixXd Q = R * R.transpose();
+  const MatrixXd I = MatrixXd::Identity(7, 7);
+  const Eigen::Map<const Eigen::VectorXd> q(Q.data(), Q.size());
+  const MatrixXd X_lyap = unvec((kron(I, A) + kron(A, I)).fullPivLu().solve(-q), 7);
+  EXPECT_LT((lyap(A, Q) - X_lyap).norm() / X_lyap.norm(), 1e-12);
+  const MatrixXd Ad = A / 4.5;  // spectral radius 0.9
+  const MatrixXd X_dlyap =
+      unvec((MatrixXd::Identity(49, 49) - kron(Ad, Ad)).fullPivLu().solve(q), 7);
+  EXPECT_LT((dlyap(Ad, Q) - X_dlyap).norm() / X_dlyap.norm(), 1e-12);
+  const MatrixXd B = A.topLeftCorner(4, 4).transpose() + 3.0 * MatrixXd::Identity(4, 4);
+  const MatrixXd C = R.leftCols(4);
+  const Eigen::Map<const Eigen::VectorXd> c(C.data(), C.size());
+  const MatrixXd X_syl =
+      unvec((kron(MatrixXd::Identity(4, 4), A) + kron(B.transpose(), I)).fullPivLu().solve(c), 7);
+  EXPECT_LT((sylvester(A, B, C) - X_syl).norm() / X_syl.norm(), 1e-12);
+}
+
 TEST(LtiMatrixEquations, SingularEquationsAreNumericalErrors) {
   // An integrator: lambda + lambda = 0.
   expect_error_containing<NumericalError>([] { lyap(MatrixXd::Zero(1, 1), MatrixXd::Ones(1, 1)); },

@@ -10,6 +10,7 @@
 
 #include "keelson/common/error.hpp"
 #include "support/error_message.hpp"
+#include "support/riccati_problems.hpp"
 #include "synthesis/octave_fixture.hpp"
 
 namespace keelson::synthesis {
@@ -123,6 +124,26 @@ TEST(Care, BadlyScaledWeightsAndRandomPlants) {
     const auto d = dare(0.3 * A, B, MatrixXd(q.asDiagonal()), R);
     EXPECT_LT(d.relative_residual, 1e-10) << "trial " << trial;
   }
+}
+
+// The deterministic problems of synthesis_bench (tests/support/riccati_problems.hpp), on which
+// benchmarks/riccati_octave.m ran Octave 7.3's care/dare (SLICOT SB02OD) on 2026-12-24: relative
+// residuals (keelson's normalisation) 5.86e-15 (care) and 7.80e-16 (dare) at n = 12, m = 3.
+TEST(Riccati, ResidualBelowOctavesOnTheBenchmarkProblems) {
+  const auto c = keelson::testing::riccati_problem(12, 1.0);
+  EXPECT_LT(care(c.A, c.B, c.Q, c.R).relative_residual, 5.86e-15 / 5.0);
+  const auto d = keelson::testing::riccati_problem(12, 0.9);
+  EXPECT_LT(dare(d.A, d.B, d.Q, d.R).relative_residual, 7.80e-16 / 2.0);
+}
+
+// n = 100 states driven by m = 3 inputs: the controllability of the later Krylov blocks is lost to
+// rounding. Octave's care returns an X with relative residual 6.9e-3 and no warning (same run as
+// above); keelson refuses it. Cost: about 25 ms.
+TEST(Care, IllPosedHundredStatesThreeInputsIsRefused) {
+  const auto p = keelson::testing::riccati_problem(100, 1.0, 3);
+  const auto r = solve_care(p.A, p.B, p.Q, p.R);
+  EXPECT_FALSE(r.ok());
+  EXPECT_FALSE(r.message.empty());
 }
 
 template <typename F>

@@ -176,7 +176,7 @@ class Controller {
   static constexpr std::array<Scalar, 1> kC{{
       Scalar(0.16760038078849793)}};
   static constexpr std::array<Scalar, 1> kL{{
-      Scalar(5.908072113376745)}};
+      Scalar(5.908072113376746)}};
   static constexpr std::array<Scalar, 4> kD{{
       Scalar(-2.4822084529681807), Scalar(1.537275182828283), Scalar(1.0917300459227808), Scalar(-1.0917300459227808)}};
   State x_{};

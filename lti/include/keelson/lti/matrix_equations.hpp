@@ -6,9 +6,9 @@
 //   dlyap(A, Q)        A X A^T - X + Q = 0        (discrete Lyapunov / Stein)
 //   sylvester(A, B, C) A X + X B = C              (Sylvester)
 //
-// solved by the Bartels-Stewart method (Bartels & Stewart 1972, CACM 15(9)) on Eigen's complex
-// Schur form. Eigen has no Lyapunov solver and SLICOT would add a Fortran dependency, hence the
-// hand-written back-substitution (see matrix_equations.cpp).
+// solved by the Bartels-Stewart method (Bartels & Stewart 1972, CACM 15(9)) on the real Schur
+// form (LAPACK DGEES and DTRSYL; the Stein equation by Kitagawa's 1977 block back-substitution,
+// which LAPACK lacks, see matrix_equations.cpp).
 //
 // Example (controllability gramian of a stable system):
 //   Eigen::MatrixXd Wc = keelson::lti::lyap(sys.A, sys.B * sys.B.transpose());

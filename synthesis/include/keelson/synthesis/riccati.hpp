@@ -15,10 +15,10 @@
 //   if (!attempt.ok()) std::cerr << attempt.message;               // says why, by name
 //
 // Method: Laub's (1979) Schur method on the (symplectically balanced) Hamiltonian matrix, resp.
-// on the Cayley transform of the inverse-free extended symplectic pencil (Van Dooren 1981), using
-// Eigen's complex Schur form reordered by Givens swaps, followed by Newton steps on the
-// residual (Kleinman 1968 / Hewer 1971). R may be indefinite (as in H-infinity synthesis) as long
-// as it is nonsingular.
+// the QZ method on the extended symplectic pencil (Van Dooren 1981) compressed to 2n x 2n as in
+// SLICOT SB02OD, by LAPACK's ordered real Schur and QZ forms; then Newton steps (Kleinman 1968 /
+// Hewer 1971) while the relative residual is above 1e-15. R may be indefinite (as in H-infinity
+// synthesis) as long as it is nonsingular.
 //
 // WARNING: Q and R must be symmetric (InputError otherwise). The relative residual is
 // ||Res||_F / (sum of the Frobenius norms of the terms of the equation); a result whose relative
