@@ -3,7 +3,10 @@
 # zig-zags (captive HMRI fit first, its standard errors the priors of the zig-zag fit: see
 # docs/identification.md), design heading and speed autopilots on the identified model, compare
 # them on it, export the code. Needs ../shared/data/kvlcc2 (not part of the repository): skips
-# with a message without it.
+# with a message without it. Then the MMG model (docs/identification.md, "Identifying the MMG
+# model"): its hull v'-derivatives and rudder-hull interaction from the HMRI captive tests, its
+# yaw-rate derivatives from the same zig-zags, and its 35 deg turning circle predicted
+# (OUT/identification/mmg-*.yaml, OUT/mmg-turn.csv and the turn's ITTC metrics).
 #   bash examples/kvlcc2-trial-to-controller/run.sh [OUT]     (default OUT: kvlcc2-out)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -22,3 +25,13 @@ trap 'rm -rf "$fits"' EXIT
 "$keelson" design "$here/spec.yaml" --vehicle "$fits/zigzag.yaml" --out "$out"
 mkdir -p "$out/identification"
 cp "$fits/captive.yaml" "$fits/zigzag.yaml" "$out/identification/"
+"$keelson" identify "$root/identification/specs/kvlcc2-mmg-captive.yaml" \
+  --output "$out/identification/mmg-captive.yaml" >&2
+"$keelson" identify "$root/identification/specs/kvlcc2-mmg-zigzag.yaml" \
+  --vehicle "$out/identification/mmg-captive.yaml" --output "$out/identification/mmg-zigzag.yaml" >&2
+# The HSVA approach: u = 1.1776 m/s at n = 10.23 rps; rudder rate 15.8 deg/s (the MMG sign:
+# positive to starboard).
+"$keelson" simulate "$out/identification/mmg-zigzag.yaml" --state u=1.1776 --input n=10.23 \
+  --rudder-input delta --manoeuvre turn --rudder-deg 35 --rudder-rate 15.8 --t-final 400 \
+  --out "$out/mmg-turn.csv" >&2
+"$keelson" metrics "$out/mmg-turn.csv" --manoeuvre turn --rudder cmd_delta

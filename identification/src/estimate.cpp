@@ -8,6 +8,8 @@
 #include <ceres/ceres.h>
 
 #include "keelson/common/error.hpp"
+#include "keelson/modeling/mmg.hpp"
+#include "keelson/modeling/parameters.hpp"
 
 namespace keelson::identification {
 
@@ -269,16 +271,28 @@ void merge_covariance(const Estimate& e, modeling::Uncertainty& u, bool append) 
 void store_estimate(const Estimate& e, modeling::Vehicle& v) {
   for (size_t j = 0; j < e.names.size(); ++j) {
     const auto i = static_cast<Eigen::Index>(j);
+    const std::string& name = e.names[j];
     auto c = std::find_if(v.coefficients.begin(), v.coefficients.end(),
-                          [&](const modeling::Coefficient& x) { return x.name == e.names[j]; });
-    if (c == v.coefficients.end())
-      throw InputError("'" + e.names[j] + "' is not a coefficient of " + v.name);
-    c->value = e.values[i];
-    c->standard_error = e.standard_errors[i];
+                          [&](const modeling::Coefficient& x) { return x.name == name; });
+    // A coefficient or an mmg parameter (which has no standard_error field: the covariance
+    // below carries it). set_parameter refuses an mmg value outside its range (f_alpha).
+    const int k = v.mmg && name.rfind(modeling::kMmgParameterPrefix, 0) == 0
+                      ? modeling::mmg_parameter_index(name.substr(4))
+                      : -1;
+    if (c == v.coefficients.end() && k < 0)
+      throw InputError("'" + name + "' is not a coefficient of " + v.name);
+    if (k >= 0 && !modeling::mmg_parameter_range_violation(k, e.values[i]).empty())
+      throw NumericalError("the fitted " + name + " = " + format(e.values[i]) +
+                           " is outside the range the MMG model admits (" +
+                           modeling::mmg_parameter_range_violation(k, e.values[i]) +
+                           "): the data contradict the model structure there; fix " + name +
+                           " (remove it from free) or check the data's signs and units");
+    modeling::set_parameter(v, name, e.values[i]);
+    if (c != v.coefficients.end()) c->standard_error = e.standard_errors[i];
     for (const modeling::ParameterBound& b : v.uncertainty.bounds)
-      if (b.name == c->name && std::isfinite(c->standard_error) &&
-          (c->value < b.min || c->value > b.max))
-        throw NumericalError("the fitted " + c->name + " = " + format(c->value) +
+      if (b.name == name && std::isfinite(e.standard_errors[i]) &&
+          (e.values[i] < b.min || e.values[i] > b.max))
+        throw NumericalError("the fitted " + name + " = " + format(e.values[i]) +
                              " is outside its bound [" + format(b.min) + ", " + format(b.max) +
                              "] (the vehicle's uncertainty.bounds): the data contradict the "
                              "stated bound; check the data or the bound");

@@ -10,6 +10,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/modeling/integrators.hpp"
 #include "keelson/modeling/model_impl.hpp"
+#include "keelson/modeling/parameters.hpp"
 
 namespace keelson::identification {
 
@@ -109,13 +110,11 @@ class PriorResidual final : public ceres::CostFunction {
   Prior prior_;
 };
 
+// Index of a fit parameter (a coefficient or an mmg.<name>: parameters.hpp).
 int coefficient_index(const Vehicle& v, const std::string& name, const std::string& what) {
-  for (size_t k = 0; k < v.coefficients.size(); ++k)
-    if (v.coefficients[k].name == name) return static_cast<int>(k);
-  std::string known;
-  for (const auto& c : v.coefficients) known += (known.empty() ? "" : " ") + c.name;
-  throw InputError(what + " '" + name + "' is not a coefficient of " + v.name +
-                   " (coefficients: " + known + ")");
+  const int k = modeling::fit_parameter_index(v, name);
+  if (k < 0) throw InputError(modeling::unknown_parameter_message(v, name, what));
+  return k;
 }
 
 int state_index(const Model& model, const std::string& name, const std::string& what) {
@@ -161,7 +160,7 @@ Solution solve(const Model& model, const std::vector<Trial>& trials,
   const int n = model.num_states();
   Setup setup;
   setup.model = &model;
-  for (const auto& c : v.coefficients) setup.coefficient_values.push_back(c.value);
+  setup.coefficient_values = modeling::fit_parameter_values(v);
   for (const auto& name : free) setup.free_index.push_back(coefficient_index(v, name, "free"));
   for (const auto& [name, value] : options.start)
     if (std::find(free.begin(), free.end(), name) != free.end())
@@ -411,8 +410,10 @@ OutputErrorFit fit_output_error(const Model& model, const std::vector<Trial>& tr
   fit.iterations = s.iterations;
   fit.solver_report = s.report;
   fit.vehicle = model.vehicle();
-  for (const auto& [name, value] : options.start)  // coefficients fixed as unidentifiable
-    fit.vehicle.coefficients[coefficient_index(fit.vehicle, name, "start value for")].value = value;
+  for (const auto& [name, value] : options.start) {  // coefficients fixed as unidentifiable
+    coefficient_index(fit.vehicle, name, "start value for");
+    modeling::set_parameter(fit.vehicle, name, value);
+  }
   store_estimate(fit.estimate, fit.vehicle);
   return fit;
 }
@@ -420,8 +421,7 @@ OutputErrorFit fit_output_error(const Model& model, const std::vector<Trial>& tr
 Eigen::MatrixXd simulate_trial(const Model& model, const Trial& trial, int substeps) {
   check_trials(model, {trial}, 1);
   const int n = model.num_states();
-  std::vector<double> c;
-  for (const auto& coefficient : model.vehicle().coefficients) c.push_back(coefficient.value);
+  const std::vector<double> c = modeling::fit_parameter_values(model.vehicle());
   Eigen::MatrixXd out(trial.states.rows(), n);
   std::vector<double> x(n);
   modeling::Rk4Workspace<std::vector<double>> work;

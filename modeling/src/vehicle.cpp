@@ -14,6 +14,8 @@
 #include "keelson/common/format.hpp"
 #include "keelson/common/input_text.hpp"
 #include "keelson/modeling/expression.hpp"
+#include "keelson/modeling/mmg.hpp"
+#include "keelson/modeling/parameters.hpp"
 #include "keelson/modeling/rigid_body.hpp"
 #include "keelson/modeling/units.hpp"
 #include "keelson/modeling/yaml_input.hpp"
@@ -648,7 +650,7 @@ std::string parameter_name(const Reader& r, const YAML::Node& node, const std::s
     r.fail(node, field,
            "'" + echo(name) +
                "' is neither a hydrodynamic coefficient nor an added-mass derivative of this "
-               "vehicle");
+               "vehicle (nor an mmg parameter of its mmg section: mmg.Y_v, mmg.t_R, ...)");
   return name;
 }
 
@@ -732,9 +734,19 @@ void read_uncertainty(const Reader& r, const YAML::Node& root, Vehicle& v) {
 
 }  // namespace
 
+namespace {
+// The index of an `mmg.<name>` parameter of a vehicle with an `mmg` section, or -1.
+int mmg_index(const Vehicle& v, const std::string& name) {
+  const std::string prefix = kMmgParameterPrefix;
+  if (!v.mmg || name.compare(0, prefix.size(), prefix) != 0) return -1;
+  return mmg_parameter_index(name.substr(prefix.size()));
+}
+}  // namespace
+
 std::optional<double> parameter_value(const Vehicle& v, const std::string& name) {
   for (const Coefficient& c : v.coefficients)
     if (c.name == name) return c.value;
+  if (const int i = mmg_index(v, name); i >= 0) return mmg_parameter_values(*v.mmg)[i];
   for (const auto& [derivative, value] : v.added_mass_derivatives)
     if (derivative == name) return value;
   return std::nullopt;
@@ -746,6 +758,7 @@ bool set_parameter(Vehicle& v, const std::string& name, double value) {
       c.value = value;
       return true;
     }
+  if (const int i = mmg_index(v, name); i >= 0) return set_mmg_parameter(*v.mmg, i, value);
   for (auto& [derivative, stored] : v.added_mass_derivatives)
     if (derivative == name) {
       stored = value;

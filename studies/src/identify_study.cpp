@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -14,9 +15,11 @@
 #include "keelson/common/input_text.hpp"
 #include "keelson/identification/captive.hpp"
 #include "keelson/identification/data.hpp"
+#include "keelson/identification/mmg_captive.hpp"
 #include "keelson/identification/nomoto.hpp"
 #include "keelson/identification/output_error.hpp"
 #include "keelson/identification/preprocess.hpp"
+#include "keelson/modeling/parameters.hpp"
 #include "keelson/modeling/units.hpp"
 #include "keelson/modeling/vehicle.hpp"
 #include "keelson/modeling/yaml_input.hpp"
@@ -45,13 +48,13 @@ std::vector<std::string> listed_names(const Reader& r, const YAML::Node& map,
 // The fits check their free names too, but only here are the file and line known.
 void check_free_coefficients(const Reader& r, const YAML::Node& free,
                              const modeling::Vehicle& vehicle) {
-  for (const auto& item : free) {
-    const auto& coefficients = vehicle.coefficients;
-    if (std::none_of(coefficients.begin(), coefficients.end(),
-                     [&](const auto& c) { return c.name == item.Scalar(); }))
+  for (const auto& item : free)
+    if (modeling::fit_parameter_index(vehicle, item.Scalar()) < 0)
       r.fail(item, "free",
-             "'" + echo(item.Scalar()) + "' is not a coefficient of vehicle " + vehicle.name);
-  }
+             "'" + echo(item.Scalar()) + "' is not a coefficient of vehicle " + vehicle.name +
+                 (vehicle.mmg ? " (nor an mmg parameter: mmg.Y_v, mmg.N_r, mmg.t_R, mmg.a_H, "
+                                "mmg.x_H_prime, mmg.f_alpha, ...; modeling/parameters.hpp)"
+                              : ""));
 }
 
 std::string resolve(const fs::path& dir, const std::string& path) {
@@ -275,6 +278,15 @@ std::map<std::string, Prior> priors_from_vehicle(const modeling::Vehicle& v,
     if (std::isfinite(c.standard_error) && c.standard_error > 0.0 &&
         std::find(free.begin(), free.end(), c.name) != free.end())
       out[c.name] = {c.value, scale * c.standard_error};
+  // An mmg parameter's standard error is the square root of its variance in the covariance.
+  const modeling::Uncertainty& u = v.uncertainty;
+  for (size_t i = 0; i < u.names.size(); ++i) {
+    const std::string& name = u.names[i];
+    const double var = u.covariance(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i));
+    if (name.rfind(modeling::kMmgParameterPrefix, 0) == 0 && var > 0.0 && std::isfinite(var) &&
+        std::find(free.begin(), free.end(), name) != free.end())
+      out[name] = {*modeling::parameter_value(v, name), scale * std::sqrt(var)};
+  }
   return out;
 }
 
@@ -363,7 +375,56 @@ CaptiveFit fit_captive_fixing(const Model& model, const std::vector<CaptiveSampl
   return fit;
 }
 
+// The result of a static (captive) fit into the study's output: the estimate, the fitted
+// vehicle and one channel per fitted equation.
+void report_static_fit(const Context& c, const Estimate& estimate, const modeling::Vehicle& v,
+                       size_t samples, const std::vector<ChannelMetrics>& fitted) {
+  require_usable(estimate);
+  c.out.identified = v;
+  c.out.estimate = estimate;
+  c.out.json.update(estimate.to_json());
+  c.out.json["fixed"] = c.out.fixed;
+  c.out.channels = fitted;
+  c.text << estimate_text(estimate) << "fit (" << samples << " samples):\n"
+         << channels_text(fitted);
+  c.out.json["fit"] = {{"channels", channels_json(fitted)}};
+}
+
+// The MMG captive fit (mmg_captive.hpp): the samples with the rudder's own force R_X, R_Y and
+// the thrust T where the data give them.
+void run_mmg_captive(const Context& c) {
+  const YAML::Node data = c.root["data"];
+  std::vector<MmgCaptiveSample> samples;
+  for (size_t k = 0; k < data.size(); ++k) {
+    const Table t =
+        load_data(c.r, data[k], c.dir, "data[" + std::to_string(k) + "]", c.model.vehicle());
+    const std::vector<CaptiveSample> total = captive_samples(c.model, t);
+    const auto col = [&](const char* name) {
+      return t.has(name)
+                 ? t.signal(name)
+                 : Eigen::VectorXd::Constant(t.rows(), std::numeric_limits<double>::quiet_NaN());
+    };
+    const Eigen::VectorXd RX = col("R_X"), RY = col("R_Y"), T = col("T");
+    for (size_t i = 0; i < total.size(); ++i) {
+      const auto j = static_cast<Eigen::Index>(i);
+      samples.push_back({total[i], RX[j], RY[j], T[j]});
+    }
+  }
+  MmgCaptiveOptions opt;
+  opt.free = c.free;
+  opt.identifiability = c.id;
+  const MmgCaptiveFit fit = fit_mmg_captive(c.model, samples, opt);
+  std::vector<ChannelMetrics> fitted;
+  for (size_t k = 0; k < fit.channels.size(); ++k)
+    fitted.push_back({fit.channels[k], fit.rmse[k], fit.r2[k]});
+  report_static_fit(c, fit.estimate, fit.vehicle, samples.size(), fitted);
+}
+
 void run_captive(const Context& c) {
+  if (std::any_of(c.free.begin(), c.free.end(), [](const std::string& n) {
+        return n.rfind(modeling::kMmgParameterPrefix, 0) == 0;
+      }))
+    return run_mmg_captive(c);
   const YAML::Node data = c.root["data"];
   std::vector<CaptiveSample> samples;
   for (size_t k = 0; k < data.size(); ++k) {
@@ -374,20 +435,10 @@ void run_captive(const Context& c) {
   }
   const CaptiveFit fit =
       fit_captive_fixing(c.model, samples, captive_options(c), c.fix, c.out.fixed);
-  require_usable(fit.estimate);
-  c.out.identified = fit.vehicle;
-  c.out.estimate = fit.estimate;
-  c.out.json.update(fit.estimate.to_json());
-  c.out.json["fixed"] = c.out.fixed;
-  json channels = json::array();
-  c.text << estimate_text(fit.estimate) << "fit (" << samples.size() << " samples):\n";
-  for (size_t k = 0; k < fit.dofs.size(); ++k) {
-    const std::string name = modeling::kForceNames[fit.dofs[k]];
-    c.out.channels.push_back({name, fit.rmse[k], fit.r2[k]});
-    channels.push_back({{"name", name}, {"rmse", fit.rmse[k]}, {"r2", fit.r2[k]}});
-    c.text << "  " << name << ": RMSE " << fmt(fit.rmse[k]) << ", R^2 " << fmt(fit.r2[k]) << "\n";
-  }
-  c.out.json["fit"] = {{"channels", channels}};
+  std::vector<ChannelMetrics> fitted;
+  for (size_t k = 0; k < fit.dofs.size(); ++k)
+    fitted.push_back({modeling::kForceNames[fit.dofs[k]], fit.rmse[k], fit.r2[k]});
+  report_static_fit(c, fit.estimate, fit.vehicle, samples.size(), fitted);
 }
 
 // A mapping of coefficient names to numbers (sigma, start).

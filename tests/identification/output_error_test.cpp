@@ -8,6 +8,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/identification/output_error.hpp"
 #include "keelson/modeling/simulation.hpp"
+#include "support/trial.hpp"
 
 namespace keelson::identification {
 namespace {
@@ -19,22 +20,8 @@ Trial simulate_run(const Model& model, const std::string& name,
   modeling::InputSchedule schedule;
   schedule.set_constant("n", 1500);
   for (const auto& [t, d] : rudder_steps) schedule.add_step("delta_r", t, d);
-  modeling::SimulationOptions opt;
-  opt.t_final = t_final;
-  opt.dt = 0.1;
-  opt.integrator = modeling::Integrator::kDormandPrince;
-  const modeling::Trajectory traj =
-      modeling::simulate(model, model.state_vector({{"u", 1.54}}), schedule.law(model), opt);
-  Trial trial;
-  trial.name = name;
-  trial.dt = opt.dt;
-  trial.states.resize(traj.size(), model.num_states());
-  trial.inputs.resize(traj.size(), model.num_inputs());
-  for (size_t k = 0; k < traj.size(); ++k) {
-    trial.states.row(k) = traj.x[k].transpose();
-    trial.inputs.row(k) = traj.u[k].transpose();
-  }
-  return trial;
+  return keelson::testing::simulated_trial(model, model.state_vector({{"u", 1.54}}), schedule,
+                                           t_final, 0.1, name);
 }
 
 std::vector<Trial> remus_trials(const Model& model) {

@@ -242,9 +242,11 @@ Eigen::Matrix<T, 6, 1> Model::total_force(const T* x, const T* u, const T* coeff
   surfaces(vehicle_.trim_tabs, trim_tab_propeller_, trim_tab_input_, -Eigen::Vector3d::UnitZ(),
            "trim_tabs");
   if (vehicle_.mmg) {
+    // The identified MMG parameters follow the coefficients (mmg.hpp, MmgParameter).
+    const T* theta = coefficients ? coefficients + vehicle_.coefficients.size() : nullptr;
     const MmgForces<T> f =
         mmg_forces<T>(*vehicle_.mmg, vehicle_.rho, nu_r, s[first_input + mmg_rudder_input_],
-                      s[first_input + mmg_propeller_input_] * T(mmg_speed_scale_));
+                      s[first_input + mmg_propeller_input_] * T(mmg_speed_scale_), theta);
     accumulate(breakdown, "mmg_hull", f.hull);
     accumulate(breakdown, "mmg_propeller", f.propeller);
     accumulate(breakdown, "mmg_rudder", f.rudder);

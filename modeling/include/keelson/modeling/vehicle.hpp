@@ -278,9 +278,9 @@ struct Vehicle {
   int find_propeller(const std::string& name) const;
 };
 
-// Named parameters: a hydrodynamic coefficient's value or an added-mass derivative as written in
-// the file (Yvdot, primed if the file's added mass is). nullopt / false: no parameter by that name.
-// set_parameter updates M_A from a derivative as parse_vehicle does.
+// Named parameters: a coefficient, an added-mass derivative as written in the file (Yvdot, primed
+// if the file's added mass is) or an mmg.<name> (parameters.hpp). nullopt / false: no such name
+// (or a value set_mmg_parameter refuses). set_parameter updates M_A from a derivative.
 std::optional<double> parameter_value(const Vehicle& vehicle, const std::string& name);
 bool set_parameter(Vehicle& vehicle, const std::string& name, double value);
 
