@@ -525,6 +525,17 @@ std::vector<Trial> trials_of(const Context& c, const YAML::Node& list, const std
   return trials;
 }
 
+// The position (track) error of a predicted trial, sqrt(mean(dx^2 + dy^2)) [m], where the data
+// record x and y (NaN otherwise: a trial without positions).
+double track_rmse(const Model& model, const Trial& trial, const Eigen::MatrixXd& predicted) {
+  const int x = model.state_index("x"), y = model.state_index("y");
+  if (x < 0 || y < 0 || trial.states.col(x).isZero() || trial.states.col(y).isZero())
+    return std::numeric_limits<double>::quiet_NaN();
+  const Eigen::ArrayXd d2 = (predicted.col(x) - trial.states.col(x)).array().square() +
+                            (predicted.col(y) - trial.states.col(y)).array().square();
+  return std::sqrt(d2.mean());
+}
+
 // `predict:` files simulated with the identified model and scored.
 void predict(const Context& c, const OutputErrorOptions& opt) {
   const YAML::Node predict = c.root["predict"];
@@ -532,11 +543,16 @@ void predict(const Context& c, const OutputErrorOptions& opt) {
   const Model fitted(*c.out.identified);
   json predictions = json::array();
   for (const Trial& trial : trials_of(c, predict, "predict", opt.measured)) {
-    const auto metrics =
-        channel_metrics(fitted, trial, simulate_trial(fitted, trial, opt.substeps), opt.measured);
+    const Eigen::MatrixXd predicted = simulate_trial(fitted, trial, opt.substeps);
+    const auto metrics = channel_metrics(fitted, trial, predicted, opt.measured);
     c.out.predictions.push_back({trial.name, metrics});
-    predictions.push_back({{"trial", trial.name}, {"channels", channels_json(metrics)}});
+    json p = {{"trial", trial.name}, {"channels", channels_json(metrics)}};
     c.text << "prediction " << trial.name << ":\n" << channels_text(metrics);
+    if (const double track = track_rmse(fitted, trial, predicted); std::isfinite(track)) {
+      p["track_rmse"] = track;
+      c.text << "  track: RMSE " << fmt(track) << " m\n";
+    }
+    predictions.push_back(p);
   }
   c.out.json["predictions"] = predictions;
 }

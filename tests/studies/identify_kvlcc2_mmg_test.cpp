@@ -14,6 +14,8 @@
 #include <gtest/gtest.h>
 
 #include "keelson/common/error.hpp"
+#include "keelson/modeling/model.hpp"
+#include "keelson/modeling/simulation.hpp"
 #include "keelson/studies/identify_study.hpp"
 
 namespace keelson::studies {
@@ -83,6 +85,79 @@ TEST(Kvlcc2Mmg, AnUnphysicalCaptiveValueIsRefusedByName) {
         << e.what();
     EXPECT_NE(std::string(e.what()).find("[0, 1)"), std::string::npos);
   }
+  fs::remove_all(dir);
+}
+
+// No data needed: the spec's free list is checked against the vehicle first, at its line.
+TEST(Kvlcc2Mmg, AnUnknownMmgNameInASpecIsRefusedAtItsLine) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("keelson-mmg-free-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "spec.yaml") << "vehicle: " << KEELSON_SOURCE_DIR
+                                   << "/identification/templates/kvlcc2-mmg-hsva.yaml\n"
+                                      "method: output-error\nfree: [mmg.N_r, mmg.Y_q]\n"
+                                      "measured: [r]\ndata: []\n";
+  try {
+    IdentifyStudy((dir / "spec.yaml").string()).run();
+    FAIL() << "mmg.Y_q accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("spec.yaml:3: free: 'mmg.Y_q' is not a coefficient of "
+                                         "vehicle kvlcc2-mmg-hsva (nor an mmg parameter"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+// The track error of a prediction: data simulated by kvlcc2-mmg-hsva itself (Dormand-Prince),
+// fitted on one run, predicted on a copy whose y is moved 2 m after the first sample. The
+// prediction starts from the first sample and follows the true track, so its track RMSE is
+// 2 sqrt((N - 1) / N) m up to the integrators' difference (1 cm here).
+TEST(IdentifyTrack, ThePredictionReportsThePositionError) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("keelson-mmg-track-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string vehicle = KEELSON_SOURCE_DIR "/identification/templates/kvlcc2-mmg-hsva.yaml";
+  const modeling::Model m = modeling::load_model(vehicle);
+  modeling::InputSchedule schedule;
+  schedule.set_constant("n", 10.23);
+  for (int k = 0; k < 4; ++k) schedule.add_step("delta", 20.0 * k, (k % 2 ? -0.2 : 0.2));
+  modeling::SimulationOptions opt;
+  opt.t_final = 60.0;
+  opt.dt = 0.5;
+  opt.integrator = modeling::Integrator::kDormandPrince;
+  const modeling::Trajectory traj =
+      modeling::simulate(m, m.state_vector({{"u", 1.1776}}), schedule.law(m), opt);
+  const std::vector<std::string> states = {"u", "v", "r", "x", "y", "psi"};
+  auto write = [&](const fs::path& path, double y_shift) {
+    std::ofstream out(path);
+    out.precision(17);
+    out << "t,u,v,r,x,y,psi,delta,n\n";
+    for (size_t k = 0; k < traj.size(); ++k) {
+      out << traj.t[k];
+      for (const auto& name : states)
+        out << "," << traj.x[k][m.state_index(name)] + (name == "y" && k > 0 ? y_shift : 0.0);
+      out << "," << traj.u[k][m.input_index("delta")] << "," << traj.u[k][m.input_index("n")]
+          << "\n";
+    }
+  };
+  write(dir / "a.csv", 0.0);
+  write(dir / "b.csv", 2.0);
+  const std::string columns =
+      "    time: t\n    columns: {t: {column: t}, u: {column: u}, v: {column: v}, r: {column: r}, "
+      "x: {column: x}, y: {column: y}, psi: {column: psi}, delta: {column: delta}, n: {column: "
+      "n}}\n";
+  std::ofstream(dir / "spec.yaml")
+      << "vehicle: " << vehicle
+      << "\nmethod: output-error\nfree: [mmg.N_r]\n"
+         "measured: [u, v, r, psi]\nsubsteps: 5\ndata:\n  - file: a.csv\n"
+      << columns << "predict:\n  - file: b.csv\n"
+      << columns;
+  const IdentifyStudyResult r = IdentifyStudy((dir / "spec.yaml").string()).run();
+  ASSERT_EQ(r.json["predictions"].size(), 1u);
+  const double N = static_cast<double>(traj.size());
+  EXPECT_NEAR(r.json["predictions"][0]["track_rmse"].get<double>(), 2.0 * std::sqrt((N - 1) / N),
+              0.01);
   fs::remove_all(dir);
 }
 
