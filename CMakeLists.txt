@@ -51,6 +51,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math (studies/)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# MATLAB .mat files (common/mat_file.hpp); Debian's matio is built with HDF5, for v7.3 files.
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 # Debian ships two NLoptConfig.cmake (C and C++); the C++ one defines NLopt::nlopt_cxx.
 find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/x86_64-linux-gnu/cmake/nlopt_cxx /usr/lib/aarch64-linux-gnu/cmake/nlopt_cxx NO_DEFAULT_PATH)
 if(NOT TARGET NLopt::nlopt_cxx)
@@ -126,6 +128,9 @@ endfunction()
 keelson_module(keelson_common common Eigen3::Eigen nlohmann_json::nlohmann_json)
 # The version in output-folder markers (common/src/output_folder.cpp).
 target_compile_definitions(keelson_common PRIVATE KEELSON_VERSION="${PROJECT_VERSION}")
+# matio (and HDF5, whose error printing mat_file.cpp silences) inside common's sources only: no
+# public header names them.
+target_link_libraries(keelson_common PRIVATE PkgConfig::MATIO)
 
 add_subdirectory(modeling)
 # The LTI toolbox needs only Eigen (and the JSON reader of common/); trim and linearisation,

@@ -15,7 +15,9 @@
 #include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/common/json_file.hpp"
+#include "keelson/common/mat_file.hpp"
 #include "keelson/lti/lti_json.hpp"
+#include "keelson/lti/lti_mat.hpp"
 #include "keelson/lti/state_space.hpp"
 
 namespace keelson::cli {
@@ -68,15 +70,30 @@ inline nlohmann::json read_json_argument(const std::string& text) {
   }
 }
 
+// `--mat-version` of every command whose --out may name a .mat file (docs/matlab.md).
+inline void add_mat_version_option(CLI::App& app, std::string& version) {
+  app.add_option("--mat-version", version,
+                 "with --out F.mat: 7.3 (HDF5, the default), 7 (v5 format, compressed) or 6 (v5 "
+                 "format, uncompressed)");
+}
+
+inline MatVersion mat_version(const std::string& text) {
+  return mat_version_named(text, "--mat-version");
+}
+
 // `--out` of a state-feedback design (lqr, place, acker): u = -K x as a gain model whose inputs
 // are the plant's states and outputs its inputs, with the plant's sample time, written
-// atomically (the file keelson export and the LTI commands read).
+// atomically (the file keelson export and the LTI commands read). A .mat file holds that model
+// as the struct sys and the gain itself as K (MATLAB's u = -K x).
 inline void write_state_feedback(const std::string& path, const Eigen::MatrixXd& K,
-                                 const lti::StateSpace& plant) {
+                                 const lti::StateSpace& plant, const std::string& version = "7.3") {
   lti::StateSpace k = lti::StateSpace::gain(-K, plant.Ts);
   k.inputs = plant.states;
   k.outputs = plant.inputs;
-  write_file_atomically(path, lti::to_json(k).dump(2) + "\n");
+  if (!is_mat_path(path)) return write_file_atomically(path, lti::to_json(k).dump(2) + "\n");
+  MatFile file;
+  file.variables = {{"sys", lti::to_mat(k)}, {"K", MatValue::matrix(K)}};
+  write_mat_file(path, file, mat_version(version));
 }
 
 // JSON has no infinity: an infinite or NaN value (no crossover, a peak at w -> infinity) is

@@ -22,6 +22,7 @@
 #include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/lti/lti_json.hpp"
+#include "keelson/lti/lti_mat.hpp"
 #include "keelson/studies/spec_file.hpp"
 #include "keelson/synthesis/general_plant.hpp"
 #include "keelson/synthesis/hinf.hpp"
@@ -33,7 +34,7 @@ using nlohmann::json;
 namespace syn = keelson::synthesis;
 
 struct Options {
-  std::string plant, w1, w2, w3, out;
+  std::string plant, w1, w2, w3, out, mat_version = "7.3";
   int nmeas = 0, ncon = 0;
   double tol = 1e-3;
   bool json = false;
@@ -41,7 +42,7 @@ struct Options {
 
 void write_controller(const Options& o, const StateSpace& K) {
   if (!o.out.empty())
-    keelson::write_file_atomically(o.out, keelson::lti::to_json(K).dump(2) + "\n");
+    keelson::lti::write_lti_file(o.out, K, keelson::cli::mat_version(o.mat_version));
 }
 
 void run_hinfsyn(const Options& o) {
@@ -99,7 +100,8 @@ void add_partition(CLI::App& app, Options& o) {
   app.add_option("plant", o.plant, "generalised plant P (SS or TF JSON)")->required();
   app.add_option("--nmeas", o.nmeas, "measurements: the last NY outputs of P")->required();
   app.add_option("--ncon", o.ncon, "controls: the last NU inputs of P")->required();
-  app.add_option("--out", o.out, "write the controller u = K y as SS JSON");
+  app.add_option("--out", o.out, "write the controller u = K y as SS JSON (or .mat)");
+  keelson::cli::add_mat_version_option(app, o.mat_version);
 }
 
 const bool registered_hinfsyn = keelson::cli::register_command(

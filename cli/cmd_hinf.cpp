@@ -15,10 +15,13 @@
 #include <sstream>
 #include <string>
 
+#include "cli_common.hpp"
 #include "commands.hpp"
 #include "keelson/common/atomic_file.hpp"
+#include "keelson/common/mat_file.hpp"
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/lti_json.hpp"
+#include "keelson/lti/lti_mat.hpp"
 #include "keelson/lti/norms.hpp"
 #include "keelson/studies/hinf_spec.hpp"
 #include "keelson/studies/spec_file.hpp"
@@ -33,7 +36,7 @@ using nlohmann::json;
 namespace syn = keelson::synthesis;
 
 struct Options {
-  std::string spec, plant, ws, wu, wt, out;
+  std::string spec, plant, ws, wu, wt, out, mat_version = "7.3";
   double tol = 1e-3;
   bool json = false;
 };
@@ -114,6 +117,22 @@ StateSpace named_controller(const StateSpace& G, StateSpace K) {
   return K;
 }
 
+// --out: the controller JSON (with the vehicle's trim, which keelson export reads), or for F.mat
+// the controller's state space as the struct sys (the trim stays in the JSON form only).
+void write_controller(const Options& o, const StateSpace& K, const json& controller, json& result,
+                      std::ostringstream& text) {
+  if (!keelson::is_mat_path(o.out))
+    return keelson::write_file_atomically(o.out, controller.dump(2) + "\n");
+  keelson::lti::write_lti_file(o.out, K, keelson::cli::mat_version(o.mat_version));
+  if (controller.contains("operating_point")) {
+    const std::string note = o.out +
+                             " holds the controller's state space only; its operating point (the "
+                             "trim keelson export needs) is in the JSON form (--out K.json)";
+    result["notes"].push_back(note);
+    text << "note: " << note << "\n";
+  }
+}
+
 void run(const Options& o) {
   if (o.spec.empty() == o.plant.empty())
     throw keelson::InputError("hinf: give either a spec file (keelson hinf SPEC.yaml) or --plant");
@@ -150,7 +169,7 @@ void run(const Options& o) {
     result["margins"] = keelson::studies::margins_json(m);
     text << keelson::studies::margins_text(m);
   }
-  if (!o.out.empty()) keelson::write_file_atomically(o.out, controller.dump(2) + "\n");
+  if (!o.out.empty()) write_controller(o, K, controller, result, text);
   keelson::cli::print_result(result, text.str(), o.json);
 }
 
@@ -163,7 +182,8 @@ const bool registered = keelson::cli::register_command(
        app.add_option("--wu", opts->wu, "control-effort weight W_U on K S");
        app.add_option("--wt", opts->wt, "robustness weight W_T on T");
        app.add_option("--tol", opts->tol, "relative tolerance of the gamma bisection");
-       app.add_option("--out", opts->out, "write the controller as SS JSON");
+       app.add_option("--out", opts->out, "write the controller as SS JSON (or .mat)");
+       keelson::cli::add_mat_version_option(app, opts->mat_version);
        keelson::cli::add_json_flag(app, opts->json);
        app.callback([opts] { run(*opts); });
      }});

@@ -13,7 +13,7 @@
 // Continuous or discrete by the plant's Ts. A weight (a file, or inline JSON) holds a matrix (list
 // of rows), a list of numbers (the diagonal; also as 1,10,100) or a number (times the identity).
 // --out writes the controller u = -K x as state-space JSON (a static gain from the states to the
-// inputs).
+// inputs), or, for --out K.mat, as the struct sys with the gain K (--mat-version 7.3|7|6).
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -32,7 +32,7 @@ namespace {
 using nlohmann::json;
 
 struct Options {
-  std::string plant, Q, R, N, out;
+  std::string plant, Q, R, N, out, mat_version = "7.3";
   bool json = false;
 };
 
@@ -118,7 +118,7 @@ void run(const Options& o) {
                  {"discrete", plant.is_discrete()}};
   const auto margins = input_margins(plant, d.K);
   result["margins"] = margins ? keelson::studies::margins_json(*margins) : json(nullptr);
-  if (!o.out.empty()) keelson::cli::write_state_feedback(o.out, d.K, plant);
+  if (!o.out.empty()) keelson::cli::write_state_feedback(o.out, d.K, plant, o.mat_version);
   std::ostringstream text;
   text << "LQR gain K (u = -K x), " << (plant.is_discrete() ? "discrete" : "continuous") << ":\n"
        << d.K << "\nclosed-loop poles:\n"
@@ -188,7 +188,9 @@ const bool registered = keelson::cli::register_command(
        app.add_option("--Q", opts->Q, "state weight (matrix, diagonal list or number)")->required();
        app.add_option("--R", opts->R, "input weight (matrix, diagonal list or number)")->required();
        app.add_option("--N", opts->N, "cross weight, states x inputs");
-       app.add_option("--out", opts->out, "write the controller u = -K x as SS JSON");
+       app.add_option("--out", opts->out,
+                      "write the controller u = -K x as SS JSON (or .mat: docs/matlab.md)");
+       keelson::cli::add_mat_version_option(app, opts->mat_version);
        keelson::cli::add_json_flag(app, opts->json);
        app.callback([opts] { run(*opts); });
      }});

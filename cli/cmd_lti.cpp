@@ -1,5 +1,5 @@
 // The LTI toolbox on the command line: c2d, d2c, tf, ss, zeros, reduce, norm, dcgain, bode,
-// gram (issues 3 and 27).
+// nyquist, step, gram (issues 3, 22 and 27).
 //
 //   keelson c2d P.json --ts 0.1 --method zoh|foh|tustin [--prewarp W] --json  -> state-space JSON
 //   keelson tf P.json --json                   -> {"tf":[[{"num","den"},..],..],"Ts",..}
@@ -17,11 +17,19 @@
 //   keelson bode P.json (--w W1,W2,.. | --w-min A --w-max B [--points N]) --json
 //       -> {"w":[..],"outputs":[..],"inputs":[..],"magnitude":[[[..]]],"magnitude_db":..,
 //           "phase_deg":..,"real":..,"imag":..}  (indexed [output][input][frequency])
+//   keelson nyquist P.json (--w .. | --w-min A --w-max B [--points N]) [--out F.csv] --json
+//       -> {"w":[..],"outputs":[..],"inputs":[..],"real":[[[..]]],"imag":..}
+//   keelson step P.json --t-final T [--samples N] [--out F.csv] --json
+//       -> {"t":[..],"outputs":[..],"inputs":[..],"y":[[[..]]]}  (indexed [output][input][sample])
+//   (bode, nyquist and step --out F.csv: the same data as columns "w"/"t", then per channel
+//   "NAME(output/input)" or, for step, "output/input")
 //   keelson gram P.json --json                 -> {"controllability":[[..]],"observability":..,
 //                                                  "hankel_singular_values":[..]}
-// Every model argument accepts the state-space or transfer-function JSON forms (lti_json.hpp).
+// Every model argument accepts the state-space or transfer-function JSON forms (lti_json.hpp) and
+// .mat files (lti_mat.hpp).
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdlib>
 #include <memory>
 #include <optional>
@@ -31,6 +39,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/common/format.hpp"
 #include "keelson/lti/lti.hpp"
@@ -58,8 +67,39 @@ struct Options {
   std::string reduction;  // reduce: truncate (default) | matchdc; modred: matchdc (default)
   std::vector<std::string> eliminate;       // modred: state names or 1-based indices
   std::string input_weight, output_weight;  // reduce: frequency weights (SS/TF JSON files)
+  std::string out;                          // bode, nyquist, step: a CSV of the response
+  double t_final = 0.0;                     // step: the end of the response [s]
+  int samples = 201;                        // step: points on [0, t_final]
   bool json = false;
 };
+
+// "output/input": the channel's name in a CSV header (a response of `output` to `input`).
+std::string channel(const lti::StateSpace& sys, int i, int j) {
+  std::string name = sys.outputs[static_cast<size_t>(i)];
+  name += '/';
+  name += sys.inputs[static_cast<size_t>(j)];
+  return name;
+}
+
+// A CSV of named columns of one length, numbers in round-trip form, written atomically.
+void write_columns(const std::string& path, const std::vector<std::string>& names,
+                   const std::vector<std::vector<double>>& columns) {
+  // Appended piece by piece: GCC 12 -O3 warns falsely on "lit" + std::string (bug 105329).
+  std::string csv;
+  for (size_t c = 0; c < names.size(); ++c) {
+    if (c) csv += ',';
+    csv += names[c];
+  }
+  csv += '\n';
+  for (size_t k = 0; !columns.empty() && k < columns[0].size(); ++k) {
+    for (size_t c = 0; c < columns.size(); ++c) {
+      if (c) csv += ',';
+      csv += keelson::format_double(columns[c][k]);
+    }
+    csv += '\n';
+  }
+  keelson::write_file_atomically(path, csv);
+}
 
 void add_model_argument(CLI::App& app, Options& opts, const char* what) {
   app.add_option("model", opts.model, what)->required();
@@ -260,9 +300,55 @@ std::vector<double> bode_frequencies(const Options& o) {
   return w;
 }
 
+// --out F.csv of bode and nyquist: w, then per channel `columns` (a name and G_ij(jw) -> value).
+using ColumnOf = std::pair<std::string, double (*)(std::complex<double>, double)>;
+void write_frequency_csv(const Options& o, const lti::StateSpace& sys, const lti::Bode& b,
+                         const std::vector<ColumnOf>& columns) {
+  std::vector<std::string> names{"w"};
+  std::vector<std::vector<double>> values{b.w};
+  for (int i = 0; i < sys.num_outputs(); ++i)
+    for (int j = 0; j < sys.num_inputs(); ++j)
+      for (const auto& [name, value] : columns) {
+        std::string column = name;
+        column += '(';
+        column += channel(sys, i, j);
+        column += ')';
+        names.push_back(column);
+        std::vector<double> v;
+        for (size_t k = 0; k < b.w.size(); ++k)
+          v.push_back(value(b.response[k](i, j), b.phase[k](i, j)));
+        values.push_back(v);
+      }
+  write_columns(o.out, names, values);
+}
+
+double magnitude_of(std::complex<double> g, double) {
+  return std::abs(g);
+}
+double db_of(std::complex<double> g, double) {
+  return 20.0 * std::log10(std::abs(g));
+}
+double phase_deg_of(std::complex<double>, double phase) {
+  return phase * 180.0 / M_PI;
+}
+double real_of(std::complex<double> g, double) {
+  return g.real();
+}
+double imag_of(std::complex<double> g, double) {
+  return g.imag();
+}
+
 void run_bode(const Options& o) {
-  const lti::StateSpace sys = lti::load_lti_file(o.model);
+  lti::StateSpace sys = lti::load_lti_file(o.model);
+  lti::assign_default_names(sys);
   const lti::Bode b = lti::bode(sys, bode_frequencies(o));
+  if (!o.out.empty())
+    write_frequency_csv(o, sys, b,
+                        {{"magnitude", magnitude_of},
+                         {"magnitude_db", db_of},
+                         {"phase_deg", phase_deg_of},
+                         {"real", real_of},
+                         {"imag", imag_of}});
   auto channels = [&](auto value) {  // [output][input][frequency]
     json out = json::array();
     for (int i = 0; i < sys.num_outputs(); ++i) {
@@ -289,6 +375,70 @@ void run_bode(const Options& o) {
       {"real", channels([&](size_t k, int i, int j) { return b.response[k](i, j).real(); })},
       {"imag", channels([&](size_t k, int i, int j) { return b.response[k](i, j).imag(); })}};
   keelson::cli::print_result(out, text_of(out), o.json);
+}
+
+// G(jw) on the grid of bode, the Nyquist curve for w >= 0 (its mirror for w < 0 is the complex
+// conjugate): {"w","outputs","inputs","real","imag"}, indexed [output][input][frequency].
+void run_nyquist(const Options& o) {
+  lti::StateSpace sys = lti::load_lti_file(o.model);
+  lti::assign_default_names(sys);
+  const lti::Bode b = lti::bode(sys, bode_frequencies(o));
+  if (!o.out.empty()) write_frequency_csv(o, sys, b, {{"real", real_of}, {"imag", imag_of}});
+  json re = json::array(), im = json::array();
+  for (int i = 0; i < sys.num_outputs(); ++i) {
+    json re_row = json::array(), im_row = json::array();
+    for (int j = 0; j < sys.num_inputs(); ++j) {
+      json r = json::array(), m = json::array();
+      for (size_t k = 0; k < b.w.size(); ++k) {
+        r.push_back(b.response[k](i, j).real());
+        m.push_back(b.response[k](i, j).imag());
+      }
+      re_row.push_back(r);
+      im_row.push_back(m);
+    }
+    re.push_back(re_row);
+    im.push_back(im_row);
+  }
+  const json out{
+      {"w", b.w}, {"outputs", sys.outputs}, {"inputs", sys.inputs}, {"real", re}, {"imag", im}};
+  const std::string human = o.out.empty() ? text_of(out)
+                                          : "Nyquist curve at " + std::to_string(b.w.size()) +
+                                                " frequencies written to " + o.out;
+  keelson::cli::print_result(out, human, o.json);
+}
+
+// The unit step on each input (lti::step: exact at the samples): {"t","outputs","inputs","y"},
+// y indexed [output][input][sample]; --out F.csv: t, then one column "output/input" a channel.
+void run_step(const Options& o) {
+  if (!(o.t_final > 0.0) || !std::isfinite(o.t_final))
+    throw keelson::InputError("step: --t-final must be a positive, finite time [s], got " +
+                              keelson::format_double(o.t_final));
+  if (o.samples < 2 || o.samples > 1000000)
+    throw keelson::InputError("step: --samples must be in [2, 1000000], got " +
+                              std::to_string(o.samples));
+  lti::StateSpace sys = lti::load_lti_file(o.model);
+  lti::assign_default_names(sys);
+  const lti::Response r = lti::step(sys, o.t_final, o.samples);
+  std::vector<std::string> names{"t"};
+  std::vector<std::vector<double>> columns{r.t};
+  json y = json::array();
+  for (int i = 0; i < sys.num_outputs(); ++i) {
+    json row = json::array();
+    for (int j = 0; j < sys.num_inputs(); ++j) {
+      std::vector<double> v;
+      for (const Eigen::MatrixXd& yk : r.y) v.push_back(yk(i, j));
+      row.push_back(v);
+      names.push_back(channel(sys, i, j));
+      columns.push_back(std::move(v));
+    }
+    y.push_back(row);
+  }
+  if (!o.out.empty()) write_columns(o.out, names, columns);
+  const json out{{"t", r.t}, {"outputs", sys.outputs}, {"inputs", sys.inputs}, {"y", y}};
+  const std::string human = o.out.empty() ? text_of(out)
+                                          : "step response at " + std::to_string(r.t.size()) +
+                                                " samples written to " + o.out;
+  keelson::cli::print_result(out, human, o.json);
 }
 
 void run_gram(const Options& o) {
@@ -370,6 +520,25 @@ const bool registered_bode = register_lti_command(
       app.add_option("--w-min", o.w_min, "lowest frequency of a logarithmic grid [rad/s]");
       app.add_option("--w-max", o.w_max, "highest frequency of the grid [rad/s]");
       app.add_option("--points", o.points, "points of the grid (default 200)");
+      app.add_option("--out", o.out,
+                     "also write a CSV: w, then magnitude, magnitude_db, "
+                     "phase_deg, real, imag of each channel output/input");
+    });
+const bool registered_nyquist = register_lti_command(
+    "nyquist", "the Nyquist curve G(jw), w >= 0, at given frequencies",
+    "model (SS or TF JSON, .mat)", run_nyquist, [](CLI::App& app, Options& o) {
+      app.add_option("--w", o.w, "frequencies [rad/s], comma-separated")->delimiter(',');
+      app.add_option("--w-min", o.w_min, "lowest frequency of a logarithmic grid [rad/s]");
+      app.add_option("--w-max", o.w_max, "highest frequency of the grid [rad/s]");
+      app.add_option("--points", o.points, "points of the grid (default 200)");
+      app.add_option("--out", o.out, "also write a CSV: w, then real, imag of each channel");
+    });
+const bool registered_step = register_lti_command(
+    "step", "unit step response of each input channel", "model (SS or TF JSON, .mat)", run_step,
+    [](CLI::App& app, Options& o) {
+      app.add_option("--t-final", o.t_final, "end of the response [s]")->required();
+      app.add_option("--samples", o.samples, "samples on [0, t-final] (default 201)");
+      app.add_option("--out", o.out, "also write a CSV: t, then one column output/input each");
     });
 const bool registered_gram =
     register_lti_command("gram", "controllability and observability Gramians of a stable model",

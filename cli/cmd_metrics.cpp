@@ -17,6 +17,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "keelson/common/error.hpp"
+#include "keelson/common/mat_file.hpp"
 #include "keelson/identification/data.hpp"
 #include "keelson/modeling/manoeuvres.hpp"
 
@@ -74,6 +75,7 @@ struct Track {
 
 // The names in the header line (to leave out the optional signals a track does not have).
 std::vector<std::string> header_names(const MetricsOptions& o) {
+  if (is_mat_path(o.track)) return identification::mat_columns(o.track);
   if (o.no_header) return {};
   std::ifstream in(o.track);
   std::string line;

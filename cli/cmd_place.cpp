@@ -5,7 +5,7 @@
 //     -> {"K":[[..]],"closed_loop_poles":[[re, im],..],"eigenvector_condition":..,
 //         "iterations":..,"discrete":..}   (u = -K x; synthesis/place.hpp)
 // --poles: one pole per state, a number (real) or [re, im]; z values for a discrete plant.
-// --out writes the controller u = -K x as state-space JSON, as `keelson lqr --out` does.
+// --out writes the controller u = -K x as state-space JSON (or .mat), as `keelson lqr --out` does.
 #include <cmath>
 #include <complex>
 #include <memory>
@@ -24,7 +24,7 @@ namespace {
 using nlohmann::json;
 
 struct Options {
-  std::string plant, poles, out;
+  std::string plant, poles, out, mat_version = "7.3";
   bool json = false;
 };
 
@@ -60,7 +60,7 @@ void run(const Options& o, bool ackermann) {
        std::isfinite(d.eigenvector_condition) ? json(d.eigenvector_condition) : json(nullptr)},
       {"iterations", d.iterations},
       {"discrete", plant.is_discrete()}};
-  if (!o.out.empty()) keelson::cli::write_state_feedback(o.out, d.K, plant);
+  if (!o.out.empty()) keelson::cli::write_state_feedback(o.out, d.K, plant, o.mat_version);
   std::ostringstream text;
   text << (ackermann ? "Ackermann" : "robust (Kautsky-Nichols-Van Dooren)")
        << " pole placement, u = -K x:\n"
@@ -75,7 +75,9 @@ void add_options(CLI::App& app, const std::shared_ptr<Options>& opts, bool acker
   app.add_option("--poles", opts->poles,
                  "one closed-loop pole per state: a list of numbers or [re, im] (file or inline)")
       ->required();
-  app.add_option("--out", opts->out, "write the controller u = -K x as SS JSON");
+  app.add_option("--out", opts->out,
+                 "write the controller u = -K x as SS JSON (or .mat: docs/matlab.md)");
+  keelson::cli::add_mat_version_option(app, opts->mat_version);
   keelson::cli::add_json_flag(app, opts->json);
   app.callback([opts, ackermann] { run(*opts, ackermann); });
 }

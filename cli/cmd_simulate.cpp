@@ -17,6 +17,7 @@
 #include "keelson/modeling/manoeuvres.hpp"
 #include "keelson/modeling/navigation.hpp"
 #include "keelson/modeling/rao.hpp"
+#include "keelson/modeling/trajectory_mat.hpp"
 
 namespace keelson::cli {
 namespace {
@@ -25,6 +26,7 @@ using namespace keelson::modeling;
 
 struct SimulateOptions {
   std::string vehicle, state, input, current, out, manoeuvre = "none", integrator = "rk4";
+  std::string mat_version = "7.3";  // with --out F.mat
   std::string rudder_input = "delta_r", heading_state = "psi";
   double t_final = 60.0, dt = 0.01, rudder_deg = 20.0, heading_deg = 20.0;
   double rtol = 1e-8, atol = 1e-10;
@@ -364,7 +366,8 @@ void open_loop(const Model& model, const ManoeuvreSetup& setup, const SimulateOp
   so.adaptive.relative_tolerance = o.rtol;
   so.adaptive.absolute_tolerance = o.atol;
   so.environment = setup.environment;
-  run.kept = in.sensors || (csv_wanted && (in.rao || o.g4 || o.out.empty()));
+  // A .mat file is written whole from the kept trajectory (matio writes no rows as they come).
+  run.kept = in.sensors || (csv_wanted && (in.rao || o.g4 || o.out.empty() || is_mat_path(o.out)));
   if (!run.kept) {
     so.keep_samples = false;
     so.on_sample = [&run](double, const Eigen::VectorXd&, const Eigen::VectorXd&) {
@@ -515,6 +518,7 @@ Model model_of(const SimulateOptions& o) {
 
 void run(const SimulateOptions& o) {
   check_run_options(o);
+  if (is_mat_path(o.out)) mat_version(o.mat_version);  // refused before the run, not after it
   const Model model = model_of(o);
   const ManoeuvreSetup setup = setup_from(model, o);
   const Inputs in = read_inputs(o);  // everything that can be refused, before the run
@@ -539,15 +543,19 @@ void run(const SimulateOptions& o) {
   const std::vector<Trajectory::Column> extra =
       extra_columns(model, setup, o, in, run, out, motion);
   // Both outputs are complete in memory (or streamed to a temporary) before either is written.
-  const std::string csv = run.kept && csv_wanted ? run.trajectory.to_csv(extra) : std::string();
+  const bool mat = is_mat_path(o.out);
+  const std::string csv =
+      run.kept && csv_wanted && !mat ? run.trajectory.to_csv(extra) : std::string();
   if (in.sensors) write_sensors(model, setup, o, *in.sensors, run, motion, out);
   if (run.kept) run.samples = run.trajectory.size();
   if (!o.out.empty()) {
-    if (run.streamed)
+    if (mat)
+      write_trajectory_mat(o.out, run.trajectory, extra, mat_version(o.mat_version));
+    else if (run.streamed)
       run.streamed->commit();
     else
       write_file_atomically(o.out, csv);
-    out["csv"] = o.out;
+    out[mat ? "mat" : "csv"] = o.out;
     run.text << "trajectory written to " << o.out << " (" << run.samples << " samples)\n";
   }
   out["samples"] = run.samples;
@@ -588,7 +596,9 @@ const bool registered = register_command(
        app.add_option("--integrator", o->integrator, "rk4 | dopri5");
        app.add_option("--rtol", o->rtol, "dopri5 relative tolerance");
        app.add_option("--atol", o->atol, "dopri5 absolute tolerance");
-       app.add_option("--out", o->out, "write the trajectory CSV here");
+       app.add_option("--out", o->out,
+                      "write the trajectory CSV here; F.mat: a .mat file, one variable a column");
+       add_mat_version_option(app, o->mat_version);
        app.add_flag("--summary", o->summary, "print the summary instead of the CSV");
        app.add_option(
            "--hs", o->hs,

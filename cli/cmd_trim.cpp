@@ -10,6 +10,7 @@
 #include "keelson/linearize/linearization.hpp"
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/lti_json.hpp"
+#include "keelson/lti/lti_mat.hpp"
 
 namespace keelson::cli {
 namespace {
@@ -18,6 +19,7 @@ using namespace keelson::linearize;
 
 struct TrimCliOptions {
   std::string vehicle, fixed, current, subsystem, states, inputs, outputs, out;
+  std::string mat_version = "7.3";
   double speed = NAN, depth = NAN, depth_rate = 0.0, heading_deg = 0.0, turn_rate_deg = 0.0;
   double gamma_deg = NAN;
   bool json = false;
@@ -135,7 +137,7 @@ void run_linearize(const TrimCliOptions& o) {
   out["state_space"] = lti::to_json(sys);
   out["eigenvalues"] = eig;
   // --out: the bare state-space JSON, the plant file every design command reads.
-  if (!o.out.empty()) write_file_atomically(o.out, lti::to_json(sys).dump(2) + "\n");
+  if (!o.out.empty()) lti::write_lti_file(o.out, sys, mat_version(o.mat_version));
   if (!o.json) human << lti::to_json(sys).dump(1) << "\n";
   print_result(out, human.str(), o.json);
 }
@@ -160,7 +162,9 @@ const bool registered_linearize = register_command(
        inputs->excludes(named)->needs(states);
        app.add_option("--outputs", o->outputs,
                       "outputs kept, of the (sub)system's states, e.g. z,theta (default: all)");
-       app.add_option("--out", o->out, "write the state-space JSON (the plant file) here");
+       app.add_option("--out", o->out,
+                      "write the state-space JSON (the plant file) here; F.mat: a .mat file");
+       add_mat_version_option(app, o->mat_version);
        app.callback([o] { run_linearize(*o); });
      }});
 

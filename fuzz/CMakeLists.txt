@@ -17,6 +17,7 @@ keelson_fuzzer(scenario keelson_modeling)
 keelson_fuzzer(sensors keelson_modeling)
 keelson_fuzzer(rao keelson_modeling)
 keelson_fuzzer(lti_json keelson_lti)
+keelson_fuzzer(mat_file keelson_lti)
 keelson_fuzzer(controller_json keelson_export)
 keelson_fuzzer(trial_csv keelson_identification)
 keelson_fuzzer(identify_spec keelson_studies)
@@ -42,7 +43,7 @@ endforeach()
 
 # `cmake --build build-san --target keelson_fuzzers` builds them all (scripts/fuzz.sh).
 add_custom_target(keelson_fuzzers)
-foreach(target vehicle term scenario sensors rao lti_json controller_json trial_csv identify_spec
+foreach(target vehicle term scenario sensors rao lti_json mat_file controller_json trial_csv identify_spec
                nmea mpc_spec hinf_spec tune_pid_spec design_spec)
   add_dependencies(keelson_fuzzers ${target}_fuzzer)
 endforeach()

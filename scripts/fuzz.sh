@@ -22,7 +22,7 @@ SECONDS_PER_TARGET="${1:-60}"
 shift || true
 TIMEOUT="${KEELSON_FUZZ_TIMEOUT:-10}"
 SEED="${KEELSON_FUZZ_SEED:-0}"
-ALL_TARGETS=(vehicle term scenario sensors rao lti_json controller_json trial_csv identify_spec
+ALL_TARGETS=(vehicle term scenario sensors rao lti_json mat_file controller_json trial_csv identify_spec
              nmea mpc_spec hinf_spec tune_pid_spec)
 if [ $# -gt 0 ]; then TARGETS=("$@"); else TARGETS=("${ALL_TARGETS[@]}"); fi
 

@@ -11,6 +11,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/common/format.hpp"
 #include "keelson/common/input_file.hpp"
+#include "keelson/common/mat_file.hpp"
 #include "keelson/modeling/units.hpp"
 
 namespace keelson::identification {
@@ -303,6 +304,68 @@ std::vector<int> file_columns(const std::vector<std::string_view>& header, const
   return out;
 }
 
+// Each column's factor from the file's unit to SI (or the target unit), times its scale; the
+// signal names into `table`.
+std::vector<double> column_factors(const DataDescription& d, Table& table) {
+  std::vector<double> factor;
+  for (const auto& col : d.columns) {
+    table.names.push_back(col.signal);
+    factor.push_back(unit_factor(col, table.source + ": " + col.signal) * col.scale);
+  }
+  return factor;
+}
+
+// A described column of a .mat trial run: the variable (or field of the file's one struct)
+// named by `column` (the signal's name if empty), a vector of samples.
+bool one_struct(const MatFile& file) {
+  return file.variables.size() == 1 && file.variables[0].second.kind == MatValue::Kind::Struct;
+}
+
+Eigen::VectorXd mat_column(const MatFile& file, const ColumnDescription& col) {
+  const std::string name = col.column.empty() ? col.signal : col.column;
+  if (col.index > 0 && col.column.empty())
+    throw InputError(file.source + ": signal '" + col.signal +
+                     "': a .mat file has no column numbers; name its variable in column:");
+  const bool in_struct = one_struct(file);
+  const std::string where =
+      file.source + ": " + (in_struct ? file.variables[0].first + "." : "") + name;
+  const MatValue& v =
+      in_struct ? file.variables[0].second.field(name, file.source + ": " + file.variables[0].first)
+                : file.variable(name);
+  const Eigen::MatrixXd m = mat_matrix(v, where + " (signal " + col.signal + ")");
+  if (m.rows() != 1 && m.cols() != 1)
+    throw InputError(where + " (signal " + col.signal + ") is " + std::to_string(m.rows()) + "x" +
+                     std::to_string(m.cols()) + "; a signal is one vector of samples");
+  return Eigen::Map<const Eigen::VectorXd>(m.data(), m.size());
+}
+
+// A .mat trial run: the described columns as for a text table (units, scale, normalisation,
+// offset, time checks; "line" k in a message is sample k).
+Table mat_table(const MatFile& file, const DataDescription& d) {
+  if (d.columns.empty())
+    throw InputError(file.source + ": the data description lists no columns (add columns: ...)");
+  if (!d.select_column.empty())
+    throw InputError(file.source + ": select_column applies to text tables, not to .mat files");
+  Table table;
+  table.source = file.source;
+  const std::vector<double> factor = column_factors(d, table);
+  for (size_t c = 0; c < d.columns.size(); ++c) {
+    const Eigen::VectorXd v = mat_column(file, d.columns[c]);
+    if (c == 0) table.values.resize(v.size(), static_cast<Eigen::Index>(d.columns.size()));
+    if (v.size() != table.values.rows())
+      throw InputError(file.source + ": signal '" + d.columns[c].signal + "' has " +
+                       std::to_string(v.size()) + " samples, signal '" + d.columns[0].signal +
+                       "' " + std::to_string(table.values.rows()));
+    table.values.col(static_cast<Eigen::Index>(c)) = v * factor[c];
+  }
+  if (table.values.rows() == 0) throw InputError(file.source + ": no samples");
+  denormalise_and_offset(table, d);
+  std::vector<int> sample(static_cast<size_t>(table.rows()));
+  for (int k = 0; k < table.rows(); ++k) sample[static_cast<size_t>(k)] = k + 1;
+  if (!d.time.empty()) check_time(table, d, sample);
+  return table;
+}
+
 }  // namespace
 
 bool Table::has(const std::string& name) const {
@@ -362,11 +425,7 @@ Table parse_table(const std::string& text, const DataDescription& d, const std::
 
   Table table;
   table.source = source;
-  std::vector<double> factor;
-  for (const auto& col : d.columns) {
-    table.names.push_back(col.signal);
-    factor.push_back(unit_factor(col, source + ": " + col.signal) * col.scale);
-  }
+  const std::vector<double> factor = column_factors(d, table);
   std::vector<double> values;  // row after row
   std::vector<int> row_line;
   std::vector<std::string_view> items;
@@ -403,7 +462,17 @@ Table parse_table(const std::string& text, const DataDescription& d, const std::
   return table;
 }
 
+std::vector<std::string> mat_columns(const std::string& path) {
+  const MatFile file = read_mat_file(path);
+  std::vector<std::string> names;
+  for (const auto& [name, value] :
+       one_struct(file) ? file.variables[0].second.fields : file.variables)
+    names.push_back(name);
+  return names;
+}
+
 Table read_table(const std::string& path, const DataDescription& description) {
+  if (is_mat_path(path)) return mat_table(read_mat_file(path), description);
   return parse_table(read_input_file(path, kMaxTableInputBytes), description, path);
 }
 

@@ -12,6 +12,10 @@
 
 namespace keelson::lti::detail {
 
+// `sys` as a weight of `channels` channels (lti_from_json): a SISO model repeated on the
+// diagonal, a square one of that size as it is; InputError naming `context` otherwise.
+StateSpace with_channels(const StateSpace& sys, const std::string& context, int channels);
+
 // [[A, 0], [0, B]].
 inline Eigen::MatrixXd block_diagonal(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(A.rows() + B.rows(), A.cols() + B.cols());

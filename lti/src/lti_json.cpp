@@ -9,7 +9,9 @@
 #include "internal.hpp"
 #include "keelson/common/input_text.hpp"
 #include "keelson/common/json_file.hpp"
+#include "keelson/common/mat_file.hpp"
 #include "keelson/lti/lti.hpp"
+#include "keelson/lti/lti_mat.hpp"
 
 namespace keelson::lti {
 
@@ -235,7 +237,10 @@ StateSpace lti_from_json(const json& j, const std::string& context, int channels
   if (j.contains("tf")) return parse_transfer_matrix(j, context);
   if (j.contains("num") || j.contains("den"))
     return repeated(realise(parse_siso(j, context), context), channels);
-  StateSpace sys = parse_state_space(j, context);
+  return detail::with_channels(parse_state_space(j, context), context, channels);
+}
+
+StateSpace detail::with_channels(const StateSpace& sys, const std::string& context, int channels) {
   if (channels > 0 && (sys.num_inputs() != channels || sys.num_outputs() != channels) &&
       !(sys.num_inputs() == 1 && sys.num_outputs() == 1))
     throw InputError(context + ": the model is " + std::to_string(sys.num_outputs()) + "x" +
@@ -245,8 +250,14 @@ StateSpace lti_from_json(const json& j, const std::string& context, int channels
   return sys.num_inputs() == 1 && sys.num_outputs() == 1 ? repeated(sys, channels) : sys;
 }
 
+// A .mat file by its name or, named otherwise, by its header (mat_file.hpp); JSON otherwise.
 StateSpace load_lti_file(const std::string& path, int channels) {
-  return lti_from_json(read_json_file(path), path, channels);
+  if (is_mat_path(path))
+    return detail::with_channels(lti_from_mat(read_mat_file(path)), path, channels);
+  const std::string text = read_input_file(path);
+  if (text.compare(0, 6, "MATLAB") == 0)
+    return detail::with_channels(lti_from_mat(parse_mat_bytes(text, path)), path, channels);
+  return lti_from_json(parse_json_text(text, path), path, channels);
 }
 
 json matrix_to_json(const Eigen::MatrixXd& M) {

@@ -23,6 +23,12 @@
 // is dropped, a UTF-16 file refused; the header must be UTF-8 without invisible characters (a
 // used name must appear once); lines skipped by skip_lines are not read. File text quoted in a
 // message is cut to 60 characters, invisible characters and non-UTF-8 bytes shown escaped.
+//
+// A path ending in .mat is a MATLAB trial run (common/mat_file.hpp): each column's `column`
+// (its `signal` if empty) names a variable of the file, or a field of its only variable when that
+// is a struct; each a vector of samples, all of one length. Units, scale, normalisation, offset
+// and the time checks apply as for text ("FILE:k" in a message is sample k); select_column and
+// column numbers do not apply.
 #pragma once
 
 #include <string>
@@ -89,6 +95,8 @@ struct Table {
 double unit_factor(const ColumnDescription& column, const std::string& context);
 
 Table read_table(const std::string& path, const DataDescription& description);
+// The columns a .mat trial run offers: its variables, or the fields of its only struct.
+std::vector<std::string> mat_columns(const std::string& path);
 // The same on text already in memory; `source` names it in messages.
 Table parse_table(const std::string& text, const DataDescription& description,
                   const std::string& source);

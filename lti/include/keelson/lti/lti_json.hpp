@@ -26,7 +26,8 @@ namespace keelson::lti {
 
 StateSpace lti_from_json(const nlohmann::json& j, const std::string& context, int channels = -1);
 
-// Reads and parses `path`; the path is the context of every error message.
+// Reads and parses `path`; the path is the context of every error message. A .mat file (by its
+// name or its MATLAB header) is read as lti_mat.hpp says, with the same `channels` rule.
 StateSpace load_lti_file(const std::string& path, int channels = -1);
 
 nlohmann::json to_json(const StateSpace& sys);
