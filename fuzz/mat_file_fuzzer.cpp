@@ -12,9 +12,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const MatFile f = parse_mat_bytes(fuzz::text_of(data, size), "fuzz.mat");
     fuzz::expect_clean([&] { lti::lti_from_mat(f); });
     fuzz::expect_clean([&] { lti::transfer_matrix_from_mat(f); });
-    for (const auto& [name, value] : f.variables) {
-      fuzz::expect_clean([&] { mat_matrix(value, name); });
-      fuzz::expect_clean([&] { mat_names(value, name); });
+    for (const auto& variable : f.variables) {  // clang 14 captures no structured binding
+      fuzz::expect_clean([&] { mat_matrix(variable.second, variable.first); });
+      fuzz::expect_clean([&] { mat_names(variable.second, variable.first); });
     }
   });
   return 0;

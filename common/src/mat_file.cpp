@@ -90,7 +90,8 @@ bool valid_name(const std::string& name) {
   });
 }
 
-std::string join_names(const std::vector<std::pair<std::string, MatValue>>& list) {
+template <typename List>
+std::string join_names(const List& list) {
   std::string out;
   for (const auto& [name, value] : list) out += (out.empty() ? "" : ", ") + name;
   return out.empty() ? "none" : out;
@@ -217,13 +218,13 @@ MatValue struct_value(Reader& reader, matvar_t* v, std::size_t n, const std::str
                      std::to_string(v->dims[1]) + " struct array; keelson reads a 1x1 struct");
   const unsigned nfields = Mat_VarGetNumberOfFields(v);
   char* const* names = Mat_VarGetStructFieldnames(v);
-  std::vector<std::pair<std::string, MatValue>> fields;
+  std::vector<MatField> fields;
   for (unsigned k = 0; k < nfields; ++k) {
     const std::string name = names && names[k] ? names[k] : "";
     const std::string at = where + "." + name;
     matvar_t* f = Mat_VarGetStructFieldByIndex(v, k, 0);
     if (!f) throw InputError(at + " could not be read" + matio_says());
-    fields.emplace_back(name, value_of(reader, f, at, depth + 1));
+    fields.push_back({name, value_of(reader, f, at, depth + 1)});
   }
   return MatValue::structure(std::move(fields));
 }
@@ -470,7 +471,7 @@ MatValue MatValue::unreadable(const std::string& why) {
   return v;
 }
 
-MatValue MatValue::structure(std::vector<std::pair<std::string, MatValue>> fields) {
+MatValue MatValue::structure(std::vector<MatField> fields) {
   MatValue v;
   v.kind = Kind::Struct;
   v.fields = std::move(fields);

@@ -465,9 +465,10 @@ Table parse_table(const std::string& text, const DataDescription& d, const std::
 std::vector<std::string> mat_columns(const std::string& path) {
   const MatFile file = read_mat_file(path);
   std::vector<std::string> names;
-  for (const auto& [name, value] :
-       one_struct(file) ? file.variables[0].second.fields : file.variables)
-    names.push_back(name);
+  if (one_struct(file))
+    for (const auto& [name, value] : file.variables[0].second.fields) names.push_back(name);
+  else
+    for (const auto& [name, value] : file.variables) names.push_back(name);
   return names;
 }
 

@@ -253,7 +253,7 @@ TEST_F(LtiMatTest, BadModelsAreRefusedByField) {
   const Eigen::MatrixXd b = Eigen::MatrixXd::Ones(2, 1), c = Eigen::MatrixXd::Ones(1, 2);
   int k = 0;
   std::string p;  // a new file each (a file this process read is never replaced)
-  auto load = [&](const std::vector<std::pair<std::string, MatValue>>& fields) {
+  auto load = [&](const std::vector<keelson::MatField>& fields) {
     MatFile f;
     f.variables = {{"sys", MatValue::structure(fields)}};
     std::string name = "P";  // piece by piece, as above (GCC bug 105329)

@@ -46,14 +46,16 @@ MatVersion mat_version_named(const std::string& text, const std::string& option)
 // Whether `path` names a .mat file (ends in ".mat", any case).
 bool is_mat_path(const std::string& path);
 
+struct MatField;  // a struct's field: {first: name, second: value}
+
 struct MatValue {
   enum class Kind { Numeric, Text, Cell, Struct, Unreadable };
   Kind kind = Kind::Numeric;
   Eigen::MatrixXd numeric;  // Numeric
   std::string text;         // Text: one row, UTF-8; Unreadable: why ("P.mat: z is complex; ...")
-  Eigen::Index cell_rows = 0, cell_cols = 0;             // Cell: its shape
-  std::vector<MatValue> cells;                           // Cell, column-major
-  std::vector<std::pair<std::string, MatValue>> fields;  // Struct (1x1), in file order
+  Eigen::Index cell_rows = 0, cell_cols = 0;  // Cell: its shape
+  std::vector<MatValue> cells;                // Cell, column-major
+  std::vector<MatField> fields;               // Struct (1x1), in file order
 
   static MatValue matrix(const Eigen::MatrixXd& m);
   static MatValue string(const std::string& text);
@@ -61,13 +63,20 @@ struct MatValue {
   static MatValue cell(Eigen::Index rows, Eigen::Index cols, std::vector<MatValue> values);
   // A column cell of char rows: what MATLAB's ss keeps in StateName, InputName, OutputName.
   static MatValue names(const std::vector<std::string>& names);
-  static MatValue structure(std::vector<std::pair<std::string, MatValue>> fields);
+  static MatValue structure(std::vector<MatField> fields);
   static MatValue unreadable(const std::string& why);
 
   // The field `name` of a struct; nullptr if there is none or this is not a struct.
   const MatValue* find(const std::string& name) const;
   // The same, or InputError "WHERE has no field 'name' (fields: ...)" (an Unreadable value: why).
   const MatValue& field(const std::string& name, const std::string& where) const;
+};
+
+// Not a std::pair: a pair of an incomplete MatValue inside MatValue is ill-formed (clang refuses
+// it; a vector of an incomplete struct is C++17).
+struct MatField {
+  std::string first;
+  MatValue second;
 };
 
 struct MatFile {
