@@ -155,7 +155,12 @@ class TrimProblem {
       v_r[a] = idx >= 0 ? x[static_cast<size_t>(idx)] : T(0.0);
     }
     v_r -= R.transpose() * op_.environment.current_n.cast<T>();
-    r[k++] = safe_sqrt(v_r[0] * v_r[0] + v_r[1] * v_r[1] + v_r[2] * v_r[2]) - T(op_.speed);
+    // At U = 0 (hovering) |v_r| is not differentiable at its solution v_r = 0: its gradient there
+    // is undefined and Ipopt's minimum-effort solve could stop "at an acceptable level" 1e-9 off
+    // the condition with a dual infeasibility of 1e6, depending on the BLAS rounding. The squared
+    // speed (per 1 m/s, so the residual keeps units of speed) is smooth and vanishes there alone.
+    const T speed_squared = v_r[0] * v_r[0] + v_r[1] * v_r[1] + v_r[2] * v_r[2];
+    r[k++] = op_.speed > 0.0 ? safe_sqrt(speed_squared) - T(op_.speed) : speed_squared / T(1.0);
     if (v.models(modeling::kHeave)) {
       const double zdot =
           op_.flight_path_angle ? -op_.speed * std::sin(*op_.flight_path_angle) : op_.depth_rate;
