@@ -513,13 +513,18 @@ const bool registered_d2c = register_lti_command(
 const bool registered_dcgain =
     register_lti_command("dcgain", "steady-state gain G(0) (discrete G(1)); null where infinite",
                          "model (SS or TF JSON)", run_dcgain, nullptr);
+// The frequencies of bode and nyquist: a list, or a logarithmic grid (bode_frequencies).
+void add_frequency_options(CLI::App& app, Options& o) {
+  app.add_option("--w", o.w, "frequencies [rad/s], comma-separated")->delimiter(',');
+  app.add_option("--w-min", o.w_min, "lowest frequency of a logarithmic grid [rad/s]");
+  app.add_option("--w-max", o.w_max, "highest frequency of the grid [rad/s]");
+  app.add_option("--points", o.points, "points of the grid (default 200)");
+}
+
 const bool registered_bode = register_lti_command(
     "bode", "magnitude and continuous phase (and G itself) at given frequencies",
-    "model (SS or TF JSON)", run_bode, [](CLI::App& app, Options& o) {
-      app.add_option("--w", o.w, "frequencies [rad/s], comma-separated")->delimiter(',');
-      app.add_option("--w-min", o.w_min, "lowest frequency of a logarithmic grid [rad/s]");
-      app.add_option("--w-max", o.w_max, "highest frequency of the grid [rad/s]");
-      app.add_option("--points", o.points, "points of the grid (default 200)");
+    "model (SS or TF JSON, .mat)", run_bode, [](CLI::App& app, Options& o) {
+      add_frequency_options(app, o);
       app.add_option("--out", o.out,
                      "also write a CSV: w, then magnitude, magnitude_db, "
                      "phase_deg, real, imag of each channel output/input");
@@ -527,10 +532,7 @@ const bool registered_bode = register_lti_command(
 const bool registered_nyquist = register_lti_command(
     "nyquist", "the Nyquist curve G(jw), w >= 0, at given frequencies",
     "model (SS or TF JSON, .mat)", run_nyquist, [](CLI::App& app, Options& o) {
-      app.add_option("--w", o.w, "frequencies [rad/s], comma-separated")->delimiter(',');
-      app.add_option("--w-min", o.w_min, "lowest frequency of a logarithmic grid [rad/s]");
-      app.add_option("--w-max", o.w_max, "highest frequency of the grid [rad/s]");
-      app.add_option("--points", o.points, "points of the grid (default 200)");
+      add_frequency_options(app, o);
       app.add_option("--out", o.out, "also write a CSV: w, then real, imag of each channel");
     });
 const bool registered_step = register_lti_command(

@@ -19,6 +19,7 @@
 
 #include "keelson/common/error.hpp"
 #include "keelson/common/input_file.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using keelson::MatFile;
@@ -36,18 +37,10 @@ std::string error_of(const std::function<void()>& f) {
   return "(no InputError)";
 }
 
-class MatFileTest : public ::testing::Test {
+// The scratch folder of tests/support/scratch_dir.hpp, with the path of a file in it.
+class MatFileTest : public keelson::testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("keelson_mat_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  fs::path dir_;
 };
 
 bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {

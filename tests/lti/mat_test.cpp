@@ -22,6 +22,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/lti_json.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using keelson::MatFile;
@@ -81,22 +82,14 @@ Printed read_printed(const std::string& path) {
   return p;
 }
 
-class LtiMatTest : public ::testing::Test {
+// The scratch folder of tests/support/scratch_dir.hpp, with the path of a file in it.
+class LtiMatTest : public keelson::testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("keelson_lti_mat_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
   std::string write(const std::string& name, const MatFile& f) const {
     keelson::write_mat_file(path(name), f, MatVersion::V6);
     return path(name);
   }
-  fs::path dir_;
 };
 
 void expect_octave_ss(const StateSpace& sys, const Printed& p) {
