@@ -11,14 +11,15 @@
 // execute heading first reaches +-psi_c, alternating (interpolated between samples).
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "keelson/common/error.hpp"
+#include "keelson/common/input_file.hpp"
 #include "keelson/common/mat_file.hpp"
 #include "keelson/identification/data.hpp"
+#include "keelson/identification/preprocess.hpp"
 #include "keelson/modeling/manoeuvres.hpp"
 
 namespace keelson::cli {
@@ -73,11 +74,12 @@ struct Track {
   std::vector<double> rudder;
 };
 
-// The names in the header line (to leave out the optional signals a track does not have).
+// The names in the header line (to leave out the optional signals a track does not have), read
+// through the project's bounded reader like the table itself.
 std::vector<std::string> header_names(const MetricsOptions& o) {
   if (is_mat_path(o.track)) return identification::mat_columns(o.track);
   if (o.no_header) return {};
-  std::ifstream in(o.track);
+  std::stringstream in(read_input_file(o.track));
   std::string line;
   for (int k = 0; k <= o.skip_lines; ++k) std::getline(in, line);
   for (char& c : line)
@@ -111,9 +113,8 @@ Track read_track(const MetricsOptions& o) {
   tr.m.t = values("t");
   tr.m.x = values("x");
   tr.m.y = values("y");
-  tr.m.psi = values("psi");
-  for (size_t k = 1; k < tr.m.psi.size(); ++k)  // unwrap: a jump beyond pi is a wrap
-    tr.m.psi[k] -= 2 * M_PI * std::round((tr.m.psi[k] - tr.m.psi[k - 1]) / (2 * M_PI));
+  const Eigen::VectorXd psi = identification::unwrap_angle(table.signal("psi"));
+  tr.m.psi.assign(psi.data(), psi.data() + psi.size());
   tr.rudder = values("rudder");
   if (table.has("u")) {
     const std::vector<double> u = values("u");
@@ -125,21 +126,9 @@ Track read_track(const MetricsOptions& o) {
 }
 
 size_t execute_sample(const Track& tr, const MetricsOptions& o) {
-  for (size_t k = 0; k < tr.rudder.size(); ++k)
-    if (std::fabs(tr.rudder[k]) >= o.execute_deg * M_PI / 180.0) return k;
+  if (const auto k = modeling::execute_sample(tr.rudder, o.execute_deg * M_PI / 180.0)) return *k;
   throw InputError(o.track + ": the rudder never reaches " + std::to_string(o.execute_deg) +
                    " deg (--execute-deg): no execute point");
-}
-
-// The yaw rate where the track has none: central differences of the heading (one-sided at the
-// ends).
-std::vector<double> yaw_rate_of(const modeling::ManoeuvreTrack& m) {
-  std::vector<double> r(m.t.size(), 0.0);
-  for (size_t k = 0; k < m.t.size() && m.t.size() > 1; ++k) {
-    const size_t a = k == 0 ? 0 : k - 1, b = k + 1 == m.t.size() ? k : k + 1;
-    r[k] = (m.psi[b] - m.psi[a]) / (m.t[b] - m.t[a]);
-  }
-  return r;
 }
 
 // Dieudonne spiral: holds of constant rudder (a change of more than --step-deg starts one), the
@@ -147,7 +136,7 @@ std::vector<double> yaw_rate_of(const modeling::ManoeuvreTrack& m) {
 void spiral(const MetricsOptions& o) {
   if (!(o.step_deg > 0.0)) throw InputError("--step-deg: must be > 0 [deg]");
   Track tr = read_track(o);
-  if (tr.m.r.empty()) tr.m.r = yaw_rate_of(tr.m);
+  if (tr.m.r.empty()) tr.m.r = modeling::yaw_rate_from_heading(tr.m);
   const modeling::SpiralResult res =
       modeling::spiral_metrics(tr.m, tr.rudder, o.step_deg * M_PI / 180.0);
   nlohmann::json points = nlohmann::json::array();

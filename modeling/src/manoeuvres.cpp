@@ -236,6 +236,22 @@ double spiral_hysteresis(const std::vector<SpiralPoint>& points) {
   return width;
 }
 
+std::optional<std::size_t> execute_sample(const std::vector<double>& rudder, double threshold) {
+  for (std::size_t k = 0; k < rudder.size(); ++k)
+    if (std::fabs(rudder[k]) >= threshold) return k;
+  return std::nullopt;
+}
+
+std::vector<double> yaw_rate_from_heading(const ManoeuvreTrack& track) {
+  const std::vector<double>& t = track.t;
+  std::vector<double> r(t.size(), 0.0);
+  for (std::size_t k = 0; k < t.size() && t.size() > 1; ++k) {
+    const std::size_t a = k == 0 ? 0 : k - 1, b = k + 1 == t.size() ? k : k + 1;
+    r[k] = (track.psi[b] - track.psi[a]) / (t[b] - t[a]);
+  }
+  return r;
+}
+
 SpiralResult spiral_metrics(const ManoeuvreTrack& tr, const std::vector<double>& rudder,
                             double step) {
   SpiralResult res;

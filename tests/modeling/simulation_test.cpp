@@ -327,6 +327,26 @@ TEST(Manoeuvres, SpiralIsSymmetricForASymmetricVehicle) {
 }
 
 // The series is the generator's sequence on the grid, whatever order it is read in.
+// psi = 0.1 t^2 on uneven samples: central differences are exact for a quadratic at equal
+// spacing and give 0.1 (t_a + t_b) in general; one-sided at the ends. The execute is the first
+// sample at or above the threshold.
+TEST(Manoeuvres, YawRateFromHeadingAndExecuteSampleOfAMeasuredTrack) {
+  ManoeuvreTrack track;
+  track.t = {0.0, 0.5, 1.0, 2.0, 2.5};
+  for (double t : track.t) track.psi.push_back(0.1 * t * t);
+  const std::vector<double> r = yaw_rate_from_heading(track);
+  ASSERT_EQ(r.size(), 5u);
+  EXPECT_NEAR(r[0], 0.1 * (0.0 + 0.5), 1e-15);
+  EXPECT_NEAR(r[1], 0.1 * (0.0 + 1.0), 1e-15);
+  EXPECT_NEAR(r[2], 0.1 * (0.5 + 2.0), 1e-15);
+  EXPECT_NEAR(r[3], 0.1 * (1.0 + 2.5), 1e-15);
+  EXPECT_NEAR(r[4], 0.1 * (2.0 + 2.5), 1e-15);
+  const std::vector<double> rudder{0.0, 0.01, -0.03, 0.6};
+  EXPECT_EQ(execute_sample(rudder, 0.02), std::optional<std::size_t>(2));
+  EXPECT_EQ(execute_sample(rudder, 0.01), std::optional<std::size_t>(1));
+  EXPECT_FALSE(execute_sample(rudder, 1.0).has_value());
+}
+
 TEST(WaveDisturbance, SeriesIsTheGeneratorSequenceInAnyReadingOrder) {
   const modeling::waves::PiersonMoskowitzFilter f;
   modeling::waves::WaveDisturbanceGenerator g(f, 0.1, 9);

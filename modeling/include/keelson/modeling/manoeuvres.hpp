@@ -12,7 +12,9 @@
 // psi); the vehicle starts from `initial_state` with `base_inputs` (propulsion) held.
 #pragma once
 
+#include <cstddef>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -61,6 +63,14 @@ ZigZagResult zigzag(const Model& model, const ManoeuvreSetup& setup, double rudd
 struct ManoeuvreTrack {
   std::vector<double> t, x, y, psi, speed, r;
 };
+
+// The execute of a measured turn or zig-zag (the rudder order): the first sample at which
+// |rudder| >= threshold [rad]; nullopt if the rudder never gets there.
+std::optional<std::size_t> execute_sample(const std::vector<double>& rudder, double threshold);
+
+// The yaw rate of a track that has none: central differences of its (unwrapped) heading,
+// one-sided at the two ends; exact for a heading quadratic in time between samples.
+std::vector<double> yaw_rate_from_heading(const ManoeuvreTrack& track);
 
 // Advance, transfer and tactical diameter from the execute sample `execute` (the approach course
 // is the heading there; distances from the position there), each interpolated linearly at the
