@@ -123,9 +123,12 @@ void count(Reader& reader, std::size_t n, const std::string& where) {
                      " elements keelson reads in one variable");
 }
 
+// A damaged file's data element can hold fewer bytes than its dimensions declare: matio's byte
+// count is checked before any element is read, so such a file is refused, never over-read.
 template <typename T>
-Eigen::MatrixXd copied(const void* data, Eigen::Index rows, Eigen::Index cols) {
-  const T* p = static_cast<const T*>(data);
+Eigen::MatrixXd copied(const matvar_t& v, Eigen::Index rows, Eigen::Index cols) {
+  if (v.nbytes / sizeof(T) < static_cast<std::size_t>(rows * cols)) return {};
+  const T* p = static_cast<const T*>(v.data);
   Eigen::MatrixXd m(rows, cols);
   for (Eigen::Index k = 0; k < rows * cols; ++k) m.data()[k] = static_cast<double>(p[k]);
   return m;
@@ -134,25 +137,25 @@ Eigen::MatrixXd copied(const void* data, Eigen::Index rows, Eigen::Index cols) {
 Eigen::MatrixXd numeric_data(const matvar_t& v, Eigen::Index rows, Eigen::Index cols) {
   switch (v.class_type) {
     case MAT_C_DOUBLE:
-      return copied<double>(v.data, rows, cols);
+      return copied<double>(v, rows, cols);
     case MAT_C_SINGLE:
-      return copied<float>(v.data, rows, cols);
+      return copied<float>(v, rows, cols);
     case MAT_C_INT8:
-      return copied<std::int8_t>(v.data, rows, cols);
+      return copied<std::int8_t>(v, rows, cols);
     case MAT_C_UINT8:
-      return copied<std::uint8_t>(v.data, rows, cols);
+      return copied<std::uint8_t>(v, rows, cols);
     case MAT_C_INT16:
-      return copied<std::int16_t>(v.data, rows, cols);
+      return copied<std::int16_t>(v, rows, cols);
     case MAT_C_UINT16:
-      return copied<std::uint16_t>(v.data, rows, cols);
+      return copied<std::uint16_t>(v, rows, cols);
     case MAT_C_INT32:
-      return copied<std::int32_t>(v.data, rows, cols);
+      return copied<std::int32_t>(v, rows, cols);
     case MAT_C_UINT32:
-      return copied<std::uint32_t>(v.data, rows, cols);
+      return copied<std::uint32_t>(v, rows, cols);
     case MAT_C_INT64:
-      return copied<std::int64_t>(v.data, rows, cols);
+      return copied<std::int64_t>(v, rows, cols);
     case MAT_C_UINT64:
-      return copied<std::uint64_t>(v.data, rows, cols);
+      return copied<std::uint64_t>(v, rows, cols);
     default:
       return {};
   }
@@ -182,6 +185,8 @@ MatValue char_value(const matvar_t& v, std::size_t n, const std::string& where) 
   if (v.data_size == 1) {
     text.assign(static_cast<const char*>(v.data), std::min(n, v.nbytes));
   } else if (v.data_size == 2) {
+    if (v.nbytes / 2 < n)
+      throw InputError(where + ": its characters are shorter than its dimensions (a damaged file)");
     const auto* units = static_cast<const std::uint16_t*>(v.data);
     for (std::size_t k = 0; k < n; ++k) {
       if (units[k] >= 0xD800 && units[k] < 0xE000)
@@ -261,7 +266,9 @@ MatValue value_of(Reader& reader, matvar_t* v, const std::string& where, int dep
   if (n > 0 && !v->data) throw InputError(where + ": its data could not be read" + matio_says());
   Eigen::MatrixXd m = n == 0 ? Eigen::MatrixXd(rows, cols) : numeric_data(*v, rows, cols);
   if (m.rows() != rows || m.cols() != cols)
-    throw InputError(where + ": class " + std::to_string(v->class_type) + " is not read");
+    throw InputError(where + ": class " + std::to_string(v->class_type) +
+                     " is not read, or its data is shorter than its " + std::to_string(rows) + "x" +
+                     std::to_string(cols) + " dimensions (a damaged file)");
   return MatValue::matrix(m);
 }
 

@@ -1,5 +1,6 @@
 #include "keelson/linearize/trim.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -46,12 +47,19 @@ class TrimProblem {
     if (v.models(modeling::kRoll)) conditions_.push_back("phi_dot = 0");
     if (v.models(modeling::kPitch)) conditions_.push_back("theta_dot = 0");
     if (v.models(modeling::kYaw)) conditions_.push_back("psi_dot = turn rate");
+    speed_row_ = static_cast<int>(conditions_.size());
     conditions_.push_back("speed = U");
     if (v.models(modeling::kHeave)) conditions_.push_back("z_dot = depth rate");
     for (const modeling::Motor& m : v.motors) {
       conditions_.push_back(m.current + "_dot = 0");
       conditions_.push_back(m.speed + "_dot = 0");
     }
+  }
+
+  // The solvers' residuals in each condition's own units: at U = 0 the speed row holds |v_r|^2
+  // (residuals below), reported and judged against the tolerance as |v_r| [m/s].
+  void to_condition_units(Eigen::VectorXd& r) const {
+    if (op_.speed == 0.0) r[speed_row_] = std::sqrt(std::max(r[speed_row_], 0.0));
   }
 
   int num_unknowns() const { return static_cast<int>(unknowns_.size()); }
@@ -157,10 +165,11 @@ class TrimProblem {
     v_r -= R.transpose() * op_.environment.current_n.cast<T>();
     // At U = 0 (hovering) |v_r| is not differentiable at its solution v_r = 0: its gradient there
     // is undefined and Ipopt's minimum-effort solve could stop "at an acceptable level" 1e-9 off
-    // the condition with a dual infeasibility of 1e6, depending on the BLAS rounding. The squared
-    // speed (per 1 m/s, so the residual keeps units of speed) is smooth and vanishes there alone.
+    // the condition with a dual infeasibility of 1e6, depending on the BLAS rounding. The solvers
+    // see the squared speed [m^2/s^2] instead, smooth and zero there alone; what is reported and
+    // judged is |v_r| again (to_condition_units).
     const T speed_squared = v_r[0] * v_r[0] + v_r[1] * v_r[1] + v_r[2] * v_r[2];
-    r[k++] = op_.speed > 0.0 ? safe_sqrt(speed_squared) - T(op_.speed) : speed_squared / T(1.0);
+    r[k++] = op_.speed > 0.0 ? safe_sqrt(speed_squared) - T(op_.speed) : speed_squared;
     if (v.models(modeling::kHeave)) {
       const double zdot =
           op_.flight_path_angle ? -op_.speed * std::sin(*op_.flight_path_angle) : op_.depth_rate;
@@ -264,6 +273,7 @@ class TrimProblem {
   OperatingPoint op_;
   std::vector<Unknown> unknowns_;
   std::vector<std::string> conditions_;
+  int speed_row_ = 0;  // the row of "speed = U"
 };
 
 struct CeresFunctor {
@@ -446,7 +456,8 @@ TrimResult trim(const Model& model, const OperatingPoint& op, const TrimOptions&
     Eigen::VectorXd p = pr.start(std::min(thrust, 1.0), attempt == 0 ? nullptr : &rng);
     p = solve_least_squares(pr, p, options.max_iterations);
     if (under) p = solve_minimum_effort(pr, p, options.max_iterations);
-    const Eigen::VectorXd r = evaluate(pr, p);
+    Eigen::VectorXd r = evaluate(pr, p);
+    pr.to_condition_units(r);
     if (r.norm() < best.residual_norm) {
       best.residual_norm = r.norm();
       best.residuals = r;

@@ -80,8 +80,9 @@ class HessenbergLu {
     return b;
   }
 
-  // 1 / (||M||_1 est||M^-1||_1), the quantity Eigen's PartialPivLU::rcond returns, so the
-  // decision "singular to working precision" is the one the dense path made.
+  // 1 / (||M||_1 est||M^-1||_1), the quantity Eigen's PartialPivLU::rcond returns, judged by the
+  // dense path's threshold. (||x I - H||_1 is not ||x I - A||_1: Q preserves the 2-norm only, so
+  // near the threshold a point may take the other path; the dense one answers it the same way.)
   double rcond() const {
     if (singular_) return 0.0;
     const double inverse_norm = inverse_norm1_estimate();

@@ -1,9 +1,10 @@
 // Frequency responses of one model at many points, for sweeps, norms and margins.
 //
 // The model is checked, balanced and reduced to upper Hessenberg form H = Q' A Q once; each
-// point is then one Hessenberg solve, O(n^2 m), instead of the dense O(n^3) LU that
-// lti::freqresp(sys, w) pays per call (Laub 1981, "Efficient multivariable frequency response
-// computations", IEEE Trans. Automatic Control 26(2)). freqresp, bode, dc_gain, the H-infinity
+// point is then one Hessenberg solve, O(n^2 m), instead of an O(n^3) factorisation per point
+// (lti::freqresp(sys, w) builds one of these per call: use this class for sweeps) (Laub 1981,
+// "Efficient multivariable frequency response computations", IEEE Trans. Automatic Control
+// 26(2)). freqresp, bode, dc_gain, the H-infinity
 // norm and the loop margins evaluate through it; the answers are those of freqresp.
 #pragma once
 
