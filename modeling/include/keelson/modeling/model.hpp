@@ -98,10 +98,11 @@ class Model {
   Eigen::VectorXd derivative(const Eigen::VectorXd& x, const Eigen::VectorXd& u,
                              const Environment& env = {}) const;
 
-  // The same derivative with the parameter values taken from `coefficients` (modeling/parameters.hpp:
-  // one per vehicle().coefficients entry, same order and form, then kMmgParameterCount for an `mmg`
-  // vehicle) instead of the vehicle file. This is how identification differentiates the one model
-  // with respect to its parameters (T = ceres::Jet); include model_impl.hpp to use it.
+  // The same derivative with the parameter values taken from `coefficients`
+  // (modeling/parameters.hpp: one per vehicle().coefficients entry, same order and form, then
+  // kMmgParameterCount for an `mmg` vehicle) instead of the vehicle file. This is how
+  // identification differentiates the one model with respect to its parameters (T = ceres::Jet);
+  // include model_impl.hpp to use it.
   template <typename T>
   void derivative_with_coefficients(const T* x, const T* u, const T* coefficients,
                                     const Environment& env, T* xdot) const;
