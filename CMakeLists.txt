@@ -62,6 +62,8 @@ link_libraries(${LAPACK_LIBRARIES})
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 # MATLAB .mat files (common/mat_file.hpp); Debian's matio is built with HDF5, for v7.3 files.
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+# zlib: the v7 .mat checks inflate each compressed variable themselves (common/src/mat_v5.cpp).
+find_package(ZLIB REQUIRED)
 # Debian ships two NLoptConfig.cmake (C and C++); the C++ one defines NLopt::nlopt_cxx.
 find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/x86_64-linux-gnu/cmake/nlopt_cxx /usr/lib/aarch64-linux-gnu/cmake/nlopt_cxx NO_DEFAULT_PATH)
 if(NOT TARGET NLopt::nlopt_cxx)
@@ -139,7 +141,7 @@ keelson_module(keelson_common common Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_definitions(keelson_common PRIVATE KEELSON_VERSION="${PROJECT_VERSION}")
 # matio (and HDF5, whose error printing mat_file.cpp silences) inside common's sources only: no
 # public header names them.
-target_link_libraries(keelson_common PRIVATE PkgConfig::MATIO)
+target_link_libraries(keelson_common PRIVATE PkgConfig::MATIO ZLIB::ZLIB)
 
 add_subdirectory(modeling)
 # The LTI toolbox needs only Eigen and LAPACK (and the JSON reader of common/); trim and linearisation,

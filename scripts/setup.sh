@@ -8,6 +8,7 @@ PACKAGES=(
   libeigen3-dev coinor-libipopt-dev libnlopt-cxx-dev libceres-dev libsuitesparse-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libmatio-dev  # MATLAB .mat files, v7.3 through HDF5 (common/mat_file.hpp)
+  zlib1g-dev  # the .mat checks inflate v7 variables themselves (common/src/mat_v5.cpp)
   libboost-dev  # Boost.Math, header-only (studies/: quantiles of the sampler and statistics)
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev  # scripts/fuzz.sh: clang++ and the libFuzzer / sanitizer runtimes

@@ -24,7 +24,7 @@ function(keelson_test_suite module)
                        ENVIRONMENT OPENBLAS_NUM_THREADS=1)
 endfunction()
 
-keelson_test_suite(common keelson_common)
+keelson_test_suite(common keelson_common ZLIB::ZLIB)  # zlib: the compressed .mat patches
 keelson_test_suite(modeling keelson_modeling)
 keelson_test_suite(lti keelson_lti)
 keelson_test_suite(linearize keelson_linearize)

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -19,6 +20,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/common/input_file.hpp"
 #include "keelson/common/input_text.hpp"
+#include "mat_v5.hpp"
 #include "posix_io.hpp"
 
 namespace keelson {
@@ -285,40 +287,6 @@ void check_header(const std::string& bytes, const std::string& source) {
 
 // The variables of the file with, for one whose declared shape is refused, why: its data is
 // never read (a huge declared size costs nothing).
-std::uint32_t word(const std::string& bytes, std::size_t at, bool little_endian) {
-  std::uint32_t w = 0;
-  for (int k = 0; k < 4; ++k) {
-    const auto b = static_cast<std::uint8_t>(bytes[at + static_cast<std::size_t>(k)]);
-    w |= static_cast<std::uint32_t>(b) << (little_endian ? 8 * k : 8 * (3 - k));
-  }
-  return w;
-}
-
-// The top-level data elements of a v5 file (tag: type and byte count, then the data) must end
-// inside the file: matio reads a cut element as if the missing bytes were there.
-void check_v5_elements(const std::string& bytes, const std::string& source) {
-  const bool little_endian = bytes.compare(126, 2, "IM") == 0;
-  std::size_t at = 128;
-  while (at < bytes.size()) {
-    if (bytes.size() - at < 8)
-      throw InputError(source + ": the file is cut short (" + std::to_string(bytes.size() - at) +
-                       " stray bytes after its last variable, at byte " + std::to_string(at) + ")");
-    const std::uint32_t type = word(bytes, at, little_endian);
-    const std::uint64_t size = word(bytes, at + 4, little_endian);
-    const std::uint64_t remaining = bytes.size() - at - 8;
-    if ((type >> 16) != 0) {  // the small element format: 4 bytes of data inside the tag
-      at += 8;
-      continue;
-    }
-    if (size > remaining)
-      throw InputError(source + ": the file is cut short: the variable at byte " +
-                       std::to_string(at) + " declares " + std::to_string(size) +
-                       " bytes, the file ends after " + std::to_string(remaining));
-    const std::uint64_t padding = type == 15 ? 0 : (8 - size % 8) % 8;  // miCOMPRESSED: none
-    at += static_cast<std::size_t>(8 + size + std::min(padding, remaining - size));
-  }
-}
-
 std::vector<std::pair<std::string, std::string>> variable_names(mat_t* mat,
                                                                 const std::string& source) {
   std::vector<std::pair<std::string, std::string>> names;
@@ -513,7 +481,8 @@ const MatValue& MatFile::variable(const std::string& name) const {
 MatFile parse_mat_bytes(const std::string& bytes, const std::string& source) {
   check_header(bytes, source);
   const bool v5 = bytes[124] != 2 && bytes[125] != 2;  // version 0x0200 is 7.3 (HDF5)
-  if (v5) check_v5_elements(bytes, source);
+  const std::map<std::string, std::string> damaged =
+      v5 ? detail::check_v5_file(bytes, source) : std::map<std::string, std::string>{};
   quiet_libraries();
   const ScratchFolder scratch;
   detail::create_file_exclusively(scratch.file(), bytes, 0600, source);
@@ -521,9 +490,11 @@ MatFile parse_mat_bytes(const std::string& bytes, const std::string& source) {
   if (!mat) throw InputError(source + ": matio cannot open this .mat file" + matio_says());
   MatFile file;
   file.source = source;
-  for (const auto& [name, refused] : variable_names(mat.get(), source))
+  for (auto [name, refused] : variable_names(mat.get(), source)) {
+    if (refused.empty() && damaged.count(name)) refused = damaged.at(name);
     file.variables.emplace_back(name, refused.empty() ? read_variable(mat.get(), name, source)
                                                       : MatValue::unreadable(refused));
+  }
   return file;
 }
 

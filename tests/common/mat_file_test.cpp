@@ -16,26 +16,20 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include "keelson/common/error.hpp"
 #include "keelson/common/input_file.hpp"
+#include "support/error_message.hpp"
 #include "support/scratch_dir.hpp"
 
 namespace fs = std::filesystem;
 using keelson::MatFile;
 using keelson::MatValue;
 using keelson::MatVersion;
+using keelson::testing::input_error;
 
 namespace {
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const keelson::InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
 
 // The scratch folder of tests/support/scratch_dir.hpp, with the path of a file in it.
 class MatFileTest : public keelson::testing::ScratchDirTest {
@@ -113,7 +107,7 @@ TEST_F(MatFileTest, VersionOptionNamesTheChoices) {
   EXPECT_EQ(keelson::mat_version_named("7.3", "--mat-version"), MatVersion::V73);
   EXPECT_EQ(keelson::mat_version_named("7", "--mat-version"), MatVersion::V7);
   EXPECT_EQ(keelson::mat_version_named("5", "--mat-version"), MatVersion::V6);
-  EXPECT_EQ(error_of([] { keelson::mat_version_named("4", "--mat-version"); }),
+  EXPECT_EQ(input_error([] { keelson::mat_version_named("4", "--mat-version"); }),
             "--mat-version: expected 7.3 (HDF5, the default), 7 (compressed) or 6 (the v5 format "
             "uncompressed), got '4'");
   EXPECT_TRUE(keelson::is_mat_path("run.MAT"));
@@ -134,10 +128,10 @@ TEST_F(MatFileTest, ReadsOctavesFile) {
 TEST_F(MatFileTest, ANonMatFileIsRefusedByName) {
   const std::string p = path("notes.mat");
   std::ofstream(p) << "{\"A\": [[1]]}\n";
-  EXPECT_EQ(error_of([&] { keelson::read_mat_file(p); }),
+  EXPECT_EQ(input_error([&] { keelson::read_mat_file(p); }),
             p + ": not a MATLAB .mat file (no 'MATLAB ... MAT-file' header; keelson reads files "
                 "saved with -v6, -v7 or -v7.3)");
-  EXPECT_NE(error_of([&] { keelson::read_mat_file(path("absent.mat")); }).find("cannot read"),
+  EXPECT_NE(input_error([&] { keelson::read_mat_file(path("absent.mat")); }).find("cannot read"),
             std::string::npos);
 }
 
@@ -148,7 +142,7 @@ TEST_F(MatFileTest, ATruncatedFileNamesTheVariable) {
   keelson::write_mat_file(path("f.mat"), f, MatVersion::V6);
   std::string bytes = keelson::read_input_file(path("f.mat"), 1 << 20);
   bytes.resize(bytes.size() / 2);
-  EXPECT_EQ(error_of([&] { keelson::parse_mat_bytes(bytes, "cut.mat"); }),
+  EXPECT_EQ(input_error([&] { keelson::parse_mat_bytes(bytes, "cut.mat"); }),
             // 2500 doubles, array flags 16, dimensions 16, the name "big" 8 + 8, the data tag 8
             "cut.mat: the file is cut short: the variable at byte 128 declares 20048 bytes, the "
             "file ends after " +
@@ -159,7 +153,7 @@ TEST_F(MatFileTest, ATruncatedFileNamesTheVariable) {
   bytes = keelson::read_input_file(path("g.mat"), 1 << 20);
   for (std::size_t cut : {bytes.size() - 1, bytes.size() - 60, std::size_t{131}}) {
     const std::string m =
-        error_of([&] { keelson::parse_mat_bytes(bytes.substr(0, cut), "cut.mat"); });
+        input_error([&] { keelson::parse_mat_bytes(bytes.substr(0, cut), "cut.mat"); });
     EXPECT_EQ(m.rfind("cut.mat: the file is cut short", 0), 0u) << cut << ": " << m;
   }
 }
@@ -177,9 +171,97 @@ TEST_F(MatFileTest, AHugeDeclaredSizeIsRefusedBeforeReading) {
   std::memcpy(&bytes[160], &huge, 4);
   std::memcpy(&bytes[164], &huge, 4);
   const MatFile back = keelson::parse_mat_bytes(bytes, "huge.mat");
-  EXPECT_EQ(error_of([&] { keelson::mat_matrix(back.variable("x"), "x"); }),
+  EXPECT_EQ(input_error([&] { keelson::mat_matrix(back.variable("x"), "x"); }),
             "huge.mat: x declares 2147483647x2147483647 elements, more than the 16777216 keelson "
             "reads in one variable");
+}
+
+// The uncompressed v6 bytes of x = ones(2, 3), y = 1 with x's dimensions patched to rows x cols.
+// Layout (MAT-File Format, "miMATRIX Format"): the 128-byte header, x's miMATRIX tag (8 bytes),
+// its array flags (16), its dimensions tag (8), then the two int32 at bytes 160 and 164.
+std::string patched_v6(const std::string& written, std::int32_t rows, std::int32_t cols) {
+  std::string bytes = written;
+  std::memcpy(&bytes[160], &rows, 4);
+  std::memcpy(&bytes[164], &cols, 4);
+  return bytes;
+}
+
+// The same in a v7 file: x's miCOMPRESSED element (right after the header) inflated, patched at
+// the same offsets less the 128 of the header, and deflated again.
+std::string patched_v7(const std::string& written, std::int32_t rows, std::int32_t cols) {
+  std::uint32_t size = 0;
+  std::memcpy(&size, &written[132], 4);
+  std::string plain(4096, '\0');
+  uLongf plain_size = plain.size();
+  EXPECT_EQ(uncompress(reinterpret_cast<Bytef*>(plain.data()), &plain_size,
+                       reinterpret_cast<const Bytef*>(&written[136]), size),
+            Z_OK);
+  plain.resize(plain_size);
+  std::memcpy(&plain[32], &rows, 4);
+  std::memcpy(&plain[36], &cols, 4);
+  std::string packed(compressBound(plain.size()), '\0');
+  uLongf packed_size = packed.size();
+  EXPECT_EQ(compress(reinterpret_cast<Bytef*>(packed.data()), &packed_size,
+                     reinterpret_cast<const Bytef*>(plain.data()), plain.size()),
+            Z_OK);
+  packed.resize(packed_size);
+  const auto packed_bytes = static_cast<std::uint32_t>(packed.size());
+  std::string tag = written.substr(128, 8);
+  std::memcpy(&tag[4], &packed_bytes, 4);
+  return written.substr(0, 128) + tag + packed + written.substr(136 + size);
+}
+
+// Dimensions patched larger than the data stored (2x3 to 3x3 and 2x300, six doubles kept), in a
+// plain and in a compressed file: the variable is refused as damaged, never read past its data
+// (matio alone would return the next variable's bytes, or zeros, as its elements). The patch back
+// to 2x3 reads as written, so the check is what refuses.
+TEST_F(MatFileTest, DimensionsBeyondTheDataAreRefused) {
+  MatFile f;
+  f.variables = {{"x", MatValue::matrix(Eigen::MatrixXd::Ones(2, 3))},
+                 {"y", MatValue::matrix(Eigen::MatrixXd::Ones(1, 1))}};
+  for (const MatVersion version : {MatVersion::V6, MatVersion::V7}) {
+    const std::string p = path(version == MatVersion::V6 ? "v6.mat" : "v7.mat");
+    keelson::write_mat_file(p, f, version);
+    const std::string written = keelson::read_input_file(p, 1 << 20);
+    const auto patched = version == MatVersion::V6 ? patched_v6 : patched_v7;
+    EXPECT_EQ(keelson::mat_matrix(
+                  keelson::parse_mat_bytes(patched(written, 2, 3), "same.mat").variable("x"), "x"),
+              Eigen::MatrixXd::Ones(2, 3));
+    for (const auto& [rows, cols] : {std::pair{3, 3}, std::pair{2, 300}}) {
+      const MatFile back = keelson::parse_mat_bytes(patched(written, rows, cols), "patched.mat");
+      EXPECT_EQ(input_error([&] { keelson::mat_matrix(back.variable("x"), "x"); }),
+                "patched.mat: x: its data holds 48 bytes, its " + std::to_string(rows) + "x" +
+                    std::to_string(cols) + " dimensions need " + std::to_string(8 * rows * cols) +
+                    " (a damaged file)");
+      EXPECT_EQ(keelson::mat_scalar(back.variable("y"), "y"), 1.0);  // still found where it is
+    }
+  }
+}
+
+// The same inside a cell, in Octave's file: the element's place is named.
+TEST_F(MatFileTest, DimensionsBeyondTheDataInACellAreNamed) {
+  MatFile f;
+  f.variables = {
+      {"c", MatValue::cell(
+                1, 2, {MatValue::string("ab"), MatValue::matrix(Eigen::MatrixXd::Ones(2, 2))})}};
+  keelson::write_mat_file(path("c.mat"), f, MatVersion::V6);
+  std::string bytes = keelson::read_input_file(path("c.mat"), 1 << 20);
+  // {2}'s dimensions: the only int32 pair 2, 2 after a dimensions tag (miINT32, 8 bytes).
+  const std::int32_t dims_2x2[4] = {5, 8, 2, 2};
+  const std::size_t at = bytes.find(std::string(reinterpret_cast<const char*>(dims_2x2), 16));
+  ASSERT_NE(at, std::string::npos);
+  const std::int32_t rows = 5;
+  std::memcpy(&bytes[at + 8], &rows, 4);
+  const MatFile back = keelson::parse_mat_bytes(bytes, "cell.mat");
+  EXPECT_EQ(input_error([&] { keelson::mat_names(back.variable("c"), "c"); }),
+            "cell.mat: c{2}: its data holds 32 bytes, its 5x2 dimensions need 80 (a damaged "
+            "file)");
+  // A cell declaring 2^31 - 1 elements refuses the file: matio would allocate their list.
+  const std::int32_t huge = 0x7fffffff;
+  std::memcpy(&bytes[164], &huge, 4);
+  EXPECT_EQ(input_error([&] { keelson::parse_mat_bytes(bytes, "cell.mat"); }),
+            "cell.mat: c declares 1x2147483647 elements, more than the 16777216 keelson reads in "
+            "one variable");
 }
 
 // Octave's hostile file: each refusal names the variable; what converts, converts.
@@ -188,7 +270,7 @@ TEST_F(MatFileTest, OctavesHostileVariablesAreNamed) {
       keelson::read_mat_file(KEELSON_SOURCE_DIR "/tests/lti/mat/golden_hostile_v7.mat");
   const std::string src = KEELSON_SOURCE_DIR "/tests/lti/mat/golden_hostile_v7.mat: ";
   auto refusal = [&](const std::string& name) {
-    return error_of([&] { keelson::mat_matrix(f.variable(name), src + name); });
+    return input_error([&] { keelson::mat_matrix(f.variable(name), src + name); });
   };
   EXPECT_EQ(refusal("z"), src + "z is complex; keelson reads real data");
   EXPECT_EQ(refusal("S"), src + "S is sparse; save it as a full matrix (full(...))");
@@ -205,8 +287,8 @@ TEST_F(MatFileTest, OctavesHostileVariablesAreNamed) {
   EXPECT_EQ(keelson::mat_matrix(f.variable("i32"), "i32"), Eigen::RowVector3d(1, -2, 3));
   EXPECT_EQ(keelson::mat_matrix(f.variable("lg"), "lg"), Eigen::RowVector2d(1, 0));
   EXPECT_EQ(keelson::mat_scalar(f.variable("sg"), "sg"), 0.5);
-  EXPECT_EQ(error_of([&] { keelson::mat_matrix(f.variable("cm"), "x"); }), refusal("cm"));
-  EXPECT_EQ(error_of([&] { f.variable("nothing"); }),
+  EXPECT_EQ(input_error([&] { keelson::mat_matrix(f.variable("cm"), "x"); }), refusal("cm"));
+  EXPECT_EQ(input_error([&] { f.variable("nothing"); }),
             src.substr(0, src.size() - 2) +
                 ": no variable 'nothing' (variables: z, S, T, sa, cm, nanv, i32, lg, sg)");
 }
@@ -218,11 +300,11 @@ TEST_F(MatFileTest, BadNamesAreRefusedAndNothingIsWritten) {
   MatFile f;
   f.variables = {{"ok", MatValue::matrix(Eigen::MatrixXd::Ones(1, 1))},
                  {"2x", MatValue::matrix(Eigen::MatrixXd::Ones(1, 1))}};
-  EXPECT_EQ(error_of([&] { keelson::write_mat_file(p, f, MatVersion::V73); }),
+  EXPECT_EQ(input_error([&] { keelson::write_mat_file(p, f, MatVersion::V73); }),
             p + ": '2x' is not a MATLAB variable name (a letter, then letters, digits or _, at "
                 "most 63)");
   f.variables = {{"s", MatValue::structure({{"bad field", MatValue::string("x")}})}};
-  EXPECT_NE(error_of([&] {
+  EXPECT_NE(input_error([&] {
               keelson::write_mat_file(p, f, MatVersion::V6);
             }).find("'bad field' is not a MATLAB field name"),
             std::string::npos);
@@ -234,9 +316,83 @@ TEST_F(MatFileTest, BadNamesAreRefusedAndNothingIsWritten) {
 // The safe-output writer's refusals hold for .mat files too: a folder is not replaced.
 TEST_F(MatFileTest, AFolderIsNotReplaced) {
   fs::create_directories(dir_ / "out.mat");
-  EXPECT_NE(error_of([&] { keelson::write_mat_file(path("out.mat"), sample(), MatVersion::V7); }),
-            "(no InputError)");
+  EXPECT_NE(
+      input_error([&] { keelson::write_mat_file(path("out.mat"), sample(), MatVersion::V7); }),
+      "(no InputError)");
   EXPECT_TRUE(fs::is_directory(dir_ / "out.mat"));
 }
 
 }  // namespace
+
+// Cells nested `depth` levels around one number.
+MatValue nested(int depth) {
+  MatValue v = MatValue::matrix(Eigen::MatrixXd::Ones(1, 1));
+  for (int k = 0; k < depth; ++k) v = MatValue::cell(1, 1, {v});
+  return v;
+}
+
+// Nesting is judged before matio reads a variable, which it does recursively: 9 levels make the
+// variable unreadable (the others are read), 64 refuse the file, plain or compressed.
+TEST_F(MatFileTest, DeepNestingIsRefusedBeforeMatioReadsIt) {
+  for (const MatVersion version : {MatVersion::V6, MatVersion::V7}) {
+    const std::string v = version == MatVersion::V6 ? "6" : "7";
+    MatFile f;
+    f.variables = {{"ok", nested(8)}, {"deep", nested(9)}};
+    keelson::write_mat_file(path("n" + v + ".mat"), f, version);
+    const MatFile back = keelson::read_mat_file(path("n" + v + ".mat"));
+    EXPECT_EQ(back.variable("ok").kind, MatValue::Kind::Cell);
+    EXPECT_EQ(
+        input_error([&] { keelson::mat_names(back.variable("deep"), "deep"); }),
+        path("n" + v + ".mat") + ": deep{1}{1}{1}{1}{1}{1}{1}{1}{1}: nested deeper than 8 levels");
+    f.variables = {{"ok", nested(1)}, {"abyss", nested(64)}};
+    keelson::write_mat_file(path("a" + v + ".mat"), f, version);
+    std::string where = path("a" + v + ".mat") + ": abyss";
+    for (int k = 0; k < 64; ++k) where += "{1}";
+    EXPECT_EQ(input_error([&] { keelson::read_mat_file(path("a" + v + ".mat")); }),
+              where + ": nested deeper than 64 levels, beyond what keelson reads in a .mat file");
+  }
+}
+
+// A compressed variable is inflated at most 2^28 bytes, and must inflate to its end: matio lists
+// a file by inflating each variable's headers and allocates from them, so either refuses the
+// file. 2^28 + 8 zero bytes behind a v7 variable's tag (zlib packs them into about 1 MB), then
+// the fuzzer's finding: a stream damaged after its first bytes (matio asked for 1.4 TB).
+TEST_F(MatFileTest, ACompressedVariableIsInflatedOnlySoFarAndToItsEnd) {
+  MatFile f;
+  f.variables = {{"x", MatValue::matrix(Eigen::MatrixXd::Ones(2, 3))}};
+  keelson::write_mat_file(path("f.mat"), f, MatVersion::V7);
+  const std::string written = keelson::read_input_file(path("f.mat"), 1 << 20);
+  std::uint32_t size = 0;
+  std::memcpy(&size, &written[132], 4);
+  std::string big(std::size_t{1} << 28, '\0');
+  const std::uint32_t matrix_type = 14, claimed = (std::uint32_t{1} << 28) - 8;
+  std::memcpy(&big[0], &matrix_type, 4);
+  std::memcpy(&big[4], &claimed, 4);
+  big += std::string(8, '\0');
+  std::string packed(compressBound(big.size()), '\0');
+  uLongf packed_size = packed.size();
+  ASSERT_EQ(compress2(reinterpret_cast<Bytef*>(packed.data()), &packed_size,
+                      reinterpret_cast<const Bytef*>(big.data()), big.size(), 1),
+            Z_OK);
+  packed.resize(packed_size);
+  const std::uint32_t compressed_type = 15, packed_bytes = static_cast<std::uint32_t>(packed_size);
+  std::string tag(8, '\0');
+  std::memcpy(&tag[0], &compressed_type, 4);
+  std::memcpy(&tag[4], &packed_bytes, 4);
+  EXPECT_EQ(input_error([&] { keelson::parse_mat_bytes(written + tag + packed, "bomb.mat"); }),
+            "bomb.mat: the variable at byte " + std::to_string(written.size()) +
+                " inflates to more than 268435456 bytes, more than keelson reads in one variable");
+  // x's stream with its last bytes (the adler32 checksum) overwritten.
+  std::string damaged = written;
+  for (std::size_t k = 136 + size - 4; k < 136 + size; ++k) damaged[k] = '\x55';
+  const std::string m = input_error([&] { keelson::parse_mat_bytes(damaged, "damaged.mat"); });
+  EXPECT_EQ(
+      m.rfind("damaged.mat: the variable at byte 128: its compressed data is damaged (zlib: ", 0),
+      0u)
+      << m;
+  const std::string crash = keelson::read_input_file(
+      KEELSON_SOURCE_DIR "/tests/common/mat/fuzz-damaged-stream.mat", 1 << 20);
+  EXPECT_EQ(input_error([&] { keelson::parse_mat_bytes(crash, "fuzz.mat"); }),
+            "fuzz.mat: the variable at byte 211: its compressed data is damaged (zlib: invalid "
+            "distance too far back)");
+}

@@ -22,6 +22,7 @@
 #include "keelson/common/error.hpp"
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/lti_json.hpp"
+#include "support/error_message.hpp"
 #include "support/scratch_dir.hpp"
 
 namespace fs = std::filesystem;
@@ -29,19 +30,11 @@ using keelson::MatFile;
 using keelson::MatValue;
 using keelson::MatVersion;
 using keelson::lti::StateSpace;
+using keelson::testing::input_error;
 
 namespace {
 
 const std::string kDir = KEELSON_SOURCE_DIR "/tests/lti/mat/";
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const keelson::InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
 
 bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return a.rows() == b.rows() && a.cols() == b.cols() &&
@@ -253,7 +246,7 @@ TEST_F(LtiMatTest, BadModelsAreRefusedByField) {
     name += std::to_string(k++);
     name += ".mat";
     p = write(name, f);
-    const std::string m = error_of([&] { keelson::lti::load_lti_file(p); });
+    const std::string m = input_error([&] { keelson::lti::load_lti_file(p); });
     return m.rfind(p, 0) == 0 ? "P.mat" + m.substr(p.size()) : m;  // the path shown as P.mat
   };
   EXPECT_EQ(load({{"A", m(I)}, {"C", m(c)}}),
@@ -281,7 +274,7 @@ TEST_F(LtiMatTest, BadModelsAreRefusedByField) {
   MatFile none;
   none.variables = {{"x", m(I)}};
   const std::string q = write("Q.mat", none);
-  EXPECT_EQ(error_of([&] { keelson::lti::load_lti_file(q); }),
+  EXPECT_EQ(input_error([&] { keelson::lti::load_lti_file(q); }),
             q + ": no model: expected a struct sys with A, B, C, D (or num, den), or the variables "
                 "A, B, C, D (or num, den) themselves");
 }
@@ -292,9 +285,10 @@ TEST_F(LtiMatTest, RecognisedByHeaderAndByName) {
   EXPECT_EQ(keelson::lti::load_lti_file(path("plant.json")).states,
             (std::vector<std::string>{"w", "theta"}));
   std::ofstream(path("P.mat")) << "{\"A\":[[1]],\"B\":[[1]],\"C\":[[1]]}";
-  EXPECT_NE(
-      error_of([&] { keelson::lti::load_lti_file(path("P.mat")); }).find("not a MATLAB .mat file"),
-      std::string::npos);
+  EXPECT_NE(input_error([&] {
+              keelson::lti::load_lti_file(path("P.mat"));
+            }).find("not a MATLAB .mat file"),
+            std::string::npos);
 }
 
 // write_lti_file: JSON unless the name ends in .mat.

@@ -21,13 +21,16 @@
 // that a file is refused only for what is asked of it: MATLAB objects (a saved ss or tf object
 // is opaque to every reader but MATLAB: save its fields instead, e.g. [A,B,C,D] = ssdata(sys)),
 // complex or sparse data, more than two dimensions, struct arrays, char matrices, nesting deeper
-// than 8, more than 2^24 elements in one variable (refused before its data is read) and data
-// matio cannot read. A file that does not start with a MATLAB header, or a v6/v7 file cut short
-// (a variable's declared bytes beyond its end), is refused at once. matio stops listing a
-// file's variables at one it cannot parse (a function handle): those after it are not seen.
-// Integer, logical and single data become double; values are returned as stored (finiteness is
-// checked by mat_matrix).
-// write_mat_file writes through AtomicFile (atomic_file.hpp): the file is whole or untouched.
+// than 8, more than 2^24 elements in one variable (refused before its data is read), an array
+// whose data holds fewer bytes than its dimensions need (v6/v7: keelson walks the container
+// itself before matio reads it) and data matio cannot read. A file is refused at once for what
+// matio would act on while listing it: no MATLAB header, a v6/v7 variable's bytes beyond the
+// end of the file, nesting 64 levels deep, a cell or struct of more than 2^24 elements, a
+// compressed variable that does not inflate to its end within 2^28 bytes. matio
+// stops listing a file's variables at one it cannot parse (a function handle): those after it are
+// not seen. Integer, logical and single data become double; values are returned as stored
+// (finiteness is checked by mat_matrix). write_mat_file writes through AtomicFile
+// (atomic_file.hpp): the file is whole or untouched.
 #pragma once
 
 #include <string>
