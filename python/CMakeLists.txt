@@ -1,6 +1,6 @@
 # python/: the Python module `keelson` (docs/python.md). A thin pure-Python package over the
 # compiled extension `keelson._keelson` (pybind11), whose sources are split by library: vehicle
-# (modeling + linearize), lti, synthesis; errors maps keelson's two failure kinds to Python
+# (modeling + linearize), lti, synthesis, studies; errors maps keelson's two failure kinds to Python
 # exceptions. The bindings call the libraries' functions; they implement no algorithm.
 #
 # Importable from the build tree (PYTHONPATH=<build>/python: tests/python and the ctest label
@@ -10,14 +10,15 @@
 # position-independent code (-fPIC; Debian's default -fPIE objects cannot go into a shared object:
 # their thread-local variables and global data use executable-only relocations).
 set(keelson_python_libraries keelson_common keelson_modeling keelson_lti keelson_linearize
-                             keelson_synthesis)
+                             keelson_synthesis keelson_export keelson_hil keelson_identification
+                             keelson_verification keelson_studies)
 set_target_properties(${keelson_python_libraries} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 file(GLOB binding_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 # NO_EXTRAS: no link-time optimisation (the libraries are not LTO objects; it would only add
 # link time) and no stripping.
 pybind11_add_module(_keelson MODULE NO_EXTRAS ${binding_srcs})
-target_link_libraries(_keelson PRIVATE keelson_linearize keelson_synthesis keelson_warnings)
+target_link_libraries(_keelson PRIVATE keelson_studies keelson_warnings)
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/keelson)
 set_target_properties(_keelson PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 

@@ -11,5 +11,6 @@ void bind_errors(pybind11::module_& m);     // errors.cpp: InputError, Numerical
 void bind_lti(pybind11::module_& m);        // lti.cpp: StateSpace, transfer functions, analysis
 void bind_vehicle(pybind11::module_& m);    // vehicle.cpp: vehicles, simulation, trim, linearise
 void bind_synthesis(pybind11::module_& m);  // synthesis.cpp: Riccati, LQR/LQG, H-infinity
+void bind_studies(pybind11::module_& m);    // studies.cpp: design, tune-pid, identify studies
 
 }  // namespace keelson::python

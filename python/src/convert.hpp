@@ -1,11 +1,14 @@
-// python/src/convert.hpp: the conversion the binding files share: a numpy array from the
-// libraries' sequences of matrices (frequency and time responses).
+// python/src/convert.hpp: the conversions the binding files share: a numpy array from the
+// libraries' sequences of matrices (frequency and time responses), and a trajectory as columns.
 #pragma once
 
 #include <vector>
 
 #include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
 #include <Eigen/Dense>
+
+#include "keelson/modeling/simulation.hpp"
 
 namespace keelson::python {
 
@@ -23,5 +26,9 @@ pybind11::array_t<Scalar> stack(const std::vector<Eigen::Matrix<Scalar, -1, -1>>
         view(static_cast<pybind11::ssize_t>(k), i, j) = ms[k](i, j);
   return out;
 }
+
+// The trajectory as the columns of `keelson simulate --out`: "t", the states, "cmd_<input>", each
+// a 1-D array (vehicle.cpp).
+pybind11::dict columns(const modeling::Trajectory& tr);
 
 }  // namespace keelson::python

@@ -8,4 +8,5 @@ PYBIND11_MODULE(_keelson, m) {
   keelson::python::bind_lti(m);
   keelson::python::bind_vehicle(m);
   keelson::python::bind_synthesis(m);
+  keelson::python::bind_studies(m);
 }

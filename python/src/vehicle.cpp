@@ -40,24 +40,6 @@ void bind_environment(py::module_& m) {
       .def_readwrite("tau_external", &Environment::tau_external);
 }
 
-// The trajectory as the columns of `keelson simulate --out`: "t", the states, "cmd_<input>".
-py::dict columns(const modeling::Trajectory& tr) {
-  const auto n = static_cast<py::ssize_t>(tr.size());
-  py::dict out;
-  out["t"] = py::array_t<double>(n, tr.t.data());
-  const auto add = [&](const std::string& name, const std::vector<Eigen::VectorXd>& v, int i) {
-    py::array_t<double> a(n);
-    auto view = a.mutable_unchecked<1>();
-    for (py::ssize_t k = 0; k < n; ++k) view(k) = v[static_cast<std::size_t>(k)][i];
-    out[py::str(name)] = a;
-  };
-  for (std::size_t i = 0; i < tr.state_names.size(); ++i)
-    add(tr.state_names[i], tr.x, static_cast<int>(i));
-  for (std::size_t i = 0; i < tr.input_names.size(); ++i)
-    add("cmd_" + tr.input_names[i], tr.u, static_cast<int>(i));
-  return out;
-}
-
 // The input law: a Python callable law(t, x) -> u (called with the GIL held), or the schedule
 // of constant inputs and steps (name, t [s], value).
 modeling::InputLaw input_law(const Model& model, const std::map<std::string, double>& inputs,
@@ -232,6 +214,24 @@ void bind_subsystems(py::module_& m) {
 }
 
 }  // namespace
+
+// The trajectory as the columns of `keelson simulate --out`: "t", the states, "cmd_<input>".
+py::dict columns(const modeling::Trajectory& tr) {
+  const auto n = static_cast<py::ssize_t>(tr.size());
+  py::dict out;
+  out["t"] = py::array_t<double>(n, tr.t.data());
+  const auto add = [&](const std::string& name, const std::vector<Eigen::VectorXd>& v, int i) {
+    py::array_t<double> a(n);
+    auto view = a.mutable_unchecked<1>();
+    for (py::ssize_t k = 0; k < n; ++k) view(k) = v[static_cast<std::size_t>(k)][i];
+    out[py::str(name)] = a;
+  };
+  for (std::size_t i = 0; i < tr.state_names.size(); ++i)
+    add(tr.state_names[i], tr.x, static_cast<int>(i));
+  for (std::size_t i = 0; i < tr.input_names.size(); ++i)
+    add("cmd_" + tr.input_names[i], tr.u, static_cast<int>(i));
+  return out;
+}
 
 void bind_vehicle(py::module_& m) {
   bind_environment(m);

@@ -1,0 +1,246 @@
+// The studies (keelson/studies): a design, PID-tuning or identification study run from its spec
+// file, as `keelson design|tune-pid|identify` run it, with the result as Python values: numbers
+// and matrices as numpy, the files' JSON as dicts, trajectories as named columns. A study runs
+// with the GIL released; `progress(stage)` and `cancelled()` are called with it held.
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/stl.h>
+
+#include <filesystem>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "keelson/common/output_folder.hpp"
+#include "keelson/studies/design_study.hpp"
+#include "keelson/studies/identify_study.hpp"
+#include "keelson/studies/tune_pid_study.hpp"
+
+namespace py = pybind11;
+
+namespace keelson::python {
+namespace {
+
+using studies::DesignStudy;
+using studies::DesignStudyResult;
+
+// JSON as the Python value json.loads gives (dict, list, str, float, int, bool, None).
+py::object to_python(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+
+// The library's Progress from two optional Python callables, each called with the GIL held (the
+// study runs without it). An exception a callable raises ends the study and reaches the caller.
+studies::Progress progress_of(const std::function<void(const std::string&)>& report,
+                              const std::function<bool()>& cancelled) {
+  studies::Progress p;
+  if (report)
+    p.report = [report](const std::string& stage) {
+      py::gil_scoped_acquire locked;
+      report(stage);
+    };
+  if (cancelled)
+    p.cancelled = [cancelled] {
+      py::gil_scoped_acquire locked;
+      return cancelled();
+    };
+  return p;
+}
+
+// The output folder's files written into `dir` as `keelson design --out DIR` writes them: only
+// a folder keelson wrote is replaced (common/output_folder.hpp). Returns the notes on leftovers.
+std::vector<std::string> publish(const std::map<std::string, std::string>& files,
+                                 const std::string& dir) {
+  py::gil_scoped_release unlocked;
+  return publish_output_folder(std::filesystem::path(dir), files);
+}
+
+py::list tracking_of(const studies::ScenarioRun& r) {
+  py::list out;
+  for (const auto& t : r.tracking)
+    out.append(py::dict(py::arg("signal") = t.signal, py::arg("iae") = t.iae,
+                        py::arg("ise") = t.ise, py::arg("max_abs_error") = t.max_abs_error,
+                        py::arg("overshoot") = t.overshoot,
+                        py::arg("settling_time") = t.settling_time));
+  return out;
+}
+
+py::list inputs_of(const studies::ScenarioRun& r) {
+  py::list out;
+  for (const auto& u : r.inputs)
+    out.append(py::dict(py::arg("input") = u.input, py::arg("rms") = u.rms,
+                        py::arg("max_abs") = u.max_abs,
+                        py::arg("saturation_time") = u.saturation_time));
+  return out;
+}
+
+void bind_design_records(py::module_& m) {
+  using studies::DesignFailure;
+  using studies::LoopDesign;
+  using studies::ScenarioRun;
+  using studies::StudyLoop;
+  py::class_<StudyLoop>(m, "StudyLoop", "A loop's plant: continuous, deviations from the trim.")
+      .def_readonly("name", &StudyLoop::name)
+      .def_readonly("track", &StudyLoop::track, "the state it tracks")
+      .def_readonly("plant", &StudyLoop::plant);
+  py::class_<LoopDesign>(m, "LoopDesign", "One controller kind designed for one loop.")
+      .def_readonly("kind", &LoopDesign::kind)
+      .def_readonly("loop", &LoopDesign::loop)
+      .def_property_readonly(
+          "record", [](const LoopDesign& d) { return to_python(d.record); },
+          "controllers/<kind>-<loop>.json, what `keelson export` reads")
+      .def_readonly("feedback", &LoopDesign::feedback,
+                    "u = -K(y) from the loop's states to its inputs, where linear; else None")
+      .def_property_readonly(
+          "margins",
+          [](const LoopDesign& d) { return d.margins ? to_python(*d.margins) : py::none(); },
+          "margins at the plant input (as `keelson margins`), where linear; else None");
+  py::class_<DesignFailure>(m, "DesignFailure", "A kind that could not design a loop.")
+      .def_readonly("kind", &DesignFailure::kind)
+      .def_readonly("loop", &DesignFailure::loop)
+      .def_readonly("cause", &DesignFailure::cause);
+  py::class_<ScenarioRun>(m, "ScenarioRun", "One kind closed around the nonlinear model.")
+      .def_readonly("kind", &ScenarioRun::kind)
+      .def_readonly("scenario", &ScenarioRun::scenario)
+      .def_property_readonly(
+          "tracking", [](const ScenarioRun& r) { return tracking_of(r); },
+          "per loop: signal, iae, ise, max_abs_error, overshoot (fraction), "
+          "settling_time [s] (SI units of the signal)")
+      .def_property_readonly(
+          "inputs", [](const ScenarioRun& r) { return inputs_of(r); },
+          "per input: input, rms, max_abs (of the deviation from trim), "
+          "saturation_time [s]")
+      .def_readonly("bound_violation_time", &ScenarioRun::bound_violation_time, "[s]")
+      .def_readonly("bound_violation_max", &ScenarioRun::bound_violation_max, "[m]")
+      .def_property_readonly(
+          "trajectory", [](const ScenarioRun& r) { return columns(r.trajectory); },
+          "at the controller samples: t, the states, cmd_<input>")
+      .def_readonly("divergence", &ScenarioRun::divergence, "'' unless the run diverged");
+}
+
+void bind_design_study(py::module_& m) {
+  py::class_<DesignStudyResult>(m, "DesignStudyResult", "A design study's outcome, as data.")
+      .def_readonly("vehicle", &DesignStudyResult::vehicle)
+      .def_readonly("trim", &DesignStudyResult::trim)
+      .def_readonly("loops", &DesignStudyResult::loops)
+      .def_readonly("designs", &DesignStudyResult::designs)
+      .def_readonly("failures", &DesignStudyResult::failures)
+      .def_readonly("runs", &DesignStudyResult::runs)
+      .def_readonly("table", &DesignStudyResult::table, "table.md")
+      .def_property_readonly("summary",
+                             [](const DesignStudyResult& r) { return to_python(r.summary); })
+      .def_property_readonly(
+          "files",
+          [](const DesignStudyResult& r) {
+            py::dict out;
+            for (const auto& [path, content] : r.files) out[py::str(path)] = py::bytes(content);
+            return out;
+          },
+          "the output folder's files: relative path -> bytes")
+      .def("ok", &DesignStudyResult::ok, "every kind designed and no run diverged")
+      .def(
+          "write",
+          [](const DesignStudyResult& r, const std::string& dir) { return publish(r.files, dir); },
+          py::arg("out"),
+          "Writes the files into the folder `out` as `keelson design --out` does (only a folder "
+          "keelson wrote is replaced; InputError otherwise, nothing touched).");
+  py::class_<DesignStudy>(m, "DesignStudy",
+                          "A design study read from its spec (docs/design-specs.md).")
+      .def(py::init<const std::string&, const std::string&>(), py::arg("spec"),
+           py::arg("vehicle") = "", "InputError naming the file, line and field.")
+      .def(
+          "run",
+          [](const DesignStudy& s, const std::function<void(const std::string&)>& progress,
+             const std::function<bool()>& cancelled) {
+            const studies::Progress p = progress_of(progress, cancelled);
+            py::gil_scoped_release unlocked;
+            return s.run(p);
+          },
+          py::arg("progress") = nullptr, py::arg("cancelled") = nullptr,
+          "Trim, linearise, design every kind, verify on the nonlinear model. Cancelled if "
+          "cancelled() returned True.")
+      .def_static("default_spec", &DesignStudy::default_spec,
+                  "the built-in study (REMUS 100 at 1.5 m/s) as spec text");
+}
+
+void bind_tune_pid_study(py::module_& m) {
+  using studies::TunePidStudy;
+  py::class_<TunePidStudy>(m, "TunePidStudy", "PID tuning from its spec (docs/tune-pid.md).")
+      .def(py::init<const std::string&>(), py::arg("spec"))
+      .def(
+          "run",
+          [](const TunePidStudy& s, const std::function<void(const std::string&)>& progress,
+             const std::function<bool()>& cancelled) {
+            const studies::Progress p = progress_of(progress, cancelled);
+            studies::TunePidStudyResult r;
+            {
+              py::gil_scoped_release unlocked;
+              r = s.run(p);
+            }
+            py::dict out = to_python(r.to_json());
+            out["text"] = r.text;
+            return out;
+          },
+          py::arg("progress") = nullptr, py::arg("cancelled") = nullptr,
+          "The `keelson tune-pid --json` object as a dict (controller, loops, mimo, "
+          "operating_point) and `text`, the report for a person.");
+}
+
+void bind_identify_study(py::module_& m) {
+  using studies::IdentifyStudy;
+  using studies::IdentifyStudyResult;
+  py::class_<IdentifyStudyResult>(m, "IdentifyStudyResult", "An identification's outcome.")
+      .def_readonly("method", &IdentifyStudyResult::method)
+      .def_readonly("fixed", &IdentifyStudyResult::fixed, "coefficients fixed to identify the rest")
+      .def_property_readonly("names", [](const IdentifyStudyResult& r) { return r.estimate.names; })
+      .def_property_readonly("values",
+                             [](const IdentifyStudyResult& r) { return r.estimate.values; })
+      .def_property_readonly(
+          "standard_errors",
+          [](const IdentifyStudyResult& r) { return r.estimate.standard_errors; })
+      .def_property_readonly("correlation",
+                             [](const IdentifyStudyResult& r) { return r.estimate.correlation; })
+      .def_property_readonly(
+          "vehicle_yaml",
+          [](const IdentifyStudyResult& r) {
+            return r.identified ? py::object(py::str(modeling::vehicle_to_yaml(*r.identified)))
+                                : py::none();
+          },
+          "the identified vehicle file (None for Nomoto)")
+      .def_property_readonly(
+          "json", [](const IdentifyStudyResult& r) { return to_python(r.json); },
+          "`keelson identify --json`")
+      .def_readonly("text", &IdentifyStudyResult::text)
+      .def(
+          "write",
+          [](const IdentifyStudyResult& r) { return studies::write_identified_vehicle(r); },
+          "Writes the vehicle to the spec's output: (atomically); returns the path, '' if none.");
+  py::class_<IdentifyStudy>(m, "IdentifyStudy", "An identification from its spec.")
+      .def(py::init([](const std::string& spec, const std::string& output,
+                       const std::string& vehicle, const std::string& priors_from) {
+             return IdentifyStudy(spec, studies::SpecOverrides{output, vehicle, priors_from});
+           }),
+           py::arg("spec"), py::arg("output") = "", py::arg("vehicle") = "",
+           py::arg("priors_from") = "",
+           "The overrides are `keelson identify`'s --output, --vehicle, --priors-from.")
+      .def(
+          "run",
+          [](const IdentifyStudy& s, const std::function<void(const std::string&)>& progress,
+             const std::function<bool()>& cancelled) {
+            const studies::Progress p = progress_of(progress, cancelled);
+            py::gil_scoped_release unlocked;
+            return s.run(p);
+          },
+          py::arg("progress") = nullptr, py::arg("cancelled") = nullptr);
+}
+
+}  // namespace
+
+void bind_studies(py::module_& m) {
+  py::register_exception<studies::Cancelled>(m, "Cancelled", PyExc_RuntimeError);
+  bind_design_records(m);
+  bind_design_study(m);
+  bind_tune_pid_study(m);
+  bind_identify_study(m);
+}
+
+}  // namespace keelson::python
