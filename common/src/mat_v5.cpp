@@ -19,7 +19,8 @@ namespace {
 
 // MAT-File Format, table "MAT-File Data Types" and "MATLAB Array Types (Classes)".
 constexpr std::uint32_t kMiMatrix = 14, kMiCompressed = 15;
-constexpr std::uint32_t kMxCell = 1, kMxStruct = 2, kMxChar = 4, kMxDouble = 6, kMxUint64 = 15;
+constexpr std::uint32_t kMxCell = 1, kMxStruct = 2, kMxChar = 4, kMxDouble = 6, kMxUint64 = 15,
+                        kMxOpaque = 17;
 constexpr std::uint32_t kComplexFlag = 0x0800;
 constexpr int kMaxDepth = 8;                                    // as mat_file.cpp reads
 constexpr std::uint64_t kMaxElements = std::uint64_t{1} << 24;  // as mat_file.cpp reads
@@ -96,44 +97,71 @@ class Walker {
     return e;
   }
 
+  // The element at `at` inside an array that ends at `end`, nothing if the array ends there.
+  // One that runs past the array refuses the file: matio allocates what an element declares.
+  std::optional<Element> inside(std::size_t at, std::size_t end, const std::string& where) const {
+    if (at >= end) return std::nullopt;
+    const auto e = element(at, end);
+    if (!e) throw InputError(where + ": an element inside it runs past its end (a damaged file)");
+    return e;
+  }
+
   // Why the array of the miMATRIX element `m` (named `where`) holds less than it declares, or
-  // "" when it does not, or when its layout is not one keelson checks (matio decides then).
+  // "" when it does not. A layout keelson cannot follow as the format defines it refuses the
+  // file (InputError): matio would follow it its own way, and allocate from what it finds.
   std::string damage(const Element& m, const std::string& where, int depth) const;
   // The array name of a miMATRIX element ("" if it has none).
   std::string array_name(const Element& m) const;
 
  private:
   struct Header {
+    bool opaque = false;  // mxOPAQUE (MATLAB objects): no dimensions; matio does not list inside
     std::uint32_t flags = 0;
     std::uint64_t elements = 0;
     std::string shape;  // "3x3"
     std::size_t after_name = 0;
   };
-  std::optional<Header> header(const Element& m) const;
+  Header header(const Element& m, const std::string& where) const;
   std::string data_damage(const Header& h, std::size_t end, const std::string& where) const;
   std::string children_damage(const Header& h, std::size_t end, const std::string& where,
                               int depth) const;
+  std::string nested_damage(const Header& h, std::size_t end, const std::string& where,
+                            int depth) const;
 
   const std::string& bytes_;
   bool little_endian_;
   mutable std::uint64_t elements_ = 0;  // of the variable being checked, nested ones included
 };
 
-// Array flags, dimensions and name: the three sub-elements every miMATRIX starts with.
-std::optional<Walker::Header> Walker::header(const Element& m) const {
+[[noreturn]] void malformed(const std::string& where, const char* what) {
+  throw InputError(where + ": " + what + " (a damaged file)");
+}
+
+// Array flags, dimensions and name: the three sub-elements every miMATRIX starts with (an
+// mxOPAQUE object has no dimensions).
+Walker::Header Walker::header(const Element& m, const std::string& where) const {
   const std::size_t end = m.data + static_cast<std::size_t>(m.size);
-  const auto flags = element(m.data, end);
-  if (!flags || flags->size < 4) return std::nullopt;
-  const auto dims = element(flags->next, end);
-  if (!dims || dims->type != 5 || dims->size < 8 || dims->size % 4 != 0) return std::nullopt;
-  const auto name = element(dims->next, end);
-  if (!name) return std::nullopt;
+  const auto flags = inside(m.data, end, where);
+  if (!flags || flags->type != 6 || flags->size != 8)
+    malformed(where, "its array flags are malformed");
   Header h;
   h.flags = word(flags->data);
+  if ((h.flags & 0xFF) == kMxOpaque) {
+    h.opaque = true;
+    return h;
+  }
+  const auto dims = inside(flags->next, end, where);
+  if (!dims || dims->type != 5 || dims->size < 8 || dims->size % 4 != 0)
+    malformed(where, "its dimensions are malformed");
+  const auto name = inside(dims->next, end, where);
+  if (!name || name->type != 1) malformed(where, "its name is malformed");
   h.elements = 1;
   for (std::uint64_t k = 0; k < dims->size / 4; ++k) {
     const auto d = static_cast<std::int32_t>(word(dims->data + 4 * k));
-    if (d < 0) return std::nullopt;
+    // matio takes dimensions as unsigned and allocates from them while it lists the file.
+    if (d < 0)
+      throw InputError(where + ": dimension " + std::to_string(k + 1) + " is " + std::to_string(d) +
+                       " (a damaged file)");
     h.elements = std::min(h.elements * static_cast<std::uint64_t>(d), kMaxElements + 1);
     if (k > 0) h.shape += 'x';
     h.shape += std::to_string(d);
@@ -155,8 +183,8 @@ std::string Walker::data_damage(const Header& h, std::size_t end, const std::str
   std::size_t at = h.after_name;
   const int parts = (h.flags & kComplexFlag) ? 2 : 1;
   for (int part = 0; part < parts; ++part) {
-    const auto d = element(at, end);
-    if (!d) return where + ": its data element runs past the array (a damaged file)";
+    const auto d = inside(at, end, where);
+    if (!d) return h.elements == 0 ? "" : where + ": its data is missing (a damaged file)";
     const std::uint64_t per = element_bytes(d->type);
     if (per == 0) return "";
     if (d->size / per < h.elements)
@@ -174,12 +202,14 @@ std::string Walker::children_damage(const Header& h, std::size_t end, const std:
   std::vector<std::string> fields;
   const bool cell = (h.flags & 0xFF) == kMxCell;
   if (!cell) {  // struct: the field name length, then the names, each padded to that length
-    const auto length = element(at, end);
-    if (!length || length->size < 4) return "";
+    const auto length = inside(at, end, where);
+    if (!length || length->type != 5 || length->size != 4)
+      malformed(where, "its field name length is malformed");
     const std::uint32_t l = word(length->data);
-    const auto names = element(length->next, end);
-    if (!names || l == 0) return "";
-    for (std::uint64_t k = 0; k + l <= names->size; k += l) {
+    const auto names = inside(length->next, end, where);
+    if (!names || names->type != 1 || (l == 0 ? names->size != 0 : names->size % l != 0))
+      malformed(where, "its field names are malformed");
+    for (std::uint64_t k = 0; l > 0 && k < names->size; k += l) {
       const std::string field = bytes_.substr(names->data + k, l);
       fields.push_back(field.substr(0, field.find('\0')));
     }
@@ -188,9 +218,9 @@ std::string Walker::children_damage(const Header& h, std::size_t end, const std:
   const std::uint64_t count = cell ? h.elements : h.elements * fields.size();
   std::string first;
   for (std::uint64_t k = 0; k < count; ++k) {
-    const auto child = element(at, end);
-    if (!child) return where + ": its elements run past the array (a damaged file)";
-    if (child->type != kMiMatrix) return first;
+    const auto child = inside(at, end, where);
+    if (!child || child->type != kMiMatrix)
+      malformed(where, "it holds fewer arrays than its dimensions and fields declare");
     const std::string at_where =
         cell ? where + "{" + std::to_string(k + 1) + "}" : where + "." + fields[k % fields.size()];
     const std::string why = damage(*child, at_where, depth + 1);  // every child: see damage()
@@ -200,23 +230,37 @@ std::string Walker::children_damage(const Header& h, std::size_t end, const std:
   return first;
 }
 
+// Sparse arrays, objects, function handles and opaque objects, which keelson refuses when they
+// are used: their sub-elements must lie inside them, and arrays among them are checked in turn.
+std::string Walker::nested_damage(const Header& h, std::size_t end, const std::string& where,
+                                  int depth) const {
+  std::string first;
+  for (auto e = inside(h.after_name, end, where); e; e = inside(e->next, end, where)) {
+    if (e->type != kMiMatrix) continue;
+    const std::string why = damage(*e, where, depth + 1);
+    if (first.empty()) first = why;
+  }
+  return first;
+}
+
 std::string Walker::damage(const Element& m, const std::string& where, int depth) const {
   if (m.size == 0) return "";  // an empty cell element
   if (depth >= kMaxFileDepth)
     throw InputError(where + ": nested deeper than " + std::to_string(kMaxFileDepth) +
                      " levels, beyond what keelson reads in a .mat file");
-  const auto h = header(m);
-  if (!h) return "";
-  const std::uint32_t cls = h->flags & 0xFF;
+  const auto h = header(m, where);
+  const std::size_t end = m.data + static_cast<std::size_t>(m.size);
+  if (h.opaque) return nested_damage(h, end, where, depth);
+  const std::uint32_t cls = h.flags & 0xFF;
   const bool parent = cls == kMxCell || cls == kMxStruct;
-  if (h->elements > kMaxElements) {
-    const std::string why = where + " declares " + h->shape + " elements, more than the " +
+  if (h.elements > kMaxElements) {
+    const std::string why = where + " declares " + h.shape + " elements, more than the " +
                             std::to_string(kMaxElements) + " keelson reads in one variable";
     // matio allocates a cell's or struct's element list when it lists the file: refused whole.
     if (parent) throw InputError(why);
     return why;
   }
-  elements_ += h->elements;
+  elements_ += h.elements;
   std::string why;
   if (depth > kMaxDepth)
     why = where + ": nested deeper than " + std::to_string(kMaxDepth) + " levels";
@@ -224,11 +268,10 @@ std::string Walker::damage(const Element& m, const std::string& where, int depth
     why = where + ": the variable holds more than the " + std::to_string(kMaxElements) +
           " elements keelson reads in one variable";
   // The children are walked even below a refused array: matio lists them all.
-  const std::size_t end = m.data + static_cast<std::size_t>(m.size);
   const bool data = cls == kMxChar || (cls >= kMxDouble && cls <= kMxUint64);
-  const std::string inner = parent ? children_damage(*h, end, where, depth)
-                            : data ? data_damage(*h, end, where)
-                                   : "";  // sparse, objects, function handles: refused when read
+  const std::string inner = parent ? children_damage(h, end, where, depth)
+                            : data ? data_damage(h, end, where)
+                                   : nested_damage(h, end, where, depth);
   return why.empty() ? inner : why;
 }
 

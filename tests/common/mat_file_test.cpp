@@ -256,12 +256,33 @@ TEST_F(MatFileTest, DimensionsBeyondTheDataInACellAreNamed) {
   EXPECT_EQ(input_error([&] { keelson::mat_names(back.variable("c"), "c"); }),
             "cell.mat: c{2}: its data holds 32 bytes, its 5x2 dimensions need 80 (a damaged "
             "file)");
+  // A layout keelson cannot follow refuses the file, as the fuzzer's fourth finding (a dimensions
+  // element of 1 byte, then an array matio went on to read its own way): {2}'s dimensions tag.
+  std::string malformed = bytes;
+  malformed[at + 4] = 1;
+  EXPECT_EQ(input_error([&] { keelson::parse_mat_bytes(malformed, "cell.mat"); }),
+            "cell.mat: c{2}: its dimensions are malformed (a damaged file)");
   // A cell declaring 2^31 - 1 elements refuses the file: matio would allocate their list.
   const std::int32_t huge = 0x7fffffff;
   std::memcpy(&bytes[164], &huge, 4);
   EXPECT_EQ(input_error([&] { keelson::parse_mat_bytes(bytes, "cell.mat"); }),
             "cell.mat: c declares 1x2147483647 elements, more than the 16777216 keelson reads in "
             "one variable");
+  // The fuzzer's second finding: a struct whose first dimension is negative (matio takes it as
+  // unsigned and asked for 2^61 bytes).
+  const std::string crash = keelson::read_input_file(
+      KEELSON_SOURCE_DIR "/tests/common/mat/fuzz-negative-dimension.mat", 1 << 20);
+  EXPECT_EQ(input_error([&] { keelson::parse_mat_bytes(crash, "fuzz.mat"); }),
+            "fuzz.mat: sys: dimension 1 is -16777215 (a damaged file)");
+  // The third: a struct's field names declaring 4 GB inside a 1.4 kB array (matio's malloc).
+  EXPECT_EQ(
+      input_error([&] {
+        keelson::parse_mat_bytes(
+            keelson::read_input_file(
+                KEELSON_SOURCE_DIR "/tests/common/mat/fuzz-field-names-past-the-end.mat", 1 << 20),
+            "fuzz.mat");
+      }),
+      "fuzz.mat: sys: an element inside it runs past its end (a damaged file)");
 }
 
 // Octave's hostile file: each refusal names the variable; what converts, converts.
