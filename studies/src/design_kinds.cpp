@@ -1,6 +1,8 @@
 // The table of the design-study controller kinds and the helpers they share.
 #include "design_kinds.hpp"
 
+#include "virtual_inputs.hpp"
+
 namespace keelson::studies {
 
 // An explicit table, not registrations at static initialisation: in a static library the linker
@@ -17,15 +19,8 @@ const std::map<std::string, DesignKind>& design_kinds() {
 
 std::pair<Eigen::VectorXd, Eigen::VectorXd> input_limits(const DesignLoop& loop,
                                                          const DesignContext& context) {
-  const int m = loop.plant.num_inputs();
-  Eigen::VectorXd lower(m), upper(m);
-  const Eigen::VectorXd lo = context.model.input_lower(), hi = context.model.input_upper();
-  for (int j = 0; j < m; ++j) {
-    const int k = context.model.input_index(loop.plant.inputs[j]);
-    lower[j] = lo[k] - context.trim.u[k];
-    upper[j] = hi[k] - context.trim.u[k];
-  }
-  return {lower, upper};
+  return allocation_limits(loop.allocation, context.model.input_lower(),
+                           context.model.input_upper(), context.trim.u);
 }
 
 Eigen::VectorXd diagonal_weight(const SpecFile& spec, const YAML::Node& node,

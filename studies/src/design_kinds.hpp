@@ -32,8 +32,12 @@ struct DesignLoop {
   std::string name, subsystem, track;
   int track_index = 0;    // position of `track` in plant.states
   lti::StateSpace plant;  // the continuous subsystem at the trim (outputs = its states)
-  YAML::Node node;        // the loop's spec node
-  std::string field;      // "loops[i]", the prefix of this loop's error messages
+  // Vehicle inputs x plant inputs: u = u_trim + allocation v (virtual_inputs.hpp); a unit column
+  // for an input of the vehicle's own. virtual_inputs: some column is not a unit column.
+  Eigen::MatrixXd allocation;
+  bool virtual_inputs = false;
+  YAML::Node node;    // the loop's spec node
+  std::string field;  // "loops[i]", the prefix of this loop's error messages
 };
 
 // What every kind may use besides the loop.
@@ -73,7 +77,9 @@ DesignKind pid_kind();
 DesignKind hinf_kind();
 DesignKind nmpc_kind();
 
-// The actuator limits of the loop's inputs as deviations from the trim: {lower, upper}.
+// The actuator limits of the loop's inputs as deviations from the trim: {lower, upper}. A
+// virtual input's are the largest interval its column alone keeps every actuator it moves within
+// the limits (virtual_inputs.hpp, allocation_limits).
 std::pair<Eigen::VectorXd, Eigen::VectorXd> input_limits(const DesignLoop& loop,
                                                          const DesignContext& context);
 

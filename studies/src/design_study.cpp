@@ -56,6 +56,7 @@
 #include "keelson/studies/spec_file.hpp"
 #include "keelson/synthesis/robustness.hpp"
 #include "keelson/verification/controllers.hpp"
+#include "virtual_inputs.hpp"
 
 namespace keelson::studies {
 namespace {
@@ -129,8 +130,9 @@ struct Study {
   std::string export_scalar = "double";
   std::optional<std::vector<std::string>> export_kinds;  // empty optional: every kind
   std::vector<keelson::modeling::guidance::Scenario>
-      scenario_defs;             // loaded, in the order of `scenarios`
-  bool speed_from_trim = false;  // scenario_speed: operating_point
+      scenario_defs;                               // loaded, in the order of `scenarios`
+  bool speed_from_trim = false;                    // scenario_speed: operating_point
+  keelson::studies::VirtualInputs virtual_inputs;  // virtual_inputs: (virtual_inputs.hpp)
 };
 
 Eigen::VectorXd numbers(const SpecFile& s, const YAML::Node& node, const std::string& field,
@@ -173,18 +175,19 @@ void check_unique_names(const SpecFile& s, const std::vector<NamedEntry>& entrie
   }
 }
 
-// A loop's `states:` or `inputs:`: names of the vehicle's, each once.
+// A loop's `states:` or `inputs:`: names of the vehicle's (and the spec's virtual inputs), each
+// once.
 std::vector<std::string> loop_names(const SpecFile& s, const YAML::Node& node,
                                     const std::string& field, const char* key,
-                                    const std::vector<std::string>& known) {
+                                    const std::vector<std::string>& known,
+                                    const std::string& what) {
   const std::string f = field + "." + key;
   const std::vector<std::string> names = s.names(node[key], f);
   for (size_t i = 0; i < names.size(); ++i) {
     if (std::find(known.begin(), known.end(), names[i]) == known.end()) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : " ") + k;
-      throw s.error(node[key], f,
-                    "'" + names[i] + "' is not one of the vehicle's " + key + " (" + list + ")");
+      throw s.error(node[key], f, "'" + names[i] + "' is not one of " + what + " (" + list + ")");
     }
     if (std::find(names.begin(), names.begin() + static_cast<long>(i), names[i]) !=
         names.begin() + static_cast<long>(i))
@@ -194,9 +197,12 @@ std::vector<std::string> loop_names(const SpecFile& s, const YAML::Node& node,
 }
 
 // The loop's plant: a named subsystem (linearize/subsystem: speed, steering, diving, the
-// decoupled REMUS-style loops) or any states and inputs of the vehicle (`states:`, `inputs:`).
+// decoupled REMUS-style loops) or any states and inputs of the vehicle (`states:`, `inputs:`),
+// an input possibly virtual: then the plant's B and D are the linearisation's B T and D T.
 StateSpace loop_plant(const SpecFile& s, const YAML::Node& node, const std::string& field,
-                      const StateSpace& full, std::string& description) {
+                      const StateSpace& full, const keelson::modeling::Model& model,
+                      const keelson::studies::VirtualInputs& virtual_inputs, DesignLoop& l) {
+  std::string& description = l.subsystem;
   const bool custom = node["states"] || node["inputs"];
   if (custom == static_cast<bool>(node["subsystem"]))
     throw s.error(node, field,
@@ -204,7 +210,7 @@ StateSpace loop_plant(const SpecFile& s, const YAML::Node& node, const std::stri
                   "(any of the vehicle's)");
   if (!custom) {
     description = s.text(node["subsystem"], field + ".subsystem");
-    return s.with_context(node["subsystem"], field + ".subsystem", [&] {
+    StateSpace plant = s.with_context(node["subsystem"], field + ".subsystem", [&] {
       try {
         return keelson::linearize::subsystem(full, description);
       } catch (const InputError& e) {
@@ -214,24 +220,41 @@ StateSpace loop_plant(const SpecFile& s, const YAML::Node& node, const std::stri
                          "vehicle give the loop states: and inputs: instead");
       }
     });
+    l.allocation = keelson::studies::allocation_of(s, node["subsystem"], field + ".subsystem",
+                                                   plant.inputs, virtual_inputs, model);
+    return plant;
   }
   for (const char* key : {"states", "inputs"})
     if (!node[key]) throw s.error(node, field + "." + key, "missing (with states: or inputs:)");
-  const std::vector<std::string> states = loop_names(s, node, field, "states", full.states),
-                                 inputs = loop_names(s, node, field, "inputs", full.inputs);
+  std::vector<std::string> known_inputs = full.inputs;
+  for (const auto& v : virtual_inputs) known_inputs.push_back(v.name);
+  const std::vector<std::string> states =
+      loop_names(s, node, field, "states", full.states, "the vehicle's states");
+  const std::vector<std::string> inputs = loop_names(
+      s, node, field, "inputs", known_inputs,
+      virtual_inputs.empty() ? "the vehicle's inputs" : "the vehicle's or the virtual inputs");
   auto joined = [](const std::vector<std::string>& names) {
     std::string out;
     for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
     return out;
   };
   description = "(states " + joined(states) + "; inputs " + joined(inputs) + ")";
-  return s.with_context(node["states"], field + ".states",
-                        [&] { return keelson::linearize::subsystem(full, states, inputs); });
+  l.allocation = keelson::studies::allocation_of(s, node["inputs"], field + ".inputs", inputs,
+                                                 virtual_inputs, model);
+  for (const std::string& u : inputs) l.virtual_inputs |= model.input_index(u) < 0;
+  StateSpace plant = s.with_context(node["states"], field + ".states", [&] {
+    return keelson::linearize::subsystem(full, states, full.inputs);
+  });
+  plant.B = (plant.B * l.allocation).eval();
+  plant.D = (plant.D * l.allocation).eval();
+  plant.inputs = inputs;
+  return plant;
 }
 
 // A loop's own keys; each registered kind reads its settings under its name.
 DesignLoop read_loop(const SpecFile& s, const YAML::Node& node, const std::string& field,
-                     const StateSpace& full) {
+                     const StateSpace& full, const keelson::modeling::Model& model,
+                     const keelson::studies::VirtualInputs& virtual_inputs) {
   std::set<std::string> keys = {"name", "subsystem", "states", "inputs", "track"};
   for (const auto& k : kPlannedKinds) keys.insert(k);
   for (const auto& [k, kind] : keelson::studies::design_kinds()) keys.insert(k);
@@ -244,7 +267,7 @@ DesignLoop read_loop(const SpecFile& s, const YAML::Node& node, const std::strin
   l.name = s.text(node["name"], field + ".name");
   check_file_name(s, node["name"], field + ".name", l.name);
   l.track = s.text(node["track"], field + ".track");
-  l.plant = loop_plant(s, node, field, full, l.subsystem);
+  l.plant = loop_plant(s, node, field, full, model, virtual_inputs, l);
   const auto it = std::find(l.plant.states.begin(), l.plant.states.end(), l.track);
   if (it == l.plant.states.end())
     throw s.error(node["track"], field + ".track",
@@ -376,10 +399,11 @@ void read_scenarios(const SpecFile& s, const YAML::Node& root,
 Study read_study(const SpecFile& s, const std::string& vehicle_override,
                  std::unique_ptr<keelson::modeling::Model>& model) {
   const YAML::Node& root = s.root();
-  s.check_keys(root,
-               {"vehicle", "operating_point", "sample_time", "dt", "controllers", "loops",
-                "scenarios", "scenario_speed", "waves", "current", "wind", "export", "limits"},
-               "");
+  s.check_keys(
+      root,
+      {"vehicle", "operating_point", "sample_time", "dt", "controllers", "loops", "scenarios",
+       "scenario_speed", "waves", "current", "wind", "export", "limits", "virtual_inputs"},
+      "");
   Study st;
   if (root["vehicle"]) {
     st.vehicle = s.text(root["vehicle"], "vehicle");
@@ -390,6 +414,7 @@ Study read_study(const SpecFile& s, const std::string& vehicle_override,
   model = s.with_context(root["vehicle"], "vehicle", [&] {
     return std::make_unique<keelson::modeling::Model>(keelson::modeling::load_model(st.vehicle));
   });
+  st.virtual_inputs = keelson::studies::read_virtual_inputs(s, root["virtual_inputs"], *model);
   const YAML::Node op = root["operating_point"];
   if (!op || !op["speed"]) throw s.error(op, "operating_point.speed", "missing");
   s.check_keys(op, {"speed", "depth"}, "operating_point");
@@ -522,6 +547,12 @@ std::pair<double, double> bound_violation(const keelson::modeling::guidance::Sce
 json export_design(const std::string& kind, const DesignLoop& l, const json& record,
                    const Study& st, Outputs& out) {
   const std::string stem = kind + "-" + l.name;
+  if (l.virtual_inputs)
+    return {{"controller", kind},
+            {"loop", l.name},
+            {"not_exported",
+             "the loop drives virtual inputs; export in the vehicle's absolute actuator "
+             "signals is not built for them yet (docs/design-specs.md, \"Virtual inputs\")"}};
   keelson::exporting::ExportOptions options;
   options.name_space = "keelson_" + kind + "_" + l.name;
   for (char& ch : options.name_space)
@@ -739,20 +770,39 @@ std::string design_report(const Study& st, const std::string& title, const std::
   return keelson::studies::design_notebook(r);
 }
 
-// The loops are closed together: an actuator commanded by two of them is refused, naming both.
+// The loops are closed together: an input commanded by two of them is refused, naming both, and
+// so is a virtual input whose column is a combination of those before it (loops that share
+// actuators superpose, so their columns together must be independent for each loop's command to
+// be its own).
 void check_distinct_inputs(const SpecFile& spec, const std::vector<DesignLoop>& loops) {
   std::map<std::string, const DesignLoop*> owner;
-  for (const DesignLoop& l : loops)
+  std::vector<std::pair<const DesignLoop*, std::string>> columns;
+  Eigen::MatrixXd T(loops.empty() ? 0 : loops.front().allocation.rows(), 0);
+  for (const DesignLoop& l : loops) {
+    const YAML::Node node = l.node["inputs"] ? l.node["inputs"] : l.node["subsystem"];
+    const std::string field = l.field + (l.node["inputs"] ? ".inputs" : ".subsystem");
     for (const std::string& u : l.plant.inputs) {
       const auto [it, fresh] = owner.emplace(u, &l);
       if (fresh) continue;
-      const YAML::Node node = l.node["inputs"] ? l.node["inputs"] : l.node["subsystem"];
-      throw spec.error(node, l.field + (l.node["inputs"] ? ".inputs" : ".subsystem"),
+      throw spec.error(node, field,
                        "'" + u + "' is also commanded by " + it->second->field + " ('" +
                            it->second->name +
                            "'): the loops are closed together, so each "
                            "actuator belongs to one loop");
     }
+    for (const std::string& u : l.plant.inputs) columns.emplace_back(&l, u);
+    T.conservativeResize(Eigen::NoChange, T.cols() + l.allocation.cols());
+    T.rightCols(l.allocation.cols()) = l.allocation;
+    const int j = keelson::studies::first_dependent_column(T);
+    if (j < 0) continue;
+    std::string before;
+    for (int k = 0; k < j; ++k) before += (before.empty() ? "" : ", ") + columns[k].second;
+    throw spec.error(node, field,
+                     "'" + columns[static_cast<size_t>(j)].second +
+                         "' moves the actuators as a combination of " + before +
+                         " (the loops' inputs superpose, u = u_trim + sum T v): give the loops "
+                         "linearly independent virtual inputs");
+  }
 }
 
 // The closed-loop setup of every loop at once, about the trim.
@@ -767,11 +817,17 @@ ver::ClosedLoopSetup whole_loop(const Study& st, const keelson::modeling::Model&
   // the trim was solved in (a scenario adds its waves).
   if (st.current.squaredNorm() > 0.0 || st.wind.squaredNorm() > 0.0)
     whole.environment = [e = st.op.environment](double, const Eigen::VectorXd&) { return e; };
+  bool virtual_inputs = false;
+  Eigen::MatrixXd T(model.num_inputs(), 0);
   for (const DesignLoop& l : st.loops) {
     whole.measured.insert(whole.measured.end(), l.plant.states.begin(), l.plant.states.end());
     whole.tracked.push_back(l.track);
     whole.commanded.insert(whole.commanded.end(), l.plant.inputs.begin(), l.plant.inputs.end());
+    T.conservativeResize(Eigen::NoChange, T.cols() + l.allocation.cols());
+    T.rightCols(l.allocation.cols()) = l.allocation;
+    virtual_inputs |= l.virtual_inputs;
   }
+  if (virtual_inputs) whole.allocation = T;  // else the commanded inputs themselves
   return whole;
 }
 
@@ -847,9 +903,10 @@ std::string runs_header(const Study& st, const ver::ClosedLoopSetup& whole) {
   table << "| controller | scenario |";
   for (const DesignLoop& l : st.loops)
     table << " IAE " << md(l.track) << " | max \\|e\\| " << md(l.track) << " |";
-  for (const auto& u : whole.commanded) table << " sat " << md(u) << " [s] |";
+  const std::vector<std::string> driven = ver::driven_inputs(whole);
+  for (const auto& u : driven) table << " sat " << md(u) << " [s] |";
   table << " bound violation [s] |\n|---|---|";
-  for (size_t i = 0; i < 2 * st.loops.size() + whole.commanded.size() + 1; ++i) table << "---|";
+  for (size_t i = 0; i < 2 * st.loops.size() + driven.size() + 1; ++i) table << "---|";
   table << "\n";
   return table.str();
 }
@@ -977,12 +1034,20 @@ class Runner {
     std::vector<NamedEntry> loop_names;
     for (size_t i = 0; i < loops.size(); ++i) {
       const std::string field = "loops[" + std::to_string(i) + "]";
-      st_.loops.push_back(read_loop(spec_, loops[i], field, full));
+      st_.loops.push_back(read_loop(spec_, loops[i], field, full, model_, st_.virtual_inputs));
       loop_names.push_back({loops[i]["name"], field + ".name", st_.loops.back().name});
-      r_.loops.push_back({st_.loops.back().name, st_.loops.back().track, st_.loops.back().plant});
+      const DesignLoop& l = st_.loops.back();
+      r_.loops.push_back({l.name, l.track, l.plant, l.allocation});
     }
     check_unique_names(spec_, loop_names, "loop");
     check_distinct_inputs(spec_, st_.loops);
+    for (const DesignLoop& l : st_.loops)
+      if (l.virtual_inputs && std::find(st_.controllers.begin(), st_.controllers.end(), "nmpc") !=
+                                  st_.controllers.end())
+        throw spec_.error(l.node["inputs"], l.field + ".inputs",
+                          "the nmpc kind commands the vehicle's own inputs, and this loop drives "
+                          "virtual inputs: leave nmpc out of controllers:, or give the loop the "
+                          "vehicle's inputs");
     whole_ = whole_loop(st_, model_, r_.trim);
     for (const auto& s : whole_.tracked)
       if (s != "z" && s != "psi" && s != "u")
@@ -1022,7 +1087,7 @@ class Runner {
     }
     const std::string file = "controllers/" + kind + "-" + l.name + ".json";
     // In the vehicle's signals: the trim goes with the controller (docs/export.md, "Signals").
-    if (exportable(part.record))
+    if (exportable(part.record) && !l.virtual_inputs)
       part.record["operating_point"] =
           operating_point_json(vehicle_trim(model_, r_.trim), part.record, file);
     out_.add(file, part.record.dump(2) + "\n");

@@ -22,11 +22,11 @@ using nlohmann::json;
 class Examples : public keelson::testing::ScratchDirTest {
  protected:
   // Runs examples/NAME/run.sh into the scratch folder; returns the output folder.
-  fs::path run_example(const std::string& name) {
-    const fs::path out = dir_ / name;
+  fs::path run_example(const std::string& name, const std::string& script = "run") {
+    const fs::path out = dir_ / (name + "-" + script);
     const keelson::testing::RunResult r = keelson::testing::run_command(
         "KEELSON=" + std::string(KEELSON_CLI) + " bash " + KEELSON_SOURCE_DIR + "/examples/" +
-        name + "/run.sh " + out.string() + " 2>&1");
+        name + "/" + script + ".sh " + out.string() + " 2>&1");
     EXPECT_EQ(r.exit_code, 0) << r.out;
     return out;
   }
@@ -142,6 +142,40 @@ TEST_F(Examples, OtterUsvSteersByDifferentialThrustInACurrent) {
     EXPECT_GT(most_differential, 1.0) << kind;  // [rev/s]: it steers by the difference
   }
   expect_notebook_up_to_date("otter-usv", out);
+}
+
+// The Otter on virtual inputs (virtual-inputs.yaml): heading on n_diff, speed on n_sum, every
+// kind designed for both loops and closed at once in the current. Bounds: the 10 deg/s ramps
+// within 0.3 rad for LQR, PID and MPC, 0.6 rad for H-infinity (its measured 0.52: W_S's 0.5
+// rad/s band lags the ramps); the trim's surge speed within 0.03 m/s; the propellers differ
+// (steering) and their mean moves (speed) in every run. About 6 s.
+TEST_F(Examples, OtterUsvOnVirtualInputsEveryKind) {
+  const fs::path out = run_example("otter-usv", "run-virtual");
+  const json summary = read_json(out / "summary.json");
+  EXPECT_TRUE(summary["failures"].empty()) << summary["failures"];
+  ASSERT_EQ(summary["runs"].size(), 4u);
+  for (const json& run : summary["runs"])
+    for (const json& m : run["tracking"]) {
+      const double bound = m["signal"] == "u" ? 0.03 : run["controller"] == "hinf" ? 0.6 : 0.3;
+      EXPECT_LT(m["max_abs_error"].get<double>(), bound) << run["controller"] << " " << m["signal"];
+    }
+  const double n_trim = summary["trim"]["input"]["n1"];
+  for (const char* kind : {"lqr", "pid", "hinf", "mpc"}) {
+    const keelson::testing::RunCsv csv =
+        keelson::testing::read_run_csv(out / "runs" / (std::string(kind) + "-heading-changes.csv"));
+    const int in1 = csv.column("n1"), in2 = csv.column("n2");
+    double most_differential = 0.0, most_common = 0.0;
+    for (const auto& row : csv.rows) {
+      most_differential = std::max(most_differential, std::fabs(row[in1] - row[in2]));
+      most_common = std::max(most_common, std::fabs(0.5 * (row[in1] + row[in2]) - n_trim));
+    }
+    EXPECT_GT(most_differential, 1.0) << kind;  // [rev/s]
+    EXPECT_GT(most_common, 0.01) << kind;       // [rev/s]: the speed loop acts
+  }
+  // Export in absolute actuator signals is not built for virtual inputs: each design says so.
+  ASSERT_EQ(summary["exports"].size(), 8u);
+  for (const json& e : summary["exports"])
+    EXPECT_NE(e.value("not_exported", "").find("drives virtual inputs"), std::string::npos) << e;
 }
 
 // The Arun lifeboat (rudders and propellers) in a current and a 10 m/s wind from 70 deg: every

@@ -49,11 +49,41 @@ void validate(const ClosedLoopSetup& s, double Ts) {
                      " s is not a multiple of dt = " + std::to_string(s.dt) + " s");
 }
 
+// The allocation matrix of a setup (model inputs x commanded): with none, the selection of the
+// commanded inputs.
+Eigen::MatrixXd allocation_matrix(const ClosedLoopSetup& s) {
+  const Model& m = *s.model;
+  const auto columns = static_cast<Eigen::Index>(s.commanded.size());
+  if (s.allocation.size() == 0) {
+    const std::vector<int> u = indices(s.commanded, m.input_names(), "input");
+    Eigen::MatrixXd T = Eigen::MatrixXd::Zero(m.num_inputs(), columns);
+    for (Eigen::Index j = 0; j < columns; ++j) T(u[static_cast<size_t>(j)], j) = 1.0;
+    return T;
+  }
+  if (s.allocation.rows() != m.num_inputs() || s.allocation.cols() != columns ||
+      !s.allocation.allFinite())
+    throw InputError("closed loop: the allocation is " + std::to_string(s.allocation.rows()) +
+                     " x " + std::to_string(s.allocation.cols()) + ", expected model inputs x " +
+                     "commanded = " + std::to_string(m.num_inputs()) + " x " +
+                     std::to_string(columns) + ", all finite");
+  return s.allocation;
+}
+
 bool is_angle(const std::string& state) {
   return state == "phi" || state == "theta" || state == "psi";
 }
 
 }  // namespace
+
+std::vector<std::string> driven_inputs(const ClosedLoopSetup& setup) {
+  if (setup.allocation.size() == 0) return setup.commanded;
+  if (!setup.model) throw InputError("closed loop: no model");
+  const Eigen::MatrixXd T = allocation_matrix(setup);
+  std::vector<std::string> names;
+  for (int i = 0; i < T.rows(); ++i)
+    if (T.row(i).cwiseAbs().maxCoeff() > 0.0) names.push_back(setup.model->input_names()[i]);
+  return names;
+}
 
 ClosedLoopRun run_closed_loop(const ClosedLoopSetup& setup, SampledController& controller) {
   const double Ts = controller.sample_time();
@@ -61,7 +91,8 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSetup& setup, SampledController& c
   const Model& model = *setup.model;
   const std::vector<int> y_index = indices(setup.measured, model.state_names(), "measured state");
   const std::vector<int> r_index = indices(setup.tracked, model.state_names(), "tracked state");
-  const std::vector<int> u_index = indices(setup.commanded, model.input_names(), "input");
+  const Eigen::MatrixXd allocation = allocation_matrix(setup);
+  const std::vector<int> u_index = indices(driven_inputs(setup), model.input_names(), "input");
   const Eigen::VectorXd lower = model.input_lower(), upper = model.input_upper();
   const int hold = static_cast<int>(std::round(Ts / setup.dt));
 
@@ -96,12 +127,12 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSetup& setup, SampledController& c
                                            : controller.step(r_future.front(), y);
     step_times.push_back(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    if (du.size() != static_cast<Eigen::Index>(u_index.size()) || !du.allFinite())
+    if (du.size() != allocation.cols() || !du.allFinite())
       throw NumericalError("closed loop: the controller returned " + std::to_string(du.size()) +
-                           " values (expected " + std::to_string(u_index.size()) +
+                           " values (expected " + std::to_string(allocation.cols()) +
                            ", all finite) at t = " + std::to_string(t) + " s");
-    Eigen::VectorXd command = setup.u_trim;
-    for (Eigen::Index i = 0; i < du.size(); ++i) command[u_index[i]] += du[i];
+    // Loops that share an actuator superpose before the limits clamp the sum.
+    const Eigen::VectorXd command = setup.u_trim + allocation * du;
     applied = command.cwiseMax(lower).cwiseMin(upper);
     run.sample_times.push_back(t);
     run.commands.push_back(command);
@@ -141,7 +172,7 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSetup& setup, SampledController& c
     }
     run.inputs.push_back(
         input_metrics(run.sample_times, cmd, app, setup.u_trim[j], lower[j], upper[j]));
-    run.inputs.back().input = setup.commanded[i];
+    run.inputs.back().input = model.input_names()[static_cast<size_t>(j)];
   }
   if (!step_times.empty()) {
     std::sort(step_times.begin(), step_times.end());

@@ -44,6 +44,9 @@ namespace keelson::studies {
 struct StudyLoop {
   std::string name, track;  // the loop's name, the state it tracks
   lti::StateSpace plant;    // continuous, outputs = its states, deviations from the trim
+  // The vehicle's inputs x plant.inputs: u = u_trim + allocation v. A unit column for an input
+  // of the vehicle's own, the spec's column for a virtual input (docs/design-specs.md).
+  Eigen::MatrixXd allocation;
 };
 
 // One kind designed for one loop.

@@ -60,6 +60,11 @@ struct ClosedLoopSetup {
   std::vector<std::string> measured;   // states fed back (y), in the controller's order
   std::vector<std::string> tracked;    // states with references (r); each also measured
   std::vector<std::string> commanded;  // inputs the controller drives; others stay at trim
+  // Empty: `commanded` are the model's inputs. Otherwise the controller drives VIRTUAL inputs v
+  // (e.g. n_diff, n_sum of twin propellers, named by `commanded`) and the model gets
+  // u = u_trim + allocation v, clamped to the actuator limits: one column per commanded signal,
+  // one row per model input (what the design study's virtual_inputs: build).
+  Eigen::MatrixXd allocation;
   std::function<Eigen::VectorXd(double)> reference;  // absolute references of `tracked` at t
   double t_final = 60.0;                             // [s]
   double dt = 0.01;                                  // RK4 step [s]
@@ -70,16 +75,20 @@ struct ClosedLoopSetup {
 struct ClosedLoopRun {
   modeling::Trajectory trajectory;          // states and APPLIED inputs every dt
   std::vector<double> sample_times;         // controller samples t_k [s]
-  std::vector<Eigen::VectorXd> commands;    // absolute commanded inputs at t_k (before clamping)
+  std::vector<Eigen::VectorXd> commands;    // absolute model inputs at t_k (before clamping)
   std::vector<Eigen::VectorXd> references;  // absolute references at t_k
   std::vector<TrackingMetrics> tracking;    // per tracked state, on the controller samples
-  std::vector<InputMetrics> inputs;         // per commanded input
+  std::vector<InputMetrics> inputs;         // per driven actuator (driven_inputs)
   double median_step_time = 0.0, max_step_time = 0.0;  // controller compute time [s]
   // The earliest divergence (metrics.hpp) of a tracked state on the controller samples, and
   // that state's name (empty: the run did not diverge; its metrics then describe a run).
   Divergence divergence;
   std::string diverged_signal;
 };
+
+// The model inputs a setup drives, in the order of ClosedLoopRun::inputs: `commanded` itself, or
+// with an allocation every model input with a non-zero row, in the model's order.
+std::vector<std::string> driven_inputs(const ClosedLoopSetup& setup);
 
 // Runs the loop. InputError for names the model does not have, sizes that do not match, or Ts
 // not a multiple of dt; NumericalError (from the simulator, naming time and state) if the
