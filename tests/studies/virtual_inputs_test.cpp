@@ -5,12 +5,9 @@
 // symmetric propellers' zero first-order surge response to n_diff, and hand sums of the
 // superposed, clamped commands. Cost: about 2 s (two short LQR studies, trims of the Otter).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <complex>
-#include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -18,19 +15,18 @@
 #include "keelson/modeling/model.hpp"
 #include "keelson/studies/design_study.hpp"
 #include "keelson/verification/closed_loop.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace {
 
-namespace fs = std::filesystem;
 using keelson::studies::DesignStudy;
 using keelson::studies::DesignStudyResult;
 
-class Folder {
- public:
-  Folder() {
-    std::string dir = (fs::temp_directory_path() / "keelson-virtual-test-XXXXXX").string();
-    if (::mkdtemp(dir.data()) == nullptr) throw std::runtime_error("mkdtemp");
-    dir_ = dir;
+// A scratch folder with a 20 s scenario: a 10 deg heading step at 1.5 m/s.
+class VirtualInputs : public keelson::testing::ScratchDirTest {
+ protected:
+  void SetUp() override {
+    ScratchDirTest::SetUp();
     write("turn.yaml", R"(name: turn
 vehicle: otter
 speed: 1.5
@@ -39,14 +35,16 @@ initial: {depth: 0, heading_deg: 0}
 heading_profile: {max_rate_deg: 10, setpoints: [{t: 2, heading_deg: 10}]}
 )");
   }
-  ~Folder() { fs::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) const {
-    std::ofstream(dir_ / name) << text;
-    return (dir_ / name).string();
+  // Each class of bad virtual input: the file, line and field are named.
+  void expect_error(const std::string& text, const std::string& needle) const {
+    const std::string path = write("spec.yaml", text);
+    try {
+      DesignStudy(path).run();
+      FAIL() << "expected InputError containing: " << needle;
+    } catch (const keelson::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("spec.yaml:" + needle), std::string::npos) << e.what();
+    }
   }
-
- private:
-  fs::path dir_;
 };
 
 // The spec of the example (examples/otter-usv/virtual-inputs.yaml), LQR only, short scenario.
@@ -92,9 +90,8 @@ Eigen::VectorXd directional_derivative(const keelson::modeling::Model& model,
   return d;
 }
 
-TEST(VirtualInputs, LoopPlantIsBTimesTAndTheLoopsSuperposeInTheCurrent) {
-  const Folder folder;
-  const DesignStudyResult r = DesignStudy(folder.write("spec.yaml", spec_text())).run();
+TEST_F(VirtualInputs, LoopPlantIsBTimesTAndTheLoopsSuperposeInTheCurrent) {
+  const DesignStudyResult r = DesignStudy(write("spec.yaml", spec_text())).run();
   const keelson::modeling::Model model = keelson::modeling::load_model("otter");
   keelson::modeling::Environment env;
   env.current_n = Eigen::Vector3d(0.2, 0.1, 0.0);
@@ -171,7 +168,7 @@ class Constant : public keelson::verification::SampledController {
   Eigen::VectorXd v_;
 };
 
-TEST(VirtualInputs, ClosedLoopSumsTheColumnsThenClampsToTheActuators) {
+TEST_F(VirtualInputs, ClosedLoopSumsTheColumnsThenClampsToTheActuators) {
   const keelson::modeling::Model model = keelson::modeling::load_model("otter");
   keelson::verification::ClosedLoopSetup s;
   s.model = &model;
@@ -208,19 +205,7 @@ TEST(VirtualInputs, ClosedLoopSumsTheColumnsThenClampsToTheActuators) {
   }
 }
 
-// Each class of bad virtual input: the file, line and field are named.
-void expect_error(const std::string& text, const std::string& needle) {
-  const Folder folder;
-  const std::string path = folder.write("spec.yaml", text);
-  try {
-    DesignStudy(path).run();
-    FAIL() << "expected InputError containing: " << needle;
-  } catch (const keelson::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("spec.yaml:" + needle), std::string::npos) << e.what();
-  }
-}
-
-TEST(VirtualInputs, BadVirtualInputsAreNamedByFileLineAndField) {
+TEST_F(VirtualInputs, BadVirtualInputsAreNamedByFileLineAndField) {
   expect_error(spec_text("virtual_inputs:\n  n_diff: {n1: 0.5, n3: -0.5}\n"),
                "7: virtual_inputs.n_diff.n3: 'n3' is not one of the vehicle's inputs (n1 n2)");
   expect_error(spec_text("virtual_inputs:\n  n1: {n1: 0.5, n2: -0.5}\n"),
@@ -236,7 +221,7 @@ TEST(VirtualInputs, BadVirtualInputsAreNamedByFileLineAndField) {
   expect_error(spec_text("virtual_inputs: [n1]\n"), "6: virtual_inputs: expected a mapping");
 }
 
-TEST(VirtualInputs, LoopsNamingUnknownOrDependentInputsAreRefused) {
+TEST_F(VirtualInputs, LoopsNamingUnknownOrDependentInputsAreRefused) {
   std::string loops = kLoops;
   loops.replace(loops.find("[n_sum]"), 7, "[n_avg]");
   expect_error(spec_text(kVirtuals, loops),
