@@ -104,7 +104,7 @@ const std::vector<std::pair<std::string, std::vector<std::string>>>& command_gro
         "step", "gram", "margins"}},
       {"Controller design",
        {"lqr", "lqe", "place", "acker", "hinf", "augw", "hinfsyn", "h2syn", "mpc", "tune-pid",
-        "design"}},
+        "design", "sweep"}},
       {"Code generation", {"export"}},
       {"Hardware in the loop", {"hil"}},
   };

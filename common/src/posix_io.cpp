@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "keelson/common/content_hash.hpp"
 #include "keelson/common/error.hpp"
 
 namespace keelson::detail {
@@ -82,3 +83,11 @@ std::string content_hash(std::string_view data) {
 }
 
 }  // namespace keelson::detail
+
+namespace keelson {
+
+std::string content_hash(std::string_view data) {
+  return detail::content_hash(data);
+}
+
+}  // namespace keelson

@@ -460,19 +460,9 @@ std::string cell(double v) {
   return s.str();
 }
 
-// Text in a Markdown table cell: a '|' would end the cell (GitHub-flavoured Markdown, "Tables
-// (extension)": a pipe inside a cell is written \|), a newline the row.
+// Text in a Markdown table cell (keelson::markdown_cell).
 std::string md(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    if (c == '|')
-      out += "\\|";
-    else if (c == '\n' || c == '\r')
-      out += ' ';
-    else
-      out += c;
-  }
-  return out;
+  return keelson::markdown_cell(text);
 }
 
 // The controllers' step times (timings.json) as printed after the tables; not in table.md.
@@ -755,6 +745,13 @@ void check_distinct_inputs(const SpecFile& spec, const std::vector<DesignLoop>& 
     }
 }
 
+// The operating point's environment: the steps and the scenarios run in the current and wind
+// the trim was solved in (a scenario adds its waves). Empty: calm water.
+keelson::modeling::EnvironmentLaw operating_environment(const Study& st) {
+  if (st.current.squaredNorm() == 0.0 && st.wind.squaredNorm() == 0.0) return {};
+  return [e = st.op.environment](double, const Eigen::VectorXd&) { return e; };
+}
+
 // The closed-loop setup of every loop at once, about the trim.
 ver::ClosedLoopSetup whole_loop(const Study& st, const keelson::modeling::Model& model,
                                 const keelson::linearize::TrimResult& trim) {
@@ -763,10 +760,7 @@ ver::ClosedLoopSetup whole_loop(const Study& st, const keelson::modeling::Model&
   whole.x_trim = trim.x;
   whole.u_trim = trim.u;
   whole.dt = st.dt;
-  // The operating point's environment: the steps and the scenarios run in the current and wind
-  // the trim was solved in (a scenario adds its waves).
-  if (st.current.squaredNorm() > 0.0 || st.wind.squaredNorm() > 0.0)
-    whole.environment = [e = st.op.environment](double, const Eigen::VectorXd&) { return e; };
+  whole.environment = operating_environment(st);
   for (const DesignLoop& l : st.loops) {
     whole.measured.insert(whole.measured.end(), l.plant.states.begin(), l.plant.states.end());
     whole.tracked.push_back(l.track);
@@ -839,6 +833,18 @@ ver::ClosedLoopSetup scenario_setup(const Study& st, const ver::ClosedLoopSetup&
     };
   }
   return setup;
+}
+
+// The references of `setup` at the times `t`, as columns "ref_<state>" of a run's CSV.
+std::vector<keelson::modeling::Trajectory::Column> reference_columns(
+    const ver::ClosedLoopSetup& setup, const std::vector<double>& t) {
+  std::vector<keelson::modeling::Trajectory::Column> refs;
+  for (size_t j = 0; j < setup.tracked.size(); ++j) {
+    refs.push_back({"ref_" + setup.tracked[j], {}});
+    for (double time : t)
+      refs.back().values.push_back(setup.reference(time)[static_cast<Eigen::Index>(j)]);
+  }
+  return refs;
 }
 
 // The comparison table's header: per loop IAE and max |e|, per input the saturation time.
@@ -1054,13 +1060,8 @@ class Runner {
         stage(kind + " in " + st_.labels[si]);
         auto [r, run] = close_kind(st_, designs_, setup, si, kind);
         lap("scenarios " + kind);
-        std::vector<keelson::modeling::Trajectory::Column> refs;
-        for (size_t j = 0; j < setup.tracked.size(); ++j) {
-          refs.push_back({"ref_" + setup.tracked[j], {}});
-          for (double t : r.trajectory.t)
-            refs.back().values.push_back(setup.reference(t)[static_cast<Eigen::Index>(j)]);
-        }
-        out_.add("runs/" + kind + "-" + st_.labels[si] + ".csv", r.trajectory.to_csv(refs));
+        out_.add("runs/" + kind + "-" + st_.labels[si] + ".csv",
+                 r.trajectory.to_csv(reference_columns(setup, r.trajectory.t)));
         step_times_.push_back({{"controller", kind},
                                {"scenario", st_.labels[si]},
                                {"step_time_median", run.median_step_time},
@@ -1191,21 +1192,83 @@ const std::vector<std::string>& StudyDesigns::scenarios() const {
   return impl_->st.labels;
 }
 
+const std::vector<std::string>& StudyDesigns::tracked() const {
+  return impl_->whole.tracked;
+}
+
 std::vector<ScenarioRun> StudyDesigns::run(const keelson::modeling::Vehicle& vehicle) const {
+  return run(vehicle, RunConditions{}, false);
+}
+
+namespace {
+
+// The study with a sweep case's world in place of its own (RunConditions).
+Study with_conditions(const Study& study, const RunConditions& c) {
+  Study st = study;
+  if ((c.significant_height || c.wave_seed || c.wave_direction) && !st.sea)
+    throw InputError(
+        "a sweep over the waves (significant height, wave seed or direction) needs the design "
+        "spec's waves: section, whose load constants a, b, c, d it scales");
+  if (c.current) {
+    st.current = *c.current;
+    st.op.environment.current_n = *c.current;
+  }
+  if (c.significant_height) st.sea->significant_height = *c.significant_height;
+  if (c.wave_seed) st.seed = *c.wave_seed;
+  return st;
+}
+
+// The G4 pitch moment of `waves` scaled by -cos(beta), beta = chi - psi: the first-order pitch
+// moment of a long-crested wave follows the surface slope along the length, k zeta cos(beta)
+// (Browning 1990, sec. 6.15, the M row), and the G4 constants are read as a head sea's
+// (beta = pi, factor 1): keelson's assumption, the G4 model itself has no direction. The heave
+// force, the buoyancy of the elevation, does not depend on beta.
+keelson::modeling::EnvironmentLaw directional(keelson::modeling::EnvironmentLaw waves, double chi,
+                                              const keelson::modeling::Model& model) {
+  const int ipsi = model.state_index("psi");
+  if (ipsi < 0)
+    throw InputError("a wave direction needs the heading psi, which vehicle " +
+                     model.vehicle().name + " does not model");
+  return [waves = std::move(waves), chi, ipsi](double t, const Eigen::VectorXd& x) {
+    keelson::modeling::Environment e = waves(t, x);
+    e.tau_external[4] *= -std::cos(chi - x[ipsi]);
+    return e;
+  };
+}
+
+}  // namespace
+
+std::vector<ScenarioRun> StudyDesigns::run(const keelson::modeling::Vehicle& vehicle,
+                                           const RunConditions& conditions,
+                                           bool trajectories) const {
+  const Study st = with_conditions(impl_->st, conditions);
   const keelson::modeling::Model model(vehicle);
   ver::ClosedLoopSetup whole = impl_->whole;
   whole.model = &model;
+  whole.environment = operating_environment(st);
   std::vector<ScenarioRun> runs;
-  for (size_t si = 0; si < impl_->st.scenario_defs.size(); ++si) {
-    const ver::ClosedLoopSetup setup =
-        scenario_setup(impl_->st, whole, impl_->st.scenario_defs[si]);
+  for (size_t si = 0; si < st.scenario_defs.size(); ++si) {
+    ver::ClosedLoopSetup setup = scenario_setup(st, whole, st.scenario_defs[si]);
+    if (conditions.wave_direction)
+      setup.environment = directional(setup.environment, *conditions.wave_direction, model);
     for (const std::string& kind : impl_->kinds) {
-      ScenarioRun r = close_kind(impl_->st, impl_->designs, setup, si, kind).first;
-      r.trajectory = {};  // a sweep keeps the metrics (a trajectory per case would be gigabytes)
+      ScenarioRun r = close_kind(st, impl_->designs, setup, si, kind).first;
+      // A sweep keeps the metrics (a trajectory per case would be gigabytes).
+      if (!trajectories) r.trajectory = {};
       runs.push_back(std::move(r));
     }
   }
   return runs;
+}
+
+std::vector<keelson::modeling::Trajectory::Column> StudyDesigns::references(
+    const std::string& scenario, const std::vector<double>& t) const {
+  const Study& st = impl_->st;
+  const auto it = std::find(st.labels.begin(), st.labels.end(), scenario);
+  if (it == st.labels.end()) throw InputError("no scenario '" + scenario + "' in the study");
+  const ver::ClosedLoopSetup setup = scenario_setup(
+      st, impl_->whole, st.scenario_defs[static_cast<size_t>(it - st.labels.begin())]);
+  return reference_columns(setup, t);
 }
 
 ScenarioWorld DesignStudy::scenario_world(const std::string& label) const {
@@ -1237,6 +1300,10 @@ ScenarioWorld DesignStudy::scenario_world(const std::string& label) const {
   w.duration = sc.duration;
   w.heading_reference = [&sc](double t) { return sc.heading.value(t); };
   return w;
+}
+
+const keelson::modeling::Vehicle& DesignStudy::vehicle() const {
+  return impl_->model->vehicle();
 }
 
 const char* DesignStudy::default_spec() {

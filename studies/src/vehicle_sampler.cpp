@@ -9,6 +9,7 @@
 
 #include "keelson/common/error.hpp"
 #include "keelson/common/format.hpp"
+#include "random_stream.hpp"
 
 namespace keelson::studies {
 
@@ -24,18 +25,8 @@ bool is_added_mass(const modeling::Vehicle& v, const std::string& name) {
   return false;
 }
 
-// The stream of draw `index`: the seed and the index, as four 32-bit words, through seed_seq.
-std::mt19937_64 stream(std::uint64_t seed, std::uint64_t index) {
-  std::seed_seq words{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
-                      static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(index >> 32)};
-  return std::mt19937_64(words);
-}
-
-// A uniform on the open interval (0, 1): the top 53 bits, offset by half a step, so that the
-// inverse normal CDF below is always finite.
-double open_uniform(std::mt19937_64& rng) {
-  return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53;
-}
+using detail::open_uniform;
+using detail::stream;
 
 // The standard normal quantile Phi^-1(p) = -sqrt(2) erfc^-1(2 p).
 double standard_normal(double p) {

@@ -115,4 +115,19 @@ inline std::string format_double(double value) {
   return std::string(buffer, write_double(buffer, value));
 }
 
+// Text in a Markdown table cell: a '|' would end the cell (GitHub-flavoured Markdown, "Tables
+// (extension)": a pipe inside a cell is written \|), a newline the row.
+inline std::string markdown_cell(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '|')
+      out += "\\|";
+    else if (c == '\n' || c == '\r')
+      out += ' ';
+    else
+      out += c;
+  }
+  return out;
+}
+
 }  // namespace keelson

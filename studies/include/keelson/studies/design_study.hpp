@@ -22,6 +22,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
@@ -95,6 +96,18 @@ struct DesignStudyResult {
   }
 };
 
+// The world of one sweep case where it differs from the study's (sweep_study.hpp); an unset
+// field keeps the study's. The controllers stay those designed at the study's operating point
+// (its trim, in its current): a case in another current or sea verifies them off that point.
+struct RunConditions {
+  std::optional<Eigen::Vector3d> current;    // NED [m/s], replaces the spec's current:
+  std::optional<double> significant_height;  // the G4 filter's h13 [m] (the spec's waves:)
+  std::optional<std::uint64_t> wave_seed;    // the G4 generator's seed (waves.seed)
+  // The direction the waves travel towards, from north [rad]: the G4 pitch moment is scaled by
+  // -cos(beta), beta = direction - psi (sweep_study.hpp says why). Unset: the G4 load as given.
+  std::optional<double> wave_direction;
+};
+
 // The designs of a study, closed around any vehicle in the study's scenarios: what a sweep runs
 // on each sample (sweep_study.hpp). Made by DesignStudy::design(). Each run builds its own model,
 // controller instances and environment, so one StudyDesigns serves several threads at once (the
@@ -110,10 +123,19 @@ class StudyDesigns {
 
   const std::vector<std::string>& kinds() const;      // that designed every loop, spec order
   const std::vector<std::string>& scenarios() const;  // labels, spec order
+  const std::vector<std::string>& tracked() const;    // the loops' tracked states, loop order
   // Every kind in every scenario on `vehicle` (same states and inputs as the study's), scenario
   // by scenario, kind by kind; the runs without their trajectories. NumericalError if a run
   // diverges.
   std::vector<ScenarioRun> run(const modeling::Vehicle& vehicle) const;
+  // The same in the world of `conditions`; `trajectories`: keep each run's trajectory (at the
+  // controller samples). InputError for a wave condition when the spec has no waves: section.
+  std::vector<ScenarioRun> run(const modeling::Vehicle& vehicle, const RunConditions& conditions,
+                               bool trajectories = false) const;
+  // The references of `scenario` (a label of scenarios()) as trajectory columns "ref_<state>"
+  // at the times `t`, as the study's runs/<kind>-<scenario>.csv has them.
+  std::vector<modeling::Trajectory::Column> references(const std::string& scenario,
+                                                       const std::vector<double>& t) const;
 
  private:
   friend class DesignStudy;
@@ -149,6 +171,9 @@ class DesignStudy {
   // The trim and the designs only (no scenario runs, step responses or report), for sweeps.
   // Errors as run(); a kind that fails a loop is left out of kinds().
   StudyDesigns design(const Progress& progress = {}) const;
+
+  // The vehicle the study designs for (the spec's, or the one that replaced it).
+  const modeling::Vehicle& vehicle() const;
 
   // The trim and the world of scenario `label` (empty: the first of the spec's). InputError
   // naming the labels for an unknown one; NumericalError if the vehicle cannot be trimmed.

@@ -21,7 +21,11 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -70,5 +74,105 @@ struct SweepResult {
 // kind (its instances share one Ipopt application).
 SweepResult run_sweep(const StudyDesigns& designs, const VehicleSampler& sampler,
                       const SweepOptions& options);
+
+// ---------------------------------------------------------------------------------------------
+// SweepStudy: a sweep spec (docs/sweeps.md) as a library call, what `keelson sweep` runs.
+//
+//   const keelson::studies::SweepStudy study("sweep.yaml");  // InputError: FILE:LINE: FIELD
+//   keelson::studies::SweepRunOptions options;
+//   options.threads = 2;
+//   options.journal = ".out.keelson-sweep-journal";  // resume: the finished cases are kept there
+//   const keelson::studies::SweepStudyResult r = study.run(options, progress);
+//   r.files;  // summary.json, cases.csv, table.md: path -> content
+//
+// The cases are the product of the vehicle samples (the accepted draws of the sampler, or the
+// design vehicle alone), the listed values of the axes, and `random.count` random draws of the
+// random axes, case K = (sample s, grid point g, draw m) with m fastest, then g (the last axis in
+// kSweepAxes order fastest), then s. The controllers are those the design spec designs once, at
+// its operating point (gain scheduling is not part of a sweep): every case verifies them there.
+// Each case's record (its metrics) goes to the journal as it finishes, one file per case written
+// atomically; the outputs are made from the records only, in case order, so they are
+// byte-identical for any thread count and for a run resumed from its journal.
+
+// The environment axes, in the order of the case index (the last fastest).
+inline const std::vector<std::string>& sweep_axes() {
+  static const std::vector<std::string> axes = {"current_speed",      "current_towards_deg",
+                                                "significant_height", "sea_state",
+                                                "wave_towards_deg",   "wave_seed"};
+  return axes;
+}
+
+// One case: its vehicle sample (none: the design vehicle) and its world.
+struct SweepPoint {
+  std::uint64_t index = 0;
+  std::optional<std::uint64_t> sample;
+  std::vector<std::pair<std::string, double>> axes;  // sweep_axes() order, the given ones
+  RunConditions conditions;
+};
+
+// `metric` (iae | max_abs_error | overshoot of `signal`, or bound_violation_time) <= `max` in
+// every run of the matching kinds and scenarios (empty: all); a diverged run violates it.
+struct SweepRequirement {
+  std::string kind, scenario, signal, metric;
+  double max = 0.0;
+  std::string text;  // "lqr short max_abs_error psi <= 0.1"
+};
+
+struct SweepRunOptions {
+  int threads = 1;
+  std::string journal;  // folder of the finished cases; empty: none (nothing is resumable)
+  bool resume = false;  // take the journal's cases instead of running them again
+};
+
+struct SweepRequirementResult {
+  SweepRequirement requirement;
+  std::string kind, scenario;  // one row per matching kind and scenario
+  ProportionInterval probability;
+  std::vector<std::uint64_t> worst;  // case indices, worst first (diverged first)
+  std::vector<double> worst_values;  // their metric values (NaN: diverged)
+};
+
+struct SweepStudyResult {
+  std::vector<SweepPoint> points;
+  std::vector<nlohmann::json> records;  // per case, in case order: what the journal holds
+  std::vector<SweepRequirementResult> requirements;
+  SampleSet samples;  // the sampler's draws (empty without a sampler)
+  std::size_t computed = 0, resumed = 0;
+  nlohmann::json summary;                    // summary.json
+  std::string table;                         // table.md
+  std::map<std::string, std::string> files;  // summary.json, cases.csv, table.md
+};
+
+// Removes a journal folder of `cases` cases once its outputs are published: its journal.json and
+// case-K.json files by name, then the folder if that left it empty (never a recursive delete).
+void remove_sweep_journal(const std::string& folder, std::size_t cases);
+
+class SweepStudy {
+ public:
+  // Reads and checks the sweep spec and the design spec it names (DesignStudy); InputError
+  // "FILE:LINE: FIELD: ..." for the first problem.
+  explicit SweepStudy(const std::string& spec_path);
+  ~SweepStudy();
+  SweepStudy(SweepStudy&&) noexcept;
+  SweepStudy& operator=(SweepStudy&&) noexcept;
+
+  const std::vector<SweepPoint>& points() const;
+  // The hash of the sweep spec's and the design spec's text: a journal of another spec is
+  // refused.
+  const std::string& spec_hash() const;
+
+  // Designs once, then runs every case not in the journal. InputError: a journal of another
+  // spec, one that exists without `resume`, a malformed record; Cancelled (the journal keeps the
+  // finished cases); NumericalError if every draw of the sampler is rejected.
+  SweepStudyResult run(const SweepRunOptions& options, const Progress& progress = {}) const;
+  // Case K alone, with trajectories: case.json (its record) and runs/<kind>-<scenario>.csv (the
+  // trajectory at the controller samples, with the references). InputError for K out of range.
+  std::map<std::string, std::string> run_case(std::uint64_t index,
+                                              const Progress& progress = {}) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace keelson::studies

@@ -1,0 +1,85 @@
+// keelson sweep SPEC.yaml --out DIR [--threads N] [--resume] [--case K] [--json]: a sweep study
+// (keelson/studies/sweep_study.hpp; spec format docs/sweeps.md) run and written to DIR.
+//
+// DIR is replaced as a whole (common/output_folder.hpp). The finished cases are recorded in the
+// journal .NAME.keelson-sweep-journal beside DIR as they finish; --resume takes them from there
+// after a killed or failed run, and the journal is removed once DIR is published. --case K runs
+// case K alone and writes its record and trajectories (the worst cases name this command).
+#include <filesystem>
+#include <iostream>
+
+#include "commands.hpp"
+#include "keelson/common/error.hpp"
+#include "keelson/common/output_folder.hpp"
+#include "keelson/studies/sweep_study.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Options {
+  std::string spec, out;
+  int threads = 1;
+  bool resume = false, json = false;
+  long long single = -1;  // --case
+};
+
+// Beside DIR, never in it: DIR is published whole at the end.
+std::string journal_folder(const std::string& out) {
+  const fs::path dir = fs::path(out).lexically_normal();
+  const fs::path name = dir.has_filename() ? dir.filename() : dir.parent_path().filename();
+  const fs::path parent = dir.has_filename() ? dir.parent_path() : dir.parent_path().parent_path();
+  return (parent / ("." + name.string() + ".keelson-sweep-journal")).string();
+}
+
+void run(const Options& o) {
+  keelson::check_output_folder(o.out);  // before any work
+  const keelson::studies::SweepStudy study(o.spec);
+  const keelson::studies::Progress progress = keelson::cli::progress_on_stderr("sweep", o.json);
+  if (o.single >= 0) {
+    if (o.resume) throw keelson::InputError("sweep: --resume means nothing with --case");
+    const auto files = study.run_case(static_cast<std::uint64_t>(o.single), progress);
+    for (const std::string& note : keelson::publish_output_folder(o.out, files))
+      std::cerr << "keelson sweep: " << note << "\n";
+    const nlohmann::json record = nlohmann::json::parse(files.at("case.json"));
+    keelson::cli::print_result(record, files.at("case.json") + "written to " + o.out + "/\n",
+                               o.json);
+    return;
+  }
+  keelson::studies::SweepRunOptions options;
+  options.threads = o.threads;
+  options.journal = journal_folder(o.out);
+  options.resume = o.resume;
+  const keelson::studies::SweepStudyResult r = study.run(options, progress);
+  for (const std::string& note : keelson::publish_output_folder(o.out, r.files))
+    std::cerr << "keelson sweep: " << note << "\n";
+  keelson::studies::remove_sweep_journal(options.journal, r.points.size());
+  nlohmann::json printed = r.summary;
+  printed["out"] = o.out;
+  printed["computed"] = r.computed;
+  printed["resumed"] = r.resumed;
+  keelson::cli::print_result(printed,
+                             r.table + "\n" + std::to_string(r.computed) + " cases run, " +
+                                 std::to_string(r.resumed) +
+                                 " taken from the journal; written to " + o.out + "/\n",
+                             o.json);
+}
+
+const bool registered = keelson::cli::register_command(
+    {"sweep", "a design study's controllers over vehicle samples, currents, seas and seeds",
+     [](CLI::App& app) {
+       auto o = std::make_shared<Options>();
+       app.add_option("spec", o->spec, "sweep spec (YAML, docs/sweeps.md)")->required();
+       app.add_option("--out", o->out, "output folder (replaced when the sweep succeeds)")
+           ->required();
+       app.add_option("--threads", o->threads, "worker threads (the output does not depend on it)")
+           ->check(CLI::Range(1, 1024));
+       app.add_flag("--resume", o->resume,
+                    "take the finished cases of an interrupted run from its journal");
+       app.add_option("--case", o->single, "run case K alone and write its trajectories")
+           ->check(CLI::NonNegativeNumber);
+       keelson::cli::add_json_flag(app, o->json);
+       app.callback([o] { run(*o); });
+     }});
+
+}  // namespace

@@ -1,0 +1,239 @@
+// SweepStudy (sweep_study.hpp): the sweep spec -> the cases -> the runs on a thread pool, each
+// case recorded in the journal as it finishes -> the outputs from the records.
+#include <algorithm>
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+#include "keelson/common/content_hash.hpp"
+#include "keelson/common/error.hpp"
+#include "keelson/common/input_file.hpp"
+#include "keelson/studies/sweep_study.hpp"
+#include "sweep_plan.hpp"
+#include "sweep_records.hpp"
+
+namespace keelson::studies {
+
+using nlohmann::json;
+
+struct SweepStudy::Impl {
+  std::unique_ptr<const SpecFile> spec;
+  std::string spec_path, hash;
+  detail::SweepPlan plan;
+  std::unique_ptr<DesignStudy> design;
+  std::optional<VehicleSampler> sampler;
+  std::optional<SampleSet> samples;
+  std::vector<SweepPoint> points;
+
+  modeling::Vehicle vehicle(const SweepPoint& p) const {
+    return p.sample ? sampler->vehicle(samples->draws[*p.sample - plan.first].values)
+                    : design->vehicle();
+  }
+  json run_point(const StudyDesigns& designs, const SweepPoint& p) const {
+    try {
+      return detail::case_record(p, designs.run(vehicle(p), p.conditions), "");
+    } catch (const NumericalError& e) {
+      return detail::case_record(p, {}, e.what());
+    }
+  }
+  void check_requirements(const StudyDesigns& designs) const;
+  void check_threads(const StudyDesigns& designs, int threads) const;
+};
+
+namespace {
+
+// The accepted draws (by index), or the design vehicle alone.
+std::vector<std::optional<std::uint64_t>> sample_list(const std::optional<SampleSet>& samples) {
+  if (!samples) return {std::nullopt};
+  std::vector<std::optional<std::uint64_t>> out;
+  for (const ParameterDraw& d : samples->draws)
+    if (d.accepted()) out.emplace_back(d.index);
+  return out;
+}
+
+}  // namespace
+
+SweepStudy::SweepStudy(const std::string& spec_path) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.spec = std::make_unique<const SpecFile>(spec_path);
+  m.spec_path = spec_path;
+  m.plan = detail::read_sweep_plan(*m.spec);
+  const YAML::Node design_node = m.spec->root()["design"];
+  m.design = m.spec->with_context(design_node, "design",
+                                  [&] { return std::make_unique<DesignStudy>(m.plan.design); });
+  const SpecFile design_spec(m.plan.design);
+  if (m.plan.waves && !design_spec.root()["waves"])
+    throw m.spec->error(m.spec->root()["axes"] ? m.spec->root()["axes"] : m.spec->root()["random"],
+                        "axes",
+                        "the waves are swept, but design spec " + m.plan.design +
+                            " has no waves: section (the G4 load constants a, b, c, d "
+                            "that the sea's height, seed and direction act on)");
+  if (m.plan.sampler) {
+    m.sampler = m.spec->with_context(m.plan.sampler_node, "sampler", [&] {
+      return VehicleSampler(m.design->vehicle(), *m.plan.sampler);
+    });
+    m.samples = m.sampler->draw(m.plan.first, m.plan.count);
+  }
+  m.points = detail::sweep_points(m.plan, sample_list(m.samples));
+  m.hash = content_hash(read_input_file(spec_path) + '\0' + read_input_file(m.plan.design));
+}
+
+SweepStudy::~SweepStudy() = default;
+SweepStudy::SweepStudy(SweepStudy&&) noexcept = default;
+SweepStudy& SweepStudy::operator=(SweepStudy&&) noexcept = default;
+
+const std::vector<SweepPoint>& SweepStudy::points() const {
+  return impl_->points;
+}
+const std::string& SweepStudy::spec_hash() const {
+  return impl_->hash;
+}
+
+// A requirement naming a kind, scenario or signal the study does not have is refused at its line
+// (the design spec's kinds are known only once designed: a kind that failed a loop is not run).
+void SweepStudy::Impl::check_requirements(const StudyDesigns& designs) const {
+  for (size_t i = 0; i < plan.requirements.size(); ++i) {
+    const SweepRequirement& r = plan.requirements[i];
+    const std::string field = "requirements[" + std::to_string(i) + "]";
+    const YAML::Node& node = plan.requirement_nodes[i];
+    auto known = [](const std::vector<std::string>& names, const std::string& name) {
+      return name.empty() || std::find(names.begin(), names.end(), name) != names.end();
+    };
+    auto list = [](const std::vector<std::string>& names) {
+      std::string out;
+      for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+      return out;
+    };
+    if (!known(designs.kinds(), r.kind))
+      throw spec->error(node["controller"], field + ".controller",
+                        "'" + r.kind + "' is not a controller the design study ran (" +
+                            list(designs.kinds()) + ")");
+    if (!known(designs.scenarios(), r.scenario))
+      throw spec->error(node["scenario"], field + ".scenario",
+                        "'" + r.scenario + "' is not a scenario of the design study (" +
+                            list(designs.scenarios()) + ")");
+    if (!known(designs.tracked(), r.signal))
+      throw spec->error(node["signal"], field + ".signal",
+                        "'" + r.signal + "' is not a tracked state of the design study (" +
+                            list(designs.tracked()) + ")");
+  }
+}
+
+void SweepStudy::Impl::check_threads(const StudyDesigns& designs, int threads) const {
+  if (threads < 1) throw InputError("sweep: threads must be at least 1");
+  const std::vector<std::string>& kinds = designs.kinds();
+  if (threads > 1 && std::find(kinds.begin(), kinds.end(), "nmpc") != kinds.end())
+    throw InputError(
+        "sweep: the nmpc kind's controller instances share one Ipopt application, so its cases "
+        "cannot run on several threads; use --threads 1 or leave nmpc out of the study");
+}
+
+SweepStudyResult SweepStudy::run(const SweepRunOptions& options, const Progress& progress) const {
+  const Impl& m = *impl_;
+  if (options.threads < 1) throw InputError("sweep: threads must be at least 1");
+  if (m.samples && m.samples->accepted == 0)
+    throw NumericalError("sweep: all " + std::to_string(m.plan.count) +
+                         " draws were rejected as invalid vehicles (" +
+                         m.samples->to_json()["rejected"].dump() + ")");
+  const StudyDesigns designs = m.design->design(progress);
+  m.check_requirements(designs);
+  m.check_threads(designs, options.threads);
+  // After the checks: a refused spec leaves no journal behind.
+  const detail::SweepJournal journal(options.journal, m.hash, m.points, options.resume);
+  SweepStudyResult r;
+  r.points = m.points;
+  r.records.resize(m.points.size());
+  std::vector<std::size_t> todo;
+  for (const SweepPoint& p : m.points) {
+    const auto it = journal.found().find(p.index);
+    if (it == journal.found().end())
+      todo.push_back(p.index);
+    else
+      r.records[p.index] = it->second;
+  }
+  r.resumed = m.points.size() - todo.size();
+  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<bool> stop{false};
+  std::exception_ptr error;
+  std::mutex mutex;  // the error and the progress callback
+  auto work = [&] {
+    for (std::size_t i = next++; i < todo.size() && !stop; i = next++) {
+      {
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (progress.cancelled && progress.cancelled()) {
+          stop = true;
+          break;
+        }
+      }
+      try {
+        const SweepPoint& p = m.points[todo[i]];
+        json record = m.run_point(designs, p);
+        journal.record(p.index, record);
+        r.records[p.index] = std::move(record);
+        ++done;
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (progress.report) progress.report("case " + std::to_string(p.index));
+      } catch (...) {  // bad input or a failed journal write: the sweep stops
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+        stop = true;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < options.threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  if (stop) throw Cancelled();
+  r.computed = done;
+  // The outputs from the records as the journal holds them (a number read back is the same
+  // double: nlohmann::json writes the shortest form that round-trips), so a resumed run and an
+  // uninterrupted one write the same bytes.
+  for (json& rec : r.records) rec = json::parse(rec.dump());
+  detail::SweepOutputs o =
+      detail::sweep_outputs(m.plan, m.spec_path, m.hash, m.points, r.records, m.samples);
+  r.requirements = std::move(o.requirements);
+  if (m.samples) r.samples = *m.samples;
+  r.summary = std::move(o.summary);
+  r.table = std::move(o.table);
+  r.files = {{"summary.json", r.summary.dump(2) + "\n"},
+             {"cases.csv", o.cases_csv},
+             {"table.md", r.table}};
+  return r;
+}
+
+std::map<std::string, std::string> SweepStudy::run_case(std::uint64_t index,
+                                                        const Progress& progress) const {
+  const Impl& m = *impl_;
+  if (index >= m.points.size())
+    throw InputError("sweep: --case " + std::to_string(index) + " is not a case of " + m.spec_path +
+                     " (it has cases 0 .. " + std::to_string(m.points.size() - 1) + ")");
+  const StudyDesigns designs = m.design->design(progress);
+  const SweepPoint& p = m.points[index];
+  std::map<std::string, std::string> files;
+  std::vector<ScenarioRun> runs;
+  std::string failure;
+  try {
+    runs = designs.run(m.vehicle(p), p.conditions, true);
+  } catch (const NumericalError& e) {
+    failure = e.what();
+  }
+  for (const ScenarioRun& run : runs)
+    files["runs/" + run.kind + "-" + run.scenario + ".csv"] =
+        run.trajectory.to_csv(designs.references(run.scenario, run.trajectory.t));
+  files["case.json"] = json::parse(detail::case_record(p, runs, failure).dump()).dump(2) + "\n";
+  return files;
+}
+
+void remove_sweep_journal(const std::string& folder, std::size_t cases) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (std::size_t k = 0; k < cases; ++k)
+    fs::remove(fs::path(folder) / ("case-" + std::to_string(k) + ".json"), ec);
+  fs::remove(fs::path(folder) / "journal.json", ec);
+  fs::remove(folder, ec);  // only if empty: never a recursive delete
+}
+
+}  // namespace keelson::studies
