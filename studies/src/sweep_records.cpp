@@ -270,92 +270,8 @@ std::string axes_text(const json& axes) {
   return out.empty() ? "-" : out;
 }
 
-}  // namespace
-
-SweepOutputs sweep_outputs(const SweepPlan& plan, const std::string& spec_path,
-                           const std::string& hash, const std::vector<SweepPoint>& points,
-                           const std::vector<json>& records,
-                           const std::optional<SampleSet>& samples) {
-  SweepOutputs o;
-  std::string dist_table = "| controller | scenario | signal | metric | cases |";
-  for (double p : plan.percentiles) dist_table += " p" + format_double(100 * p) + " |";
-  dist_table +=
-      " mean | mean " + format_double(100 * plan.confidence) + " % CI |\n|---|---|---|---|---|";
-  for (size_t i = 0; i < plan.percentiles.size() + 2; ++i) dist_table += "---|";
-  dist_table += "\n";
-  json metrics = json::array();
-  for (const Distribution& d : distributions(records))
-    metrics.push_back(distribution_json(d, plan, dist_table));
-  std::string req_table =
-      "| requirement | controller | scenario | violations | cases | "
-      "probability | " +
-      format_double(100 * plan.confidence) +
-      " % Clopper-Pearson |\n|---|---|---|---|---|---|---|\n";
-  std::string worst_table =
-      "| requirement | controller | scenario | case | value | sample | axes | "
-      "reproduce |\n|---|---|---|---|---|---|---|---|\n";
-  json reqs = json::array();
-  for (const SweepRequirement& req : plan.requirements)
-    for (const auto& [kind, scenario] : run_keys(records)) {
-      if ((!req.kind.empty() && req.kind != kind) ||
-          (!req.scenario.empty() && req.scenario != scenario))
-        continue;
-      SweepRequirementResult r = requirement_result(plan, req, kind, scenario, records);
-      json worst = json::array();
-      for (size_t i = 0; i < r.worst.size(); ++i) {
-        const json& rec = records[r.worst[i]];
-        worst.push_back({{"case", r.worst[i]},
-                         {"value", number(r.worst_values[i])},
-                         {"sample", rec["sample"]},
-                         {"axes", rec["axes"]},
-                         {"command", reproduce(spec_path, r.worst[i])}});
-        worst_table +=
-            "| " + markdown_cell(req.text) + " | " + markdown_cell(kind) + " | " +
-            markdown_cell(scenario) + " | " + std::to_string(r.worst[i]) + " | " +
-            (std::isnan(r.worst_values[i]) ? std::string("diverged") : cell(r.worst_values[i])) +
-            " | " + (rec["sample"].is_null() ? std::string("-") : rec["sample"].dump()) + " | " +
-            markdown_cell(axes_text(rec["axes"])) + " | `" +
-            markdown_cell(reproduce(spec_path, r.worst[i])) + "` |\n";
-      }
-      const ProportionInterval& p = r.probability;
-      reqs.push_back({{"requirement", req.text},
-                      {"controller", kind},
-                      {"scenario", scenario},
-                      {"metric", req.metric},
-                      {"signal", req.signal},
-                      {"max", req.max},
-                      {"cases", p.n},
-                      {"violations", p.k},
-                      {"probability", p.estimate},
-                      {"interval", {p.lower, p.upper}},
-                      {"confidence", p.confidence},
-                      {"worst", worst}});
-      req_table += "| " + markdown_cell(req.text) + " | " + markdown_cell(kind) + " | " +
-                   markdown_cell(scenario) + " | " + std::to_string(p.k) + " | " +
-                   std::to_string(p.n) + " | " + cell(p.estimate) + " | [" + cell(p.lower) + ", " +
-                   cell(p.upper) + "] |\n";
-      o.requirements.push_back(std::move(r));
-    }
-  size_t failed = 0;
-  for (const json& r : records) failed += r["failure"].is_null() ? 0 : 1;
-  o.summary = {{"spec_hash", hash},
-               {"cases", points.size()},
-               {"failed_cases", failed},
-               {"samples", samples ? samples->to_json() : json()},
-               {"design_point",
-                "the controllers are designed once, at the design spec's "
-                "operating point; every case verifies them there"},
-               {"metrics", metrics},
-               {"requirements", reqs}};
-  o.table = "# keelson sweep: " + markdown_cell(spec_path) + "\n\n" +
-            std::to_string(points.size()) +
-            " cases; the controllers are designed once, at the design spec's operating point.\n\n"
-            "## Distributions (runs that did not diverge)\n\n" +
-            dist_table +
-            (reqs.empty() ? ""
-                          : "\n## Requirements (a diverged run violates)\n\n" + req_table +
-                                "\n## Worst cases\n\n" + worst_table);
-  // cases.csv: case, sample, the axes, then per kind and scenario its metrics.
+// cases.csv: case, sample, the axes, then per kind and scenario its metrics.
+std::string cases_csv(const std::vector<SweepPoint>& points, const std::vector<json>& records) {
   std::string csv = "case,sample";
   for (const auto& [axis, v] :
        points.empty() ? std::vector<std::pair<std::string, double>>{} : points[0].axes)
@@ -388,7 +304,104 @@ SweepOutputs sweep_outputs(const SweepPlan& plan, const std::string& spec_path,
     }
     csv += "\n";
   }
-  o.cases_csv = csv;
+  return csv;
+}
+
+// One requirement row: its summary.json entry, and its rows of the requirements and worst-case
+// tables.
+json requirement_json(const SweepRequirementResult& r, const std::string& spec_path,
+                      const std::vector<json>& records, std::string& req_table,
+                      std::string& worst_table) {
+  json worst = json::array();
+  for (size_t i = 0; i < r.worst.size(); ++i) {
+    const json& rec = records[r.worst[i]];
+    worst.push_back({{"case", r.worst[i]},
+                     {"value", number(r.worst_values[i])},
+                     {"sample", rec["sample"]},
+                     {"axes", rec["axes"]},
+                     {"command", reproduce(spec_path, r.worst[i])}});
+    worst_table +=
+        "| " + markdown_cell(r.requirement.text) + " | " + markdown_cell(r.kind) + " | " +
+        markdown_cell(r.scenario) + " | " + std::to_string(r.worst[i]) + " | " +
+        (std::isnan(r.worst_values[i]) ? std::string("diverged") : cell(r.worst_values[i])) +
+        " | " + (rec["sample"].is_null() ? std::string("-") : rec["sample"].dump()) + " | " +
+        markdown_cell(axes_text(rec["axes"])) + " | `" +
+        markdown_cell(reproduce(spec_path, r.worst[i])) + "` |\n";
+  }
+  const ProportionInterval& p = r.probability;
+  const json out = {{"requirement", r.requirement.text},
+                    {"controller", r.kind},
+                    {"scenario", r.scenario},
+                    {"metric", r.requirement.metric},
+                    {"signal", r.requirement.signal},
+                    {"max", r.requirement.max},
+                    {"cases", p.n},
+                    {"violations", p.k},
+                    {"probability", p.estimate},
+                    {"interval", {p.lower, p.upper}},
+                    {"confidence", p.confidence},
+                    {"worst", worst}};
+  req_table += "| " + markdown_cell(r.requirement.text) + " | " + markdown_cell(r.kind) + " | " +
+               markdown_cell(r.scenario) + " | " + std::to_string(p.k) + " | " +
+               std::to_string(p.n) + " | " + cell(p.estimate) + " | [" + cell(p.lower) + ", " +
+               cell(p.upper) + "] |\n";
+  return out;
+}
+
+}  // namespace
+
+SweepOutputs sweep_outputs(const SweepPlan& plan, const std::string& spec_path,
+                           const std::string& hash, const std::vector<SweepPoint>& points,
+                           const std::vector<json>& records,
+                           const std::optional<SampleSet>& samples) {
+  SweepOutputs o;
+  std::string dist_table = "| controller | scenario | signal | metric | cases |";
+  for (double p : plan.percentiles) dist_table += " p" + format_double(100 * p) + " |";
+  dist_table +=
+      " mean | mean " + format_double(100 * plan.confidence) + " % CI |\n|---|---|---|---|---|";
+  for (size_t i = 0; i < plan.percentiles.size() + 2; ++i) dist_table += "---|";
+  dist_table += "\n";
+  json metrics = json::array();
+  for (const Distribution& d : distributions(records))
+    metrics.push_back(distribution_json(d, plan, dist_table));
+  std::string req_table =
+      "| requirement | controller | scenario | violations | cases | "
+      "probability | " +
+      format_double(100 * plan.confidence) +
+      " % Clopper-Pearson |\n|---|---|---|---|---|---|---|\n";
+  std::string worst_table =
+      "| requirement | controller | scenario | case | value | sample | axes | "
+      "reproduce |\n|---|---|---|---|---|---|---|---|\n";
+  json reqs = json::array();
+  for (const SweepRequirement& req : plan.requirements)
+    for (const auto& [kind, scenario] : run_keys(records)) {
+      if ((!req.kind.empty() && req.kind != kind) ||
+          (!req.scenario.empty() && req.scenario != scenario))
+        continue;
+      SweepRequirementResult r = requirement_result(plan, req, kind, scenario, records);
+      reqs.push_back(requirement_json(r, spec_path, records, req_table, worst_table));
+      o.requirements.push_back(std::move(r));
+    }
+  size_t failed = 0;
+  for (const json& r : records) failed += r["failure"].is_null() ? 0 : 1;
+  o.summary = {{"spec_hash", hash},
+               {"cases", points.size()},
+               {"failed_cases", failed},
+               {"samples", samples ? samples->to_json() : json()},
+               {"design_point",
+                "the controllers are designed once, at the design spec's "
+                "operating point; every case verifies them there"},
+               {"metrics", metrics},
+               {"requirements", reqs}};
+  o.table = "# keelson sweep: " + markdown_cell(spec_path) + "\n\n" +
+            std::to_string(points.size()) +
+            " cases; the controllers are designed once, at the design spec's operating point.\n\n"
+            "## Distributions (runs that did not diverge)\n\n" +
+            dist_table +
+            (reqs.empty() ? ""
+                          : "\n## Requirements (a diverged run violates)\n\n" + req_table +
+                                "\n## Worst cases\n\n" + worst_table);
+  o.cases_csv = cases_csv(points, records);
   return o;
 }
 

@@ -307,6 +307,11 @@ TEST_F(SweepSpecTest, RequirementsNamingUnknownKindsScenariosOrSignalsAreRefused
       EXPECT_NE(std::string(e.what()).find(spec + ":3: " + field), std::string::npos) << e.what();
     }
   }
+  // Every draw rejected (heave added mass that makes M_RB + M_A indefinite): a numerical failure.
+  const SweepStudy rejected(write("rejected.yaml", R"(design: design.yaml
+sampler: {source: ranges, count: 3, ranges: {Zwdot: [1e4, 2e4]}}
+)"));
+  EXPECT_THROW(rejected.run({}), NumericalError);
   const SweepStudy one(write("one.yaml", "design: design.yaml\n"));
   EXPECT_THROW(one.run_case(1), InputError);
   SweepRunOptions zero;
