@@ -39,6 +39,9 @@ struct SweepStudy::Impl {
   }
   void check_requirements(const StudyDesigns& designs) const;
   void check_threads(const StudyDesigns& designs, int threads) const;
+  std::size_t run_cases(const StudyDesigns& designs, const std::vector<std::size_t>& todo,
+                        const detail::SweepJournal& journal, int threads, const Progress& progress,
+                        std::vector<json>& records) const;
 };
 
 namespace {
@@ -129,6 +132,50 @@ void SweepStudy::Impl::check_threads(const StudyDesigns& designs, int threads) c
         "cannot run on several threads; use --threads 1 or leave nmpc out of the study");
 }
 
+// The cases `todo` on `threads` workers, each record written to its slot of `records` and to
+// the journal as it finishes; returns how many ran. Cancelled when progress says so.
+std::size_t SweepStudy::Impl::run_cases(const StudyDesigns& designs,
+                                        const std::vector<std::size_t>& todo,
+                                        const detail::SweepJournal& journal, int threads,
+                                        const Progress& progress,
+                                        std::vector<json>& records) const {
+  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<bool> stop{false};
+  std::exception_ptr error;
+  std::mutex mutex;  // the error and the progress callback
+  auto work = [&] {
+    for (std::size_t i = next++; i < todo.size() && !stop; i = next++) {
+      {
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (progress.cancelled && progress.cancelled()) {
+          stop = true;
+          break;
+        }
+      }
+      try {
+        const SweepPoint& p = points[todo[i]];
+        json record = run_point(designs, p);
+        journal.record(p.index, record);
+        records[p.index] = std::move(record);
+        ++done;
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (progress.report) progress.report("case " + std::to_string(p.index));
+      } catch (...) {  // bad input or a failed journal write: the sweep stops
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+        stop = true;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  if (stop) throw Cancelled();
+  return done;
+}
+
 SweepStudyResult SweepStudy::run(const SweepRunOptions& options, const Progress& progress) const {
   const Impl& m = *impl_;
   if (options.threads < 1) throw InputError("sweep: threads must be at least 1");
@@ -153,41 +200,7 @@ SweepStudyResult SweepStudy::run(const SweepRunOptions& options, const Progress&
       r.records[p.index] = it->second;
   }
   r.resumed = m.points.size() - todo.size();
-  std::atomic<std::size_t> next{0}, done{0};
-  std::atomic<bool> stop{false};
-  std::exception_ptr error;
-  std::mutex mutex;  // the error and the progress callback
-  auto work = [&] {
-    for (std::size_t i = next++; i < todo.size() && !stop; i = next++) {
-      {
-        const std::lock_guard<std::mutex> lock(mutex);
-        if (progress.cancelled && progress.cancelled()) {
-          stop = true;
-          break;
-        }
-      }
-      try {
-        const SweepPoint& p = m.points[todo[i]];
-        json record = m.run_point(designs, p);
-        journal.record(p.index, record);
-        r.records[p.index] = std::move(record);
-        ++done;
-        const std::lock_guard<std::mutex> lock(mutex);
-        if (progress.report) progress.report("case " + std::to_string(p.index));
-      } catch (...) {  // bad input or a failed journal write: the sweep stops
-        const std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
-        stop = true;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < options.threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-  if (stop) throw Cancelled();
-  r.computed = done;
+  r.computed = m.run_cases(designs, todo, journal, options.threads, progress, r.records);
   // The outputs from the records as the journal holds them (a number read back is the same
   // double: nlohmann::json writes the shortest form that round-trips), so a resumed run and an
   // uninterrupted one write the same bytes.
