@@ -300,4 +300,28 @@ EnvironmentLaw with_wave_disturbance(const Model& model, EnvironmentLaw base,
   };
 }
 
+EnvironmentLaw with_sea_wave_loads(const Model& model, EnvironmentLaw base,
+                                   const waves::LongCrestedSea& sea) {
+  const Vehicle& v = model.vehicle();
+  if (!v.wave_loads)
+    throw InputError("waves: " + v.name +
+                     " has no wave_loads section (its wall-sided hull, docs/vehicle-format.md): "
+                     "the sea would act on none of its degrees of freedom");
+  if (!v.models(kSurge) || !v.models(kSway) || !v.models(kYaw))
+    throw InputError("waves: the horizontal wave loads act in surge, sway and yaw, which " +
+                     v.name + " does not all model");
+  return [&model, hull = *v.wave_loads, sea, base = std::move(base)](double t,
+                                                                     const Eigen::VectorXd& x) {
+    Environment env = base ? base(t, x) : Environment{};
+    const BodyMotion m = body_motion(model, x);
+    const waves::HorizontalWaveLoads w =
+        waves::sea_wave_loads(hull, sea, t, m.p_n[0], m.p_n[1], m.Theta[2]);
+    const Eigen::Vector3d tau = w.first_order + w.second_order;
+    env.tau_external[kSurge] += tau[0];
+    env.tau_external[kSway] += tau[1];
+    env.tau_external[kYaw] += tau[2];
+    return env;
+  };
+}
+
 }  // namespace keelson::modeling

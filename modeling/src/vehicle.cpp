@@ -464,6 +464,22 @@ void read_wind(const Reader& r, const YAML::Node& root, Vehicle& v) {
   v.wind = wind;
 }
 
+// `wave_loads: {draft, x, b, hull_offsets}`: the wall-sided hull of wave_loads.hpp.
+void read_wave_loads(const Reader& r, const YAML::Node& root, Vehicle& v) {
+  const YAML::Node w = root["wave_loads"];
+  if (!w) return;
+  r.check_keys(w, "wave_loads", {"draft", "x", "b", "hull_offsets"});
+  waves::WallSidedHull hull;
+  hull.rho = v.rho;
+  hull.draft = r.number(w, "draft", "wave_loads", std::nullopt, Range::positive());
+  hull.x = r.numbers(w, "x", "wave_loads");
+  hull.b = r.numbers(w, "b", "wave_loads");
+  if (w["hull_offsets"]) hull.hull_offsets = r.numbers(w, "hull_offsets", "wave_loads");
+  const std::string problem = waves::wall_sided_hull_problem(hull);
+  if (!problem.empty()) r.fail(w, "wave_loads", problem);
+  v.wave_loads = hull;
+}
+
 void read_motors(const Reader& r, const YAML::Node& root, Vehicle& v) {
   const YAML::Node motors = root["motors"];
   if (!motors) return;
@@ -807,7 +823,7 @@ Vehicle parse_vehicle(const std::string& yaml_text, const std::string& source_na
                           "kinematics",    "constants",   "reference",  "mass",  "added_mass",
                           "hydrodynamics", "inputs",      "propellers", "fins",  "cross_flow",
                           "motors",        "rudders",     "trim_tabs",  "wind",  "mmg",
-                          "uncertainty"});
+                          "uncertainty",   "wave_loads"});
   Vehicle v;
   read_header(r, root, v);
   read_mass(r, root, v);
@@ -821,6 +837,7 @@ Vehicle parse_vehicle(const std::string& yaml_text, const std::string& source_na
   v.rudders = read_surfaces(r, root, v, "rudders");
   v.trim_tabs = read_surfaces(r, root, v, "trim_tabs");
   read_wind(r, root, v);
+  read_wave_loads(r, root, v);
   read_mmg(r, root, v);
   read_uncertainty(r, root, v);
   check_references(r, root, v);

@@ -199,6 +199,16 @@ void write_cross_flow(YAML::Emitter& e, const Vehicle& v) {
   e << YAML::EndMap;
 }
 
+void write_wave_loads(YAML::Emitter& e, const Vehicle& v) {
+  if (!v.wave_loads) return;
+  e << YAML::Key << "wave_loads" << YAML::Value << YAML::BeginMap;
+  key_num(e, "draft", v.wave_loads->draft);
+  list(e, "x", v.wave_loads->x);
+  list(e, "b", v.wave_loads->b);
+  list(e, "hull_offsets", v.wave_loads->hull_offsets);
+  e << YAML::EndMap;
+}
+
 void write_surfaces(YAML::Emitter& e, const char* section,
                     const std::vector<NormalForceSurface>& list) {
   if (list.empty()) return;
@@ -325,6 +335,7 @@ std::string vehicle_to_yaml(const Vehicle& v) {
   write_surfaces(e, "rudders", v.rudders);
   write_surfaces(e, "trim_tabs", v.trim_tabs);
   write_wind(e, v);
+  write_wave_loads(e, v);
   write_mmg(e, v);
   write_uncertainty(e, v);
   e << YAML::EndMap;

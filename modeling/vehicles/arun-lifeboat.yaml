@@ -19,6 +19,7 @@ notes:
   - "Rudders: Fujii normal force (Browning 1990), rudder wake fraction 0.10, hull flow straightening C_H 0.5 (Browning 1990), a_H 0.2 and slipstream factor k_m 0.6 ASSUMED (the rudders sit 0.52 m behind the propellers, where the slipstream has not fully contracted). Rudder servo 10 deg/s, time constant 0.2 s, limit 35 deg ASSUMED."
   - "Trim tabs ASSUMED (Browning gives their settings in the trials, not their size): two tabs of 0.25 m^2, span 0.8 m, at the transom x -7.6 m, y +-1.6 m, z 0.3 m; in this 4-DOF model only their drag and roll moment act."
   - "Cross-flow drag ASSUMED: draught profile T(x) with area 18.64 m^2 (A_UL), Hoerner 2-D coefficient C_D = 0.68 for B / (2 T) = 1.7."
+  - "Wave loads (surge, sway, yaw; keelson/modeling/wave_loads.hpp) ASSUMED: Browning 1990 gives no wave-load data in these DOF (his X = Y = N = 0 are left to trials). The hull is taken as wall-sided down to the mean lateral draught T = 1.183 m, the waterline from the transom (x -7.6 m, 4.4 m wide) to the stem (x 7.4 m) with the assumed 5.2 m beam from x -3 to 0 m (stations as the cross_flow profile; waterplane area 66.7 m^2, C_WP 0.85 on 15.0 m x 5.2 m). First order: Froude-Krylov (no diffraction); mean and slowly varying drift: Faltinsen's wall-sided formula scaled by Ursell's barrier reflection R(kT)^2, Newman's approximation."
   - "Wind: Browning's coefficient set; windage ASSUMED: A_front 15.7 m^2, A_lateral 41 m^2 (hull freeboard 1.5 m plus wheelhouse), H = A_lateral / L_OA = 2.6 m."
 dofs: [surge, sway, roll, yaw]
 kinematics: euler
@@ -93,3 +94,8 @@ trim_tabs:
   - {name: port, input: delta_t, area: 0.25, aspect_ratio: 2.56, position: [-7.6, -1.6, 0.3]}
   - {name: starboard, input: delta_t, area: 0.25, aspect_ratio: 2.56, position: [-7.6, 1.6, 0.3]}
 wind: {rho_air: 1.226, A_front: 15.7, A_lateral: 41, L: 15.76, H: 2.6}
+wave_loads:
+  draft: 1.183
+  x: [-7.6, -6.0, -3.0, 0, 3.0, 5.5, 7.4]
+  b: [4.4, 4.9, 5.2, 5.2, 4.8, 3.4, 0]
+  hull_offsets: [0]

@@ -52,6 +52,7 @@
 #include "keelson/lti/lti.hpp"
 #include "keelson/lti/lti_json.hpp"
 #include "keelson/modeling/guidance.hpp"
+#include "keelson/modeling/simulation.hpp"
 #include "keelson/studies/operating_point.hpp"
 #include "keelson/studies/spec_file.hpp"
 #include "keelson/synthesis/robustness.hpp"
@@ -253,10 +254,21 @@ DesignLoop read_loop(const SpecFile& s, const YAML::Node& node, const std::strin
   return l;
 }
 
-std::optional<keelson::modeling::waves::PiersonMoskowitzFilter> read_waves(const SpecFile& s,
-                                                                           const YAML::Node& node,
-                                                                           std::uint64_t& seed) {
+// `waves:` is the G4 design disturbance, a heave force and a pitch moment: refused for a vehicle
+// that does not model both (a surface vessel in 3 or 4 DOF), where it would act on nothing. A
+// surface vessel meets the sea of its scenarios (`waves:` in a scenario file) through its
+// wave_loads section instead.
+std::optional<keelson::modeling::waves::PiersonMoskowitzFilter> read_waves(
+    const SpecFile& s, const YAML::Node& node, const keelson::modeling::Model& model,
+    std::uint64_t& seed) {
   if (!node) return std::nullopt;
+  const keelson::modeling::Vehicle& v = model.vehicle();
+  if (!v.models(keelson::modeling::kHeave) || !v.models(keelson::modeling::kPitch))
+    throw s.error(node, "waves",
+                  "the G4 wave loads act in heave and pitch, which vehicle " + v.name +
+                      " does not model: they would act on none of its degrees of freedom; give "
+                      "the sea in the scenario (its waves:) to load surge, sway and yaw through "
+                      "the vehicle's wave_loads section (docs/waves.md)");
   s.check_keys(node, {"significant_height", "gain", "a", "b", "c", "d", "seed"}, "waves");
   keelson::modeling::waves::PiersonMoskowitzFilter f;
   auto set = [&](const char* key, double& value) {
@@ -335,6 +347,21 @@ void read_controllers(const SpecFile& s, const YAML::Node& node, Study& st) {
 }
 
 // The scenarios: names, labels (file names, tables), definitions, and their cost.
+// A scenario's sea (its waves:) loads surge, sway and yaw through the vehicle's wave_loads
+// section (modeling/wave_loads.hpp). A vehicle without one meets it only through the study's G4
+// waves: (heave and pitch); with neither, the sea would act on none of its degrees of freedom and
+// the scenario is refused.
+void check_scenario_sea(const SpecFile& s, const YAML::Node& root, size_t i,
+                        const std::string& name, const keelson::modeling::Model& model,
+                        const keelson::modeling::guidance::Scenario& sc) {
+  if (!sc.sea || model.vehicle().wave_loads || root["waves"]) return;
+  throw s.error(root["scenarios"][i], "scenarios[" + std::to_string(i) + "]",
+                "scenario " + name + " has waves, but vehicle " + model.vehicle().name +
+                    " has no wave_loads section (its wall-sided hull, docs/vehicle-format.md) "
+                    "and the study gives no G4 waves: the sea would act on none of its degrees "
+                    "of freedom");
+}
+
 void read_scenarios(const SpecFile& s, const YAML::Node& root,
                     const keelson::modeling::Model& model, Study& st) {
   if (root["scenarios"]) st.scenarios = s.names(root["scenarios"], "scenarios");
@@ -363,6 +390,7 @@ void read_scenarios(const SpecFile& s, const YAML::Node& root,
       throw s.error(root["scenarios"][i], "scenarios[" + std::to_string(i) + "]",
                     "scenario " + name + " has depth bounds, but vehicle " + model.vehicle().name +
                         " has no depth state z (it does not model heave)");
+    check_scenario_sea(s, root, i, name, model, st.scenario_defs.back());
     // Every controller runs each scenario at dt and keeps each step's state: refused before any
     // design work if that is beyond the limit.
     keelson::studies::check_resource(s, root["dt"] ? root["dt"] : root, "dt",
@@ -415,7 +443,7 @@ Study read_study(const SpecFile& s, const std::string& vehicle_override,
                     "must be scenario (the scenario's own speed) or operating_point (the trim's)");
     st.speed_from_trim = how == "operating_point";
   }
-  st.sea = read_waves(s, root["waves"], st.seed);
+  st.sea = read_waves(s, root["waves"], *model, st.seed);
   if (root["current"]) st.current = numbers(s, root["current"], "current", 3);
   st.wind = read_wind(s, root["wind"], *model);
   // The operating point is one object (linearize/trim.hpp): trimmed, linearised and verified in
@@ -838,6 +866,13 @@ ver::ClosedLoopSetup scenario_setup(const Study& st, const ver::ClosedLoopSetup&
       return e;
     };
   }
+  // The scenario's sea on a surface vessel: first-order and slowly varying drift loads in surge,
+  // sway and yaw, met at the vessel's position and heading (check_scenario_sea refused a vehicle
+  // on which neither wave model acts).
+  if (sc.sea && model.vehicle().wave_loads)
+    setup.environment = keelson::modeling::with_sea_wave_loads(
+        model, setup.environment,
+        keelson::modeling::waves::LongCrestedSea(sc.sea->spectrum_model(), sc.sea->options));
   return setup;
 }
 

@@ -117,6 +117,22 @@ export: none
   expect_valid_tables(r.table);
 }
 
+// The Arun lifeboat's heading (rudder, with roll) and speed LQR loops at 5 m/s.
+constexpr const char* kArunStudy = R"(vehicle: arun-lifeboat
+operating_point: {speed: 5}
+sample_time: 0.1
+dt: 0.02
+controllers: [lqr]
+loops:
+  - name: heading
+    states: [v, p, r, phi, psi, delta_r]
+    inputs: [delta_r]
+    track: psi
+    lqr: {Q: [4, 100, 400, 100, 400, 2.8], R: [2.8], integral: 40}
+  - {name: speed, states: [u], inputs: [n], track: u, lqr: {Q: [25], R: [1e-4], integral: 10}}
+scenario_speed: operating_point
+)";
+
 // The Arun lifeboat (which has windage: Browning 1990's wind coefficients) at 5 m/s heading north
 // in a 15 m/s wind from the east: the trim holds the boat against the wind (a rudder angle), the
 // loops are linearised in that wind, the runs hold heading in it, and the controller files say
@@ -131,20 +147,8 @@ duration: 20
 initial: {depth: 0, heading_deg: 0}
 heading_profile: {max_rate_deg: 3, setpoints: [{t: 2, heading_deg: 5}]}
 )");
-  const std::string spec = folder.write("spec.yaml", R"(vehicle: arun-lifeboat
-operating_point: {speed: 5}
-sample_time: 0.1
-dt: 0.02
-controllers: [lqr]
-loops:
-  - name: heading
-    states: [v, p, r, phi, psi, delta_r]
-    inputs: [delta_r]
-    track: psi
-    lqr: {Q: [4, 100, 400, 100, 400, 2.8], R: [2.8], integral: 40}
-  - {name: speed, states: [u], inputs: [n], track: u, lqr: {Q: [25], R: [1e-4], integral: 10}}
-scenarios: [hold.yaml]
-scenario_speed: operating_point
+  const std::string spec =
+      folder.write("spec.yaml", std::string(kArunStudy) + R"(scenarios: [hold.yaml]
 wind: {speed: 15, from_deg: 90}
 )");
   const DesignStudyResult r = DesignStudy(spec).run();
@@ -191,6 +195,78 @@ wind: {speed: 10, from_deg: 0}
     EXPECT_NE(std::string(e.what()).find(":6: wind: remus100 has no wind section"),
               std::string::npos)
         << e.what();
+  }
+}
+
+// A scenario's sea loads the Arun lifeboat in surge, sway and yaw (its wave_loads section): waves
+// travelling east (a beam sea from port on heading north) move the boat in sway and off its
+// track, against the same scenario in calm water. Waves that would act on none of a
+// vehicle's degrees of freedom are refused by name: the G4 waves (heave, pitch) on the 4-DOF Arun,
+// and a scenario sea on the 3-DOF KVLCC2, which has no wave_loads. About 1 s.
+TEST(DesignStudy, AScenarioSeaLoadsASurfaceVesselAndWavesOnNothingAreRefused) {
+  const StudyFolder folder;
+  const std::string scenario = R"(vehicle: arun-lifeboat
+speed: 5
+duration: 40
+initial: {depth: 0, heading_deg: 0}
+)";
+  folder.write("calm.yaml", "name: calm\n" + scenario);
+  folder.write("beam.yaml", "name: beam\n" + scenario +
+                                "waves: {spectrum: jonswap, significant_height: 1, period: 5, "
+                                "direction_deg: 90, components: 30, seed: 3}\n");
+  const std::string study = std::string(kArunStudy) + "export: none\n";
+  const DesignStudyResult r =
+      DesignStudy(folder.write("spec.yaml", study + "scenarios: [calm.yaml, beam.yaml]\n")).run();
+  ASSERT_EQ(r.runs.size(), 2u);
+  const keelson::modeling::Trajectory& calm = r.runs[0].trajectory;
+  const keelson::modeling::Trajectory& beam = r.runs[1].trajectory;
+  const std::vector<double> y_calm = calm.column("y"), y_beam = beam.column("y"),
+                            v_beam = beam.column("v");
+  EXPECT_NEAR(y_calm.back(), 0.0, 1e-6);  // no current, no wind: straight north
+  EXPECT_GT(std::fabs(y_beam.back()), 0.1);
+  double v_max = 0.0;
+  for (double v : v_beam) v_max = std::max(v_max, std::fabs(v));
+  EXPECT_GT(v_max, 0.05);  // first-order sway
+  EXPECT_TRUE(r.runs[1].divergence.empty()) << r.runs[1].divergence;
+  // Measured: 1.0 rad of heading error. The first-order yaw moment (up to 56 kN m at H_s 1 m)
+  // exceeds the rudders' authority at 5 m/s, and the LQR, which sees psi unfiltered, saturates
+  // them chasing it (a wave filter is not part of the heading loop).
+  EXPECT_GT(r.runs[1].tracking[0].max_abs_error, 10 * r.runs[0].tracking[0].max_abs_error);
+
+  const std::string g4 =
+      folder.write("g4.yaml", study + "scenarios: [calm.yaml]\nwaves: {significant_height: 3}\n");
+  try {
+    DesignStudy(g4).run();
+    ADD_FAILURE() << "accepted";
+  } catch (const keelson::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(":16: waves: the G4 wave loads act in heave and pitch, which vehicle "
+                        "arun-lifeboat does not model"),
+              std::string::npos)
+        << what;
+  }
+  folder.write("tanker-sea.yaml", R"(name: tanker-sea
+vehicle: kvlcc2-mmg
+speed: 1.179
+duration: 20
+initial: {depth: 0, heading_deg: 0}
+waves: {significant_height: 0.1, direction_deg: 180}
+)");
+  const std::string tanker = folder.write("tanker.yaml", R"(vehicle: kvlcc2-mmg
+operating_point: {speed: 1.179}
+controllers: [lqr]
+loops: [{name: heading, states: [v, r, psi], inputs: [delta], track: psi}]
+scenarios: [tanker-sea.yaml]
+)");
+  try {
+    DesignStudy(tanker).run();
+    ADD_FAILURE() << "accepted";
+  } catch (const keelson::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(":5: scenarios[0]: scenario tanker-sea.yaml has waves, but vehicle "
+                        "kvlcc2-mmg has no wave_loads section"),
+              std::string::npos)
+        << what;
   }
 }
 

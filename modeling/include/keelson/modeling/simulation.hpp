@@ -37,6 +37,7 @@
 #include "keelson/modeling/model.hpp"
 #include "keelson/modeling/navigation.hpp"
 #include "keelson/modeling/rao.hpp"
+#include "keelson/modeling/wave_loads.hpp"
 #include "keelson/modeling/waves.hpp"
 
 namespace keelson::modeling {
@@ -150,5 +151,14 @@ class WaveDisturbanceSeries {
 EnvironmentLaw with_wave_disturbance(const Model& model, EnvironmentLaw base,
                                      const waves::PiersonMoskowitzFilter& filter, double dt,
                                      std::uint64_t seed);
+
+// `base` (calm water when empty) with the horizontal-plane loads of a realised sea
+// (wave_loads.hpp: first order and Newman's slowly varying second order) added to tau_external in
+// surge, sway and yaw, met at the vehicle's position (x, y) and heading psi, so at the encounter
+// frequency of its motion. Throws InputError if the vehicle has no wave_loads section or does not
+// model surge, sway and yaw: the sea would act on none of its degrees of freedom. `model` must
+// outlive the law.
+EnvironmentLaw with_sea_wave_loads(const Model& model, EnvironmentLaw base,
+                                   const waves::LongCrestedSea& sea);
 
 }  // namespace keelson::modeling

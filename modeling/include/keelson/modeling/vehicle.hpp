@@ -33,6 +33,8 @@
 
 #include <Eigen/Dense>
 
+#include "keelson/modeling/wave_loads.hpp"
+
 namespace keelson::modeling {
 
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
@@ -269,6 +271,8 @@ struct Vehicle {
   std::vector<NormalForceSurface> rudders;
   std::vector<NormalForceSurface> trim_tabs;
   std::optional<Wind> wind;
+  // Wall-sided hull for the horizontal-plane wave loads of a surface vessel (wave_loads.hpp).
+  std::optional<waves::WallSidedHull> wave_loads;
   std::optional<Mmg> mmg;
   Uncertainty uncertainty;
 

@@ -24,8 +24,9 @@
 // beta = direction - psi is 0 in a following sea and pi in a head sea (Fossen 2011, sec. 8.2).
 // Deep water throughout: k = w^2 / g.
 //
-// WARNING: the elevation is a linear (Airy) superposition; steep waves, breaking and second-order
-// drift are not modelled (the G4 constants b, d stand in for the mean second-order load).
+// WARNING: the elevation is a linear (Airy) superposition; steep waves and breaking are not
+// modelled. The second-order drift of a surface vessel in surge, sway and yaw is in
+// wave_loads.hpp; in heave and pitch the G4 constants b, d stand in for the mean second-order load.
 #pragma once
 
 #include <cstdint>
@@ -220,7 +221,8 @@ class WaveDisturbanceGenerator {
 //   Z = -C_VW rho g A_W zeta_a sin(w_e t)                        (buoyancy of the elevation)
 //   K = -C_VP rho g A_W B^2 k zeta_a sin(beta) cos(w_e t)        (slope across the beam)
 //   M =  C_VQ rho g A_W L^2 k zeta_a cos(beta) cos(w_e t)        (slope along the length)
-//   X = Y = N = 0 (Browning leaves them to trial data).
+//   X = Y = N = 0 (Browning leaves them to trial data; wave_loads.hpp computes them for a
+//   wall-sided hull).
 // The C_V* are Browning's empirical heave, roll and pitch wave coefficients (fitted to trials);
 // beta = wave direction - psi, so a positive slope ahead (head sea, crest approaching) lifts the
 // bow.
