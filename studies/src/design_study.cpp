@@ -348,18 +348,22 @@ void read_controllers(const SpecFile& s, const YAML::Node& node, Study& st) {
 
 // The scenarios: names, labels (file names, tables), definitions, and their cost.
 // A scenario's sea (its waves:) loads surge, sway and yaw through the vehicle's wave_loads
-// section (modeling/wave_loads.hpp). A vehicle without one meets it only through the study's G4
-// waves: (heave and pitch); with neither, the sea would act on none of its degrees of freedom and
-// the scenario is refused.
+// section (modeling/wave_loads.hpp). A vehicle without one that models heave and pitch (a
+// submerged vehicle) meets the sea only through the study's G4 waves: (read_waves); one with
+// neither, a surface vessel without wave_loads, is refused: the sea would act on none of its
+// degrees of freedom.
 void check_scenario_sea(const SpecFile& s, const YAML::Node& root, size_t i,
                         const std::string& name, const keelson::modeling::Model& model,
                         const keelson::modeling::guidance::Scenario& sc) {
-  if (!sc.sea || model.vehicle().wave_loads || root["waves"]) return;
+  const keelson::modeling::Vehicle& v = model.vehicle();
+  if (!sc.sea || v.wave_loads ||
+      (v.models(keelson::modeling::kHeave) && v.models(keelson::modeling::kPitch)))
+    return;
   throw s.error(root["scenarios"][i], "scenarios[" + std::to_string(i) + "]",
                 "scenario " + name + " has waves, but vehicle " + model.vehicle().name +
                     " has no wave_loads section (its wall-sided hull, docs/vehicle-format.md) "
-                    "and the study gives no G4 waves: the sea would act on none of its degrees "
-                    "of freedom");
+                    "and does not model heave and pitch: the sea would act on none of its "
+                    "degrees of freedom");
 }
 
 void read_scenarios(const SpecFile& s, const YAML::Node& root,
