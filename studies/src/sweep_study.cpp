@@ -60,7 +60,7 @@ SweepMetric metric(const std::vector<SweepCase>& cases, size_t run, size_t loop,
                    const SweepOptions& o) {
   SweepMetric m;
   for (const SweepCase& c : cases) {
-    if (!c.failure.empty()) continue;
+    if (!c.failure.empty() || !c.runs[run].divergence.empty()) continue;
     const ScenarioRun& r = c.runs[run];
     m.kind = r.kind;
     m.scenario = r.scenario;
@@ -124,8 +124,11 @@ SweepResult run_sweep(const StudyDesigns& designs, const VehicleSampler& sampler
     const std::string& scenario = scenarios[j / kinds.size()];
     size_t diverged = 0, outside = 0;
     for (const SweepCase& c : r.cases) {
-      diverged += c.failure.empty() ? 0 : 1;
-      outside += !c.failure.empty() || c.runs[j].bound_violation_time > 0.0 ? 1 : 0;
+      // A run flagged as diverged (verification::divergence) has no figures, as a case whose
+      // simulation threw: both count.
+      const bool lost = !c.failure.empty() || !c.runs[j].divergence.empty();
+      diverged += lost ? 1 : 0;
+      outside += lost || c.runs[j].bound_violation_time > 0.0 ? 1 : 0;
     }
     r.violations.push_back(
         {kind, scenario, "diverged", clopper_pearson(diverged, r.cases.size(), o.confidence)});

@@ -15,7 +15,8 @@
 // counted in `samples`, not run). Each case runs every kind in every scenario on its own model,
 // controller instances and environment; cases are spread over `threads` worker threads and
 // gathered in sample order, so the result is identical for any number of threads. A case whose run
-// diverges (NumericalError) is kept with its message and counts as a violation ("diverged").
+// diverges (a NumericalError, or a run flagged by verification::divergence) is kept with its
+// message and counts as a violation ("diverged"); its figures are left out of the metrics.
 // Violations per kind and scenario: "diverged", and "depth_bounds" (time outside the scenario's
 // depth bounds > 0, or diverged).
 #pragma once
