@@ -5,7 +5,6 @@
 // journal .NAME.keelson-sweep-journal beside DIR as they finish; --resume takes them from there
 // after a killed or failed run, and the journal is removed once DIR is published. --case K runs
 // case K alone and writes its record and trajectories (the worst cases name this command).
-#include <filesystem>
 #include <iostream>
 
 #include "commands.hpp"
@@ -15,22 +14,12 @@
 
 namespace {
 
-namespace fs = std::filesystem;
-
 struct Options {
   std::string spec, out;
   int threads = 1;
   bool resume = false, json = false;
   long long single = -1;  // --case
 };
-
-// Beside DIR, never in it: DIR is published whole at the end.
-std::string journal_folder(const std::string& out) {
-  const fs::path dir = fs::path(out).lexically_normal();
-  const fs::path name = dir.has_filename() ? dir.filename() : dir.parent_path().filename();
-  const fs::path parent = dir.has_filename() ? dir.parent_path() : dir.parent_path().parent_path();
-  return (parent / ("." + name.string() + ".keelson-sweep-journal")).string();
-}
 
 void run(const Options& o) {
   keelson::check_output_folder(o.out);  // before any work
@@ -48,7 +37,7 @@ void run(const Options& o) {
   }
   keelson::studies::SweepRunOptions options;
   options.threads = o.threads;
-  options.journal = journal_folder(o.out);
+  options.journal = keelson::studies::sweep_journal_folder(o.out);
   options.resume = o.resume;
   const keelson::studies::SweepStudyResult r = study.run(options, progress);
   for (const std::string& note : keelson::publish_output_folder(o.out, r.files))

@@ -175,7 +175,10 @@ std::string Walker::array_name(const Element& m) const {
   const auto flags = element(m.data, end);
   const auto dims = flags ? element(flags->next, end) : std::nullopt;
   const auto name = dims ? element(dims->next, end) : std::nullopt;
-  return name ? bytes_.substr(name->data, static_cast<std::size_t>(name->size)) : "";
+  if (!name) return "";
+  // As matio gives it: a C string, up to its first NUL (the key the reader looks variables up by).
+  const std::string text = bytes_.substr(name->data, static_cast<std::size_t>(name->size));
+  return text.substr(0, text.find('\0'));
 }
 
 // A numeric or char array: its real part (and imaginary part) must hold every element.
@@ -306,11 +309,12 @@ std::string inflated(const std::string& bytes, std::size_t at, std::size_t size,
 }
 
 // One top-level miMATRIX element (the bytes of its tag and data).
-void check_variable(const std::string& buffer, bool little_endian, const std::string& source,
-                    std::map<std::string, std::string>& damaged) {
-  if (buffer.size() < 8) return;
+// The top-level miMATRIX element at `at` of `buffer`, which ends at `end` (the file itself, or a
+// compressed variable's inflated bytes): walked in place.
+void check_variable(const std::string& buffer, std::size_t at, std::size_t end, bool little_endian,
+                    const std::string& source, std::map<std::string, std::string>& damaged) {
   const Walker walker(buffer, little_endian);
-  const auto m = walker.element(0, buffer.size());
+  const auto m = walker.element(at, end);
   if (!m || m->type != kMiMatrix) return;
   const std::string name = walker.array_name(*m);
   const std::string why = walker.damage(*m, source + ": " + name, 0);
@@ -341,11 +345,11 @@ std::map<std::string, std::string> check_v5_file(const std::string& bytes,
                        std::to_string(at) + " declares " + std::to_string(size) +
                        " bytes, the file ends after " + std::to_string(remaining));
     if (type == kMiMatrix) {
-      check_variable(bytes.substr(at, static_cast<std::size_t>(8 + size)), little_endian, source,
+      check_variable(bytes, at, at + 8 + static_cast<std::size_t>(size), little_endian, source,
                      damaged);
     } else if (type == kMiCompressed) {
-      check_variable(inflated(bytes, at + 8, static_cast<std::size_t>(size), source), little_endian,
-                     source, damaged);
+      const std::string plain = inflated(bytes, at + 8, static_cast<std::size_t>(size), source);
+      check_variable(plain, 0, plain.size(), little_endian, source, damaged);
     }
     const std::uint64_t padding = type == kMiCompressed ? 0 : (8 - size % 8) % 8;
     at += static_cast<std::size_t>(8 + size + std::min(padding, remaining - size));

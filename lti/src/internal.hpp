@@ -16,6 +16,19 @@ namespace keelson::lti::detail {
 // diagonal, a square one of that size as it is; InputError naming `context` otherwise.
 StateSpace with_channels(const StateSpace& sys, const std::string& context, int channels);
 
+// A rows x cols matrix of zeros that no input spelled out (an omitted D, a diagonal of k
+// blocks): refused beyond 2^24 entries, as the .mat reader caps a variable, so that a small file
+// cannot ask for gigabytes (a 1.5 kB .mat with B 1 x 2^14 and C 2^14 x 1 asked for 2 GB).
+inline Eigen::MatrixXd implied_zeros(Eigen::Index rows, Eigen::Index cols,
+                                     const std::string& where) {
+  constexpr Eigen::Index kMaxEntries = Eigen::Index{1} << 24;
+  if (rows > 0 && cols > kMaxEntries / rows)
+    throw InputError(where + ": " + std::to_string(rows) + " x " + std::to_string(cols) +
+                     " implied zero entries, more than the " + std::to_string(kMaxEntries) +
+                     " keelson builds from a model file");
+  return Eigen::MatrixXd::Zero(rows, cols);
+}
+
 // [[A, 0], [0, B]].
 inline Eigen::MatrixXd block_diagonal(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(A.rows() + B.rows(), A.cols() + B.cols());

@@ -101,7 +101,7 @@ StateSpace parse_state_space(const json& j, const std::string& context) {
     if (n == 0 && p == 0) sys.C.resize(sys.D.rows(), 0);
     require_rows(sys.D, sys.C.rows(), context, "D", "one row per output");
   } else {
-    sys.D = MatrixXd::Zero(p, m);
+    sys.D = detail::implied_zeros(p, m, context + ": D");
   }
   sys.Ts = parse_sample_time(j, context);
   sys.states = parse_names(j, context, "states");

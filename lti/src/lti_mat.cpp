@@ -87,7 +87,8 @@ StateSpace state_space(const Record& r) {
   sys.B = required(r, "B", why);
   sys.C = required(r, "C", why);
   const MatValue* D = r.find("D");
-  sys.D = D ? mat_matrix(*D, r.at("D")) : Eigen::MatrixXd::Zero(sys.C.rows(), sys.B.cols());
+  sys.D = D ? mat_matrix(*D, r.at("D"))
+            : detail::implied_zeros(sys.C.rows(), sys.B.cols(), r.where + ": D");
   if (sys.A.size() == 0) {  // a static gain: MATLAB saves its empty B and C as 0x0
     sys.A.resize(0, 0);
     sys.B.resize(0, sys.D.cols());

@@ -46,6 +46,17 @@ studies::Progress progress_of(const std::function<void(const std::string&)>& rep
   return p;
 }
 
+using Report = std::function<void(const std::string&)>;
+using Cancel = std::function<bool()>;
+
+// study.run(progress) without the GIL, the callbacks called with it: every study's `run`.
+template <typename Study>
+auto run_unlocked(const Study& study, const Report& report, const Cancel& cancelled) {
+  const studies::Progress p = progress_of(report, cancelled);
+  py::gil_scoped_release unlocked;
+  return study.run(p);
+}
+
 // The output folder's files written into `dir` as `keelson design --out DIR` writes them: only
 // a folder keelson wrote is replaced (common/output_folder.hpp). Returns the notes on leftovers.
 std::vector<std::string> publish(const std::map<std::string, std::string>& files,
@@ -147,17 +158,10 @@ void bind_design_study(py::module_& m) {
                           "A design study read from its spec (docs/design-specs.md).")
       .def(py::init<const std::string&, const std::string&>(), py::arg("spec"),
            py::arg("vehicle") = "", "InputError naming the file, line and field.")
-      .def(
-          "run",
-          [](const DesignStudy& s, const std::function<void(const std::string&)>& progress,
-             const std::function<bool()>& cancelled) {
-            const studies::Progress p = progress_of(progress, cancelled);
-            py::gil_scoped_release unlocked;
-            return s.run(p);
-          },
-          py::arg("progress") = nullptr, py::arg("cancelled") = nullptr,
-          "Trim, linearise, design every kind, verify on the nonlinear model. Cancelled if "
-          "cancelled() returned True.")
+      .def("run", &run_unlocked<DesignStudy>, py::arg("progress") = nullptr,
+           py::arg("cancelled") = nullptr,
+           "Trim, linearise, design every kind, verify on the nonlinear model. Cancelled if "
+           "cancelled() returned True.")
       .def_static("default_spec", &DesignStudy::default_spec,
                   "the built-in study (REMUS 100 at 1.5 m/s) as spec text");
 }
@@ -168,14 +172,8 @@ void bind_tune_pid_study(py::module_& m) {
       .def(py::init<const std::string&>(), py::arg("spec"))
       .def(
           "run",
-          [](const TunePidStudy& s, const std::function<void(const std::string&)>& progress,
-             const std::function<bool()>& cancelled) {
-            const studies::Progress p = progress_of(progress, cancelled);
-            studies::TunePidStudyResult r;
-            {
-              py::gil_scoped_release unlocked;
-              r = s.run(p);
-            }
+          [](const TunePidStudy& s, const Report& progress, const Cancel& cancelled) {
+            const studies::TunePidStudyResult r = run_unlocked(s, progress, cancelled);
             py::dict out = to_python(r.to_json());
             out["text"] = r.text;
             return out;
@@ -222,15 +220,8 @@ void bind_identify_study(py::module_& m) {
            py::arg("spec"), py::arg("output") = "", py::arg("vehicle") = "",
            py::arg("priors_from") = "",
            "The overrides are `keelson identify`'s --output, --vehicle, --priors-from.")
-      .def(
-          "run",
-          [](const IdentifyStudy& s, const std::function<void(const std::string&)>& progress,
-             const std::function<bool()>& cancelled) {
-            const studies::Progress p = progress_of(progress, cancelled);
-            py::gil_scoped_release unlocked;
-            return s.run(p);
-          },
-          py::arg("progress") = nullptr, py::arg("cancelled") = nullptr);
+      .def("run", &run_unlocked<IdentifyStudy>, py::arg("progress") = nullptr,
+           py::arg("cancelled") = nullptr);
 }
 
 }  // namespace

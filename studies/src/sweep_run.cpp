@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <exception>
+#include <filesystem>
 #include <mutex>
 #include <thread>
 
@@ -238,6 +239,14 @@ std::map<std::string, std::string> SweepStudy::run_case(std::uint64_t index,
         run.trajectory.to_csv(designs.references(run.scenario, run.trajectory.t));
   files["case.json"] = json::parse(detail::case_record(p, runs, failure).dump()).dump(2) + "\n";
   return files;
+}
+
+std::string sweep_journal_folder(const std::string& out) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(out).lexically_normal();
+  const fs::path name = dir.has_filename() ? dir.filename() : dir.parent_path().filename();
+  const fs::path parent = dir.has_filename() ? dir.parent_path() : dir.parent_path().parent_path();
+  return (parent / ("." + name.string() + ".keelson-sweep-journal")).string();
 }
 
 void remove_sweep_journal(const std::string& folder, std::size_t cases) {

@@ -66,10 +66,10 @@ VirtualInputs read_virtual_inputs(const SpecFile& spec, const YAML::Node& node,
                        "a virtual input's name must be a plain identifier (letters, digits, _; "
                        "not starting with a digit; at most 64 characters)");
     for (const auto& [names, what] :
-         {std::pair{&model.input_names(), "input"}, std::pair{&model.state_names(), "state"}})
+         {std::pair{&model.input_names(), "an input"}, std::pair{&model.state_names(), "a state"}})
       if (contains(*names, name))
         throw spec.error(entry.first, field,
-                         "'" + name + "' is already a " + what +
+                         "'" + name + "' is already " + what +
                              " of the vehicle: give the virtual input a name of its own");
     out.push_back({name, read_column(spec, entry.second, field, model)});
   }

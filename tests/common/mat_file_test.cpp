@@ -283,6 +283,18 @@ TEST_F(MatFileTest, DimensionsBeyondTheDataInACellAreNamed) {
             "fuzz.mat");
       }),
       "fuzz.mat: sys: an element inside it runs past its end (a damaged file)");
+  // The fifth: a variable named "\0ys" (matio's name: "") whose field C declares 2 x 1023410178
+  // elements (and B more than its data). It is refused under matio's name, so matio never reads
+  // it (it asked for 16 GB); the first damage found is named.
+  const MatFile nul = keelson::parse_mat_bytes(
+      keelson::read_input_file(KEELSON_SOURCE_DIR "/tests/common/mat/fuzz-name-with-a-nul.mat",
+                               1 << 20),
+      "fuzz.mat");
+  ASSERT_EQ(nul.variables.size(), 1u);
+  EXPECT_EQ(nul.variables[0].first, "");
+  EXPECT_EQ(input_error([&] { keelson::mat_matrix(nul.variables[0].second, "sys"); }),
+            "fuzz.mat: .B: its data holds 16 bytes, its 2x2048 dimensions need 32768 (a damaged "
+            "file)");
 }
 
 // Octave's hostile file: each refusal names the variable; what converts, converts.

@@ -108,6 +108,12 @@ TEST(LtiJson, ErrorsNameTheField) {
                                       {"W: the diagonal weight has 2 entries, expected 3"});
   expect_error_containing<InputError>([&] { lti_from_json(to_json(testing::mimo3()), "W", 3); },
                                       {"W: the model is 2x2", "expected 3x3"});
+  // An omitted D is built as zeros only up to 2^24 entries: B 1 x 4097 and C 4097 x 1.
+  json wide = {{"A", {{1.0}}}, {"B", {std::vector<double>(4097, 1.0)}}, {"C", json::array()}};
+  for (int k = 0; k < 4097; ++k) wide["C"].push_back({1.0});
+  expect_error_containing<InputError>(
+      [&] { lti_from_json(wide, "P.json"); },
+      {"P.json: D: 4097 x 4097 implied zero entries, more than the 16777216"});
 }
 
 TEST(LtiJson, FileErrorsNameTheFile) {

@@ -271,6 +271,14 @@ TEST_F(LtiMatTest, BadModelsAreRefusedByField) {
   EXPECT_EQ(load({{"num", MatValue::cell(1, 2, {m(I.row(0)), m(I.row(0))})},
                   {"den", MatValue::cell(1, 1, {m(I.row(0))})}}),
             "P.mat: sys: num is a 1x2 cell and den 1x1; both must be outputs x inputs, not empty");
+  // An omitted D is built as zeros only up to 2^24 entries (the fuzzer's 1.5 kB file asked for
+  // 2 GB): B 1 x 4097 and C 4097 x 1 imply a 4097 x 4097 D.
+  const Eigen::MatrixXd one = Eigen::MatrixXd::Ones(1, 1);
+  EXPECT_EQ(load({{"A", m(one)},
+                  {"B", m(Eigen::MatrixXd::Ones(1, 4097))},
+                  {"C", m(Eigen::MatrixXd::Ones(4097, 1))}}),
+            "P.mat: sys: D: 4097 x 4097 implied zero entries, more than the 16777216 keelson "
+            "builds from a model file");
   MatFile none;
   none.variables = {{"x", m(I)}};
   const std::string q = write("Q.mat", none);

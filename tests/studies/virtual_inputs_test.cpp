@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <complex>
 #include <string>
 #include <vector>
 
@@ -15,6 +14,7 @@
 #include "keelson/modeling/model.hpp"
 #include "keelson/studies/design_study.hpp"
 #include "keelson/verification/closed_loop.hpp"
+#include "support/derivative_oracles.hpp"
 #include "support/scratch_dir.hpp"
 
 namespace {
@@ -74,22 +74,6 @@ std::string spec_text(const std::string& virtuals = kVirtuals, const std::string
          "export: none\n";
 }
 
-// d xdot / d v along the column t at (x, u) by the complex step (Squire & Trapp 1998): the
-// model's own derivative, not its linearisation.
-Eigen::VectorXd directional_derivative(const keelson::modeling::Model& model,
-                                       const Eigen::VectorXd& x, const Eigen::VectorXd& u,
-                                       const Eigen::VectorXd& t,
-                                       const keelson::modeling::Environment& env) {
-  constexpr double h = 1e-30;
-  std::vector<std::complex<double>> xc(x.data(), x.data() + x.size()), uc(u.size()),
-      f(static_cast<size_t>(x.size()));
-  for (Eigen::Index i = 0; i < u.size(); ++i) uc[static_cast<size_t>(i)] = {u[i], h * t[i]};
-  model.derivative<std::complex<double>>(xc.data(), uc.data(), env, f.data());
-  Eigen::VectorXd d(x.size());
-  for (Eigen::Index i = 0; i < d.size(); ++i) d[i] = f[static_cast<size_t>(i)].imag() / h;
-  return d;
-}
-
 TEST_F(VirtualInputs, LoopPlantIsBTimesTAndTheLoopsSuperposeInTheCurrent) {
   const DesignStudyResult r = DesignStudy(write("spec.yaml", spec_text())).run();
   const keelson::modeling::Model model = keelson::modeling::load_model("otter");
@@ -100,8 +84,12 @@ TEST_F(VirtualInputs, LoopPlantIsBTimesTAndTheLoopsSuperposeInTheCurrent) {
   for (const auto& loop : r.loops) {
     ASSERT_EQ(loop.allocation.cols(), 1);
     EXPECT_EQ(Eigen::VectorXd(loop.allocation.col(0)), loop.name == "heading" ? diff : sum);
+    // d xdot / d v along the column: the model's own complex-step derivative, not its
+    // linearisation.
     const Eigen::VectorXd d =
-        directional_derivative(model, r.trim.x, r.trim.u, loop.allocation.col(0), env);
+        keelson::testing::complex_step_jacobian(model, r.trim.x, r.trim.u, env)
+            .rightCols(model.num_inputs()) *
+        loop.allocation.col(0);
     for (size_t i = 0; i < loop.plant.states.size(); ++i) {
       const double want = d[model.state_index(loop.plant.states[i])];
       EXPECT_NEAR(loop.plant.B(static_cast<Eigen::Index>(i), 0), want,
@@ -209,7 +197,7 @@ TEST_F(VirtualInputs, BadVirtualInputsAreNamedByFileLineAndField) {
   expect_error(spec_text("virtual_inputs:\n  n_diff: {n1: 0.5, n3: -0.5}\n"),
                "7: virtual_inputs.n_diff.n3: 'n3' is not one of the vehicle's inputs (n1 n2)");
   expect_error(spec_text("virtual_inputs:\n  n1: {n1: 0.5, n2: -0.5}\n"),
-               "7: virtual_inputs.n1: 'n1' is already a input of the vehicle");
+               "7: virtual_inputs.n1: 'n1' is already an input of the vehicle");
   expect_error(spec_text("virtual_inputs:\n  psi: {n1: 0.5, n2: -0.5}\n"),
                "7: virtual_inputs.psi: 'psi' is already a state of the vehicle");
   expect_error(spec_text("virtual_inputs:\n  n_diff: {n1: 0, n2: 0}\n"),

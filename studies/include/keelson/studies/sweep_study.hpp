@@ -147,6 +147,9 @@ struct SweepStudyResult {
 // Removes a journal folder of `cases` cases once its outputs are published: its journal.json and
 // case-K.json files by name, then the folder if that left it empty (never a recursive delete).
 void remove_sweep_journal(const std::string& folder, std::size_t cases);
+// Where the journal of a sweep published to `out` lives: the folder .NAME.keelson-sweep-journal
+// beside it, never in it (`out` is replaced whole when the sweep is published).
+std::string sweep_journal_folder(const std::string& out);
 
 class SweepStudy {
  public:
