@@ -12,6 +12,24 @@
 namespace keelson::modeling {
 
 Model::Model(Vehicle vehicle) : vehicle_(std::move(vehicle)) {
+  index_states();
+  compile_terms();
+  index_force_modules();
+  const Vehicle& v = vehicle_;
+  M_RB_ = rigid_body_mass(v.m, v.inertia, v.r_G);
+  M_A_ = v.M_A;
+  M_ = M_RB_ + M_A_;
+  const int k = static_cast<int>(v.dofs.size());
+  Eigen::MatrixXd Mr(k, k);
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j) Mr(i, j) = M_(v.dofs[i], v.dofs[j]);
+  Minv_ = Mr.inverse();
+}
+
+// The state vector: the modelled velocities, the position, the attitude (Euler angles of the
+// modelled rotations, or the quaternion), the actuator states, then each motor's current and
+// speed.
+void Model::index_states() {
   const Vehicle& v = vehicle_;
   nu_index_.fill(-1);
   auto add_state = [this](const std::string& name) {
@@ -40,7 +58,12 @@ Model::Model(Vehicle vehicle) : vehicle_(std::move(vehicle)) {
     motor_current_index_.push_back(add_state(m.current));
     motor_speed_index_.push_back(add_state(m.speed));
   }
+}
 
+// The coefficient terms compiled over the model's symbols, and each propeller's symbol and the
+// conversion of its input to rev/s.
+void Model::compile_terms() {
+  const Vehicle& v = vehicle_;
   const std::vector<std::string> symbols = term_symbols(v);
   num_symbols_ = static_cast<int>(symbols.size());
   if (num_symbols_ > kMaxModelSymbols)
@@ -49,7 +72,6 @@ Model::Model(Vehicle vehicle) : vehicle_(std::move(vehicle)) {
   for (const Coefficient& c : v.coefficients)
     coefficients_.push_back(
         {c.value, c.equation(), Expression(c.term, symbols, v.name + ": " + c.name)});
-
   for (const Propeller& p : v.propellers) {
     const auto it = std::find(symbols.begin(), symbols.end(), p.input);
     propeller_symbol_.push_back(static_cast<int>(it - symbols.begin()));
@@ -62,13 +84,17 @@ Model::Model(Vehicle vehicle) : vehicle_(std::move(vehicle)) {
             ? conversion_factor(*unit, *find_unit("rps"), v.name + ": " + p.name)
             : 1.0);
   }
+}
+
+// Which input, propeller or motor each force module reads.
+void Model::index_force_modules() {
+  const Vehicle& v = vehicle_;
   for (const Motor& m : v.motors) {
     int driven = -1;
     for (size_t k = 0; k < v.propellers.size(); ++k)
       if (v.propellers[k].input == m.speed) driven = static_cast<int>(k);
     motor_propeller_.push_back(driven);
   }
-
   for (const NormalForceSurface& r : v.rudders) {
     rudder_propeller_.push_back(v.find_propeller(r.propeller));
     rudder_input_.push_back(input_index(r.input));
@@ -86,15 +112,6 @@ Model::Model(Vehicle vehicle) : vehicle_(std::move(vehicle)) {
     if (unit->quantity == Quantity::kAngularRate)
       mmg_speed_scale_ = conversion_factor(*unit, *find_unit("rps"), v.name + ": mmg");
   }
-
-  M_RB_ = rigid_body_mass(v.m, v.inertia, v.r_G);
-  M_A_ = v.M_A;
-  M_ = M_RB_ + M_A_;
-  const int k = static_cast<int>(v.dofs.size());
-  Eigen::MatrixXd Mr(k, k);
-  for (int i = 0; i < k; ++i)
-    for (int j = 0; j < k; ++j) Mr(i, j) = M_(v.dofs[i], v.dofs[j]);
-  Minv_ = Mr.inverse();
 }
 
 int Model::state_index(const std::string& name) const {

@@ -71,22 +71,21 @@ Eigen::VectorXd terminal_box(const DesignContext& c, const YAML::Node& t, const 
   return box;
 }
 
-DesignedPart design_mpc(const DesignLoop& l, const DesignContext& c) {
+// A positive setting of the loop's mpc block, or `fallback` when not given.
+double positive_setting(const DesignContext& c, const YAML::Node& node, const std::string& field,
+                        const char* key, double fallback) {
+  const double v = node[key] ? c.spec.number(node[key], field + "." + key) : fallback;
+  if (!(v > 0.0)) throw c.spec.error(node[key], field + "." + key, "must be > 0");
+  return v;
+}
+
+// The MPC of the loop: its ZOH plant with the tracked state as the one output, horizon (within
+// the spec's memory limit), weights, disturbance model, input bounds and terminal box.
+synthesis::MpcSpec read_mpc_spec(const DesignLoop& l, const DesignContext& c,
+                                 const YAML::Node& node, const std::string& field) {
   const lti::StateSpace& G = l.plant;
-  const std::string field = l.field + ".mpc";
-  const YAML::Node node = l.node["mpc"] ? l.node["mpc"] : YAML::Node(YAML::NodeType::Map);
-  c.spec.check_keys(
-      node,
-      {"horizon", "output_weight", "input_weight", "input_rate_weight", "preview", "disturbance",
-       "state_noise", "disturbance_noise", "measurement_noise", "terminal_box"},
-      field);
   auto number = [&](const char* key, double fallback) {
     return node[key] ? c.spec.number(node[key], field + "." + key) : fallback;
-  };
-  auto positive = [&](const char* key, double fallback) {
-    const double v = number(key, fallback);
-    if (!(v > 0.0)) throw c.spec.error(node[key], field + "." + key, "must be > 0");
-    return v;
   };
   const int n = G.num_states(), m = G.num_inputs();
   synthesis::MpcSpec spec;
@@ -104,22 +103,41 @@ DesignedPart design_mpc(const DesignLoop& l, const DesignContext& c) {
   spec.disturbance = disturbance_model(c, node["disturbance"], field + ".disturbance");
   std::tie(spec.u_min, spec.u_max) = input_limits(l, c);
   spec.terminal_box = terminal_box(c, node["terminal_box"], field + ".terminal_box", n);
+  return spec;
+}
+
+// The offset-free observer on the loop's measured states (none without a disturbance model).
+std::optional<synthesis::MpcObserver> design_observer(const DesignContext& c,
+                                                      const YAML::Node& node,
+                                                      const std::string& field,
+                                                      const synthesis::MpcController& mpc, int n) {
+  const double q_x = positive_setting(c, node, field, "state_noise", 1e-6);
+  const double q_d = positive_setting(c, node, field, "disturbance_noise", 1e-8);
+  const double r_y = positive_setting(c, node, field, "measurement_noise", 1e-8);
+  if (mpc.spec().disturbance == synthesis::DisturbanceModel::None) return std::nullopt;
+  const int nd = static_cast<int>(mpc.disturbance_state_matrix().cols());
+  Eigen::VectorXd process(n + nd);
+  process << Eigen::VectorXd::Constant(n, q_x), Eigen::VectorXd::Constant(nd, q_d);
+  return c.spec.with_context(node, field, [&] {
+    return synthesis::MpcObserver::design(mpc, process, Eigen::VectorXd::Constant(n, r_y),
+                                          Eigen::MatrixXd::Identity(n, n));
+  });
+}
+
+DesignedPart design_mpc(const DesignLoop& l, const DesignContext& c) {
+  const std::string field = l.field + ".mpc";
+  const YAML::Node node = l.node["mpc"] ? l.node["mpc"] : YAML::Node(YAML::NodeType::Map);
+  c.spec.check_keys(
+      node,
+      {"horizon", "output_weight", "input_weight", "input_rate_weight", "preview", "disturbance",
+       "state_noise", "disturbance_noise", "measurement_noise", "terminal_box"},
+      field);
+  const synthesis::MpcSpec spec = read_mpc_spec(l, c, node, field);
   const bool preview = flag(c, node["preview"], field + ".preview", true);
-  const double q_x = positive("state_noise", 1e-6);
-  const double q_d = positive("disturbance_noise", 1e-8);
-  const double r_y = positive("measurement_noise", 1e-8);
   const synthesis::MpcController mpc =
       c.spec.with_context(node, field, [&] { return synthesis::MpcController::design(spec); });
-  std::optional<synthesis::MpcObserver> observer;
-  if (spec.disturbance != synthesis::DisturbanceModel::None) {
-    const int nd = static_cast<int>(mpc.disturbance_state_matrix().cols());
-    Eigen::VectorXd process(n + nd);
-    process << Eigen::VectorXd::Constant(n, q_x), Eigen::VectorXd::Constant(nd, q_d);
-    observer = c.spec.with_context(node, field, [&] {
-      return synthesis::MpcObserver::design(mpc, process, Eigen::VectorXd::Constant(n, r_y),
-                                            Eigen::MatrixXd::Identity(n, n));
-    });
-  }
+  const std::optional<synthesis::MpcObserver> observer =
+      design_observer(c, node, field, mpc, l.plant.num_states());
 
   DesignedPart out;
   out.record = mpc.to_json();

@@ -80,15 +80,18 @@ class NmpcLoop : public verification::SampledController {
   long calls_ = 0;
 };
 
-DesignedPart design_nmpc(const DesignLoop& l, const DesignContext& c) {
-  const lti::StateSpace& G = l.plant;
-  const std::string field = l.field + ".nmpc";
-  const YAML::Node node = l.node["nmpc"] ? l.node["nmpc"] : YAML::Node(YAML::NodeType::Map);
-  c.spec.check_keys(node, {"sample_time", "horizon", "Q", "terminal", "R", "S", "iterations"},
-                    field);
-  const int n = G.num_states(), m = G.num_inputs();
-  const modeling::Model& model = c.model;
+// The NLP's timing: the shooting interval, the horizon (within the spec's memory limit) and the
+// real-time iterations, and the terminal factor of Q.
+struct NmpcTiming {
   synthesis::NmpcSpec spec;
+  int iterations = 3;
+  double terminal = 10.0;
+};
+
+NmpcTiming read_timing(const DesignLoop& l, const DesignContext& c, const YAML::Node& node,
+                       const std::string& field) {
+  NmpcTiming t;
+  synthesis::NmpcSpec& spec = t.spec;
   spec.Ts = node["sample_time"] ? c.spec.number(node["sample_time"], field + ".sample_time") : 0.5;
   const double ratio = spec.Ts / c.Ts;
   if (!(spec.Ts > 0.0) || std::fabs(ratio - std::round(ratio)) > 1e-9 * ratio ||
@@ -98,18 +101,27 @@ DesignedPart design_nmpc(const DesignLoop& l, const DesignContext& c) {
         "must be a positive multiple of the study's sample_time " + std::to_string(c.Ts) + " s");
   spec.horizon = node["horizon"] ? c.spec.integer(node["horizon"], field + ".horizon", 1) : 12;
   // The NLP has N (n + m) unknowns; its dense KKT system is the square of that, in doubles.
-  const double unknowns = spec.horizon * static_cast<double>(n + m);
+  const double unknowns =
+      spec.horizon * static_cast<double>(l.plant.num_states() + l.plant.num_inputs());
   check_resource(c.spec, node["horizon"], field + ".horizon",
                  8.0 * unknowns * unknowns / (1024.0 * 1024.0), read_limits(c.spec).memory_mb,
                  "memory_mb", "MB for the optimisation problem");
-  const int iterations =
-      node["iterations"] ? c.spec.integer(node["iterations"], field + ".iterations", 0, 1000) : 3;
-  spec.real_time_iteration = iterations > 0;
-  spec.rti_iterations = iterations;
-  const double terminal =
-      node["terminal"] ? c.spec.number(node["terminal"], field + ".terminal") : 10.0;
-  if (terminal < 0.0) throw c.spec.error(node["terminal"], field + ".terminal", "must be >= 0");
+  if (node["iterations"])
+    t.iterations = c.spec.integer(node["iterations"], field + ".iterations", 0, 1000);
+  spec.real_time_iteration = t.iterations > 0;
+  spec.rti_iterations = t.iterations;
+  if (node["terminal"]) t.terminal = c.spec.number(node["terminal"], field + ".terminal");
+  if (t.terminal < 0.0) throw c.spec.error(node["terminal"], field + ".terminal", "must be >= 0");
+  return t;
+}
 
+// Q on the loop's states (the model's other states weigh 0), R by default Bryson's rule on the
+// actuator range, S by default R; the model indices of the loop's states and inputs.
+void set_weights(const DesignLoop& l, const DesignContext& c, const YAML::Node& node,
+                 const std::string& field, double terminal, synthesis::NmpcSpec& spec,
+                 std::vector<int>& states, std::vector<int>& inputs) {
+  const lti::StateSpace& G = l.plant;
+  const int n = G.num_states(), m = G.num_inputs();
   const auto [lower, upper] = input_limits(l, c);
   Eigen::VectorXd bryson(m);
   for (int j = 0; j < m; ++j) {
@@ -123,42 +135,59 @@ DesignedPart design_nmpc(const DesignLoop& l, const DesignContext& c) {
   spec.states = G.states;
   spec.held_inputs = c.trim.u;
   spec.input_reference.resize(m);
-  spec.state_weight = Eigen::VectorXd::Zero(model.num_states());
-  std::vector<int> states, inputs;
+  spec.state_weight = Eigen::VectorXd::Zero(c.model.num_states());
   for (int i = 0; i < n; ++i) {
-    states.push_back(model.state_index(G.states[i]));
+    states.push_back(c.model.state_index(G.states[i]));
     spec.state_weight[states.back()] = Q[i];
   }
   for (int j = 0; j < m; ++j) {
-    inputs.push_back(model.input_index(G.inputs[j]));
+    inputs.push_back(c.model.input_index(G.inputs[j]));
     spec.input_reference[j] = c.trim.u[inputs.back()];
   }
   spec.terminal_weight = terminal * spec.state_weight;
-  // Validated here, so a bad setting fails at design time with its field.
-  c.spec.with_context(node, field, [&] { return synthesis::NmpcController(model, spec); });
+}
 
-  DesignedPart out;
+nlohmann::json nmpc_record(const DesignLoop& l, const NmpcTiming& t,
+                           const std::vector<int>& states) {
+  const synthesis::NmpcSpec& spec = t.spec;
   auto vec = [](const Eigen::VectorXd& v) {
     return std::vector<double>(v.data(), v.data() + v.size());
   };
-  Eigen::VectorXd q_loop(n);
-  for (int i = 0; i < n; ++i) q_loop[i] = spec.state_weight[states[static_cast<size_t>(i)]];
-  out.record = {{"type", "nmpc"},
-                {"Ts", spec.Ts},
-                {"horizon", spec.horizon},
-                {"rk4_substeps", spec.rk4_substeps},
-                {"states", G.states},
-                {"controls", G.inputs},
-                {"tracked", l.track},
-                {"state_weight", vec(q_loop)},
-                {"terminal_weight", vec(terminal * q_loop)},
-                {"input_weight", vec(spec.input_weight)},
-                {"input_rate_weight", vec(spec.input_rate_weight)},
-                {"rti_iterations", iterations},
-                {"held_states_at", "trim"},
-                {"note", "nonlinear model required: not exported as a linear controller"}};
-  const int every = static_cast<int>(std::lround(ratio));
-  out.make = [&model, spec, Ts = c.Ts, every, x = c.trim.x, u = c.trim.u, states, inputs,
+  Eigen::VectorXd q_loop(static_cast<Eigen::Index>(states.size()));
+  for (size_t i = 0; i < states.size(); ++i)
+    q_loop[static_cast<Eigen::Index>(i)] = spec.state_weight[states[i]];
+  return {{"type", "nmpc"},
+          {"Ts", spec.Ts},
+          {"horizon", spec.horizon},
+          {"rk4_substeps", spec.rk4_substeps},
+          {"states", l.plant.states},
+          {"controls", l.plant.inputs},
+          {"tracked", l.track},
+          {"state_weight", vec(q_loop)},
+          {"terminal_weight", vec(t.terminal * q_loop)},
+          {"input_weight", vec(spec.input_weight)},
+          {"input_rate_weight", vec(spec.input_rate_weight)},
+          {"rti_iterations", t.iterations},
+          {"held_states_at", "trim"},
+          {"note", "nonlinear model required: not exported as a linear controller"}};
+}
+
+DesignedPart design_nmpc(const DesignLoop& l, const DesignContext& c) {
+  const std::string field = l.field + ".nmpc";
+  const YAML::Node node = l.node["nmpc"] ? l.node["nmpc"] : YAML::Node(YAML::NodeType::Map);
+  c.spec.check_keys(node, {"sample_time", "horizon", "Q", "terminal", "R", "S", "iterations"},
+                    field);
+  NmpcTiming t = read_timing(l, c, node, field);
+  std::vector<int> states, inputs;
+  set_weights(l, c, node, field, t.terminal, t.spec, states, inputs);
+  const modeling::Model& model = c.model;
+  // Validated here, so a bad setting fails at design time with its field.
+  c.spec.with_context(node, field, [&] { return synthesis::NmpcController(model, t.spec); });
+
+  DesignedPart out;
+  out.record = nmpc_record(l, t, states);
+  const int every = static_cast<int>(std::lround(t.spec.Ts / c.Ts));
+  out.make = [&model, spec = t.spec, Ts = c.Ts, every, x = c.trim.x, u = c.trim.u, states, inputs,
               tracked = l.track_index] {
     return std::make_unique<NmpcLoop>(model, spec, Ts, every, x, u, states, inputs, tracked);
   };

@@ -88,22 +88,10 @@ bool is_angle(const std::string& s) {
   return s == "phi" || s == "theta" || s == "psi";
 }
 
-Settings read_settings(const DesignLoop& l, const DesignContext& c) {
-  const std::string field = l.field + ".pid";
-  const YAML::Node node = l.node["pid"] ? l.node["pid"] : YAML::Node(YAML::NodeType::Map);
-  c.spec.check_keys(node,
-                    {"structure", "inner", "inner_limit", "type", "inner_type",
-                     "max_peak_sensitivity", "min_gain_margin", "min_phase_margin", "evaluations"},
-                    field);
+// The inner state: named, or the one that drives the tracked state's rate the most (-1: none).
+int inner_state(const DesignLoop& l, const DesignContext& c, const YAML::Node& node,
+                const std::string& field) {
   const lti::StateSpace& G = l.plant;
-  const int n = G.num_states(), t = l.track_index;
-  Settings s;
-  if (G.num_inputs() != 1)
-    throw c.spec.error(l.node, field,
-                       "the pid kind needs a loop with one input (subsystem " + l.subsystem +
-                           " has " + std::to_string(G.num_inputs()) + ")");
-
-  // The inner state: named, or the one that drives the tracked state's rate the most.
   if (node["inner"]) {
     const std::string name = c.spec.text(node["inner"], field + ".inner");
     const auto it = std::find(G.states.begin(), G.states.end(), name);
@@ -111,64 +99,70 @@ Settings read_settings(const DesignLoop& l, const DesignContext& c) {
       throw c.spec.error(node["inner"], field + ".inner",
                          "'" + name + "' is not a state of subsystem " + l.subsystem +
                              " other than the tracked " + l.track);
-    s.inner = static_cast<int>(it - G.states.begin());
-  } else {
-    double best = 0.0;
-    for (int j = 0; j < n; ++j)
-      if (j != t && std::abs(G.A(t, j)) > best) {
-        best = std::abs(G.A(t, j));
-        s.inner = j;
-      }
+    return static_cast<int>(it - G.states.begin());
   }
+  const int t = l.track_index;
+  int inner = -1;
+  double best = 0.0;
+  for (int j = 0; j < G.num_states(); ++j)
+    if (j != t && std::abs(G.A(t, j)) > best) {
+      best = std::abs(G.A(t, j));
+      inner = j;
+    }
+  return inner;
+}
+
+// `structure`: single or cascade; auto is a cascade where u -> track is unstable or integrating
+// (a pole at Re >= 0 that the channel sees): one PID on the tracked state alone would have to
+// stabilise it through all the plant's lag.
+bool is_cascade(const DesignLoop& l, const DesignContext& c, const YAML::Node& node,
+                const std::string& field, int inner) {
   std::string structure = "auto";
   if (node["structure"]) structure = c.spec.text(node["structure"], field + ".structure");
   if (structure != "auto" && structure != "single" && structure != "cascade")
     throw c.spec.error(node["structure"], field + ".structure",
                        "'" + structure + "' is not auto, single or cascade");
-  if (structure == "cascade" && s.inner < 0)
+  if (structure == "cascade" && inner < 0)
     throw c.spec.error(
         node["structure"], field + ".structure",
         "subsystem " + l.subsystem + " has no state besides " + l.track + " for an inner loop");
-  if (structure == "auto") {
-    // Unstable or integrating u -> track (a pole at Re >= 0 that the channel sees): one PID on
-    // the tracked state alone would have to stabilise it through all the plant's lag.
-    const lti::StateSpace g = lti::minreal(rows(G, {t}));
-    const Eigen::VectorXcd p = lti::poles(g);
-    const bool hard = p.size() > 0 && p.real().maxCoeff() > -1e-9;
-    s.cascade = hard && s.inner >= 0;
-  } else {
-    s.cascade = structure == "cascade";
-  }
-  const std::string inner_name = s.inner >= 0 ? G.states[static_cast<size_t>(s.inner)] : "";
-  if (s.cascade) {
-    // Without a limit on the inner reference the outer integrator winds up whenever the actuator
-    // saturates (a 2 deg heading step on REMUS then grows into a limit cycle). A rate (r, q):
-    // 80% of the steady value full actuator deflection holds on the linear plant, |G(0)| u_max,
-    // so the inner loop keeps control authority; an angle (theta): 0.5 rad.
-    const auto [lo, hi] = input_limits(l, c);
-    const double authority = std::min(std::abs(lo[0]), std::abs(hi[0]));
-    const double g0 = std::abs(lti::dc_gain(lti::minreal(rows(G, {s.inner})))(0, 0));
-    s.inner_limit = is_angle(inner_name)                        ? 0.5
-                    : std::isfinite(g0 * authority) && g0 > 0.0 ? 0.8 * g0 * authority
-                                                                : kInf;
-    if (node["inner_limit"]) {
-      s.inner_limit = c.spec.number(node["inner_limit"], field + ".inner_limit");
-      if (!(s.inner_limit > 0.0))
-        throw c.spec.error(node["inner_limit"], field + ".inner_limit", "must be > 0");
-    }
-    s.inner_type = node["inner_type"] ? type_of(c.spec, node["inner_type"], field + ".inner_type")
-                                      : default_type(rows(G, {s.inner}));
-    s.outer_type = syn::PidStructure::PI;
-  } else {
-    for (const char* key : {"inner_limit", "inner_type"})
-      if (node[key]) throw c.spec.error(node[key], field + "." + key, "applies to a cascade only");
-    s.outer_type = default_type(rows(G, {t}));
-  }
-  if (node["type"]) s.outer_type = type_of(c.spec, node["type"], field + ".type");
+  if (structure != "auto") return structure == "cascade";
+  const lti::StateSpace g = lti::minreal(rows(l.plant, {l.track_index}));
+  const Eigen::VectorXcd p = lti::poles(g);
+  const bool hard = p.size() > 0 && p.real().maxCoeff() > -1e-9;
+  return hard && inner >= 0;
+}
 
+// A cascade's inner-reference limit and inner type. Without a limit on the inner reference the
+// outer integrator winds up whenever the actuator saturates (a 2 deg heading step on REMUS then
+// grows into a limit cycle). A rate (r, q): 80% of the steady value full actuator deflection
+// holds on the linear plant, |G(0)| u_max, so the inner loop keeps control authority; an angle
+// (theta): 0.5 rad.
+void read_cascade(const DesignLoop& l, const DesignContext& c, const YAML::Node& node,
+                  const std::string& field, Settings& s) {
+  const lti::StateSpace& G = l.plant;
+  const auto [lo, hi] = input_limits(l, c);
+  const double authority = std::min(std::abs(lo[0]), std::abs(hi[0]));
+  const double g0 = std::abs(lti::dc_gain(lti::minreal(rows(G, {s.inner})))(0, 0));
+  s.inner_limit = is_angle(G.states[static_cast<size_t>(s.inner)]) ? 0.5
+                  : std::isfinite(g0 * authority) && g0 > 0.0      ? 0.8 * g0 * authority
+                                                                   : kInf;
+  if (node["inner_limit"]) {
+    s.inner_limit = c.spec.number(node["inner_limit"], field + ".inner_limit");
+    if (!(s.inner_limit > 0.0))
+      throw c.spec.error(node["inner_limit"], field + ".inner_limit", "must be > 0");
+  }
+  s.inner_type = node["inner_type"] ? type_of(c.spec, node["inner_type"], field + ".inner_type")
+                                    : default_type(rows(G, {s.inner}));
+  s.outer_type = syn::PidStructure::PI;
+}
+
+// The robustness bounds and the budget. A bound that is given is a bound (> 0), never the
+// "<= 0: none" of the library.
+void read_tuning_options(const DesignContext& c, const YAML::Node& node, const std::string& field,
+                         Settings& s) {
   syn::PidTuningOptions& o = s.options;
   auto number = [&](const char* key, double& target) {
-    // A bound that is given is a bound (> 0), never the "<= 0: none" of the library.
     if (node[key])
       target =
           c.spec.number(node[key], field + "." + key,
@@ -188,6 +182,32 @@ Settings read_settings(const DesignLoop& l, const DesignContext& c) {
     o.global_evaluations =
         c.spec.integer(node["evaluations"], field + ".evaluations", 0, 1'000'000);
   }
+}
+
+Settings read_settings(const DesignLoop& l, const DesignContext& c) {
+  const std::string field = l.field + ".pid";
+  const YAML::Node node = l.node["pid"] ? l.node["pid"] : YAML::Node(YAML::NodeType::Map);
+  c.spec.check_keys(node,
+                    {"structure", "inner", "inner_limit", "type", "inner_type",
+                     "max_peak_sensitivity", "min_gain_margin", "min_phase_margin", "evaluations"},
+                    field);
+  const lti::StateSpace& G = l.plant;
+  if (G.num_inputs() != 1)
+    throw c.spec.error(l.node, field,
+                       "the pid kind needs a loop with one input (subsystem " + l.subsystem +
+                           " has " + std::to_string(G.num_inputs()) + ")");
+  Settings s;
+  s.inner = inner_state(l, c, node, field);
+  s.cascade = is_cascade(l, c, node, field, s.inner);
+  if (s.cascade) {
+    read_cascade(l, c, node, field, s);
+  } else {
+    for (const char* key : {"inner_limit", "inner_type"})
+      if (node[key]) throw c.spec.error(node[key], field + "." + key, "applies to a cascade only");
+    s.outer_type = default_type(rows(G, {l.track_index}));
+  }
+  if (node["type"]) s.outer_type = type_of(c.spec, node["type"], field + ".type");
+  read_tuning_options(c, node, field, s);
   return s;
 }
 

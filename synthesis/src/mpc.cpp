@@ -100,6 +100,66 @@ Eigen::MatrixXd dare_terminal_weight(const MpcSpec& s) {
   return dare(s.plant.A, s.plant.B, Q, R).X;
 }
 
+// The spec's defaults filled in and its settings checked for a plant of nx states, nu inputs and
+// ny outputs: weights, bounds (infinite where not given, ordered), terminal box and weight (from
+// the DARE when asked), soft penalties and the iteration cap.
+void complete_spec(MpcSpec& s, Eigen::Index nx, Eigen::Index nu, Eigen::Index ny) {
+  s.output_weight = weight_or(s.output_weight, ny, 1.0, "output_weight");
+  s.input_weight = weight_or(s.input_weight, nu, 0.0, "input_weight");
+  s.input_rate_weight = weight_or(s.input_rate_weight, nu, 0.0, "input_rate_weight");
+  s.u_min = bound_or(s.u_min, nu, -kInf, "u_min");
+  s.u_max = bound_or(s.u_max, nu, kInf, "u_max");
+  s.du_min = bound_or(s.du_min, nu, -kInf, "du_min");
+  s.du_max = bound_or(s.du_max, nu, kInf, "du_max");
+  s.y_min = bound_or(s.y_min, ny, -kInf, "y_min");
+  s.y_max = bound_or(s.y_max, ny, kInf, "y_max");
+  check_ordered(s.u_min, s.u_max, "u_min", "u_max");
+  check_ordered(s.du_min, s.du_max, "du_min", "du_max");
+  check_ordered(s.y_min, s.y_max, "y_min", "y_max");
+  if (s.terminal_box.size() > 0) {
+    s.terminal_box = bound_or(s.terminal_box, nx, kInf, "terminal_box");
+    for (Eigen::Index i = 0; i < nx; ++i)
+      if (!(s.terminal_box[i] >= 0.0))
+        throw InputError("mpc: terminal_box[" + sz(i) + "] must be >= 0 (a half-width around the " +
+                         "target; 0 = terminal equality), got " +
+                         std::to_string(s.terminal_box[i]));
+  }
+  if (s.terminal == TerminalCost::None) s.terminal_weight.resize(0, 0);
+  if (s.terminal == TerminalCost::Dare) s.terminal_weight = dare_terminal_weight(s);
+  if (s.terminal == TerminalCost::Given &&
+      (s.terminal_weight.rows() != nx || s.terminal_weight.cols() != nx))
+    throw InputError("mpc: terminal_weight is " + sz(s.terminal_weight.rows()) + "x" +
+                     sz(s.terminal_weight.cols()) + ", expected " + sz(nx) + "x" + sz(nx) +
+                     " (states x states)");
+  if (!(s.soft_penalty_linear > 0.0) || !(s.soft_penalty_quadratic > 0.0))
+    throw InputError("mpc: soft_penalty must be [rho1 > 0, rho2 > 0] (exact penalty on slacks)");
+  if (s.max_iterations < 1) throw InputError("mpc: max_iterations must be >= 1");
+}
+
+// Bd and Cd of the disturbance model (x+ = A x + B u + Bd d, y = C x + Cd d).
+void disturbance_matrices(const MpcSpec& s, Eigen::MatrixXd& Bd, Eigen::MatrixXd& Cd) {
+  const Eigen::Index nx = s.plant.num_states(), nu = s.plant.num_inputs(),
+                     ny = s.plant.num_outputs();
+  switch (s.disturbance) {
+    case DisturbanceModel::None:
+      Bd = Eigen::MatrixXd::Zero(nx, 0);
+      Cd = Eigen::MatrixXd::Zero(ny, 0);
+      break;
+    case DisturbanceModel::Input:
+      Bd = s.plant.B;
+      Cd = Eigen::MatrixXd::Zero(ny, nu);
+      break;
+    case DisturbanceModel::Output:
+      Bd = Eigen::MatrixXd::Zero(nx, ny);
+      Cd = Eigen::MatrixXd::Identity(ny, ny);
+      break;
+    case DisturbanceModel::State:
+      Bd = Eigen::MatrixXd::Identity(nx, nx);
+      Cd = Eigen::MatrixXd::Zero(ny, nx);
+      break;
+  }
+}
+
 }  // namespace
 
 MpcController MpcController::design(const MpcSpec& spec) {
@@ -121,58 +181,9 @@ MpcController MpcController::design(const MpcSpec& spec) {
   c.blocks_ = make_blocks(s);
   for (int b = 0; b < static_cast<int>(c.blocks_.size()); ++b)
     for (int k = 0; k < c.blocks_[b]; ++k) c.block_of_step_.push_back(b);
-  s.output_weight = weight_or(s.output_weight, c.ny_, 1.0, "output_weight");
-  s.input_weight = weight_or(s.input_weight, c.nu_, 0.0, "input_weight");
-  s.input_rate_weight = weight_or(s.input_rate_weight, c.nu_, 0.0, "input_rate_weight");
-  s.u_min = bound_or(s.u_min, c.nu_, -kInf, "u_min");
-  s.u_max = bound_or(s.u_max, c.nu_, kInf, "u_max");
-  s.du_min = bound_or(s.du_min, c.nu_, -kInf, "du_min");
-  s.du_max = bound_or(s.du_max, c.nu_, kInf, "du_max");
-  s.y_min = bound_or(s.y_min, c.ny_, -kInf, "y_min");
-  s.y_max = bound_or(s.y_max, c.ny_, kInf, "y_max");
-  check_ordered(s.u_min, s.u_max, "u_min", "u_max");
-  check_ordered(s.du_min, s.du_max, "du_min", "du_max");
-  check_ordered(s.y_min, s.y_max, "y_min", "y_max");
-  if (s.terminal_box.size() > 0) {
-    s.terminal_box = bound_or(s.terminal_box, c.nx_, kInf, "terminal_box");
-    for (Eigen::Index i = 0; i < c.nx_; ++i)
-      if (!(s.terminal_box[i] >= 0.0))
-        throw InputError("mpc: terminal_box[" + sz(i) + "] must be >= 0 (a half-width around the " +
-                         "target; 0 = terminal equality), got " +
-                         std::to_string(s.terminal_box[i]));
-  }
-  if (s.terminal == TerminalCost::None) s.terminal_weight.resize(0, 0);
-  if (s.terminal == TerminalCost::Dare) s.terminal_weight = dare_terminal_weight(s);
-  if (s.terminal == TerminalCost::Given &&
-      (s.terminal_weight.rows() != c.nx_ || s.terminal_weight.cols() != c.nx_))
-    throw InputError("mpc: terminal_weight is " + sz(s.terminal_weight.rows()) + "x" +
-                     sz(s.terminal_weight.cols()) + ", expected " + sz(c.nx_) + "x" + sz(c.nx_) +
-                     " (states x states)");
-  if (!(s.soft_penalty_linear > 0.0) || !(s.soft_penalty_quadratic > 0.0))
-    throw InputError("mpc: soft_penalty must be [rho1 > 0, rho2 > 0] (exact penalty on slacks)");
-  if (s.max_iterations < 1) throw InputError("mpc: max_iterations must be >= 1");
-  switch (s.disturbance) {
-    case DisturbanceModel::None:
-      c.nd_ = 0;
-      c.Bd_ = Eigen::MatrixXd::Zero(c.nx_, 0);
-      c.Cd_ = Eigen::MatrixXd::Zero(c.ny_, 0);
-      break;
-    case DisturbanceModel::Input:
-      c.nd_ = c.nu_;
-      c.Bd_ = s.plant.B;
-      c.Cd_ = Eigen::MatrixXd::Zero(c.ny_, c.nu_);
-      break;
-    case DisturbanceModel::Output:
-      c.nd_ = c.ny_;
-      c.Bd_ = Eigen::MatrixXd::Zero(c.nx_, c.ny_);
-      c.Cd_ = Eigen::MatrixXd::Identity(c.ny_, c.ny_);
-      break;
-    case DisturbanceModel::State:
-      c.nd_ = c.nx_;
-      c.Bd_ = Eigen::MatrixXd::Identity(c.nx_, c.nx_);
-      c.Cd_ = Eigen::MatrixXd::Zero(c.ny_, c.nx_);
-      break;
-  }
+  complete_spec(s, c.nx_, c.nu_, c.ny_);
+  disturbance_matrices(s, c.Bd_, c.Cd_);
+  c.nd_ = static_cast<int>(c.Bd_.cols());
   // One slack per output channel, only when some output bound exists.
   c.ns_ = (s.y_min.array().isFinite() || s.y_max.array().isFinite()).any() ? c.ny_ : 0;
   c.target_matrix_.setZero(c.nx_ + c.ny_, c.nx_ + c.nu_);
@@ -276,7 +287,16 @@ void MpcController::build_rows() {
     rows_.push_back({RowKind::TerminalMin, N, state, spec_.terminal_box[i]});
     rows_.push_back({RowKind::TerminalMax, N, state, spec_.terminal_box[i]});
   }
-  A_.setZero(static_cast<Eigen::Index>(rows_.size()), n);
+  build_constraint_matrix();
+  b_.setZero(A_.rows());
+  g_.setZero(n);
+  build_warm_start_map();
+}
+
+// The rows of A z >= b, one per entry of rows_ (the constant part b comes with each sample).
+void MpcController::build_constraint_matrix() {
+  const int nU = num_blocks() * nu_;
+  A_.setZero(static_cast<Eigen::Index>(rows_.size()), nU + ns_);
   for (Eigen::Index r = 0; r < A_.rows(); ++r) {
     const Row& row = rows_[r];
     const int col = row.stage * nu_ + row.channel;
@@ -312,8 +332,10 @@ void MpcController::build_rows() {
       }
     }
   }
-  b_.setZero(A_.rows());
-  g_.setZero(n);
+}
+
+void MpcController::build_warm_start_map() {
+  const int nb = num_blocks(), N = spec_.horizon;
   // Warm-start map: a row active at stage k is expected active at stage k-1 one sample later;
   // rows of the last stage (and slack rows) are expected to stay where they are.
   shifted_row_.assign(rows_.size(), -1);

@@ -255,7 +255,10 @@ LoopMargins loop_margins(const lti::StateSpace& L) {
   return loop_margins(L, 0.0);
 }
 
-LoopMargins loop_margins(const lti::StateSpace& L, double delay, int pade_order) {
+namespace {
+
+// InputError for a loop transfer or delay loop_margins cannot take.
+void check_margin_inputs(const lti::StateSpace& L, double delay) {
   L.validate("loop_margins: loop transfer L");
   if (!(delay >= 0.0) || !std::isfinite(delay))
     throw InputError("loop_margins: delay must be finite and >= 0 [s], is " +
@@ -267,6 +270,12 @@ LoopMargins loop_margins(const lti::StateSpace& L, double delay, int pade_order)
   if (L.is_discrete() && delay > 0.0)
     throw InputError(
         "loop_margins: a delay on a sampled loop: include it in L as z^-k (a multiple of Ts)");
+}
+
+}  // namespace
+
+LoopMargins loop_margins(const lti::StateSpace& L, double delay, int pade_order) {
+  check_margin_inputs(L, delay);
   LoopMargins m;
   // Balanced and reduced to Hessenberg form once: the scans below evaluate L at hundreds of points.
   const lti::FrequencyResponse Lw(L, "loop_margins");

@@ -117,6 +117,9 @@ class Model {
   const Matrix6d& rigid_body_mass_matrix() const { return M_RB_; }
 
  private:
+  void index_states();  // the constructor's steps, in order
+  void compile_terms();
+  void index_force_modules();
   struct CompiledCoefficient {
     double value;  // dimensional, or primed
     int equation;

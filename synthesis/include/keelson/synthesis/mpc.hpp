@@ -208,6 +208,8 @@ class MpcController {
   Eigen::VectorXd first_move(const Eigen::VectorXd& z, const Eigen::VectorXd& u_prev) const;
   void build_prediction();
   void build_rows();
+  void build_constraint_matrix();
+  void build_warm_start_map();
   Eigen::VectorXd rhs(const Eigen::VectorXd& free_y, const Eigen::VectorXd& free_xN,
                       const Eigen::VectorXd& x_s, const Eigen::VectorXd& u_prev) const;
   void fill_gradient_and_rhs(const Eigen::VectorXd& x, const Eigen::VectorXd& u_prev,
