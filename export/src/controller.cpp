@@ -63,7 +63,8 @@ MatrixXd hanus_gain(const lti::StateSpace& sys) {
 
 // Steady-state Kalman predictor gain of (A, C): A - L C stable. Unit process noise, measurement
 // noise 1/100 of the mean square entry of C: a fast conditioning whatever the output scaling.
-MatrixXd observer_gain(const lti::StateSpace& sys, const std::string& context) {
+MatrixXd observer_gain(const lti::StateSpace& sys, const std::string& option,
+                       const std::string& context) {
   const int n = sys.num_states(), p = sys.num_outputs();
   const double r = 1e-2 * sys.C.squaredNorm() / static_cast<double>(p * n);
   try {
@@ -73,13 +74,12 @@ MatrixXd observer_gain(const lti::StateSpace& sys, const std::string& context) {
   } catch (const NumericalError& e) {
     throw NumericalError(context + ": no stable observer anti-windup gain (" +
                          std::string(e.what()) +
-                         "); use --anti-windup none or give "
-                         "\"anti_windup_gain\"");
+                         "); use " + option + " none or give \"anti_windup_gain\"");
   }
 }
 
 void choose_anti_windup(DiscreteController& c, AntiWindup kind, const MatrixXd& given,
-                        const std::string& context) {
+                        const std::string& option, const std::string& context) {
   const lti::StateSpace& s = c.sys;
   const int n = s.num_states(), m = s.num_outputs();
   if (n == 0) kind = AntiWindup::None;  // a static gain has no state to keep consistent
@@ -99,10 +99,10 @@ void choose_anti_windup(DiscreteController& c, AntiWindup kind, const MatrixXd& 
       if (c.anti_windup.size() == 0)
         throw InputError(context +
                          ": Hanus anti-windup needs D square and invertible with "
-                         "A - B D^-1 C stable; use --anti-windup observer");
+                         "A - B D^-1 C stable; use " + option + " observer");
       return;
     case AntiWindup::Observer:
-      c.anti_windup = observer_gain(s, context);
+      c.anti_windup = observer_gain(s, option, context);
       return;
     case AntiWindup::Given:
       if (given.rows() != n || given.cols() != m)
@@ -175,7 +175,7 @@ DiscreteController prepare(const lti::StateSpace& controller, const VectorXd& u_
     if (std::isnan(c.u_min[i]) || std::isnan(c.u_max[i]) || !(c.u_min[i] < c.u_max[i]))
       throw InputError(context + ": limits of output '" + c.sys.outputs[i] +
                        "' must satisfy u_min < u_max");
-  choose_anti_windup(c, anti_windup, given_gain, context);
+  choose_anti_windup(c, anti_windup, given_gain, options.anti_windup_option, context);
   // Hanus: B = L D by construction (L = B D^-1); a given L may be that gain too.
   const double residual = (c.sys.B - c.anti_windup * c.sys.D).norm();
   c.conditioned = c.anti_windup_kind == AntiWindup::Hanus ||

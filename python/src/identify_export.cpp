@@ -212,6 +212,7 @@ void bind_export_controller(py::module_& m) {
         ex::ExportOptions o = export_options(name_space, scalar);
         o.discretisation =
             ex::discretisation_named(Ts, discretisation, prewarp, "Ts", "discretisation");
+        o.discretisation.anti_windup_option = "anti_windup";
         o.anti_windup = ex::anti_windup_named(windup, "anti_windup");
         o.bounds_option = "u_min/u_max";
         o.u_min = u_min;

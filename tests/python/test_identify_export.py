@@ -179,6 +179,10 @@ def test_export_refuses_a_users_folder_and_bad_fields(tmp_path):
         keelson.export_controller(LQR_RECORD, Ts=0.2)
     with pytest.raises(keelson.InputError, match=r"give the sample time \(Ts\)"):
         keelson.export_controller(dict(LQR_RECORD, Ts=0.0))
+    # Hanus needs D invertible: a strictly proper controller is refused, naming the keyword.
+    proper = dict(LQR_RECORD, states=["x"], A=[[0.5]], B=[[1.0]], C=[[1.0]], D=[[0.0]])
+    with pytest.raises(keelson.InputError, match="use anti_windup observer"):
+        keelson.export_controller(proper, anti_windup="hanus")
     with pytest.raises(keelson.InputError, match="missing.json"):
         keelson.export_controller(str(tmp_path / "missing.json"))
 

@@ -56,8 +56,10 @@ struct DiscretisationOptions {
   double Ts = 0.0;  // sample time for a continuous controller [s]
   lti::Discretization method = lti::Discretization::Tustin;
   double prewarp_rad_s = -1.0;  // Tustin prewarp [rad/s]: < 0 the crossover if recorded, 0 none
-  // How messages name the sample time: the CLI's flag, Python's keyword (discretisation_named).
+  // How messages name the sample time and the anti-windup choice: the CLI's flags, Python's
+  // keywords (discretisation_named sets ts_option).
   std::string ts_option = "--Ts";
+  std::string anti_windup_option = "--anti-windup";
 };
 
 // The choices a user names (`keelson export --anti-windup --Ts --discretisation --prewarp`, the
