@@ -276,18 +276,23 @@ void bind_identify_study(py::module_& m) {
           "json", [](const IdentifyStudyResult& r) { return to_python(r.json); },
           "`keelson identify --json`")
       .def_readonly("text", &IdentifyStudyResult::text)
+      .def_readonly("files", &IdentifyStudyResult::files,
+                    "`keelson identify --out DIR`'s files: relative path -> content")
       .def(
           "write",
           [](const IdentifyStudyResult& r) { return studies::write_identified_vehicle(r); },
           "Writes the vehicle to the spec's output: (atomically); returns the path, '' if none.");
   py::class_<IdentifyStudy>(m, "IdentifyStudy", "An identification from its spec.")
       .def(py::init([](const std::string& spec, const std::string& output,
-                       const std::string& vehicle, const std::string& priors_from) {
-             return IdentifyStudy(spec, studies::SpecOverrides{output, vehicle, priors_from});
+                       const std::string& vehicle, const std::string& priors_from,
+                       const std::vector<std::string>& predict) {
+             return IdentifyStudy(spec,
+                                  studies::SpecOverrides{output, vehicle, priors_from, predict});
            }),
            py::arg("spec"), py::arg("output") = "", py::arg("vehicle") = "",
-           py::arg("priors_from") = "",
-           "The overrides are `keelson identify`'s --output, --vehicle, --priors-from.")
+           py::arg("priors_from") = "", py::arg("predict") = std::vector<std::string>{},
+           "The overrides are `keelson identify`'s --output, --vehicle, --priors-from, "
+           "--predict.")
       .def("run", &run_unlocked<IdentifyStudy>, py::arg("progress") = nullptr,
            py::arg("cancelled") = nullptr);
 }

@@ -13,6 +13,7 @@
 #include "keelson/common/atomic_file.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/common/input_text.hpp"
+#include "keelson/common/path_name.hpp"
 #include "keelson/identification/captive.hpp"
 #include "keelson/identification/data.hpp"
 #include "keelson/identification/mmg_captive.hpp"
@@ -20,6 +21,7 @@
 #include "keelson/identification/output_error.hpp"
 #include "keelson/identification/preprocess.hpp"
 #include "keelson/modeling/parameters.hpp"
+#include "keelson/modeling/simulation.hpp"
 #include "keelson/modeling/units.hpp"
 #include "keelson/modeling/vehicle.hpp"
 #include "keelson/modeling/yaml_input.hpp"
@@ -336,6 +338,7 @@ struct Context {
   const IdentifiabilityOptions& id;
   IdentifyStudyResult& out;
   std::ostringstream& text;
+  const std::vector<detail::PredictEntry>& extra_predict;  // --predict
 };
 
 CaptiveOptions captive_options(const Context& c) {
@@ -512,17 +515,69 @@ OutputErrorOptions output_error_options(const Context& c) {
   return opt;
 }
 
-std::vector<Trial> trials_of(const Context& c, const YAML::Node& list, const std::string& field,
-                             const std::vector<std::string>& measured) {
-  std::vector<Trial> trials;
-  for (size_t k = 0; k < list.size(); ++k) {
-    const std::string f = field + "[" + std::to_string(k) + "]";
-    const Table t = load_data(c.r, list[k], c.dir, f, c.model.vehicle());
-    const std::string time = c.r.text(list[k], "time", f, "");
-    if (time.empty()) c.r.fail(list[k], f + ".time", "output-error data need a time signal");
-    trials.push_back(make_trial(c.model, t, time, measured,
-                                c.r.text(list[k], "name", f, list[k]["file"].as<std::string>())));
-  }
+// A trial with what its outputs need: the data's first time, the states the data record and the
+// name of its trajectory file.
+struct StudyTrial {
+  Trial trial;
+  double t0 = 0.0;                    // the data's time at the first sample [s]
+  std::vector<std::string> recorded;  // states the data give
+  std::string file_name;              // one path component (path_name.hpp)
+};
+
+// The file name of an entry without `name:`: its file's stem, every character a file name may not
+// hold made '_' (a name that is still refused, e.g. "con", asks for a name:).
+std::string stem_file_name(const std::string& file) {
+  std::string s = fs::path(file).stem().string();
+  for (char& ch : s)
+    if (!((ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
+          ch == '_' || ch == '-' || ch == '.' || ch == '+'))
+      ch = '_';
+  if (!s.empty() && (s[0] == '.' || s[0] == '-')) s[0] = '_';
+  if (s.size() > kMaxPathComponent) s.resize(kMaxPathComponent);
+  return s;
+}
+
+// `trial_name` (not empty) names the run in the report instead of the entry's name or file.
+StudyTrial study_trial(const Context& c, const Reader& r, const YAML::Node& entry,
+                       const fs::path& dir, const std::string& f,
+                       const std::vector<std::string>& measured,
+                       const std::string& trial_name = "") {
+  const Table t = load_data(r, entry, dir, f, c.model.vehicle());
+  const std::string time = r.text(entry, "time", f, "");
+  if (time.empty()) r.fail(entry, f + ".time", "output-error data need a time signal");
+  const std::string file = r.text(entry, "file", f);
+  StudyTrial st;
+  st.trial = make_trial(c.model, t, time, measured,
+                        trial_name.empty() ? r.text(entry, "name", f, file) : trial_name);
+  st.t0 = t.signal(time)[0];
+  for (const std::string& s : c.model.state_names())
+    if (t.has(s)) st.recorded.push_back(s);
+  st.file_name = entry["name"] ? st.trial.name : stem_file_name(file);
+  if (const std::string why = path_component_problem(st.file_name); !why.empty())
+    r.fail(entry["name"] ? entry["name"] : entry, f + (entry["name"] ? ".name" : ""),
+           "the run's trajectory file name: " + why +
+               (entry["name"] ? "" : "; give the entry a name:"));
+  return st;
+}
+
+// Two runs of one output folder (fit/ or predict/) on one file name would keep one.
+void check_distinct_file_names(const std::vector<StudyTrial>& trials, const std::string& folder) {
+  for (size_t i = 0; i < trials.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (trials[i].file_name == trials[j].file_name)
+        throw InputError("runs '" + echo(trials[j].trial.name) + "' and '" +
+                         echo(trials[i].trial.name) + "' would both write " + folder + "/" +
+                         trials[i].file_name + ".csv: give one of them another name:");
+}
+
+std::vector<StudyTrial> trials_of(const Context& c, const YAML::Node& list,
+                                  const std::string& field,
+                                  const std::vector<std::string>& measured) {
+  std::vector<StudyTrial> trials;
+  if (list)
+    for (size_t k = 0; k < list.size(); ++k)
+      trials.push_back(
+          study_trial(c, c.r, list[k], c.dir, field + "[" + std::to_string(k) + "]", measured));
   return trials;
 }
 
@@ -537,30 +592,67 @@ double track_rmse(const Model& model, const Trial& trial, const Eigen::MatrixXd&
   return std::sqrt(d2.mean());
 }
 
-// `predict:` files simulated with the identified model and scored.
-void predict(const Context& c, const OutputErrorOptions& opt) {
-  const YAML::Node predict = c.root["predict"];
-  if (!predict) return;
-  const Model fitted(*c.out.identified);
-  json predictions = json::array();
-  for (const Trial& trial : trials_of(c, predict, "predict", opt.measured)) {
-    const Eigen::MatrixXd predicted = simulate_trial(fitted, trial, opt.substeps);
-    const auto metrics = channel_metrics(fitted, trial, predicted, opt.measured);
-    c.out.predictions.push_back({trial.name, metrics});
-    json p = {{"trial", trial.name}, {"channels", channels_json(metrics)}};
-    c.text << "prediction " << trial.name << ":\n" << channels_text(metrics);
-    if (const double track = track_rmse(fitted, trial, predicted); std::isfinite(track)) {
+// The trajectory file of a run: the simulated states and the recorded inputs at the data's
+// times, the recorded states beside them (measured_<name>).
+std::string trajectory_csv(const Model& model, const StudyTrial& st,
+                           const Eigen::MatrixXd& predicted) {
+  modeling::Trajectory tr;
+  tr.state_names = model.state_names();
+  tr.input_names = model.input_names();
+  for (Eigen::Index k = 0; k < predicted.rows(); ++k) {
+    tr.t.push_back(st.t0 + static_cast<double>(k) * st.trial.dt);
+    tr.x.push_back(predicted.row(k).transpose());
+    tr.u.push_back(st.trial.inputs.row(k).transpose());
+  }
+  std::vector<modeling::Trajectory::Column> measured;
+  for (const std::string& s : st.recorded) {
+    const Eigen::VectorXd col = st.trial.states.col(model.state_index(s));
+    measured.push_back({"measured_" + s, std::vector<double>(col.data(), col.data() + col.size())});
+  }
+  return tr.to_csv(measured);
+}
+
+// Runs simulated open loop with the identified model from their first sample and scored; their
+// trajectories go into the result's files under `folder`.
+json open_loop_runs(const Context& c, const Model& fitted, const std::vector<StudyTrial>& trials,
+                    const std::string& folder, const OutputErrorOptions& opt) {
+  check_distinct_file_names(trials, folder);
+  json runs = json::array();
+  for (const StudyTrial& st : trials) {
+    const Eigen::MatrixXd predicted = simulate_trial(fitted, st.trial, opt.substeps);
+    const auto metrics = channel_metrics(fitted, st.trial, predicted, opt.measured);
+    const std::string file = folder + "/" + st.file_name + ".csv";
+    c.out.files[file] = trajectory_csv(fitted, st, predicted);
+    json p = {{"trial", st.trial.name}, {"channels", channels_json(metrics)}, {"file", file}};
+    c.text << (folder == "fit" ? "open loop " : "prediction ") << st.trial.name << ":\n"
+           << channels_text(metrics);
+    if (const double track = track_rmse(fitted, st.trial, predicted); std::isfinite(track)) {
       p["track_rmse"] = track;
       c.text << "  track: RMSE " << fmt(track) << " m\n";
     }
-    predictions.push_back(p);
+    if (folder == "predict") c.out.predictions.push_back({st.trial.name, metrics});
+    runs.push_back(p);
   }
-  c.out.json["predictions"] = predictions;
+  return runs;
+}
+
+// The `predict:` runs of the spec and of the --predict overrides.
+std::vector<StudyTrial> predict_trials(const Context& c, const std::vector<std::string>& measured) {
+  std::vector<StudyTrial> trials = trials_of(c, c.root["predict"], "predict", measured);
+  for (const auto& e : c.extra_predict) {
+    const Reader r{e.origin};
+    trials.push_back(study_trial(c, r, e.entry, fs::path(e.origin).parent_path(), e.field, measured,
+                                 e.trial_name));
+  }
+  return trials;
 }
 
 void run_output_error(const Context& c) {
   const OutputErrorOptions opt = output_error_options(c);
-  const std::vector<Trial> trials = trials_of(c, c.root["data"], "data", opt.measured);
+  const std::vector<StudyTrial> runs = trials_of(c, c.root["data"], "data", opt.measured);
+  const std::vector<StudyTrial> held_out = predict_trials(c, opt.measured);
+  std::vector<Trial> trials;
+  for (const StudyTrial& st : runs) trials.push_back(st.trial);
   const OutputErrorFit fit = fit_output_error(c.model, trials, opt);
   require_usable(fit.estimate);
   c.out.identified = fit.vehicle;
@@ -584,7 +676,10 @@ void run_output_error(const Context& c) {
   c.text << estimate_text(fit.estimate) << "fit (" << trials.size()
          << " trials, multiple shooting):\n"
          << channels_text(fit.channels);
-  predict(c, opt);
+  const Model fitted(fit.vehicle);
+  c.out.json["fitted_runs"] = open_loop_runs(c, fitted, runs, "fit", opt);
+  if (c.root["predict"] || !c.extra_predict.empty())
+    c.out.json["predictions"] = open_loop_runs(c, fitted, held_out, "predict", opt);
 }
 
 SteeringRun steering_run(const Context& c, const YAML::Node& entry, const std::string& f) {
@@ -635,6 +730,45 @@ IdentifiabilityOptions identifiability_options(const YAML::Node& root, const Rea
   return id;
 }
 
+// A data entry's keys other than file and name, as text: what --predict FILE reuses.
+std::string entry_mapping(const YAML::Node& entry) {
+  YAML::Node copy = YAML::Clone(entry);
+  if (copy.IsMap()) {
+    copy.remove("file");
+    copy.remove("name");
+  }
+  return YAML::Dump(copy);
+}
+
+// The entry of one --predict FILE (SpecOverrides::predict).
+detail::PredictEntry predict_entry(const std::string& spec_path, const YAML::Node& root,
+                                   const std::string& file) {
+  const std::string field = "--predict " + echo(file);
+  const std::string ext = fs::path(file).extension().string();
+  if (ext == ".yaml" || ext == ".yml") {
+    const YAML::Node entry = modeling::load_yaml_file(file);
+    if (!entry.IsMap())
+      throw InputError(file + ": " + field +
+                       ": expected a mapping (the keys of a data: entry: file, columns, ...)");
+    return {file, entry, field, ""};
+  }
+  const Reader r{spec_path};
+  const YAML::Node data = root["data"];
+  if (!data || !data.IsSequence() || data.size() == 0)
+    r.fail(root, "data",
+           "required list of data files (" + field + " reads FILE as they read theirs)");
+  for (size_t k = 1; k < data.size(); ++k)
+    if (entry_mapping(data[k]) != entry_mapping(data[0]))
+      r.fail(data[k], "data[" + std::to_string(k) + "]",
+             field + " is ambiguous: data[0] and data[" + std::to_string(k) +
+                 "] read their files differently (keys other than file and name); give the run "
+                 "as a YAML entry file (--predict ENTRY.yaml with the keys of a data: entry)");
+  YAML::Node entry = YAML::Clone(data[0]);
+  entry.remove("name");
+  entry["file"] = fs::absolute(file).string();
+  return {spec_path, entry, field, file};
+}
+
 }  // namespace
 
 IdentifyStudy::IdentifyStudy(const std::string& spec_path, const SpecOverrides& overrides)
@@ -647,6 +781,8 @@ IdentifyStudy::IdentifyStudy(const std::string& spec_path, const SpecOverrides& 
         {"vehicle", overrides.vehicle},
         {"priors_from", overrides.priors_from}})
     if (!value.empty()) root_[key] = fs::absolute(value).string();
+  for (const std::string& file : overrides.predict)
+    extra_predict_.push_back(predict_entry(spec_path, root_, file));
 }
 
 IdentifyStudyResult IdentifyStudy::run(const Progress& progress) const {
@@ -668,6 +804,11 @@ IdentifyStudyResult IdentifyStudy::run(const Progress& progress) const {
   if (method != "captive" && method != "output-error" && method != "nomoto")
     r.fail(root["method"], "method",
            "expected captive, output-error or nomoto, got '" + echo(method) + "'");
+  if (method != "output-error" && (root["predict"] || !extra_predict_.empty()))
+    r.fail(root["predict"] ? root["predict"] : root["method"],
+           root["predict"] ? "predict" : "method",
+           std::string("only an output-error fit predicts runs (") +
+               (root["predict"] ? "predict:" : "--predict") + " given with method " + method + ")");
   IdentifyStudyResult out;
   out.method = method;
   out.vehicle = model.vehicle().name;
@@ -677,7 +818,7 @@ IdentifyStudyResult IdentifyStudy::run(const Progress& progress) const {
   text << "keelson identify: " << method << " fit of " << model.vehicle().name << "\n";
   // One unit of work, the fit: its fraction is 0 at the start.
   detail::ProgressMeter(progress, 1.0).stage(method + " fit of " + out.vehicle, 0.0);
-  const Context c{root, r, dir, model, free, fix, id, out, text};
+  const Context c{root, r, dir, model, free, fix, id, out, text, extra_predict_};
   if (method == "captive")
     run_captive(c);
   else if (method == "output-error")
@@ -687,6 +828,8 @@ IdentifyStudyResult IdentifyStudy::run(const Progress& progress) const {
   const std::string output = r.text(root, "output", "", "");
   if (out.identified && !output.empty()) out.output_path = resolve(dir, output);
   out.text = text.str();
+  out.files["report.txt"] = out.text;
+  out.files["report.json"] = out.json.dump(2) + "\n";
   return out;
 }
 

@@ -13,6 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_runner.hpp"
+#include "keelson/modeling/model.hpp"
+#include "keelson/modeling/simulation.hpp"
 
 namespace {
 
@@ -124,6 +126,80 @@ TEST_F(IdentifyCli, BadSpecExitsTwoNamingTheKey) {
   EXPECT_NE(r.err.find("spec.yaml:3: free: 'Yxx' is not a coefficient of vehicle remus100"),
             std::string::npos)
       << r.err;
+}
+
+// --predict and --out: a held-out run added on the command line, the report and the runs'
+// trajectories published to an output folder; an ambiguous --predict and a folder keelson did
+// not write exit 2 before the fit. The runs: kvlcc2-mmg-hsva's own (Dormand-Prince), so the
+// prediction's track error is the integrators' difference only.
+TEST(IdentifyCliPredict, AddsHeldOutRunsAndPublishesTheirTrajectories) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("keelson-identify-predict-cli-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string vehicle = KEELSON_SOURCE_DIR "/identification/templates/kvlcc2-mmg-hsva.yaml";
+  const keelson::modeling::Model m = keelson::modeling::load_model(vehicle);
+  for (const double sign : {1.0, -1.0}) {
+    keelson::modeling::InputSchedule schedule;
+    schedule.set_constant("n", 10.23);
+    schedule.add_step("delta", 0.0, 0.2 * sign);
+    schedule.add_step("delta", 20.0, -0.2 * sign);
+    keelson::modeling::SimulationOptions opt;
+    opt.t_final = 40.0;
+    opt.dt = 0.5;
+    opt.integrator = keelson::modeling::Integrator::kDormandPrince;
+    const keelson::modeling::Trajectory tr =
+        keelson::modeling::simulate(m, m.state_vector({{"u", 1.1776}}), schedule.law(m), opt);
+    std::ofstream out(dir / (sign > 0 ? "a.csv" : "b.csv"));
+    out.precision(17);
+    out << "t,u,v,r,x,y,psi,delta,n\n";
+    for (size_t k = 0; k < tr.size(); ++k) {
+      out << tr.t[k];
+      for (const char* s : {"u", "v", "r", "x", "y", "psi"})
+        out << "," << tr.x[k][m.state_index(s)];
+      out << "," << tr.u[k][m.input_index("delta")] << "," << tr.u[k][m.input_index("n")] << "\n";
+    }
+  }
+  const std::string columns =
+      "    time: t\n    columns: {t: {column: t}, u: {column: u}, v: {column: v}, r: {column: "
+      "r}, x: {column: x}, y: {column: y}, psi: {column: psi}, delta: {column: delta}, n: "
+      "{column: n}}\n";
+  std::ofstream(dir / "spec.yaml") << "vehicle: " << vehicle
+                                   << "\nmethod: output-error\nfree: [mmg.N_r]\n"
+                                      "measured: [u, v, r, psi]\nsubsteps: 5\ndata:\n"
+                                      "  - file: a.csv\n"
+                                   << columns;
+  const std::string spec = (dir / "spec.yaml").string();
+  const CliResult r = run_cli("identify " + spec + " --predict " + (dir / "b.csv").string() +
+                              " --out " + (dir / "out").string() + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["predictions"].size(), 1u);
+  EXPECT_LT(j["predictions"][0]["track_rmse"].get<double>(), 0.01);
+  for (const char* f :
+       {"report.txt", "report.json", "fit/a.csv", "predict/b.csv", ".keelson-output.json"})
+    EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
+  std::ifstream traj(dir / "out" / "predict" / "b.csv");
+  std::string header;
+  std::getline(traj, header);
+  EXPECT_EQ(header.rfind("t,u,v,", 0), 0u) << header;
+  EXPECT_NE(header.find(",cmd_delta,cmd_n,measured_u,"), std::string::npos) << header;
+
+  // Two entries that read their files differently: a bare --predict FILE is ambiguous.
+  std::ofstream(dir / "two.yaml") << "vehicle: " << vehicle
+                                  << "\nmethod: output-error\nfree: [mmg.N_r]\n"
+                                     "measured: [u, v, r, psi]\ndata:\n  - file: a.csv\n"
+                                  << columns << "  - file: b.csv\n    resample: 1.0\n"
+                                  << columns;
+  CliResult bad = run_cli("identify " + (dir / "two.yaml").string() + " --predict b.csv");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("data[1]: --predict b.csv is ambiguous"), std::string::npos) << bad.err;
+  // A folder with a file keelson did not write is refused before the fit.
+  fs::create_directories(dir / "mine");
+  std::ofstream(dir / "mine" / "notes.txt") << "mine\n";
+  bad = run_cli("identify " + spec + " --out " + (dir / "mine").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_TRUE(fs::exists(dir / "mine" / "notes.txt"));
+  fs::remove_all(dir);
 }
 
 }  // namespace

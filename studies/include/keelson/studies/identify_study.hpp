@@ -39,9 +39,17 @@
 // files that are simulated with the identified model and scored (RMSE, R^2). Nomoto: time series
 // with delta_r and r (or psi), start: [K, T] or [K, T1, T2, T3].
 //
+// The result's `files` are what `keelson identify --out DIR` publishes: report.txt, report.json
+// and, for output error, the open-loop trajectory of every fitted run (fit/NAME.csv) and every
+// predicted run (predict/NAME.csv), simulated from its first sample with its recorded inputs:
+// header "t,<states>,cmd_<inputs>,measured_<recorded states>" (t the data's time). NAME is the
+// entry's `name:` (a file name, path_name.hpp) or its file's stem with every character outside
+// [A-Za-z0-9_.+-] made '_'; two runs of one folder with one NAME are refused.
+//
 // Every unknown key is an error naming the spec file and the key.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -70,14 +78,32 @@ struct IdentifyStudyResult {
   std::string output_path;                      // the spec's output: resolved; empty: write nothing
   nlohmann::json json;                          // keelson identify --json (without "output")
   std::string text;                             // the report for a person
+  std::map<std::string, std::string> files;     // relative path -> content (see above)
 };
 
 // Spec keys given on the command line instead (`keelson identify SPEC --output F --vehicle V
-// --priors-from P`): paths relative to the working directory, so that one spec serves several
-// studies without writing into the folder it lives in.
+// --priors-from P --predict FILE`): paths relative to the working directory, so that one spec
+// serves several studies without writing into the folder it lives in.
+//
+// `predict` adds held-out runs after the spec's `predict:` list (output error only). A FILE
+// ending in .yaml or .yml is one data entry (the keys of a `data:` entry; its `file:` relative to
+// the entry file). Any other FILE is a data file read as the spec's data entries read theirs: their
+// keys other than file and name must then be the same in every entry, else it is refused as
+// ambiguous, naming the entries that differ. Its trial name is FILE as given.
 struct SpecOverrides {
   std::string output, vehicle, priors_from;  // empty: as the spec says
+  std::vector<std::string> predict;          // held-out runs added to predict:
 };
+
+namespace detail {
+// One `predict` override: the entry and the file its errors name.
+struct PredictEntry {
+  std::string origin;  // the entry file, or the spec for a data file
+  YAML::Node entry;
+  std::string field;       // "--predict FILE"
+  std::string trial_name;  // FILE for a data file; "": the entry's own
+};
+}  // namespace detail
 
 class IdentifyStudy {
  public:
@@ -91,6 +117,7 @@ class IdentifyStudy {
  private:
   std::string spec_path_;
   YAML::Node root_;
+  std::vector<detail::PredictEntry> extra_predict_;
 };
 
 // Writes r.identified to r.output_path (atomically: keelson/common/atomic_file.hpp) and returns
