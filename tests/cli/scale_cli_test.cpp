@@ -1,0 +1,111 @@
+// keelson scale: a vehicle and a track CSV Froude-scaled through the command line. Oracles: the
+// factors of each column's dimension by hand (lambda 45.7: sqrt 6.760177512462228); the scaled
+// vehicle is a vehicle file the other commands read, its assumptions at its head; bad input
+// exits 2 naming the field.
+#include <unistd.h>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/cli_runner.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using keelson::testing::CliResult;
+using keelson::testing::run_cli;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class ScaleCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("keelson-scale-cli-" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(ScaleCli, TheKvlcc2ModelBecomesTheShip) {
+  const std::string ship = (dir_ / "ship.yaml").string();
+  CliResult r = run_cli("scale kvlcc2-mmg --lambda 45.7 --rho 1025 --out " + ship + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string text = slurp(ship);
+  EXPECT_EQ(text.rfind("# Froude-scaled by keelson scale: length ratio k = 45.7", 0), 0u) << text;
+  EXPECT_NE(text.find("# no Reynolds correction"), std::string::npos);
+  r = run_cli("show " + ship);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("L: 319.9"), std::string::npos) << r.out;  // 7 m x 45.7; published 320 m
+  EXPECT_NE(r.out.find("rho: 1025"), std::string::npos);
+  // And back: the model's ship data again.
+  const std::string back = (dir_ / "back.yaml").string();
+  r = run_cli("scale " + ship + " --lambda 45.7 --to model --rho 1000 --out " + back);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(run_cli("show " + back).out.find("ship: {L: 7"), std::string::npos);  // to 1e-15
+}
+
+// t, u x sqrt(45.7); r, n / sqrt(45.7); x x 45.7; psi, delta unchanged; Y (N) x 45.7^3
+// (densities equal).
+TEST_F(ScaleCli, ATrackScalesEachColumnByItsUnit) {
+  std::ofstream(dir_ / "run.csv") << "t,u,r,x,psi,cmd_delta,cmd_n,Y\n0,1,0.1,2,0.5,0.2,10,3\n"
+                                     "1,1.5,0.2,4,0.6,-0.2,11,4\n";
+  const std::string out = (dir_ / "ship.csv").string();
+  const CliResult r = run_cli("scale " + (dir_ / "run.csv").string() +
+                              " --lambda 45.7 --unit cmd_delta=deg,cmd_n=rps --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(out);
+  std::string line;
+  for (int i = 0; i < 3; ++i) {
+    std::getline(in, line);
+    EXPECT_EQ(line.rfind("# ", 0), 0u) << line;
+  }
+  std::getline(in, line);
+  EXPECT_EQ(line, "t,u,r,x,psi,cmd_delta,cmd_n,Y");
+  std::getline(in, line);
+  std::getline(in, line);
+  std::vector<double> v;
+  std::stringstream s(line);
+  for (std::string cell; std::getline(s, cell, ',');) v.push_back(std::stod(cell));
+  const double sq = 6.760177512462228;  // sqrt(45.7)
+  const std::vector<double> expected = {sq,   1.5 * sq, 0.2 / sq,     4 * 45.7, 0.6,
+                                        -0.2, 11 / sq,  4 * 95443.993};  // 45.7^3 = 95443.993
+  ASSERT_EQ(v.size(), expected.size());
+  for (size_t j = 0; j < v.size(); ++j) EXPECT_NEAR(v[j], expected[j], 1e-12 * (1 + expected[j]));
+}
+
+TEST_F(ScaleCli, BadInputExitsTwoNamingIt) {
+  std::ofstream(dir_ / "run.csv") << "t,foo\n0,1\n1,2\n";
+  const std::string csv = (dir_ / "run.csv").string(), out = (dir_ / "o.csv").string();
+  CliResult r = run_cli("scale " + csv + " --lambda=-2 --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--lambda: the scale ratio must be positive"), std::string::npos) << r.err;
+  r = run_cli("scale " + csv + " --lambda 45.7 --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("column 'foo' has no known unit: give it as --unit foo=UNIT"),
+            std::string::npos)
+      << r.err;
+  r = run_cli("scale " + csv + " --lambda 45.7 --unit foo=furlong --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--unit foo: unknown unit 'furlong'"), std::string::npos) << r.err;
+  r = run_cli("scale " + csv + " --lambda 45.7 --unit foo=V --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("column 'foo' (V): a voltage has no Froude scale"), std::string::npos)
+      << r.err;
+  r = run_cli("scale kvlcc2-mmg --lambda 45.7 --to ship --out " + out);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--to: expected full or model"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
