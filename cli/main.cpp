@@ -110,7 +110,7 @@ namespace {
 // here is listed last, under "Other": tests/cli/modeling_cli_test.cpp checks there is none).
 const std::vector<std::pair<std::string, std::vector<std::string>>>& command_groups() {
   static const std::vector<std::pair<std::string, std::vector<std::string>>> groups = {
-      {"Vehicles and environment", {"vehicles", "show", "scenarios", "rao", "sensors"}},
+      {"Vehicles and environment", {"vehicles", "show", "scale", "scenarios", "rao", "sensors"}},
       {"Nonlinear model", {"derivative", "simulate", "metrics", "trim", "linearize"}},
       {"Identification", {"identify"}},
       {"Linear models",
