@@ -106,20 +106,30 @@ synthesis::MpcSpec read_mpc_spec(const DesignLoop& l, const DesignContext& c,
   return spec;
 }
 
+// The observer's noises, read before the MPC is designed (so their field errors come first).
+struct ObserverNoises {
+  double q_x, q_d, r_y;
+};
+
+ObserverNoises read_noises(const DesignContext& c, const YAML::Node& node,
+                           const std::string& field) {
+  return {positive_setting(c, node, field, "state_noise", 1e-6),
+          positive_setting(c, node, field, "disturbance_noise", 1e-8),
+          positive_setting(c, node, field, "measurement_noise", 1e-8)};
+}
+
 // The offset-free observer on the loop's measured states (none without a disturbance model).
 std::optional<synthesis::MpcObserver> design_observer(const DesignContext& c,
                                                       const YAML::Node& node,
                                                       const std::string& field,
-                                                      const synthesis::MpcController& mpc, int n) {
-  const double q_x = positive_setting(c, node, field, "state_noise", 1e-6);
-  const double q_d = positive_setting(c, node, field, "disturbance_noise", 1e-8);
-  const double r_y = positive_setting(c, node, field, "measurement_noise", 1e-8);
+                                                      const synthesis::MpcController& mpc,
+                                                      const ObserverNoises& noise, int n) {
   if (mpc.spec().disturbance == synthesis::DisturbanceModel::None) return std::nullopt;
   const int nd = static_cast<int>(mpc.disturbance_state_matrix().cols());
   Eigen::VectorXd process(n + nd);
-  process << Eigen::VectorXd::Constant(n, q_x), Eigen::VectorXd::Constant(nd, q_d);
+  process << Eigen::VectorXd::Constant(n, noise.q_x), Eigen::VectorXd::Constant(nd, noise.q_d);
   return c.spec.with_context(node, field, [&] {
-    return synthesis::MpcObserver::design(mpc, process, Eigen::VectorXd::Constant(n, r_y),
+    return synthesis::MpcObserver::design(mpc, process, Eigen::VectorXd::Constant(n, noise.r_y),
                                           Eigen::MatrixXd::Identity(n, n));
   });
 }
@@ -134,10 +144,11 @@ DesignedPart design_mpc(const DesignLoop& l, const DesignContext& c) {
       field);
   const synthesis::MpcSpec spec = read_mpc_spec(l, c, node, field);
   const bool preview = flag(c, node["preview"], field + ".preview", true);
+  const ObserverNoises noise = read_noises(c, node, field);
   const synthesis::MpcController mpc =
       c.spec.with_context(node, field, [&] { return synthesis::MpcController::design(spec); });
   const std::optional<synthesis::MpcObserver> observer =
-      design_observer(c, node, field, mpc, l.plant.num_states());
+      design_observer(c, node, field, mpc, noise, l.plant.num_states());
 
   DesignedPart out;
   out.record = mpc.to_json();

@@ -623,6 +623,8 @@ json export_design(const std::string& kind, const DesignLoop& l, const json& rec
     if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
   options.scalar = st.export_scalar;
   options.discretisation.Ts = st.Ts;  // used only by continuous records
+  // The study has no anti-windup option: a refusal points to the export of the record by hand.
+  options.discretisation.anti_windup_option = "keelson export --anti-windup";
   try {
     const auto result =
         keelson::exporting::export_controller(record, "controllers/" + stem + ".json", options);
