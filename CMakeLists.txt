@@ -199,6 +199,21 @@ keelson_module(keelson_studies studies keelson_verification keelson_export keels
 # statistics' t, beta and chi-square quantiles; inside the .cpp files only, so the installed
 # package needs no Boost.
 target_link_libraries(keelson_studies PRIVATE $<BUILD_INTERFACE:Boost::headers>)
+# MPI (Open MPI from Debian, libopenmpi-dev): `mpirun -n N keelson sweep` spreads a sweep's cases
+# over processes (docs/scaling.md). Only studies/src/sweep_mpi.cpp includes mpi.h; no public
+# header names MPI, and MPI is initialised only in a process that mpirun started. The C API from
+# C++ (MPI_CXX_SKIP_MPICXX: the C++ bindings left the standard in MPI 3.0).
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI COMPONENTS CXX QUIET)
+option(KEELSON_MPI "Sweeps across processes with MPI (mpirun -n N keelson sweep)" ${MPI_CXX_FOUND})
+if(KEELSON_MPI)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "KEELSON_MPI needs the Debian packages libopenmpi-dev and openmpi-bin "
+                        "(scripts/setup.sh), or -DKEELSON_MPI=OFF")
+  endif()
+  target_link_libraries(keelson_studies PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(keelson_studies PRIVATE KEELSON_MPI=1)
+endif()
 add_subdirectory(cli)
 # The Python module `keelson` (python/, docs/python.md): built with the rest when pybind11
 # (python3-pybind11) and the headers of Debian's /usr/bin/python3 (python3-dev) are found;

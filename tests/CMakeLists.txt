@@ -14,7 +14,7 @@ function(keelson_test_suite module)
     KEELSON_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     KEELSON_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
     KEELSON_CLI="${PROJECT_BINARY_DIR}/cli/keelson")
-  if(module STREQUAL "cli")  # only the CLI suite runs the executable
+  if(module STREQUAL "cli" OR module STREQUAL "mpi")  # the suites that run the executable
     add_dependencies(${module}_tests keelson)
     # Not in unity batches (yet): its files share helper names (slurp, free_port, kSpec).
     set_target_properties(${module}_tests PROPERTIES UNITY_BUILD OFF)
@@ -37,6 +37,11 @@ keelson_test_suite(export keelson_export keelson_linearize keelson_modeling keel
 keelson_test_suite(studies keelson_studies)
 keelson_test_suite(cli keelson_studies keelson_verification keelson_modeling keelson_export keelson_hil)
 keelson_test_suite(hil keelson_hil)
+# `mpirun -n N keelson sweep` (docs/scaling.md), label "mpi": in a build with MPI only.
+if(KEELSON_MPI)
+  keelson_test_suite(mpi keelson_studies)
+  target_compile_definitions(mpi_tests PRIVATE KEELSON_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 # The HIL codec as generated code will hold it: C++17, -pedantic, no keelson header, inside a
 # namespace of its own (tests/hil/standalone_codec.cpp, linked into hil_tests).
 add_library(hil_standalone_codec OBJECT hil/standalone_codec.cpp)

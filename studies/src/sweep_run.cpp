@@ -1,17 +1,17 @@
 // SweepStudy (sweep_study.hpp): the sweep spec -> the cases -> the runs on a thread pool, each
 // case recorded in the journal as it finishes -> the outputs from the records.
 #include <algorithm>
-#include <atomic>
-#include <exception>
 #include <filesystem>
-#include <mutex>
-#include <thread>
+#include <optional>
+#include <stdexcept>
 
 #include "keelson/common/content_hash.hpp"
 #include "keelson/common/error.hpp"
 #include "keelson/common/input_file.hpp"
 #include "keelson/studies/sweep_study.hpp"
 #include "progress_meter.hpp"
+#include "sweep_cases.hpp"
+#include "sweep_mpi.hpp"
 #include "sweep_plan.hpp"
 #include "sweep_records.hpp"
 
@@ -41,9 +41,11 @@ struct SweepStudy::Impl {
   }
   void check_requirements(const StudyDesigns& designs) const;
   void check_threads(const StudyDesigns& designs, int threads) const;
-  std::size_t run_cases(const StudyDesigns& designs, const std::vector<std::size_t>& todo,
-                        const detail::SweepJournal& journal, int threads, const Progress& progress,
-                        std::vector<json>& records) const;
+  std::vector<std::size_t> run_cases(const StudyDesigns& designs,
+                                     const std::vector<std::size_t>& todo,
+                                     const detail::SweepJournal& journal, int threads,
+                                     SweepProcesses* processes, const Progress& progress,
+                                     std::vector<json>& records) const;
 };
 
 namespace {
@@ -126,7 +128,6 @@ void SweepStudy::Impl::check_requirements(const StudyDesigns& designs) const {
 }
 
 void SweepStudy::Impl::check_threads(const StudyDesigns& designs, int threads) const {
-  if (threads < 1) throw InputError("sweep: threads must be at least 1");
   const std::vector<std::string>& kinds = designs.kinds();
   if (threads > 1 && std::find(kinds.begin(), kinds.end(), "nmpc") != kinds.end())
     throw InputError(
@@ -134,54 +135,45 @@ void SweepStudy::Impl::check_threads(const StudyDesigns& designs, int threads) c
         "cannot run on several threads; use --threads 1 or leave nmpc out of the study");
 }
 
-// The cases `todo` on `threads` workers, each record written to its slot of `records` and to
-// the journal as it finishes; returns how many ran. Cancelled when progress says so.
-std::size_t SweepStudy::Impl::run_cases(const StudyDesigns& designs,
-                                        const std::vector<std::size_t>& todo,
-                                        const detail::SweepJournal& journal, int threads,
-                                        const Progress& progress,
-                                        std::vector<json>& records) const {
-  std::atomic<std::size_t> next{0}, done{0};
-  std::atomic<bool> stop{false};
-  std::exception_ptr error;
-  std::mutex mutex;  // the error and the progress callback
+// The cases `todo` on `threads` threads (and the other processes of `processes`), each record
+// written to its slot of `records` and to the journal as it finishes; returns how many each
+// process ran. Cancelled when progress says so.
+std::vector<std::size_t> SweepStudy::Impl::run_cases(const StudyDesigns& designs,
+                                                     const std::vector<std::size_t>& todo,
+                                                     const detail::SweepJournal& journal,
+                                                     int threads, SweepProcesses* processes,
+                                                     const Progress& progress,
+                                                     std::vector<json>& records) const {
+  detail::MpiJob* job = processes ? &processes->impl_->job : nullptr;
+  if (job && job->processes() == 1) job = nullptr;
+  std::vector<std::size_t> done(job ? static_cast<std::size_t>(job->processes()) : 1, 0);
+  std::size_t total = 0;
   const detail::ProgressMeter meter(progress, static_cast<double>(todo.size()));
-  auto work = [&] {
-    for (std::size_t i = next++; i < todo.size() && !stop; i = next++) {
-      {
-        const std::lock_guard<std::mutex> lock(mutex);
-        if (progress.cancelled && progress.cancelled()) {
-          stop = true;
-          break;
-        }
-      }
-      try {
-        const SweepPoint& p = points[todo[i]];
-        json record = run_point(designs, p);
-        journal.record(p.index, record);
-        records[p.index] = std::move(record);
-        ++done;
-        const std::lock_guard<std::mutex> lock(mutex);
-        meter.report("case " + std::to_string(p.index), static_cast<double>(done));
-      } catch (...) {  // bad input or a failed journal write: the sweep stops
-        const std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
-        stop = true;
-      }
-    }
+  detail::CaseQueue queue(todo, progress.cancelled);
+  // Journalled outside the lock: the threads' fsyncs overlap.
+  const detail::FinishRecord finish = [&](std::size_t k, json record, int process) {
+    journal.record(k, record);
+    records[k] = std::move(record);
+    queue.locked([&] {
+      ++done[static_cast<std::size_t>(process)];
+      meter.report("case " + std::to_string(k), static_cast<double>(++total));
+    });
   };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-  if (stop) throw Cancelled();
+  detail::run_case_loop(
+      queue, threads, [&](std::size_t k) { finish(k, run_point(designs, points[k]), 0); }, job,
+      finish);
   return done;
 }
 
 SweepStudyResult SweepStudy::run(const SweepRunOptions& options, const Progress& progress) const {
   const Impl& m = *impl_;
-  if (options.threads < 1) throw InputError("sweep: threads must be at least 1");
+  const bool others = options.processes && options.processes->size() > 1;
+  if (options.threads < 0 || (options.threads == 0 && !others))
+    throw InputError(
+        "sweep: threads must be at least 1 (0, rank 0 only handing out the cases, needs other "
+        "processes: mpirun -n 2 or more)");
+  if (options.processes && options.processes->rank() != 0)
+    throw std::logic_error("sweep: SweepStudy::run on a rank other than 0; it serves instead");
   if (m.samples && m.samples->accepted == 0)
     throw NumericalError("sweep: all " + std::to_string(m.plan.count) +
                          " draws were rejected as invalid vehicles (" +
@@ -189,7 +181,8 @@ SweepStudyResult SweepStudy::run(const SweepRunOptions& options, const Progress&
   const StudyDesigns designs = m.design->design(progress);
   m.check_requirements(designs);
   m.check_threads(designs, options.threads);
-  // After the checks: a refused spec leaves no journal behind.
+  // After the checks (the other processes' included): a refused spec leaves no journal behind.
+  if (others) options.processes->impl_->job.greet(m.hash, m.points.size());
   const detail::SweepJournal journal(options.journal, m.hash, m.points, options.resume);
   SweepStudyResult r;
   r.points = m.points;
@@ -203,7 +196,9 @@ SweepStudyResult SweepStudy::run(const SweepRunOptions& options, const Progress&
       r.records[p.index] = it->second;
   }
   r.resumed = m.points.size() - todo.size();
-  r.computed = m.run_cases(designs, todo, journal, options.threads, progress, r.records);
+  r.computed_by =
+      m.run_cases(designs, todo, journal, options.threads, options.processes, progress, r.records);
+  r.computed = todo.size();
   // The outputs from the records as the journal holds them (a number read back is the same
   // double: nlohmann::json writes the shortest form that round-trips), so a resumed run and an
   // uninterrupted one write the same bytes.
@@ -241,6 +236,31 @@ std::map<std::string, std::string> SweepStudy::run_case(std::uint64_t index,
         run.trajectory.to_csv(designs.references(run.scenario, run.trajectory.t));
   files["case.json"] = json::parse(detail::case_record(p, runs, failure).dump()).dump(2) + "\n";
   return files;
+}
+
+SweepProcesses::SweepProcesses() : impl_(std::make_unique<Impl>()) {}
+SweepProcesses::~SweepProcesses() = default;
+
+int SweepProcesses::rank() const {
+  return impl_->job.rank();
+}
+int SweepProcesses::size() const {
+  return impl_->job.processes();
+}
+
+void SweepProcesses::serve(const std::string& spec_path) {
+  std::optional<SweepStudy> study;
+  std::optional<StudyDesigns> designs;
+  try {
+    study.emplace(spec_path);
+    designs.emplace(study->impl_->design->design());
+  } catch (...) {
+    impl_->job.refuse(std::current_exception());
+    return;
+  }
+  const SweepStudy::Impl& m = *study->impl_;
+  impl_->job.work(m.hash, m.points.size(),
+                  [&](std::size_t k) { return m.run_point(*designs, m.points[k]); });
 }
 
 std::string sweep_journal_folder(const std::string& out) {

@@ -2,13 +2,11 @@
 #include "keelson/studies/sweep_study.hpp"
 
 #include <algorithm>
-#include <atomic>
-#include <exception>
-#include <mutex>
-#include <thread>
+#include <numeric>
 
 #include "keelson/common/error.hpp"
 #include "keelson/common/format.hpp"
+#include "sweep_cases.hpp"
 
 namespace keelson::studies {
 
@@ -30,29 +28,18 @@ void check_options(const SweepOptions& o) {
 std::vector<SweepCase> run_cases(const StudyDesigns& designs, const VehicleSampler& sampler,
                                  const std::vector<const ParameterDraw*>& draws, int threads) {
   std::vector<SweepCase> cases(draws.size());
-  std::atomic<size_t> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto work = [&] {
-    for (size_t i = next++; i < draws.size(); i = next++) {
-      SweepCase& c = cases[i];
-      c.sample = draws[i]->index;
-      try {
-        c.runs = designs.run(sampler.vehicle(draws[i]->values));
-      } catch (const NumericalError& e) {
-        c.failure = e.what();
-      } catch (...) {  // bad input: the whole sweep fails, after the workers stop
-        const std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        next = draws.size();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  std::vector<std::size_t> order(draws.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  detail::CaseQueue queue(std::move(order), {});
+  detail::run_case_loop(queue, threads, [&](std::size_t i) {
+    SweepCase& c = cases[i];
+    c.sample = draws[i]->index;
+    try {
+      c.runs = designs.run(sampler.vehicle(draws[i]->values));
+    } catch (const NumericalError& e) {
+      c.failure = e.what();
+    }  // anything else (bad input) fails the sweep, after the other threads stop
+  });
   return cases;
 }
 

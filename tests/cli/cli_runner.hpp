@@ -33,12 +33,13 @@ inline int pclose_after_reading(FILE* process) {
   return pclose(process);
 }
 
-inline CliResult run_cli(const std::string& args) {
+// A shell command line (the keelson command under a launcher such as mpirun).
+inline CliResult run_shell(const std::string& command_line) {
   static int counter = 0;
   const std::filesystem::path err_file =
       std::filesystem::temp_directory_path() /
       ("keelson_cli_err_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-  const std::string command = std::string(KEELSON_CLI) + " " + args + " 2>" + err_file.string();
+  const std::string command = command_line + " 2>" + err_file.string();
   CliResult r;
   FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return r;
@@ -52,6 +53,10 @@ inline CliResult run_cli(const std::string& args) {
   r.err = s.str();
   std::filesystem::remove(err_file);
   return r;
+}
+
+inline CliResult run_cli(const std::string& args) {
+  return run_shell(std::string(KEELSON_CLI) + " " + args);
 }
 
 // Runs with --json, expects exit 0 and one JSON object on stdout.

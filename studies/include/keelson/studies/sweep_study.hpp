@@ -119,10 +119,15 @@ struct SweepRequirement {
   std::string text;  // "lqr short max_abs_error psi <= 0.1"
 };
 
+class SweepProcesses;
+
 struct SweepRunOptions {
   int threads = 1;
   std::string journal;  // folder of the finished cases; empty: none (nothing is resumable)
   bool resume = false;  // take the journal's cases instead of running them again
+  // Rank 0 of an MPI job of several processes: the other ranks run cases too, while `threads`
+  // threads of this process compute beside them (0: this process only hands out and records).
+  SweepProcesses* processes = nullptr;
 };
 
 struct SweepRequirementResult {
@@ -139,6 +144,7 @@ struct SweepStudyResult {
   std::vector<SweepRequirementResult> requirements;
   SampleSet samples;  // the sampler's draws (empty without a sampler)
   std::size_t computed = 0, resumed = 0;
+  std::vector<std::size_t> computed_by;      // of `computed`, per process of the job, rank 0 first
   nlohmann::json summary;                    // summary.json
   std::string table;                         // table.md
   std::map<std::string, std::string> files;  // summary.json, cases.csv, table.md
@@ -150,6 +156,42 @@ void remove_sweep_journal(const std::string& folder, std::size_t cases);
 // Where the journal of a sweep published to `out` lives: the folder .NAME.keelson-sweep-journal
 // beside it, never in it (`out` is replaced whole when the sweep is published).
 std::string sweep_journal_folder(const std::string& out);
+
+// ---------------------------------------------------------------------------------------------
+// SweepProcesses: the processes of `mpirun -n N keelson sweep` (docs/scaling.md).
+//
+//   keelson::studies::SweepProcesses processes;  // MPI_Init only when started by mpirun
+//   if (processes.rank() > 0) return processes.serve("sweep.yaml");
+//   options.processes = &processes;               // rank 0: SweepStudy::run as without MPI
+//
+// Rank 0 hands the cases out one at a time as the processes ask and writes each record to the
+// journal as it comes back; the outputs are made from the records in case order, so they are
+// byte-identical for any number of processes. Every process reads the spec files itself and
+// designs the controllers itself.
+// WARNING: MPI is initialised only when this process was started by mpirun (OMPI_COMM_WORLD_SIZE,
+// PMIX_RANK, PMI_RANK or PMI_SIZE in the environment); otherwise this is a job of one process and
+// MPI is never touched. One per process (MPI is initialised once), alive for the whole sweep.
+class SweepProcesses {
+ public:
+  // InputError: under mpirun -n N > 1 in a build without MPI (KEELSON_MPI=OFF), where each
+  // process would run the whole sweep.
+  SweepProcesses();
+  ~SweepProcesses();  // rank 0: stops the ranks still waiting (after a failure too)
+  SweepProcesses(const SweepProcesses&) = delete;
+  SweepProcesses& operator=(const SweepProcesses&) = delete;
+
+  int rank() const;
+  int size() const;
+  // A rank > 0: reads the sweep spec, designs, and runs the cases rank 0 hands out until it says
+  // stop. Every failure, a refused spec included, goes to rank 0, which reports it (with this
+  // rank): nothing is thrown or printed here.
+  void serve(const std::string& spec_path);
+
+ private:
+  friend class SweepStudy;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 class SweepStudy {
  public:
@@ -166,8 +208,9 @@ class SweepStudy {
   const std::string& spec_hash() const;
 
   // Designs once, then runs every case not in the journal. InputError: a journal of another
-  // spec, one that exists without `resume`, a malformed record; Cancelled (the journal keeps the
-  // finished cases); NumericalError if every draw of the sampler is rejected.
+  // spec, one that exists without `resume`, a malformed record, threads 0 without other
+  // processes; Cancelled (the journal keeps the finished cases); NumericalError if every draw of
+  // the sampler is rejected; a process's failure as its own kind, naming the process.
   SweepStudyResult run(const SweepRunOptions& options, const Progress& progress = {}) const;
   // Case K alone, with trajectories: case.json (its record) and runs/<kind>-<scenario>.csv (the
   // trajectory at the controller samples, with the references). InputError for K out of range.
@@ -175,6 +218,7 @@ class SweepStudy {
                                               const Progress& progress = {}) const;
 
  private:
+  friend class SweepProcesses;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
