@@ -11,6 +11,7 @@ PACKAGES=(
   libmatio-dev  # MATLAB .mat files, v7.3 through HDF5 (common/mat_file.hpp)
   zlib1g-dev  # the .mat checks inflate v7 variables themselves (common/src/mat_v5.cpp)
   libboost-dev  # Boost.Math, header-only (studies/: quantiles of the sampler and statistics)
+  libopenmpi-dev openmpi-bin  # mpirun -n N keelson sweep (docs/scaling.md, KEELSON_MPI)
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev  # scripts/fuzz.sh: clang++ and the libFuzzer / sanitizer runtimes
   # The Python module (python/, docs/python.md) and its pytest suite (tests/python), whose
