@@ -48,7 +48,7 @@ class SweepMpi : public keelson::testing::ScratchDirTest {
   // `processes` processes; the printed result.
   nlohmann::json run_mpi(int processes, const std::string& args) const {
     const auto r = run_shell(mpirun("-n " + std::to_string(processes) + " " + KEELSON_CLI +
-                                      " sweep " + spec_ + " --json " + args));
+                                    " sweep " + spec_ + " --json " + args));
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return nlohmann::json::parse(r.out);  // one object: only rank 0 prints
   }
