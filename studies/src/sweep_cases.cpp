@@ -1,6 +1,8 @@
 // The case loop of a sweep (sweep_cases.hpp).
 #include "sweep_cases.hpp"
 
+#include <condition_variable>
+#include <deque>
 #include <thread>
 #include <utility>
 
@@ -39,6 +41,76 @@ void CaseQueue::rethrow() const {
   if (was_cancelled_) throw Cancelled();
 }
 
+namespace {
+
+// Rank 0 journals the records that come back from the other processes on these threads: an
+// atomic write waits for two fsyncs, 8.5 ms on this machine's ext4 disk, and 4 overlapping ones
+// cost 1.8 ms each there (docs/scaling.md), so the main thread, which answers the workers, never
+// waits for one and the journal keeps up with 4 times as many workers.
+constexpr int kRecordWriters = 4;
+
+class RecordWriters {
+ public:
+  RecordWriters(CaseQueue& queue, const FinishRecord& finish) : queue_(queue), finish_(finish) {
+    for (int t = 0; t < kRecordWriters; ++t) threads_.emplace_back([this] { drain(); });
+  }
+  RecordWriters(const RecordWriters&) = delete;
+  RecordWriters& operator=(const RecordWriters&) = delete;
+  ~RecordWriters() { close(); }
+
+  void push(std::size_t index, nlohmann::json record, int process) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      items_.push_back({index, std::move(record), process});
+    }
+    ready_.notify_one();
+  }
+  // Once every record pushed is finished.
+  void close() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      closed_ = true;
+    }
+    ready_.notify_all();
+    for (std::thread& t : threads_)
+      if (t.joinable()) t.join();
+  }
+
+ private:
+  struct Item {
+    std::size_t index = 0;
+    nlohmann::json record;
+    int process = 0;
+  };
+  void drain() {
+    for (;;) {
+      Item item;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        ready_.wait(lock, [&] { return closed_ || !items_.empty(); });
+        if (items_.empty()) return;
+        item = std::move(items_.front());
+        items_.pop_front();
+      }
+      try {
+        finish_(item.index, std::move(item.record), item.process);
+      } catch (...) {  // a failed journal write: the sweep stops
+        queue_.fail(std::current_exception());
+      }
+    }
+  }
+
+  CaseQueue& queue_;
+  const FinishRecord& finish_;
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::deque<Item> items_;
+  bool closed_ = false;
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace
+
 void run_case_loop(CaseQueue& queue, int threads, const std::function<void(std::size_t)>& work,
                    RemoteWorkers* remote, const FinishRecord& finish) {
   auto loop = [&] {
@@ -54,11 +126,15 @@ void run_case_loop(CaseQueue& queue, int threads, const std::function<void(std::
   const int others = remote ? threads : threads - 1;
   for (int t = 0; t < others; ++t) pool.emplace_back(loop);
   if (remote) {
+    RecordWriters writers(queue, finish);
     try {
-      remote->serve(queue, finish);
+      remote->serve(queue, [&](std::size_t k, nlohmann::json record, int process) {
+        writers.push(k, std::move(record), process);
+      });
     } catch (...) {
       queue.fail(std::current_exception());
     }
+    writers.close();
   } else {
     loop();
   }

@@ -56,8 +56,8 @@ class RemoteWorkers {
 
 // `work` on every case of `queue`, on `threads` threads. Without `remote` this thread is one of
 // them; with it, this thread serves the remote workers while `threads` others compute (0: this
-// process computes nothing). An exception from `work` fails the queue; the first error (or
-// Cancelled) is rethrown once every thread has stopped.
+// process computes nothing) and 4 more give the remote records to `finish`. An exception from
+// `work` fails the queue; the first error (or Cancelled) is rethrown once every thread has stopped.
 void run_case_loop(CaseQueue& queue, int threads, const std::function<void(std::size_t)>& work,
                    RemoteWorkers* remote = nullptr, const FinishRecord& finish = {});
 
