@@ -173,17 +173,21 @@ keelson_module(keelson_export export keelson_synthesis)
 # One QP source: the generated MPC embeds the kernel file the library compiles (export/src/
 # codegen_mpc.cpp reads it from keelson::exporting::detail::embedded_sources()).
 set(qp_kernel ${CMAKE_CURRENT_SOURCE_DIR}/synthesis/include/keelson/synthesis/qp_kernel.inc)
+# One thrust inversion: the generated force allocation embeds the bilinear inverse the library
+# compiles (synthesis/src/allocation.cpp includes it).
+set(thrust_kernel ${CMAKE_CURRENT_SOURCE_DIR}/synthesis/src/thrust_kernel.inc)
 # The HIL codec and link system calls that `export --hil` writes into the autopilot program.
 set(hil_codec ${CMAKE_CURRENT_SOURCE_DIR}/hil/include/keelson/hil/nmea_codec.inc)
 set(hil_link ${CMAKE_CURRENT_SOURCE_DIR}/hil/include/keelson/hil/link_posix.inc)
 set(embedded_sources ${CMAKE_CURRENT_BINARY_DIR}/export/embedded_sources.cpp)
 add_custom_command(
   OUTPUT ${embedded_sources}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${embedded_sources} "-DFILES=${qp_kernel}|${hil_codec}|${hil_link}"
+  COMMAND ${CMAKE_COMMAND} -DOUT=${embedded_sources} "-DFILES=${qp_kernel}|${thrust_kernel}|${hil_codec}|${hil_link}"
           -DFUNCTION=embedded_sources -DNAMESPACE=keelson::exporting::detail
           -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
-  DEPENDS ${qp_kernel} ${hil_codec} ${hil_link} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
-  COMMENT "Embedding the QP kernel for generated code"
+  DEPENDS ${qp_kernel} ${thrust_kernel} ${hil_codec} ${hil_link}
+          ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding the QP and thrust kernels for generated code"
   VERBATIM)
 target_sources(keelson_export PRIVATE ${embedded_sources})
 # Hardware in the loop (issue 26): the wire protocols, one dependency-free codec (nmea_codec.inc)

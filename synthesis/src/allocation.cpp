@@ -17,6 +17,10 @@ namespace keelson::synthesis {
 
 namespace {
 
+// positive_thrust_roots, bilinear_shaft_speed: the one source of the thrust inversion, which
+// export/ also embeds in generated allocation code.
+#include "thrust_kernel.inc"
+
 using Eigen::Index;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
@@ -202,6 +206,12 @@ void solve_free(const MatrixXd& B, const VectorXd& sqrt_q, const VectorXd& w, co
   }
 }
 
+// Each iteration of the QP adds a row; a box has at most n active rows, so this bound is never
+// reached unless rounding makes the active set cycle.
+int max_iterations(Index n) {
+  return 10 * static_cast<int>(2 * n) + 10;
+}
+
 // ---- thrust_inverse ----
 
 void validate_propeller(const modeling::Propeller& p, double rho) {
@@ -224,23 +234,6 @@ void validate_propeller(const modeling::Propeller& p, double rho) {
       refuse(who + "J[" + std::to_string(k) + "] or KT[" + std::to_string(k) + "] is not finite");
     if (k > 0 && !(p.J[k] > p.J[k - 1])) refuse(who + "J must increase strictly");
   }
-}
-
-// Positive roots of a m^2 + b m - t = 0 (t > 0) in ascending order, in the form without
-// cancellation (q = -(b + sign(b) sqrt(b^2 + 4 a t)) / 2, roots q / a and -t / q).
-std::vector<double> positive_roots(double a, double b, double t) {
-  std::vector<double> roots;
-  if (a == 0.0) {
-    if (b > 0.0) roots.push_back(t / b);
-    return roots;
-  }
-  const double disc = b * b + 4.0 * a * t;
-  if (disc < 0.0) return roots;
-  const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
-  for (const double r : {q / a, -t / q})
-    if (r > 0.0 && std::isfinite(r)) roots.push_back(r);
-  std::sort(roots.begin(), roots.end());
-  return roots;
 }
 
 // The K_T segment at advance ratio J as K_T = alpha + slope J, clamped at the table's ends like
@@ -269,18 +262,32 @@ double kt_table_speed(const modeling::Propeller& p, double rho, double thrust_ab
     const double probe = lo == 0.0 ? (std::isinf(hi) ? 1.0 : 0.5 * hi)
                                    : (std::isinf(hi) ? 2.0 * lo : 0.5 * (lo + hi));
     const auto [alpha, slope] = kt_segment(p, V_a / (probe * D));
-    for (const double m : positive_roots(alpha, slope * V_a / D, t))
-      if (m >= lo * (1.0 - 1e-12) && m <= hi * (1.0 + 1e-12)) return m;
+    double roots[2];
+    const int count = positive_thrust_roots(alpha, slope * V_a / D, t, roots);
+    for (int i = 0; i < count; ++i)
+      if (roots[i] >= lo * (1.0 - 1e-12) && roots[i] <= hi * (1.0 + 1e-12)) return roots[i];
   }
   return -1.0;
 }
 
-// Smallest m = |n| with T_nn m^2 + s T_nVa V_a m = |T|, s = sign(T): the one positive root
-// (astern, T < 0, with the astern coefficient where the propeller has one).
-double bilinear_speed(const modeling::Propeller& p, double thrust, double V_a) {
-  const double b = std::copysign(1.0, thrust) * p.T_nVa * V_a;
-  const double a = thrust < 0.0 && p.T_nn_astern ? *p.T_nn_astern : p.T_nn;
-  return positive_roots(a, b, std::abs(thrust)).front();
+// thrust_inverse of a K_T-table propeller into r (n, saturated, message).
+void kt_table_inverse(const modeling::Propeller& p, double rho, double thrust, double V_a,
+                      double n_min, double n_max, ThrustInverse& r) {
+  const double m = thrust == 0.0 ? 0.0 : kt_table_speed(p, rho, std::abs(thrust), V_a);
+  const double direction = thrust > 0.0 ? n_max : n_min;  // the limit on T's side
+  if (m < 0.0) {
+    r.n = std::isfinite(direction) ? direction : 0.0;
+    r.saturated = true;
+    r.message = "thrust " + str(thrust) + " N is not reached at any shaft speed (K_T <= 0 where " +
+                "the propeller would run at V_a = " + str(V_a) + " m/s)";
+    return;
+  }
+  const double n = std::copysign(m, thrust);
+  r.n = std::clamp(n, n_min, n_max);
+  r.saturated = r.n != n;
+  if (r.saturated)
+    r.message = "thrust " + str(thrust) + " N needs n = " + str(n) +
+                ", outside [n_min, n_max] = [" + str(n_min) + ", " + str(n_max) + "]";
 }
 
 }  // namespace
@@ -360,6 +367,12 @@ QpAllocator::QpAllocator(AllocationSpec spec) : spec_(std::move(spec)) {
   z_.resize(n);
 }
 
+QpAllocator::Constants QpAllocator::constants() const {
+  const Index n = spec_.B.cols();
+  return {BtQ_, Eigen::Map<const MatrixXd>(qp_.inverse_factor().data(), n, n),
+          eps_W_.cwiseProduct(spec_.u_pref), max_iterations(n)};
+}
+
 AllocationResult QpAllocator::allocate(const VectorXd& tau, const VectorXd& u_prev) {
   const Box box = effective_box(spec_, checked_call(spec_, tau, u_prev));
   const Index n = spec_.B.cols();
@@ -368,11 +381,8 @@ AllocationResult QpAllocator::allocate(const VectorXd& tau, const VectorXd& u_pr
     b_[2 * i] = box.lo[i];
     b_[2 * i + 1] = -box.hi[i];
   }
-  // Each iteration adds a row; a box has at most n active rows, so this bound is never reached
-  // unless rounding makes the active set cycle.
-  const int max_iterations = 10 * static_cast<int>(2 * n) + 10;
   const QpStatus status = qp_.solve(g_.data(), A_.data(), b_.data(), hint_.data(),
-                                    static_cast<int>(hint_.size()), max_iterations, z_.data());
+                                    static_cast<int>(hint_.size()), max_iterations(n), z_.data());
   if (status == QpStatus::Infeasible)  // lo <= hi was established above: an internal fault
     throw NumericalError("allocation: the QP found the actuator box infeasible (lo <= hi holds)");
   hint_.assign(qp_.active_set(), qp_.active_set() + qp_.num_active());
@@ -387,25 +397,20 @@ ThrustInverse thrust_inverse(const modeling::Propeller& propeller, double rho, d
   if (!std::isfinite(V_a)) refuse("thrust_inverse: V_a = " + str(V_a) + " is not finite");
   if (std::isnan(n_min) || std::isnan(n_max) || n_min > n_max)
     refuse("thrust_inverse: n_min = " + str(n_min) + " must be <= n_max = " + str(n_max));
-  double m = 0.0;
-  if (thrust != 0.0)
-    m = propeller.model == modeling::Propeller::Model::kBilinear
-            ? bilinear_speed(propeller, thrust, V_a)
-            : kt_table_speed(propeller, rho, std::abs(thrust), V_a);
   ThrustInverse r;
-  const double direction = thrust > 0.0 ? n_max : n_min;  // the limit on T's side
-  if (m < 0.0) {
-    r.n = std::isfinite(direction) ? direction : 0.0;
-    r.saturated = true;
-    r.message = "thrust " + str(thrust) + " N is not reached at any shaft speed (K_T <= 0 where " +
-                "the propeller would run at V_a = " + str(V_a) + " m/s)";
-  } else {
-    const double n = std::copysign(m, thrust);
-    r.n = std::clamp(n, n_min, n_max);
-    r.saturated = r.n != n;
-    if (r.saturated)
+  if (propeller.model == modeling::Propeller::Model::kBilinear) {
+    r.n = bilinear_shaft_speed(propeller.T_nn, propeller.T_nn_astern.value_or(0.0),
+                               propeller.T_nVa * V_a, thrust, n_min, n_max, r.saturated);
+    if (r.saturated) {
+      bool unbounded = false;
+      const double inf = std::numeric_limits<double>::infinity();
+      const double n = bilinear_shaft_speed(propeller.T_nn, propeller.T_nn_astern.value_or(0.0),
+                                            propeller.T_nVa * V_a, thrust, -inf, inf, unbounded);
       r.message = "thrust " + str(thrust) + " N needs n = " + str(n) +
                   ", outside [n_min, n_max] = [" + str(n_min) + ", " + str(n_max) + "]";
+    }
+  } else {
+    kt_table_inverse(propeller, rho, thrust, V_a, n_min, n_max, r);
   }
   // The forward direction is the vehicle model's own equation, evaluated once here.
   r.thrust = modeling::propeller_thrust_torque<double>(propeller, rho, r.n, V_a).first;

@@ -101,6 +101,16 @@ class QpAllocator {
                             const Eigen::VectorXd& u_prev = Eigen::VectorXd());
   const AllocationSpec& spec() const { return spec_; }
 
+  // The QP's constant data, for the generated allocation code (export/), which runs the same
+  // kernel (qp_kernel.inc) on it: the cost 1/2 a' H a + g' a with g = -(B' Q tau + eps W a_pref),
+  // H = L L' given as J0 = L^-T (n x n), and allocate()'s cap on the rows the active set adds.
+  struct Constants {
+    Eigen::MatrixXd BtQ, J0;     // B' Q (n_u x n_tau); J0
+    Eigen::VectorXd eps_W_pref;  // eps W a_pref
+    int max_iterations = 0;
+  };
+  Constants constants() const;
+
  private:
   AllocationSpec spec_;
   Eigen::MatrixXd BtQ_;        // B' Q
