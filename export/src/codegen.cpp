@@ -62,6 +62,16 @@ std::string trim_array(const std::string& name, const std::vector<TrimmedSignal>
 
 std::vector<std::string> allocation_facts(const Allocation& a,
                                           const std::vector<TrimmedSignal>& commands) {
+  if (a.force) {
+    std::vector<std::string> lines = {
+        "FORCE commands (deviations dtau about the trim's forces): the allocation header of",
+        "keelson design (code/allocation.hpp) turns tau* + the loops' dtau into the actuators'",
+        "absolute commands (QP within their limits, thrust inverted to shaft speed). Actuators:"};
+    for (const TrimmedSignal& s : a.actuators)
+      lines.push_back("  actuator " + s.name + " [" + s.unit + "]: trim " + format_double(s.trim) +
+                      ", limits [" + limit_text(s.min) + ", " + limit_text(s.max) + "]");
+    return lines;
+  }
   std::vector<std::string> lines = {
       "VIRTUAL commands: the vehicle's actuators get u = u_trim + sum over the loops of T v,",
       "clamped to their absolute limits (the trim once, for all loops that share them: the",

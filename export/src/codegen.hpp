@@ -16,7 +16,9 @@
 namespace keelson::exporting::detail {
 
 // Library sources embedded at build time (CMakeLists.txt, cmake/embed_files.cmake), keyed by file
-// stem: "qp_kernel", the QP kernel of synthesis/qp_kernel.inc that generated MPC code contains.
+// stem: "qp_kernel", the QP kernel of synthesis/qp_kernel.inc that generated MPC and force
+// allocation code contains; "thrust_kernel", the bilinear thrust inverse of
+// synthesis/src/thrust_kernel.inc in the force allocation.
 const std::map<std::string, std::string>& embedded_sources();
 
 // `keelson export --hil`: NAME_autopilot.cpp, the autopilot program around the exported PID
@@ -92,6 +94,12 @@ std::vector<std::string> signal_facts(const OperatingPoint& op, const std::strin
 // actuators with unit, trim and absolute limits, and T's column of each command.
 std::vector<std::string> allocation_facts(const Allocation& a,
                                           const std::vector<TrimmedSignal>& commands);
+
+// The allocation header of loops on forces (codegen_force_allocation.cpp): `files` (operating
+// point, context) in order, each with a force allocation, the same in all (InputError naming the
+// file otherwise, or for a force that two files command, or a method that is not generated).
+GeneratedFile force_allocation_header(
+    const std::vector<std::pair<OperatingPoint, std::string>>& files, const ExportOptions& options);
 
 // An absolute limit as the comments show it: the number, or "none" if infinite.
 std::string limit_text(double bound);

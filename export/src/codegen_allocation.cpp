@@ -1,5 +1,6 @@
 // The allocation header of loops on virtual inputs (export.hpp, export_allocation): the loops'
-// virtual commands v to the vehicle's absolute actuator commands u = u_trim + sum T v, clamped.
+// virtual commands v to the vehicle's absolute actuator commands u = u_trim + sum T v, clamped;
+// loops on forces: codegen_force_allocation.cpp.
 #include <cmath>
 #include <sstream>
 
@@ -162,15 +163,24 @@ GeneratedFile export_allocation(const std::vector<std::pair<nlohmann::json, std:
   if (options.scalar != "double" && options.scalar != "float")
     throw InputError("--scalar must be float or double, got '" + options.scalar + "'");
   if (files.empty()) throw InputError("allocation: no controller files");
-  Combined c;
+  std::vector<std::pair<OperatingPoint, std::string>> ops;
   for (const auto& [file, context] : files) {
-    const std::optional<OperatingPoint> op =
+    std::optional<OperatingPoint> op =
         read_operating_point(file, controller_signals(file, context), context);
     if (!op || !op->allocation)
       throw InputError(context +
                        ": no operating_point.allocation (the file is not a loop on virtual "
                        "inputs; its own header already returns absolute commands)");
-    add_file(c, *op, context);
+    ops.emplace_back(std::move(*op), context);
+  }
+  if (ops.front().first.allocation->force) return detail::force_allocation_header(ops, options);
+  Combined c;
+  for (const auto& [op, context] : ops) {
+    if (op.allocation->force)
+      throw InputError(context + ": operating_point.allocation allocates forces while " +
+                       ops.front().second +
+                       "'s is linear (columns): the loops must share one allocation");
+    add_file(c, op, context);
   }
   try {
     return {options.name_space + ".hpp", header(c, options.name_space, options.scalar)};

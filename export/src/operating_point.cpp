@@ -2,7 +2,9 @@
 #include "keelson/export/operating_point.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "identifiers.hpp"
@@ -126,11 +128,22 @@ json where_of(const json& op, const std::string& where) {
 }
 
 // One actuator of an allocation: a plain name, a known unit, a finite trim within finite or null
-// absolute limits.
-TrimmedSignal actuator(const json& e, const std::string& at) {
-  check_keys(e, {"name", "unit", "trim", "min", "max"}, at);
+// absolute limits (finite for a force allocation, whose actuator may also have a weight, a rate
+// limit and a thrust law: force_actuator()).
+TrimmedSignal actuator(const json& e, const std::string& at, bool force) {
+  check_keys(e,
+             force ? std::set<std::string>{"name", "unit", "trim", "min", "max", "weight",
+                                           "rate_limit", "thrust"}
+                   : std::set<std::string>{"name", "unit", "trim", "min", "max"},
+             at);
   for (const char* key : {"name", "unit", "trim", "min", "max"})
     if (!e.contains(key)) throw InputError(at + "." + key + " missing");
+  if (force)
+    for (const char* key : {"min", "max"})
+      if (e[key].is_null())
+        throw InputError(at + "." + key +
+                         " must be a finite number: the allocation works "
+                         "within the actuator's limits");
   TrimmedSignal a;
   a.name = text(e["name"], at + ".name");
   if (detail::code_identifiers(at + ".name", "kActuator_", {a.name})[0] != a.name)
@@ -147,22 +160,150 @@ TrimmedSignal actuator(const json& e, const std::string& at) {
   return a;
 }
 
+// The actuators of an allocation, each once.
+std::vector<TrimmedSignal> actuators_of(const json& list, const std::string& where, bool force) {
+  std::vector<TrimmedSignal> out;
+  std::set<std::string> names;
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string at = where + ".actuators[" + std::to_string(i) + "]";
+    out.push_back(actuator(list[i], at, force));
+    if (!names.insert(out.back().name).second)
+      throw InputError(at + ".name '" + out.back().name + "' is listed twice");
+  }
+  return out;
+}
+
+void check_virtual_trims(const std::vector<TrimmedSignal>& outputs, const std::string& where) {
+  for (const TrimmedSignal& o : outputs)
+    if (o.trim != 0.0)
+      throw InputError(where + ": the virtual command " + o.name + " has trim " +
+                       format_double(o.trim) +
+                       "; it is a deviation about the trim, so its trim is 0");
+}
+
+constexpr std::array<const char*, 6> kForceComponents = {"X", "Y", "Z", "K", "M", "N"};
+
+double positive(const json& j, const std::string& where) {
+  const double v = finite(j, where);
+  if (!(v > 0.0)) throw InputError(where + " = " + format_double(v) + " must be > 0");
+  return v;
+}
+
+// An actuator's "thrust": none (null or absent), or the bilinear law.
+std::optional<ThrustLaw> thrust_law(const json& e, const std::string& at) {
+  if (!e.contains("thrust") || e["thrust"].is_null()) return std::nullopt;
+  const json& t = e["thrust"];
+  check_keys(t, {"model", "T_nn", "T_nn_astern", "T_nVa", "advance_speed"}, at);
+  for (const char* key : {"model", "T_nn", "T_nVa", "advance_speed"})
+    if (!t.contains(key)) throw InputError(at + "." + key + " missing");
+  const std::string model = text(t["model"], at + ".model");
+  if (model != "bilinear")
+    throw InputError(at + ".model '" + model +
+                     "': only the bilinear thrust law is exported (the generated code holds its "
+                     "exact inverse; a K_T table's is not generated)");
+  ThrustLaw law;
+  law.T_nn = positive(t["T_nn"], at + ".T_nn");
+  if (t.contains("T_nn_astern") && !t["T_nn_astern"].is_null())
+    law.T_nn_astern = positive(t["T_nn_astern"], at + ".T_nn_astern");
+  law.T_nVa = finite(t["T_nVa"], at + ".T_nVa");
+  law.advance_speed = finite(t["advance_speed"], at + ".advance_speed");
+  return law;
+}
+
+// The forces of a force allocation: plain names, each component once, priorities > 0.
+void forces_of(const json& list, ForceAllocation& f, const std::string& where) {
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string at = where + ".forces[" + std::to_string(i) + "]";
+    const json& e = list[i];
+    check_keys(e, {"name", "force", "priority"}, at);
+    for (const char* key : {"name", "force", "priority"})
+      if (!e.contains(key)) throw InputError(at + "." + key + " missing");
+    const std::string name = text(e["name"], at + ".name");
+    if (detail::code_identifiers(at + ".name", "kCommand_", {name})[0] != name)
+      throw InputError(at + ".name '" + name + "' must be a plain name (letters, digits, _)");
+    const std::string c = text(e["force"], at + ".force");
+    const auto it = std::find(kForceComponents.begin(), kForceComponents.end(), c);
+    if (it == kForceComponents.end())
+      throw InputError(at + ".force '" + c + "' is not one of X Y Z K M N");
+    const int component = static_cast<int>(it - kForceComponents.begin());
+    for (size_t k = 0; k < f.forces.size(); ++k)
+      if (f.forces[k] == name || f.components[k] == component)
+        throw InputError(at + ": the force " + name + " (" + c + ") is listed twice");
+    f.forces.push_back(name);
+    f.components.push_back(component);
+    f.priorities.conservativeResize(f.priorities.size() + 1);
+    f.priorities[f.priorities.size() - 1] = positive(e["priority"], at + ".priority");
+  }
+}
+
+// "allocation" of a loop on forces (operating_point.hpp): every output is one of the forces, in
+// its unit, with trim 0.
+Allocation force_allocation_of(const json& j, const std::vector<TrimmedSignal>& outputs,
+                               const std::string& where) {
+  check_keys(j, {"method", "sample_time", "forces", "actuators", "effectiveness"}, where);
+  for (const char* key : {"forces", "actuators", "effectiveness"})
+    if (!j.contains(key) || !j[key].is_array() || j[key].empty())
+      throw InputError(where + "." + key + " must be a non-empty array");
+  Allocation a;
+  ForceAllocation& f = a.force.emplace();
+  const std::string method = text(j["method"], where + ".method");
+  if (method != "qp" && method != "pseudo_inverse")
+    throw InputError(where + ".method '" + method + "' is not qp or pseudo_inverse");
+  f.qp = method == "qp";
+  if (!j.contains("sample_time")) throw InputError(where + ".sample_time missing");
+  f.sample_time = positive(j["sample_time"], where + ".sample_time");
+  forces_of(j["forces"], f, where);
+  a.actuators = actuators_of(j["actuators"], where, true);
+  const auto na = static_cast<Eigen::Index>(a.actuators.size());
+  f.weights.resize(na);
+  f.rate_limits.resize(na);
+  for (Eigen::Index i = 0; i < na; ++i) {
+    const std::string at = where + ".actuators[" + std::to_string(i) + "]";
+    const json& e = j["actuators"][static_cast<size_t>(i)];
+    f.weights[i] = e.contains("weight") ? positive(e["weight"], at + ".weight") : 1.0;
+    f.rate_limits[i] = e.contains("rate_limit") && !e["rate_limit"].is_null()
+                           ? positive(e["rate_limit"], at + ".rate_limit")
+                           : std::numeric_limits<double>::infinity();
+    f.thrust.push_back(thrust_law(e, at + ".thrust"));
+  }
+  const json& rows = j["effectiveness"];
+  if (rows.size() != f.forces.size())
+    throw InputError(where + ".effectiveness must have one row per force (" +
+                     std::to_string(f.forces.size()) + ")");
+  f.B.resize(static_cast<Eigen::Index>(f.forces.size()), na);
+  for (size_t r = 0; r < rows.size(); ++r) {
+    const std::string at = where + ".effectiveness[" + std::to_string(r) + "]";
+    if (!rows[r].is_array() || rows[r].size() != a.actuators.size())
+      throw InputError(at + " must have one number per actuator (" +
+                       std::to_string(a.actuators.size()) + ")");
+    for (size_t i = 0; i < a.actuators.size(); ++i)
+      f.B(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(i)) =
+          finite(rows[r][i], at + "[" + std::to_string(i) + "]");
+  }
+  for (const TrimmedSignal& o : outputs) {
+    const auto it = std::find(f.forces.begin(), f.forces.end(), o.name);
+    if (it == f.forces.end())
+      throw InputError(where + ": the command " + o.name + " is not one of the forces");
+    const bool moment = f.components[static_cast<size_t>(it - f.forces.begin())] >= 3;
+    if (o.unit != (moment ? "N m" : "N"))
+      throw InputError(where + ": the command " + o.name + " is in [" + o.unit +
+                       "], the force's unit is " + (moment ? "N m" : "N"));
+  }
+  check_virtual_trims(outputs, where);
+  return a;
+}
+
 // "allocation": the actuators the outputs move and one column of T per output; the outputs
 // (virtual commands, deviations by definition) must have trim 0.
 Allocation allocation_of(const json& j, const std::vector<TrimmedSignal>& outputs,
                          const std::string& where) {
+  if (j.is_object() && j.contains("method")) return force_allocation_of(j, outputs, where);
   check_keys(j, {"actuators", "columns"}, where);
   for (const char* key : {"actuators", "columns"})
     if (!j.contains(key) || !j[key].is_array() || j[key].empty())
       throw InputError(where + "." + key + " must be a non-empty array");
   Allocation a;
-  std::set<std::string> names;
-  for (size_t i = 0; i < j["actuators"].size(); ++i) {
-    const std::string at = where + ".actuators[" + std::to_string(i) + "]";
-    a.actuators.push_back(actuator(j["actuators"][i], at));
-    if (!names.insert(a.actuators.back().name).second)
-      throw InputError(at + ".name '" + a.actuators.back().name + "' is listed twice");
-  }
+  a.actuators = actuators_of(j["actuators"], where, false);
   const json& columns = j["columns"];
   if (columns.size() != outputs.size())
     throw InputError(where + ".columns must have one column per output (" +
@@ -179,11 +320,8 @@ Allocation allocation_of(const json& j, const std::vector<TrimmedSignal>& output
           finite(columns[k][i], at + "[" + std::to_string(i) + "]");
     if (a.T.col(static_cast<Eigen::Index>(k)).cwiseAbs().maxCoeff() == 0.0)
       throw InputError(at + " is all zeros: the command " + outputs[k].name + " moves nothing");
-    if (outputs[k].trim != 0.0)
-      throw InputError(where + ": the virtual command " + outputs[k].name + " has trim " +
-                       format_double(outputs[k].trim) +
-                       "; it is a deviation about the trim, so its trim is 0");
   }
+  check_virtual_trims(outputs, where);
   return a;
 }
 
@@ -196,7 +334,41 @@ json signal_json(const TrimmedSignal& s, bool command) {
   return j;
 }
 
+json force_allocation_json(const Allocation& a) {
+  const ForceAllocation& f = *a.force;
+  json forces = json::array(), actuators = json::array(), rows = json::array();
+  for (size_t k = 0; k < f.forces.size(); ++k)
+    forces.push_back({{"name", f.forces[k]},
+                      {"force", kForceComponents[static_cast<size_t>(f.components[k])]},
+                      {"priority", f.priorities[static_cast<Eigen::Index>(k)]}});
+  for (size_t i = 0; i < a.actuators.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    json e = signal_json(a.actuators[i], true);
+    e["weight"] = f.weights[k];
+    e["rate_limit"] = std::isfinite(f.rate_limits[k]) ? json(f.rate_limits[k]) : json(nullptr);
+    e["thrust"] = nullptr;
+    if (const auto& t = f.thrust[i])
+      e["thrust"] = {{"model", "bilinear"},
+                     {"T_nn", t->T_nn},
+                     {"T_nn_astern", t->T_nn_astern > 0.0 ? json(t->T_nn_astern) : json(nullptr)},
+                     {"T_nVa", t->T_nVa},
+                     {"advance_speed", t->advance_speed}};
+    actuators.push_back(e);
+  }
+  for (Eigen::Index r = 0; r < f.B.rows(); ++r) {
+    json row = json::array();
+    for (Eigen::Index i = 0; i < f.B.cols(); ++i) row.push_back(f.B(r, i));
+    rows.push_back(row);
+  }
+  return {{"method", f.qp ? "qp" : "pseudo_inverse"},
+          {"sample_time", f.sample_time},
+          {"forces", forces},
+          {"actuators", actuators},
+          {"effectiveness", rows}};
+}
+
 json allocation_json(const Allocation& a) {
+  if (a.force) return force_allocation_json(a);
   json actuators = json::array(), columns = json::array();
   for (const TrimmedSignal& s : a.actuators) actuators.push_back(signal_json(s, true));
   for (Eigen::Index k = 0; k < a.T.cols(); ++k)

@@ -29,9 +29,9 @@
 // controllers/<kind>-<loop>.json, runs/<kind>-<scenario>.csv (trajectory at the controller
 // samples, with the references), runs/step-<kind>-<loop>.csv (small steps, nonlinear vs linear),
 // code/<kind>-<loop>/ (the dependency-free C++ of keelson export, with its self-test),
-// code/allocation.hpp (loops on virtual inputs: their commands to the actuators'), table.md
-// and summary.json (the comparison), report.ipynb (design_report.hpp), timings.json (wall time by
-// stage, controller step times: the only file that differs between two runs of one spec).
+// code/allocation.hpp (loops on virtual or force inputs: their commands to the actuators'),
+// table.md and summary.json (the comparison), report.ipynb (design_report.hpp), timings.json (wall
+// time by stage, controller step times: the only file that differs between two runs of one spec).
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -603,13 +603,6 @@ json export_design(const std::string& kind, const DesignLoop& l, const json& rec
              "the loop has a wave filter on its measurement, which the generated controller "
              "does not include: exported alone it would act on the unfiltered wave motion "
              "(docs/design-specs.md, \"Wave filter\")"}};
-  if (l.virtual_inputs && st.forces)
-    return {{"controller", kind},
-            {"loop", l.name},
-            {"not_exported",
-             "the loop drives generalised forces through allocation:; the generated code would "
-             "need the allocation (QP or pseudo-inverse, thrust inversion) with it, which is not "
-             "built (docs/design-specs.md, \"Force virtual inputs\")"}};
   if (const DesignLoop* other = sharing_virtual_loop(l, st))
     return {{"controller", kind},
             {"loop", l.name},
@@ -1299,13 +1292,16 @@ class Runner {
     const std::string file = "controllers/" + kind + "-" + l.name + ".json";
     // In the vehicle's signals: the trim goes with the controller (docs/export.md, "Signals").
     // A loop on virtual inputs returns v; the allocation header (code/allocation.hpp) adds the
-    // trim once for all loops. A loop on forces stays in deviations: its commands reach the
-    // actuators through the nonlinear allocation, which no linear column describes.
-    if (exportable(part.record) && !(l.virtual_inputs && st_.forces))
+    // trim once for all loops. A loop on forces returns its force deviations, and its file
+    // carries the whole allocation (the QP's data, the thrust laws) for that header.
+    if (exportable(part.record)) {
+      const VehicleTrim vt = vehicle_trim(model_, r_.trim);
       part.record["operating_point"] =
-          l.virtual_inputs
-              ? operating_point_json(vehicle_trim(model_, r_.trim), part.record, file, l.allocation)
-              : operating_point_json(vehicle_trim(model_, r_.trim), part.record, file);
+          !l.virtual_inputs ? operating_point_json(vt, part.record, file)
+          : st_.forces      ? force_operating_point_json(vt, part.record, file,
+                                                         st_.allocation->operating_point_allocation())
+                            : operating_point_json(vt, part.record, file, l.allocation);
+    }
     out_.add(file, part.record.dump(2) + "\n");
     lap("design " + kind);
     if (!st_.export_kinds || std::find(st_.export_kinds->begin(), st_.export_kinds->end(), kind) !=

@@ -180,7 +180,12 @@ double ForceAllocation::thrust(int actuator, double n) const {
 ForceAllocation::ForceAllocation(const SpecFile& spec, const ForceAllocationSpec& fa,
                                  const modeling::Model& model, const linearize::TrimResult& trim,
                                  double Ts)
-    : model_(&model), actuators_(fa.actuators), u_trim_(trim.u) {
+    : model_(&model),
+      names_(fa.names),
+      forces_(fa.forces),
+      Ts_(Ts),
+      actuators_(fa.actuators),
+      u_trim_(trim.u) {
   const auto na = static_cast<Eigen::Index>(actuators_.size());
   const Eigen::MatrixXd tau = force_columns(model, trim, actuators_, fa.forces);
   const double u_r = trim.x[model.velocity_index(0)] - (trim_attitude(model, trim.x).transpose() *
@@ -287,6 +292,49 @@ Eigen::VectorXd ForceAllocation::allocate(const Eigen::VectorXd& dtau,
            s;
   }
   return u;
+}
+
+nlohmann::json ForceAllocation::operating_point_allocation() const {
+  using nlohmann::json;
+  json forces = json::array(), actuators = json::array(), rows = json::array();
+  for (size_t f = 0; f < names_.size(); ++f)
+    forces.push_back({{"name", names_[f]},
+                      {"force", kForces[static_cast<size_t>(forces_[f])]},
+                      {"priority", alloc_.tau_weight[static_cast<Eigen::Index>(f)]}});
+  const auto& inputs = model_->vehicle().inputs;
+  for (size_t j = 0; j < actuators_.size(); ++j) {
+    const auto i = static_cast<Eigen::Index>(j);
+    const int k = actuators_[j];
+    const bool rate = alloc_.rate_limit.size() && std::isfinite(alloc_.rate_limit[i]);
+    json a = {{"name", model_->input_names()[static_cast<size_t>(k)]},
+              {"unit", inputs[static_cast<size_t>(k)].unit},
+              {"trim", u_trim_[k]},
+              {"min", model_->input_lower()[k]},
+              {"max", model_->input_upper()[k]},
+              {"weight", alloc_.actuator_weight[i]},
+              {"rate_limit", rate ? json(alloc_.rate_limit[i]) : json(nullptr)},
+              {"thrust", nullptr}};
+    if (propeller_[j] >= 0) {
+      const auto& p = model_->vehicle().propellers[static_cast<size_t>(propeller_[j])];
+      a["thrust"] = {
+          {"model", p.model == modeling::Propeller::Model::kBilinear ? "bilinear" : "kt_table"},
+          {"T_nn", p.T_nn},
+          {"T_nn_astern", p.T_nn_astern ? json(*p.T_nn_astern) : json(nullptr)},
+          {"T_nVa", p.T_nVa},
+          {"advance_speed", V_a_[j]}};
+    }
+    actuators.push_back(a);
+  }
+  for (Eigen::Index r = 0; r < alloc_.B.rows(); ++r)
+    rows.push_back(std::vector<double>(alloc_.B.cols()));
+  for (Eigen::Index r = 0; r < alloc_.B.rows(); ++r)
+    for (Eigen::Index c = 0; c < alloc_.B.cols(); ++c)
+      rows[static_cast<size_t>(r)][static_cast<size_t>(c)] = alloc_.B(r, c);
+  return {{"method", qp_ ? "qp" : "pseudo_inverse"},
+          {"sample_time", Ts_},
+          {"forces", forces},
+          {"actuators", actuators},
+          {"effectiveness", rows}};
 }
 
 }  // namespace keelson::studies

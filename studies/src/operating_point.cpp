@@ -178,4 +178,29 @@ json operating_point_json(const VehicleTrim& vehicle, const json& record,
   return op;
 }
 
+json force_operating_point_json(const VehicleTrim& vehicle, const json& record,
+                                const std::string& context, const json& allocation) {
+  const exporting::ControllerSignals s = exporting::controller_signals(record, context);
+  json op = where_and_inputs(vehicle, s, context);
+  json& outputs = op["outputs"] = json::array();
+  for (size_t k = 0; k < s.outputs.size(); ++k) {
+    std::string unit;
+    for (const json& f : allocation["forces"])
+      if (f["name"] == s.outputs[k]) {
+        const std::string c = f["force"].get<std::string>();
+        unit = c == "K" || c == "M" || c == "N" ? "N m" : "N";
+      }
+    if (unit.empty())
+      throw NumericalError(context + ": the command " + s.outputs[k] + " is not a force");
+    const auto j = static_cast<Eigen::Index>(k);
+    outputs.push_back({{"name", s.outputs[k]},
+                       {"unit", unit},
+                       {"trim", 0.0},
+                       {"min", limit_json(s.u_min[j])},
+                       {"max", limit_json(s.u_max[j])}});
+  }
+  op["allocation"] = allocation;
+  return op;
+}
+
 }  // namespace keelson::studies

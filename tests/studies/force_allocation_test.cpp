@@ -245,7 +245,9 @@ TEST_F(ForceInputs, LoopPlantsAreTheChainByDifferencesAndTheLoopsTrackInTheCurre
     EXPECT_EQ(run.unattainable_samples, 0) << run.kind;
   }
   EXPECT_NE(r.table.find("| unattainable [samples] |"), std::string::npos) << r.table;
-  EXPECT_NE(r.table.find("generalised forces through allocation:"), std::string::npos) << r.table;
+  // Exported: each loop's header and the allocation header (tests/studies/force_export_test.cpp).
+  EXPECT_EQ(r.files.count("code/allocation.hpp"), 1u) << r.table;
+  EXPECT_EQ(r.files.count("code/lqr-heading/keelson_lqr_heading.hpp"), 1u) << r.table;
 }
 
 TEST_F(ForceInputs, BadForceInputsAreNamedByFileLineAndField) {

@@ -35,6 +35,23 @@
 // and the vehicle gets u = u_trim + sum over the loops of T v, clamped to the actuators' absolute
 // limits (loops that share actuators superpose: the trim is added once, by the allocation header
 // of export_allocation(), export.hpp; docs/export.md, "Virtual inputs").
+//
+// A loop on generalised FORCES (`keelson design`'s {force: X} virtual inputs and allocation:)
+// commands a force deviation dtau (trim 0, unit N or N m); its "allocation" carries what the
+// allocation of the demand tau* + sum dtau needs instead of "columns":
+//
+//   "allocation": {
+//     "method": "qp", "sample_time": 0.1,           // qp | pseudo_inverse; Ts of the rate limits
+//     "forces": [{"name": "X", "force": "X", "priority": 1}, {"name": "N", ...}],
+//     "actuators": [{"name": "n1", "unit": "rps", "trim": 11.53, "min": -16.19, "max": 16.54,
+//                    "weight": 1, "rate_limit": null,           // allocated unit per s; null: none
+//                    "thrust": {"model": "bilinear", "T_nn": 0.437, "T_nn_astern": 0.254,
+//                               "T_nVa": 0, "advance_speed": 1.5}},  // null: allocated in its unit
+//                   ...],
+//     "effectiveness": [[1, 1], [-0.395, 0.395]]     // B: one row per force, per allocated unit
+//   }
+//
+// (docs/export.md, "Force virtual inputs"; the study writes it from studies::ForceAllocation).
 #pragma once
 
 #include <limits>
@@ -55,10 +72,31 @@ struct TrimmedSignal {
   double max = std::numeric_limits<double>::infinity();
 };
 
-// u = u_trim + T v for the actuators a loop's virtual commands move.
+// The bilinear thrust law T = T_nn |n| n + T_nVa |n| V_a of a propeller's input (astern
+// coefficient T_nn_astern for n < 0; 0: none) at the trim's advance speed V_a [m/s].
+struct ThrustLaw {
+  double T_nn = 0.0, T_nn_astern = 0.0, T_nVa = 0.0, advance_speed = 0.0;
+};
+
+// The allocation of force demands (above): per force its name, component (0..5 = X Y Z K M N)
+// and priority Q; per actuator its weight W, rate limit (infinite: none) and thrust law (none:
+// allocated in its own unit); B per allocated unit.
+struct ForceAllocation {
+  bool qp = true;  // else pseudo_inverse
+  double sample_time = 0.0;
+  std::vector<std::string> forces;
+  std::vector<int> components;
+  Eigen::VectorXd priorities, weights, rate_limits;
+  std::vector<std::optional<ThrustLaw>> thrust;
+  Eigen::MatrixXd B;  // forces x actuators
+};
+
+// u = u_trim + T v for the actuators a loop's virtual commands move, or (`force`) the allocation
+// of its force commands.
 struct Allocation {
   std::vector<TrimmedSignal> actuators;  // vehicle inputs: unit, trim, absolute limits
-  Eigen::MatrixXd T;                     // actuators x the controller's outputs
+  Eigen::MatrixXd T;                     // actuators x the controller's outputs (linear only)
+  std::optional<ForceAllocation> force;
 };
 
 struct OperatingPoint {
@@ -81,8 +119,11 @@ ControllerSignals controller_signals(const nlohmann::json& file, const std::stri
 // The file's "operating_point", checked against `signals` (names in order, units known, finite
 // numbers, limits equal to the deviation limits plus the trim; with an allocation: outputs of
 // trim 0, actuators with plain names, known units, min <= trim <= max, one column of finite
-// numbers, not all 0, per output); InputError naming the file and field (an unknown key by
-// name). Empty optional without the field.
+// numbers, not all 0, per output; a force allocation: a known method, Ts > 0, forces with plain
+// names, one of X Y Z K M N each at most once, priorities and weights > 0, rate limits > 0 or
+// null, finite actuator limits, bilinear thrust laws with T_nn > 0, B of finite numbers, every
+// output one of the forces, in N or N m); InputError naming the file and field (an unknown key
+// by name). Empty optional without the field.
 std::optional<OperatingPoint> read_operating_point(const nlohmann::json& file,
                                                    const ControllerSignals& signals,
                                                    const std::string& context);

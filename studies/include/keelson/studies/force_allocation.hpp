@@ -35,6 +35,7 @@
 
 #include <yaml-cpp/yaml.h>
 #include <Eigen/Dense>
+#include <nlohmann/json.hpp>
 
 #include "keelson/linearize/trim.hpp"
 #include "keelson/modeling/model.hpp"
@@ -85,12 +86,20 @@ class ForceAllocation {
   // inverted to shaft speeds. `attained`: the allocation met the demand.
   Eigen::VectorXd allocate(const Eigen::VectorXd& dtau, const Eigen::VectorXd& u_prev,
                            bool& attained);
+  // The controller file's operating_point.allocation of a loop on these forces
+  // (export/operating_point.hpp): the method, Ts, the forces and priorities, the actuators with
+  // their trims, absolute limits, weights, rate limits and thrust laws, B; what the generated
+  // allocation header is built from.
+  nlohmann::json operating_point_allocation() const;
 
  private:
   double thrust(int actuator, double n) const;  // the model's T(n, V_a*), n in the input's unit
   Eigen::MatrixXd linear_map(const SpecFile& spec, const ForceAllocationSpec& fa, int num_inputs,
                              const Eigen::VectorXd& slope) const;
   const modeling::Model* model_;
+  std::vector<std::string> names_;  // the forces' virtual inputs
+  std::vector<int> forces_;         // their components, 0..5 = X Y Z K M N
+  double Ts_;
   std::vector<int> actuators_, propeller_;  // per actuator: its propeller index or -1
   std::vector<double> speed_scale_;         // input unit -> the propeller equation's unit
   std::vector<double> V_a_;                 // the trim's advance speed per propeller actuator

@@ -46,4 +46,11 @@ nlohmann::json operating_point_json(const VehicleTrim& vehicle, const nlohmann::
 nlohmann::json operating_point_json(const VehicleTrim& vehicle, const nlohmann::json& record,
                                     const std::string& context, const Eigen::MatrixXd& allocation);
 
+// The same for a loop on FORCE virtual inputs, `allocation` the study's
+// ForceAllocation::operating_point_allocation(): each command has trim 0, the record's limits
+// and its force's unit (N for X Y Z, N m for K M N).
+nlohmann::json force_operating_point_json(const VehicleTrim& vehicle, const nlohmann::json& record,
+                                          const std::string& context,
+                                          const nlohmann::json& allocation);
+
 }  // namespace keelson::studies
