@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -189,7 +190,8 @@ TEST_F(Examples, OtterUsvOnVirtualInputsEveryKind) {
 // The Otter on virtual generalised forces (forces.yaml): heading on N, speed on X, allocated by
 // a QP in thrust. The same bounds as the n_diff, n_sum study above (the designs are its Bryson
 // weights rescaled to N and X), every demand met (unattainable 0: the heading ramps need at most
-// a third of the propellers' thrust), and each export refused by name. About 7 s.
+// a third of the propellers' thrust), every loop exported and the allocation with them
+// (tests/studies/force_export_test.cpp closes the headers around the Otter). About 7 s.
 TEST_F(Examples, OtterUsvOnForcesEveryKind) {
   const fs::path out = run_example("otter-usv", "run-forces");
   const json summary = read_json(out / "summary.json");
@@ -203,10 +205,23 @@ TEST_F(Examples, OtterUsvOnForcesEveryKind) {
     }
   }
   ASSERT_EQ(summary["exports"].size(), 8u);
-  for (const json& e : summary["exports"])
-    EXPECT_NE(e.value("not_exported", "").find("generalised forces through allocation:"),
-              std::string::npos)
-        << e;
+  for (const json& e : summary["exports"]) EXPECT_TRUE(e.contains("files")) << e;
+  EXPECT_EQ(summary["allocation"]["file"], "code/allocation.hpp");
+  EXPECT_TRUE(fs::exists(out / "code" / "allocation.hpp"));
+  // `keelson export --allocation` of two loops' files writes the same header (the CLI's contract).
+  const fs::path again = out / "again";
+  ASSERT_EQ(std::system((std::string(KEELSON_CLI) + " export " +
+                         (out / "controllers" / "mpc-heading.json").string() + " " +
+                         (out / "controllers" / "mpc-speed.json").string() +
+                         " --allocation --namespace keelson_allocation --out " + again.string() +
+                         " > /dev/null")
+                            .c_str()),
+            0);
+  std::ifstream a(out / "code" / "allocation.hpp"), b(again / "keelson_allocation.hpp");
+  std::stringstream sa, sb;
+  sa << a.rdbuf();
+  sb << b.rdbuf();
+  EXPECT_EQ(sa.str(), sb.str());
 }
 
 // The Arun lifeboat (rudders and propellers) in a current and a 10 m/s wind from 70 deg: every
