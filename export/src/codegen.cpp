@@ -60,26 +60,29 @@ std::string trim_array(const std::string& name, const std::vector<TrimmedSignal>
   return trim_array(name, trims, comment);
 }
 
+std::string actuator_line(const TrimmedSignal& s) {
+  return "  actuator " + s.name + " [" + s.unit + "]: trim " + format_double(s.trim) +
+         ", limits [" + limit_text(s.min) + ", " + limit_text(s.max) + "]";
+}
+
+bool same_to_rounding(double a, double b) {
+  if (std::isinf(a) || std::isinf(b)) return a == b;
+  return std::abs(a - b) <= 1e-9 * std::max({1.0, std::abs(a), std::abs(b)});
+}
+
 std::vector<std::string> allocation_facts(const Allocation& a,
                                           const std::vector<TrimmedSignal>& commands) {
-  if (a.force) {
-    std::vector<std::string> lines = {
-        "FORCE commands (deviations dtau about the trim's forces): the allocation header of",
-        "keelson design (code/allocation.hpp) turns tau* + the loops' dtau into the actuators'",
-        "absolute commands (QP within their limits, thrust inverted to shaft speed). Actuators:"};
-    for (const TrimmedSignal& s : a.actuators)
-      lines.push_back("  actuator " + s.name + " [" + s.unit + "]: trim " + format_double(s.trim) +
-                      ", limits [" + limit_text(s.min) + ", " + limit_text(s.max) + "]");
-    return lines;
-  }
   std::vector<std::string> lines = {
       "VIRTUAL commands: the vehicle's actuators get u = u_trim + sum over the loops of T v,",
       "clamped to their absolute limits (the trim once, for all loops that share them: the",
       "allocation header of keelson design, code/allocation.hpp, does this). The actuators:"};
-  for (const TrimmedSignal& s : a.actuators)
-    lines.push_back("  actuator " + s.name + " [" + s.unit + "]: trim " + format_double(s.trim) +
-                    ", limits [" + limit_text(s.min) + ", " + limit_text(s.max) + "]");
-  for (size_t k = 0; k < commands.size(); ++k) {
+  if (a.force)
+    lines = {
+        "FORCE commands (deviations dtau about the trim's forces): the allocation header of",
+        "keelson design (code/allocation.hpp) turns tau* + the loops' dtau into the actuators'",
+        "absolute commands (QP within their limits, thrust inverted to shaft speed). Actuators:"};
+  for (const TrimmedSignal& s : a.actuators) lines.push_back(actuator_line(s));
+  for (size_t k = 0; !a.force && k < commands.size(); ++k) {
     std::string line = "  T column of " + commands[k].name + ":";
     for (size_t i = 0; i < a.actuators.size(); ++i)
       line += " " + a.actuators[i].name + " " +

@@ -101,6 +101,13 @@ std::vector<std::string> allocation_facts(const Allocation& a,
 GeneratedFile force_allocation_header(
     const std::vector<std::pair<OperatingPoint, std::string>>& files, const ExportOptions& options);
 
+// "  actuator n1 [rps]: trim 11.5, limits [-16.2, 16.5]", a line of the header comments.
+std::string actuator_line(const TrimmedSignal& s);
+
+// Two numbers of controller files that must agree (one operating point): equal to 1e-9 of the
+// larger magnitude (and 1), infinities exactly.
+bool same_to_rounding(double a, double b);
+
 // An absolute limit as the comments show it: the number, or "none" if infinite.
 std::string limit_text(double bound);
 

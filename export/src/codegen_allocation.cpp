@@ -22,18 +22,14 @@ struct Combined {
   std::string description;
 };
 
-bool same(double a, double b) {
-  if (std::isinf(a) || std::isinf(b)) return a == b;
-  return std::abs(a - b) <= 1e-9 * std::max({1.0, std::abs(a), std::abs(b)});
-}
-
 // The row of `a` in `c`, added if new; InputError if a shared actuator's unit, trim or limits
 // differ between the files (their loops were not designed at one operating point).
 Eigen::Index actuator_row(Combined& c, const TrimmedSignal& a, const std::string& where) {
   for (size_t i = 0; i < c.actuators.size(); ++i) {
     const TrimmedSignal& b = c.actuators[i];
     if (b.name != a.name) continue;
-    if (b.unit != a.unit || !same(b.trim, a.trim) || !same(b.min, a.min) || !same(b.max, a.max))
+    if (b.unit != a.unit || !detail::same_to_rounding(b.trim, a.trim) ||
+        !detail::same_to_rounding(b.min, a.min) || !detail::same_to_rounding(b.max, a.max))
       throw InputError(where + ": actuator " + a.name + " [" + a.unit + "] trim " +
                        format_double(a.trim) + ", limits [" + detail::limit_text(a.min) + ", " +
                        detail::limit_text(a.max) + "] differs from the other files' [" + b.unit +
@@ -75,10 +71,7 @@ std::vector<std::string> facts(const Combined& c) {
       "commands, u = u_trim + T v, each actuator clamped to its absolute limits. The loops that",
       "share actuators superpose: the trim is added once, here, and the limits clamp the sum.",
       "Designed at the operating point", "  " + c.description + ","};
-  for (const TrimmedSignal& a : c.actuators)
-    lines.push_back("  actuator " + a.name + " [" + a.unit + "]: trim " + format_double(a.trim) +
-                    ", limits [" + detail::limit_text(a.min) + ", " + detail::limit_text(a.max) +
-                    "]");
+  for (const TrimmedSignal& a : c.actuators) lines.push_back(detail::actuator_line(a));
   for (Eigen::Index j = 0; j < c.T.cols(); ++j) {
     const auto k = static_cast<size_t>(j);
     // The command, not its source: a file path would make the header depend on where it was

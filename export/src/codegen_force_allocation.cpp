@@ -24,8 +24,7 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 bool same(double a, double b) {
-  if (std::isinf(a) || std::isinf(b)) return a == b;
-  return std::abs(a - b) <= 1e-9 * std::max({1.0, std::abs(a), std::abs(b)});
+  return same_to_rounding(a, b);
 }
 
 bool same(const VectorXd& a, const VectorXd& b) {
@@ -143,9 +142,7 @@ std::vector<std::string> facts(const Plan& p, const std::string& description) {
   for (size_t i = 0; i < a.actuators.size(); ++i) {
     const TrimmedSignal& s = a.actuators[i];
     const auto k = static_cast<Index>(i);
-    std::string line = "  actuator " + s.name + " [" + s.unit + "]: trim " + format_double(s.trim) +
-                       ", limits [" + limit_text(s.min) + ", " + limit_text(s.max) + "], weight " +
-                       format_double(f.weights[k]);
+    std::string line = actuator_line(s) + ", weight " + format_double(f.weights[k]);
     if (std::isfinite(f.rate_limits[k]))
       line += ", rate limit " + format_double(f.rate_limits[k]) + (f.thrust[i] ? " N" : "") + "/s";
     lines.push_back(line);
