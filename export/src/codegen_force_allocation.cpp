@@ -5,6 +5,9 @@
 // constants (QpAllocator::constants: B' Q, the factor J0 of its Hessian, the preference term);
 // the thrust inversion is the library's (synthesis/src/thrust_kernel.inc, embedded verbatim);
 // only the box, the gradient and the attainment test around them are written here, data-driven.
+// method pseudo_inverse: the redistribution loop of allocate_pseudo_inverse written out (it has
+// no kernel of its own to embed) on the pseudo-inverses of every set of free actuators, computed
+// here as the library's solves compute them; the test pins the two to 1e-9.
 #include <cmath>
 #include <sstream>
 
@@ -83,15 +86,38 @@ struct Plan {
   synthesis::AllocationSpec spec;
   synthesis::QpAllocator::Constants qp;
   VectorXd tau_trim, rate_step;
+  MatrixXd subsets;  // pseudo_inverse: per set of free actuators, its pseudo-inverse (below)
 };
+
+// The redistributed pseudo-inverse (synthesis/allocation.cpp, solve_free) solves, on the free
+// actuators S, v = M_S^+ (Q^(1/2) rhs) with M_S = Q^(1/2) B_S W_S^(-1/2): M_S^+ (the complete
+// orthogonal decomposition's, as the library's solve) for every S, as rows of n_a x n_tau blocks
+// (block mask - 1 for the set of bits `mask`; row j: the j-th free actuator, ascending).
+MatrixXd subset_inverses(const ForceAllocation& f) {
+  const Index na = f.B.cols(), nf = f.B.rows();
+  if (na > 10)
+    throw InputError("method pseudo_inverse: " + std::to_string(na) +
+                     " actuators; the generated redistribution tabulates 2^n - 1 pseudo-inverses "
+                     "and stops at 10 actuators (use method: qp)");
+  const VectorXd sqrt_q = f.priorities.cwiseSqrt();
+  MatrixXd out = MatrixXd::Zero(((Index(1) << na) - 1) * na, nf);
+  for (Index mask = 1; mask < (Index(1) << na); ++mask) {
+    std::vector<Index> cols;
+    for (Index i = 0; i < na; ++i)
+      if (mask >> i & 1) cols.push_back(i);
+    MatrixXd M(nf, static_cast<Index>(cols.size()));
+    for (size_t j = 0; j < cols.size(); ++j)
+      M.col(static_cast<Index>(j)) =
+          sqrt_q.cwiseProduct(f.B.col(cols[j])) / std::sqrt(f.weights[cols[j]]);
+    out.block((mask - 1) * na, 0, M.cols(), nf) =
+        M.completeOrthogonalDecomposition().pseudoInverse();
+  }
+  return out;
+}
 
 Plan plan(const Allocation& a, const std::vector<std::string>& commands) {
   const ForceAllocation& f = *a.force;
-  if (!f.qp)
-    throw InputError(
-        "method pseudo_inverse: the generated allocation holds the QP allocation only (the "
-        "redistributed pseudo-inverse is not generated); design with method: qp to export it");
-  Plan p{&a, commands, {}, {}, {}, {}, {}};
+  Plan p{&a, commands, {}, {}, {}, {}, {}, {}};
   for (const std::string& c : commands)
     p.force_of.push_back(
         static_cast<int>(std::find(f.forces.begin(), f.forces.end(), c) - f.forces.begin()));
@@ -114,8 +140,11 @@ Plan plan(const Allocation& a, const std::vector<std::string>& commands) {
     p.spec.rate_limit = f.rate_limits;
     p.spec.Ts = f.sample_time;
   }
-  p.qp = synthesis::QpAllocator(p.spec).constants();  // validates: InputError by field
   p.tau_trim = f.B * trim;
+  if (f.qp)
+    p.qp = synthesis::QpAllocator(p.spec).constants();  // validates: InputError by field
+  else  // validates likewise; the subsets' pseudo-inverses of its solves
+    synthesis::allocate_pseudo_inverse(p.spec, p.tau_trim, trim), p.subsets = subset_inverses(f);
   p.rate_step = f.rate_limits * f.sample_time;
   return p;
 }
@@ -130,7 +159,10 @@ std::vector<std::string> facts(const Plan& p, const std::string& description) {
   std::vector<std::string> lines = {
       "The loops' FORCE commands (deviations dtau: trim 0) to the vehicle's ABSOLUTE actuator",
       "commands: the demand tau = tau* + dtau (per force; a force no loop commands stays at its",
-      "trim tau*) is allocated by the weighted QP of Johansen & Fossen 2013 within the actuator",
+      f.qp ? "trim tau*) is allocated by the weighted QP of Johansen & Fossen 2013 within the "
+             "actuator"
+           : "trim tau*) is allocated by the redistributed weighted pseudo-inverse (Bordignon "
+             "1996) in the",
       "limits and the rate limits about the previous command, with the trim's values preferred;",
       "a propeller is allocated in thrust and its thrust inverted exactly to its shaft speed.",
       "Designed at the operating point",
@@ -163,6 +195,51 @@ std::vector<std::string> facts(const Plan& p, const std::string& description) {
   return lines;
 }
 
+// The clamp into the box and the saturation flags of synthesis/allocation.cpp (finish), after
+// `status` is declared.
+std::string saturation_statements(const std::string& status) {
+  return status +
+         "    for (int i = 0; i < kActuators; ++i) {\n"
+         "      a[i] = a[i] < lo[i] ? lo[i] : (a[i] > hi[i] ? hi[i] : a[i]);\n"
+         "      const Scalar tol_lo = Scalar(1e-9) * (Scalar(1) + std::abs(lo[i]));\n"
+         "      const Scalar tol_hi = Scalar(1e-9) * (Scalar(1) + std::abs(hi[i]));\n"
+         "      if (a[i] <= lo[i] + tol_lo || a[i] >= hi[i] - tol_hi) status |= kStatusSaturated;\n"
+         "    }\n";
+}
+
+// allocate_pseudo_inverse (synthesis/allocation.cpp): solve on the free actuators, clip those
+// past the box and fix them, re-solve the rest for what remains, until none is clipped.
+std::string redistribution_statements() {
+  return "    unsigned fixed = 0u;  // bit i: actuator i clipped and fixed\n"
+         "    for (int pass = 0; pass < kActuators; ++pass) {  // each pass fixes one or ends\n"
+         "      const unsigned free_set = ((1u << kActuators) - 1u) & ~fixed;\n"
+         "      if (free_set == 0u) break;\n"
+         "      std::array<Scalar, kForces> rhs{};  // Q^(1/2) (tau - B_fixed a - B_free a*)\n"
+         "      for (int k = 0; k < kForces; ++k) {\n"
+         "        Scalar r = tau[k];\n"
+         "        for (int i = 0; i < kActuators; ++i)\n"
+         "          r -= kB[k * kActuators + i] * ((fixed >> i & 1u) ? a[i] : kAllocatedTrim[i]);\n"
+         "        rhs[k] = kSqrtPriority[k] * r;\n"
+         "      }\n"
+         "      const Scalar* inverse = &kSubsetInverse[(free_set - 1u) * kActuators * kForces];\n"
+         "      for (int i = 0, j = 0; i < kActuators; ++i) {\n"
+         "        if (!(free_set >> i & 1u)) continue;\n"
+         "        Scalar step = Scalar(0);\n"
+         "        for (int k = 0; k < kForces; ++k) step += inverse[j * kForces + k] * rhs[k];\n"
+         "        a[i] = kAllocatedTrim[i] + step / kSqrtWeight[i];\n"
+         "        ++j;\n"
+         "      }\n"
+         "      bool clipped = false;\n"
+         "      for (int i = 0; i < kActuators; ++i)\n"
+         "        if ((free_set >> i & 1u) && (a[i] < lo[i] || a[i] > hi[i])) {\n"
+         "          a[i] = a[i] < lo[i] ? lo[i] : hi[i];\n"
+         "          fixed |= 1u << i;\n"
+         "          clipped = true;\n"
+         "        }\n"
+         "      if (!clipped) break;\n"
+         "    }\n";
+}
+
 // tau, the box of this step, the gradient, the solve (the kernel), the clamp into the box.
 std::string solve_statements(const Plan& p) {
   const ForceAllocation& f = *p.a->force;
@@ -176,16 +253,22 @@ std::string solve_statements(const Plan& p) {
       if (p.force_of[c] == static_cast<int>(k)) sum += " + v[" + std::to_string(c) + "]";
     b << "    tau[" << k << "] = " << sum << ";\n";
   }
-  b << "    std::array<Scalar, kActuators> lo{}, hi{}, g{}, a{};\n"
-       "    std::array<Scalar, 2 * kActuators> rhs{};\n"
-       "    for (int i = 0; i < kActuators; ++i) {\n"
+  const bool qp = f.qp;
+  b << (qp ? "    std::array<Scalar, kActuators> lo{}, hi{}, g{}, a{};\n"
+             "    std::array<Scalar, 2 * kActuators> rhs{};\n"
+           : "    std::array<Scalar, kActuators> lo{}, hi{}, a{};\n")
+    << "    for (int i = 0; i < kActuators; ++i) {\n"
        "      lo[i] = kLower[i];\n"
        "      hi[i] = kUpper[i];\n"
        "      if (kRateLimited[i]) {  // the rate window about the previous command\n"
        "        if (a_prev_[i] - kRateStep[i] > lo[i]) lo[i] = a_prev_[i] - kRateStep[i];\n"
        "        if (a_prev_[i] + kRateStep[i] < hi[i]) hi[i] = a_prev_[i] + kRateStep[i];\n"
-       "      }\n"
-       "      rhs[2 * i] = lo[i];\n"
+       "      }\n";
+  if (!qp) {
+    b << "    }\n" << redistribution_statements();
+    return b.str() + saturation_statements("    unsigned status = 0u;\n");
+  }
+  b << "      rhs[2 * i] = lo[i];\n"
        "      rhs[2 * i + 1] = -hi[i];\n"
        "      Scalar sum = Scalar(0);\n"
        "      for (int k = 0; k < kForces; ++k) sum += kBtQ[i * kForces + k] * tau[k];\n"
@@ -195,15 +278,10 @@ std::string solve_statements(const Plan& p) {
        "                                         hint_.data(), num_hint_, kMaxIterations, "
        "a.data());\n"
        "    num_hint_ = qp_.num_active();  // the warm start of the next call\n"
-       "    for (int k = 0; k < num_hint_; ++k) hint_[k] = qp_.active_row(k);\n"
-       "    unsigned status = qp_status == QpStatus::Optimal ? 0u : kStatusQpStopped;\n"
-       "    for (int i = 0; i < kActuators; ++i) {\n"
-       "      a[i] = a[i] < lo[i] ? lo[i] : (a[i] > hi[i] ? hi[i] : a[i]);\n"
-       "      const Scalar tol_lo = Scalar(1e-9) * (Scalar(1) + std::abs(lo[i]));\n"
-       "      const Scalar tol_hi = Scalar(1e-9) * (Scalar(1) + std::abs(hi[i]));\n"
-       "      if (a[i] <= lo[i] + tol_lo || a[i] >= hi[i] - tol_hi) status |= kStatusSaturated;\n"
-       "    }\n";
-  return b.str();
+       "    for (int k = 0; k < num_hint_; ++k) hint_[k] = qp_.active_row(k);\n";
+  return b.str() + saturation_statements(
+                       "    unsigned status = qp_status == QpStatus::Optimal ? 0u : "
+                       "kStatusQpStopped;\n");
 }
 
 // The attainment test of the library (synthesis/allocation.cpp, finish) and the actuators'
@@ -258,11 +336,17 @@ std::string constants(const Plan& p) {
   }
   const VectorXd sqrt_q = f.priorities.cwiseSqrt();
   std::ostringstream c;
-  c << constexpr_array("kB", f.B, "  ") << constexpr_array("kBtQ", p.qp.BtQ, "  ")
-    << constexpr_array("kJ0", p.qp.J0.transpose(), "  ")  // read column-major by the kernel
-    << constexpr_array("kPreference", p.qp.eps_W_pref.transpose(), "  ")
-    << constexpr_array("kRows", rows, "  ")
-    << constexpr_array("kLower", p.spec.u_min.transpose(), "  ")
+  c << constexpr_array("kB", f.B, "  ");
+  if (f.qp)
+    c << constexpr_array("kBtQ", p.qp.BtQ, "  ")
+      << constexpr_array("kJ0", p.qp.J0.transpose(), "  ")  // read column-major by the kernel
+      << constexpr_array("kPreference", p.qp.eps_W_pref.transpose(), "  ")
+      << constexpr_array("kRows", rows, "  ");
+  else
+    c << constexpr_array("kSubsetInverse", p.subsets, "  ")
+      << constexpr_array("kSqrtPriority", sqrt_q.transpose(), "  ")
+      << constexpr_array("kSqrtWeight", f.weights.cwiseSqrt().transpose(), "  ");
+  c << constexpr_array("kLower", p.spec.u_min.transpose(), "  ")
     << constexpr_array("kUpper", p.spec.u_max.transpose(), "  ")
     << constexpr_array("kAllocatedTrim", p.spec.u_pref.transpose(), "  ")
     << constexpr_array("kRateStep", step, "  ") << "  static constexpr std::array<bool, " << na
@@ -291,7 +375,9 @@ std::string force_class(const Plan& p, const std::string& scalar) {
        << "  static constexpr int kCommands = " << p.commands.size() << ";  // the loops' dtau\n"
        << "  static constexpr int kForces = " << f.forces.size() << ";\n"
        << "  static constexpr int kActuators = " << a.actuators.size() << ";\n"
-       << "  static constexpr int kMaxIterations = " << p.qp.max_iterations << ";\n"
+       << (f.qp ? "  static constexpr int kMaxIterations = " + std::to_string(p.qp.max_iterations) +
+                      ";\n"
+                : std::string())
        << "  static constexpr double kSampleTime = " << format_double(f.sample_time)
        << ";  // [s]: call allocate() once per sample\n"
        << signal_constants("commands", "kCommand_", p.commands, true)
@@ -306,8 +392,10 @@ std::string force_class(const Plan& p, const std::string& scalar) {
        << "  static constexpr unsigned kStatusQpStopped = 8u;  // QP at its cap: clamped, not "
           "optimal\n\n"
        << "  Allocation() noexcept { reset(); }\n"
-       << "  // The previous command (of the rate limits) back at the trim; no warm start.\n"
-       << "  void reset() noexcept {\n    a_prev_ = kAllocatedTrim;\n    num_hint_ = 0;\n  }\n"
+       << "  // The previous command (of the rate limits) back at the trim"
+       << (f.qp ? "; no warm start.\n" : ".\n")
+       << "  void reset() noexcept {\n    a_prev_ = kAllocatedTrim;\n"
+       << (f.qp ? "    num_hint_ = 0;\n" : "") << "  }\n"
        << "  // u: the actuators' absolute commands for the demand tau* + v. Returns the status\n"
        << "  // bits; with a command not finite, u and the state are left as they were (start u\n"
        << "  // at kActuatorTrim, so that even the first call leaves a defined command).\n"
@@ -315,10 +403,12 @@ std::string force_class(const Plan& p, const std::string& scalar) {
        << "                    std::array<Scalar, kActuators>& u) noexcept {\n"
        << solve_statements(p) << command_statements(p) << "  }\n\n private:\n"
        << constants(p)
-       << "  DualActiveSetKernel<Scalar, QpFixedStorage<Scalar, kActuators, 2 * kActuators>> "
-          "qp_{};\n"
+       << (f.qp ? "  DualActiveSetKernel<Scalar, QpFixedStorage<Scalar, kActuators, 2 * "
+                  "kActuators>> qp_{};\n"
+                : "")
        << "  std::array<Scalar, kActuators> a_prev_{};  // the previous allocated values\n"
-       << "  std::array<int, kActuators + 1> hint_{};\n  int num_hint_ = 0;\n};\n";
+       << (f.qp ? "  std::array<int, kActuators + 1> hint_{};\n  int num_hint_ = 0;\n" : "")
+       << "};\n";
   return body.str();
 }
 
@@ -363,9 +453,9 @@ GeneratedFile force_allocation_header(
       "allocation.allocate({dtau...}, u);  // once per sample\n"
       "#pragma once\n\n#include <array>\n#include <cmath>\n#include <cstddef>\n#include "
       "<limits>\n\n";
-  const std::string body = embedded_sources().at("qp_kernel") + "\n" +
-                           embedded_sources().at("thrust_kernel") + "\n" +
-                           force_class(p, options.scalar);
+  const std::string body =
+      (first.allocation->force->qp ? embedded_sources().at("qp_kernel") + "\n" : std::string()) +
+      embedded_sources().at("thrust_kernel") + "\n" + force_class(p, options.scalar);
   return {ns + ".hpp", out + in_namespace(ns, body)};
 }
 

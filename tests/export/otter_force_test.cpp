@@ -54,19 +54,23 @@ TEST(OtterForceLoops, CommittedHeadersAreWhatTheExporterWrites) {
 }
 
 // -Wall -Wextra -Werror -pedantic -Wconversion -Wdouble-promotion, -fno-exceptions -fno-rtti:
-// the header alone, instantiated in float and in double.
+// the headers (QP and pseudo-inverse) alone, instantiated in float and in double.
 class OtterForceCompile : public keelson::testing::ScratchDirTest {};
 
 TEST_F(OtterForceCompile, AllocationHeaderCompilesStrictlyInFloatAndDouble) {
-  std::filesystem::copy_file(kExportDir + "generated/otter_force_allocation.hpp",
-                             dir_ / "otter_force_allocation.hpp");
+  for (const char* h : {"otter_force_allocation.hpp", "otter_force_pinv_allocation.hpp"})
+    std::filesystem::copy_file(kExportDir + "generated/" + h, dir_ / h);
   write("main.cpp", R"(#include "otter_force_allocation.hpp"
+#include "otter_force_pinv_allocation.hpp"
 int main() {
   otter_force_allocation::Allocation<float> f;
   otter_force_allocation::Allocation<double> d;
   std::array<float, 2> uf = {{11.5F, 11.5F}};
   std::array<double, 2> ud = otter_force_allocation::Allocation<>::kActuatorTrim;
-  const unsigned s = f.allocate({{1.0F, 2.0F}}, uf) | d.allocate({{1.0, 2.0}}, ud);
+  otter_force_pinv_allocation::Allocation<float> pf;
+  otter_force_pinv_allocation::Allocation<double> pd;
+  const unsigned s = f.allocate({{1.0F, 2.0F}}, uf) | d.allocate({{1.0, 2.0}}, ud) |
+                     pf.allocate({{1.0F, 2.0F}}, uf) | pd.allocate({{1.0, 2.0}}, ud);
   return s == 0u && uf[0] > 11.0F && ud[0] > 11.0 ? 0 : 1;
 }
 )");
@@ -133,11 +137,11 @@ TEST(OtterForceLoops, BadForceAllocationsAreRefusedByName) {
                        at + ": the command X is in [N], the force's unit is N m");
   expect_field_refused([](json& a) { a["actuators"][0]["trim"] = 11.6; },
                        "s.json: operating_point.allocation differs from h.json's");
-  // Consistent in both files but not generated: the redistributed pseudo-inverse.
+  // Consistent in both files but not generated: a K_T-table propeller.
   json h = force_file("heading"), s = force_file("speed");
-  h["operating_point"]["allocation"]["method"] = "pseudo_inverse";
-  s["operating_point"]["allocation"]["method"] = "pseudo_inverse";
-  expect_refused(h, s, "h.json: operating_point.allocation: method pseudo_inverse");
+  h["operating_point"]["allocation"]["actuators"][1]["thrust"]["model"] = "kt_table";
+  s["operating_point"]["allocation"]["actuators"][1]["thrust"]["model"] = "kt_table";
+  expect_refused(h, s, "h.json: operating_point.allocation.actuators[1].thrust.model 'kt_table'");
   expect_refused(force_file("heading"), force_file("heading"),
                  "s.json: the command N is also the command of h.json");
   // A loop on linear virtual inputs beside one on forces, either way round.

@@ -1,9 +1,10 @@
 // Loops on the Otter USV's generalised FORCES exported (docs/export.md, "Force virtual inputs";
 // issue 21): the generated allocation header, compiled into this test, against the library.
 // Oracles:
-//  - studies::ForceAllocation::allocate (the library's QP and thrust inversion) on a sequence of
-//    demands inside and outside saturation with rate limits of 50 N/s active: the header
-//    otter_force_rate_allocation.hpp equal to 1e-9;
+//  - studies::ForceAllocation::allocate (the library's QP or redistributed pseudo-inverse and
+//    thrust inversion) on a sequence of demands inside and outside saturation with rate limits of
+//    50 N/s active: the headers otter_force_rate_allocation.hpp and
+//    otter_force_pinv_allocation.hpp equal to 1e-9;
 //  - the closed form of an unsaturated demand, T = T* + B^-1 dtau with X = T1 + T2,
 //    N = 0.395 (T1 - T2) (otter.yaml's geometry) and n = sqrt(T / T_nn), to 1e-9;
 //  - the library's closed loop (verification::run_closed_loop with the study's allocator): the
@@ -14,7 +15,8 @@
 // `keelson export ... --namespace otter_force_lqr_*` and generated/otter_force_allocation.hpp
 // `keelson export tests/export/otter_force_lqr_{heading,speed}_controller.json --allocation
 // --namespace otter_force_allocation`; generated/otter_force_rate_allocation.hpp the same with
-// the allocation of rate_limits: {n1: 50, n2: 50} (below: checked to be what the exporter writes).
+// the allocation of rate_limits: {n1: 50, n2: 50}, generated/otter_force_pinv_allocation.hpp with
+// method: pseudo_inverse too (below: checked to be what the exporter writes).
 // Cost: about 1 s (the Otter's trim, two 60 s closed loops).
 #include <gtest/gtest.h>
 
@@ -27,6 +29,7 @@
 #include "export/generated/otter_force_allocation.hpp"
 #include "export/generated/otter_force_lqr_heading.hpp"
 #include "export/generated/otter_force_lqr_speed.hpp"
+#include "export/generated/otter_force_pinv_allocation.hpp"
 #include "export/generated/otter_force_rate_allocation.hpp"
 #include "keelson/export/export.hpp"
 #include "keelson/linearize/trim.hpp"
@@ -82,13 +85,12 @@ const keelson::linearize::TrimResult& trim() {
 
 class ForceExport : public keelson::testing::ScratchDirTest {
  protected:
-  // forces.yaml's allocation (qp, priorities X 1, N 10) at the trim, with `more` keys.
-  ForceAllocation allocation(const std::string& more = "") const {
+  // forces.yaml's allocation (priorities X 1, N 10) at the trim, with `more` keys.
+  ForceAllocation allocation(const std::string& more = "", const std::string& method = "qp") const {
     const keelson::studies::SpecFile spec(
         write("alloc.yaml",
-              "virtual_inputs: {X: {force: X}, N: {force: N}}\nallocation: {method: qp, "
-              "actuators: [n1, n2], priorities: {X: 1, N: 10}" +
-                  more + "}\n"));
+              "virtual_inputs: {X: {force: X}, N: {force: N}}\nallocation: {method: " + method +
+                  ", actuators: [n1, n2], priorities: {X: 1, N: 10}" + more + "}\n"));
     const auto fa = keelson::studies::read_force_allocation(spec, spec.root()["virtual_inputs"],
                                                             spec.root()["allocation"], otter());
     return ForceAllocation(spec, fa, otter(), trim(), 0.1);
@@ -109,13 +111,18 @@ TEST_F(ForceExport, CommittedAllocationHeadersAreWhatTheExporterWrites) {
   o.name_space = "otter_force_rate_allocation";
   EXPECT_EQ(committed(o.name_space),
             keelson::exporting::export_allocation({{h, "h.json"}, {s, "s.json"}}, o).content);
+  h["operating_point"]["allocation"] = s["operating_point"]["allocation"] =
+      allocation(", rate_limits: {n1: 50, n2: 50}", "pseudo_inverse").operating_point_allocation();
+  o.name_space = "otter_force_pinv_allocation";
+  EXPECT_EQ(committed(o.name_space),
+            keelson::exporting::export_allocation({{h, "h.json"}, {s, "s.json"}}, o).content);
 }
 
 // Demands that move slowly (the rate limits bind at some samples) and jump (they bind, and the
-// thrust limits with them), inside and far outside what the propellers can give.
-TEST_F(ForceExport, GeneratedAllocationIsTheLibrarysWithRateLimitsAndSaturation) {
-  ForceAllocation library = allocation(", rate_limits: {n1: 50, n2: 50}");
-  using Header = otter_force_rate_allocation::Allocation<double>;
+// thrust limits with them), inside and far outside what the propellers can give: the header's
+// commands and attained flags against the library's, sample by sample.
+template <class Header>
+void expect_library_sequence(ForceAllocation& library, const char* method) {
   Header header;
   std::array<double, Header::kActuators> u = Header::kActuatorTrim;
   std::mt19937 rng(21);
@@ -142,23 +149,31 @@ TEST_F(ForceExport, GeneratedAllocationIsTheLibrarysWithRateLimitsAndSaturation)
                               5.0) < 1e-6;  // forward thrust: n > 0 throughout
     }
     EXPECT_EQ(attained, (status & (Header::kStatusUnattainable | Header::kStatusQpStopped)) == 0)
-        << k;
+        << method << " " << k;
     unattained += attained ? 0 : 1;
     saturated += (status & Header::kStatusSaturated) != 0;
     u_prev = want;
   }
-  EXPECT_LT(worst, 1e-9);
-  EXPECT_GT(rate_bound, 100);        // the rate limits bound often
-  EXPECT_GT(unattained, 50);         // the demands were often out of reach
-  EXPECT_GT(600 - unattained, 50);   // and often met
-  EXPECT_GE(saturated, unattained);  // out of reach: some actuator is at a bound
+  EXPECT_LT(worst, 1e-9) << method;
+  EXPECT_GT(rate_bound, 100) << method;        // the rate limits bound often
+  EXPECT_GT(unattained, 50) << method;         // the demands were often out of reach
+  EXPECT_GT(600 - unattained, 50) << method;   // and often met
+  EXPECT_GE(saturated, unattained) << method;  // out of reach: some actuator is at a bound
   std::printf(
-      "largest |n_header - n_library| %.3g rps, %d rate-bound steps, %d of 600 unattained\n", worst,
-      rate_bound, unattained);
+      "%s: largest |n_header - n_library| %.3g rps, %d rate-bound steps, %d of 600 "
+      "unattained\n",
+      method, worst, rate_bound, unattained);
   // A command that is not finite leaves u and the state as they were.
   const auto held = u;
   EXPECT_EQ(header.allocate({{std::nan(""), 0.0}}, u), Header::kStatusNonFiniteInput);
   EXPECT_EQ(u, held);
+}
+
+TEST_F(ForceExport, GeneratedAllocationIsTheLibrarysWithRateLimitsAndSaturation) {
+  ForceAllocation qp = allocation(", rate_limits: {n1: 50, n2: 50}");
+  expect_library_sequence<otter_force_rate_allocation::Allocation<double>>(qp, "qp");
+  ForceAllocation pinv = allocation(", rate_limits: {n1: 50, n2: 50}", "pseudo_inverse");
+  expect_library_sequence<otter_force_pinv_allocation::Allocation<double>>(pinv, "pseudo_inverse");
 }
 
 // An unsaturated demand: the thrusts a* + B^-1 dtau of the closed-form B, inverted by
