@@ -1,5 +1,6 @@
 // The allocation header of loops on virtual inputs (export.hpp, export_allocation): the loops'
-// virtual commands v to the vehicle's absolute actuator commands u = u_trim + sum T v, clamped.
+// virtual commands v to the vehicle's absolute actuator commands u = u_trim + sum T v, clamped;
+// loops on forces: codegen_force_allocation.cpp.
 #include <cmath>
 #include <sstream>
 
@@ -21,18 +22,14 @@ struct Combined {
   std::string description;
 };
 
-bool same(double a, double b) {
-  if (std::isinf(a) || std::isinf(b)) return a == b;
-  return std::abs(a - b) <= 1e-9 * std::max({1.0, std::abs(a), std::abs(b)});
-}
-
 // The row of `a` in `c`, added if new; InputError if a shared actuator's unit, trim or limits
 // differ between the files (their loops were not designed at one operating point).
 Eigen::Index actuator_row(Combined& c, const TrimmedSignal& a, const std::string& where) {
   for (size_t i = 0; i < c.actuators.size(); ++i) {
     const TrimmedSignal& b = c.actuators[i];
     if (b.name != a.name) continue;
-    if (b.unit != a.unit || !same(b.trim, a.trim) || !same(b.min, a.min) || !same(b.max, a.max))
+    if (b.unit != a.unit || !detail::same_to_rounding(b.trim, a.trim) ||
+        !detail::same_to_rounding(b.min, a.min) || !detail::same_to_rounding(b.max, a.max))
       throw InputError(where + ": actuator " + a.name + " [" + a.unit + "] trim " +
                        format_double(a.trim) + ", limits [" + detail::limit_text(a.min) + ", " +
                        detail::limit_text(a.max) + "] differs from the other files' [" + b.unit +
@@ -74,10 +71,7 @@ std::vector<std::string> facts(const Combined& c) {
       "commands, u = u_trim + T v, each actuator clamped to its absolute limits. The loops that",
       "share actuators superpose: the trim is added once, here, and the limits clamp the sum.",
       "Designed at the operating point", "  " + c.description + ","};
-  for (const TrimmedSignal& a : c.actuators)
-    lines.push_back("  actuator " + a.name + " [" + a.unit + "]: trim " + format_double(a.trim) +
-                    ", limits [" + detail::limit_text(a.min) + ", " + detail::limit_text(a.max) +
-                    "]");
+  for (const TrimmedSignal& a : c.actuators) lines.push_back(detail::actuator_line(a));
   for (Eigen::Index j = 0; j < c.T.cols(); ++j) {
     const auto k = static_cast<size_t>(j);
     // The command, not its source: a file path would make the header depend on where it was
@@ -162,15 +156,24 @@ GeneratedFile export_allocation(const std::vector<std::pair<nlohmann::json, std:
   if (options.scalar != "double" && options.scalar != "float")
     throw InputError("--scalar must be float or double, got '" + options.scalar + "'");
   if (files.empty()) throw InputError("allocation: no controller files");
-  Combined c;
+  std::vector<std::pair<OperatingPoint, std::string>> ops;
   for (const auto& [file, context] : files) {
-    const std::optional<OperatingPoint> op =
+    std::optional<OperatingPoint> op =
         read_operating_point(file, controller_signals(file, context), context);
     if (!op || !op->allocation)
       throw InputError(context +
                        ": no operating_point.allocation (the file is not a loop on virtual "
                        "inputs; its own header already returns absolute commands)");
-    add_file(c, *op, context);
+    ops.emplace_back(std::move(*op), context);
+  }
+  if (ops.front().first.allocation->force) return detail::force_allocation_header(ops, options);
+  Combined c;
+  for (const auto& [op, context] : ops) {
+    if (op.allocation->force)
+      throw InputError(context + ": operating_point.allocation allocates forces while " +
+                       ops.front().second +
+                       "'s is linear (columns): the loops must share one allocation");
+    add_file(c, op, context);
   }
   try {
     return {options.name_space + ".hpp", header(c, options.name_space, options.scalar)};
