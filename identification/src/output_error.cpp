@@ -436,8 +436,8 @@ Eigen::MatrixXd simulate_trial(const Model& model, const Trial& trial, int subst
     for (int i = 0; i < n; ++i)
       if (!std::isfinite(x[i]))
         throw NumericalError("simulation of trial '" + trial.name + "' diverged at t = " +
-                             std::to_string(trial.dt * static_cast<double>(j + 1)) + " s (state " +
-                             model.state_names()[i] + ")");
+                             std::to_string(trial.t0 + trial.dt * static_cast<double>(j + 1)) +
+                             " s (state " + model.state_names()[i] + ")");
   }
   return out;
 }

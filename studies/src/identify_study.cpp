@@ -6,6 +6,7 @@
 #include <iomanip>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include <yaml-cpp/yaml.h>
@@ -328,6 +329,14 @@ void require_usable(const Estimate& e) {
 }
 
 // The study's pieces shared by the three methods.
+// One `predict` override: the entry and the file its errors name.
+struct PredictEntry {
+  std::string origin;  // the entry file, or the spec for a data file
+  YAML::Node entry;
+  std::string field;       // "--predict FILE"
+  std::string trial_name;  // FILE for a data file; "": the entry's own
+};
+
 struct Context {
   const YAML::Node& root;
   const Reader& r;
@@ -338,7 +347,7 @@ struct Context {
   const IdentifiabilityOptions& id;
   IdentifyStudyResult& out;
   std::ostringstream& text;
-  const std::vector<detail::PredictEntry>& extra_predict;  // --predict
+  const std::vector<PredictEntry>& extra_predict;  // --predict
 };
 
 CaptiveOptions captive_options(const Context& c) {
@@ -519,22 +528,35 @@ OutputErrorOptions output_error_options(const Context& c) {
 // name of its trajectory file.
 struct StudyTrial {
   Trial trial;
-  double t0 = 0.0;                    // the data's time at the first sample [s]
+  Eigen::VectorXd time;               // the data's time at every sample [s]
   std::vector<std::string> recorded;  // states the data give
-  std::string file_name;              // one path component (path_name.hpp)
+  std::string file_name;              // one path component (path_name.hpp), distinct per folder
 };
 
-// The file name of an entry without `name:`: its file's stem, every character a file name may not
-// hold made '_' (a name that is still refused, e.g. "con", asks for a name:).
-std::string stem_file_name(const std::string& file) {
-  std::string s = fs::path(file).stem().string();
+// The trajectory file name of a run: its label (the entry's name: or its file's stem) with every
+// character a file name may not hold made '_'. The label stays free text; a name that is still
+// refused (a Windows device name such as "con", or empty) gets the prefix "run_".
+std::string clean_file_name(const std::string& label) {
+  std::string s = label.substr(0, kMaxPathComponent - 12);  // room for "run_" and "_2"...
   for (char& ch : s)
     if (!((ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
           ch == '_' || ch == '-' || ch == '.' || ch == '+'))
       ch = '_';
   if (!s.empty() && (s[0] == '.' || s[0] == '-')) s[0] = '_';
-  if (s.size() > kMaxPathComponent) s.resize(kMaxPathComponent);
+  if (!path_component_problem(s).empty()) s = "run_" + s;
   return s;
+}
+
+// Runs of one output folder (fit/ or predict/) that clean to one file name: the second gets
+// "_2", the third "_3", ... (every name is then distinct, so no run's trajectory is lost).
+void make_file_names_distinct(std::vector<StudyTrial>& trials) {
+  std::set<std::string> taken;
+  for (StudyTrial& st : trials) {
+    std::string name = st.file_name;
+    for (int k = 2; taken.count(name) > 0; ++k) name = st.file_name + "_" + std::to_string(k);
+    st.file_name = name;
+    taken.insert(name);
+  }
 }
 
 // `trial_name` (not empty) names the run in the report instead of the entry's name or file.
@@ -549,25 +571,12 @@ StudyTrial study_trial(const Context& c, const Reader& r, const YAML::Node& entr
   StudyTrial st;
   st.trial = make_trial(c.model, t, time, measured,
                         trial_name.empty() ? r.text(entry, "name", f, file) : trial_name);
-  st.t0 = t.signal(time)[0];
+  st.time = t.signal(time);
+  st.trial.t0 = st.time[0];
   for (const std::string& s : c.model.state_names())
     if (t.has(s)) st.recorded.push_back(s);
-  st.file_name = entry["name"] ? st.trial.name : stem_file_name(file);
-  if (const std::string why = path_component_problem(st.file_name); !why.empty())
-    r.fail(entry["name"] ? entry["name"] : entry, f + (entry["name"] ? ".name" : ""),
-           "the run's trajectory file name: " + why +
-               (entry["name"] ? "" : "; give the entry a name:"));
+  st.file_name = clean_file_name(entry["name"] ? st.trial.name : fs::path(file).stem().string());
   return st;
-}
-
-// Two runs of one output folder (fit/ or predict/) on one file name would keep one.
-void check_distinct_file_names(const std::vector<StudyTrial>& trials, const std::string& folder) {
-  for (size_t i = 0; i < trials.size(); ++i)
-    for (size_t j = 0; j < i; ++j)
-      if (trials[i].file_name == trials[j].file_name)
-        throw InputError("runs '" + echo(trials[j].trial.name) + "' and '" +
-                         echo(trials[i].trial.name) + "' would both write " + folder + "/" +
-                         trials[i].file_name + ".csv: give one of them another name:");
 }
 
 std::vector<StudyTrial> trials_of(const Context& c, const YAML::Node& list,
@@ -578,6 +587,7 @@ std::vector<StudyTrial> trials_of(const Context& c, const YAML::Node& list,
     for (size_t k = 0; k < list.size(); ++k)
       trials.push_back(
           study_trial(c, c.r, list[k], c.dir, field + "[" + std::to_string(k) + "]", measured));
+  make_file_names_distinct(trials);
   return trials;
 }
 
@@ -592,7 +602,7 @@ double track_rmse(const Model& model, const Trial& trial, const Eigen::MatrixXd&
   return std::sqrt(d2.mean());
 }
 
-// The trajectory file of a run: the simulated states and the recorded inputs at the data's
+// The trajectory file of a run: the simulated states and the recorded inputs at the data's own
 // times, the recorded states beside them (measured_<name>).
 std::string trajectory_csv(const Model& model, const StudyTrial& st,
                            const Eigen::MatrixXd& predicted) {
@@ -600,7 +610,7 @@ std::string trajectory_csv(const Model& model, const StudyTrial& st,
   tr.state_names = model.state_names();
   tr.input_names = model.input_names();
   for (Eigen::Index k = 0; k < predicted.rows(); ++k) {
-    tr.t.push_back(st.t0 + static_cast<double>(k) * st.trial.dt);
+    tr.t.push_back(st.time[k]);
     tr.x.push_back(predicted.row(k).transpose());
     tr.u.push_back(st.trial.inputs.row(k).transpose());
   }
@@ -613,19 +623,26 @@ std::string trajectory_csv(const Model& model, const StudyTrial& st,
 }
 
 // Runs simulated open loop with the identified model from their first sample and scored; their
-// trajectories go into the result's files under `folder`.
+// trajectories go into the result's files under `folder`. A run whose open-loop simulation
+// diverges (what multiple shooting fits through) is reported as such, without a trajectory.
 json open_loop_runs(const Context& c, const Model& fitted, const std::vector<StudyTrial>& trials,
                     const std::string& folder, const OutputErrorOptions& opt) {
-  check_distinct_file_names(trials, folder);
   json runs = json::array();
   for (const StudyTrial& st : trials) {
-    const Eigen::MatrixXd predicted = simulate_trial(fitted, st.trial, opt.substeps);
+    c.text << (folder == "fit" ? "open loop " : "prediction ") << st.trial.name << ":";
+    Eigen::MatrixXd predicted;
+    try {
+      predicted = simulate_trial(fitted, st.trial, opt.substeps);
+    } catch (const NumericalError& e) {
+      c.text << " " << e.what() << "\n";
+      runs.push_back(json::object({{"trial", st.trial.name}, {"diverged", e.what()}}));
+      continue;
+    }
     const auto metrics = channel_metrics(fitted, st.trial, predicted, opt.measured);
     const std::string file = folder + "/" + st.file_name + ".csv";
     c.out.files[file] = trajectory_csv(fitted, st, predicted);
     json p = {{"trial", st.trial.name}, {"channels", channels_json(metrics)}, {"file", file}};
-    c.text << (folder == "fit" ? "open loop " : "prediction ") << st.trial.name << ":\n"
-           << channels_text(metrics);
+    c.text << "\n" << channels_text(metrics);
     if (const double track = track_rmse(fitted, st.trial, predicted); std::isfinite(track)) {
       p["track_rmse"] = track;
       c.text << "  track: RMSE " << fmt(track) << " m\n";
@@ -644,6 +661,7 @@ std::vector<StudyTrial> predict_trials(const Context& c, const std::vector<std::
     trials.push_back(study_trial(c, r, e.entry, fs::path(e.origin).parent_path(), e.field, measured,
                                  e.trial_name));
   }
+  make_file_names_distinct(trials);
   return trials;
 }
 
@@ -741,8 +759,8 @@ std::string entry_mapping(const YAML::Node& entry) {
 }
 
 // The entry of one --predict FILE (SpecOverrides::predict).
-detail::PredictEntry predict_entry(const std::string& spec_path, const YAML::Node& root,
-                                   const std::string& file) {
+PredictEntry predict_entry(const std::string& spec_path, const YAML::Node& root,
+                           const std::string& file) {
   const std::string field = "--predict " + echo(file);
   const std::string ext = fs::path(file).extension().string();
   if (ext == ".yaml" || ext == ".yml") {
@@ -781,8 +799,7 @@ IdentifyStudy::IdentifyStudy(const std::string& spec_path, const SpecOverrides& 
         {"vehicle", overrides.vehicle},
         {"priors_from", overrides.priors_from}})
     if (!value.empty()) root_[key] = fs::absolute(value).string();
-  for (const std::string& file : overrides.predict)
-    extra_predict_.push_back(predict_entry(spec_path, root_, file));
+  predict_ = overrides.predict;
 }
 
 IdentifyStudyResult IdentifyStudy::run(const Progress& progress) const {
@@ -804,7 +821,7 @@ IdentifyStudyResult IdentifyStudy::run(const Progress& progress) const {
   if (method != "captive" && method != "output-error" && method != "nomoto")
     r.fail(root["method"], "method",
            "expected captive, output-error or nomoto, got '" + echo(method) + "'");
-  if (method != "output-error" && (root["predict"] || !extra_predict_.empty()))
+  if (method != "output-error" && (root["predict"] || !predict_.empty()))
     r.fail(root["predict"] ? root["predict"] : root["method"],
            root["predict"] ? "predict" : "method",
            std::string("only an output-error fit predicts runs (") +
@@ -818,7 +835,10 @@ IdentifyStudyResult IdentifyStudy::run(const Progress& progress) const {
   text << "keelson identify: " << method << " fit of " << model.vehicle().name << "\n";
   // One unit of work, the fit: its fraction is 0 at the start.
   detail::ProgressMeter(progress, 1.0).stage(method + " fit of " + out.vehicle, 0.0);
-  const Context c{root, r, dir, model, free, fix, id, out, text, extra_predict_};
+  std::vector<PredictEntry> extra_predict;  // after the method check: its message comes first
+  for (const std::string& file : predict_)
+    extra_predict.push_back(predict_entry(spec_path_, root, file));
+  const Context c{root, r, dir, model, free, fix, id, out, text, extra_predict};
   if (method == "captive")
     run_captive(c);
   else if (method == "output-error")

@@ -174,7 +174,7 @@ TEST_F(IdentifyPredict, AYamlEntryGivesItsOwnMapping) {
   for (size_t k = 0; k < a.rows.size(); ++k) EXPECT_NEAR(a.at(k, "psi"), b.at(k, "psi"), 1e-9);
 }
 
-TEST_F(IdentifyPredict, AmbiguousOrCollidingRunsAreRefusedByName) {
+TEST_F(IdentifyPredict, AmbiguousRunsAreRefusedByNameBeforeTheFit) {
   // Two data entries that read their files differently: which one's mapping a bare file takes
   // is not known.
   std::string deg = kColumns;
@@ -182,7 +182,7 @@ TEST_F(IdentifyPredict, AmbiguousOrCollidingRunsAreRefusedByName) {
   const std::string two =
       "data:\n  - file: a.csv\n" + kColumns + "  - file: held/b-deg.csv\n" + deg;
   try {
-    IdentifyStudy(spec(two), {"", "", "", {"b.csv"}});
+    IdentifyStudy(spec(two), {"", "", "", {"b.csv"}}).run();
     FAIL() << "accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(
@@ -190,30 +190,12 @@ TEST_F(IdentifyPredict, AmbiguousOrCollidingRunsAreRefusedByName) {
               std::string::npos)
         << e.what();
   }
-  // Two predicted runs that would write one file.
-  try {
-    IdentifyStudy(spec("data:\n  - file: a.csv\n" + kColumns),
-                  {"", "", "", {(dir_ / "b.csv").string(), (dir_ / "held" / "b.csv").string()}})
-        .run();
-    FAIL() << "accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("would both write predict/b.csv"), std::string::npos)
-        << e.what();
-  }
-  // A name that is not a file name.
-  try {
-    IdentifyStudy(spec("data:\n  - file: a.csv\n    name: ../a\n" + kColumns)).run();
-    FAIL() << "accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("other.yaml:7: data[0].name: the run's trajectory file"),
-              std::string::npos)
-        << e.what();
-  }
-  // Only output error predicts.
+  // Only output error predicts: that message comes first, even with differing data entries.
   try {
     std::ofstream(dir_ / "captive.yaml")
         << "vehicle: " << kVehicle << "\nmethod: captive\nfree: [mmg.Y_v]\ndata:\n"
-        << "  - file: a.csv\n    columns: {u: {column: u}, v: {column: v}, Y: {column: x}}\n";
+        << "  - file: a.csv\n    columns: {u: {column: u}, v: {column: v}, Y: {column: x}}\n"
+        << "  - file: b.csv\n    columns: {u: {column: u}, v: {column: v}, Y: {column: y}}\n";
     IdentifyStudy((dir_ / "captive.yaml").string(), {"", "", "", {"b.csv"}}).run();
     FAIL() << "accepted";
   } catch (const InputError& e) {
@@ -222,6 +204,49 @@ TEST_F(IdentifyPredict, AmbiguousOrCollidingRunsAreRefusedByName) {
               std::string::npos)
         << e.what();
   }
+}
+
+// A run's name is a free label: its file name is derived (cleaned, "_2" on a clash), so names
+// that are no file names and runs that clean to one name keep every trajectory.
+TEST_F(IdentifyPredict, FileNamesAreDerivedFromFreeNames) {
+  const IdentifyStudyResult r =
+      IdentifyStudy(spec("data:\n  - file: a.csv\n    name: turn 35/port\n" + kColumns),
+                    {"", "", "", {(dir_ / "b.csv").string(), (dir_ / "held" / "b.csv").string()}})
+          .run();
+  EXPECT_EQ(r.json["fitted_runs"][0]["trial"], "turn 35/port");
+  EXPECT_EQ(r.json["fitted_runs"][0]["file"], "fit/turn_35_port.csv");
+  EXPECT_EQ(r.json["predictions"][0]["file"], "predict/b.csv");
+  EXPECT_EQ(r.json["predictions"][1]["file"], "predict/b_2.csv");
+  for (const char* f : {"fit/turn_35_port.csv", "predict/b.csv", "predict/b_2.csv"})
+    EXPECT_EQ(r.files.count(f), 1u) << f;
+}
+
+// A run whose open-loop simulation diverges keeps the fit: reported with the data's time, no
+// trajectory. The held-out run's first sample at u = 1e200 m/s makes the resistance infinite.
+TEST_F(IdentifyPredict, ADivergingRunIsReportedAndTheFitKept) {
+  std::ifstream in(dir_ / "b.csv");
+  std::ofstream out(dir_ / "wild.csv");
+  std::string line;
+  std::getline(in, line);
+  out << line << "\n";
+  std::getline(in, line);
+  out << line.substr(0, line.find(',')) << ",1e200"
+      << line.substr(line.find(',', line.find(',') + 1)) << "\n";
+  while (std::getline(in, line)) out << line << "\n";
+  out.close();
+  const IdentifyStudyResult r =
+      IdentifyStudy((dir_ / "spec.yaml").string(), {"", "", "", {(dir_ / "wild.csv").string()}})
+          .run();
+  ASSERT_TRUE(r.identified.has_value());
+  ASSERT_EQ(r.json["predictions"].size(), 1u);
+  ASSERT_TRUE(r.json["predictions"][0].contains("diverged")) << r.text;
+  const std::string why = r.json["predictions"][0]["diverged"];
+  EXPECT_NE(why.find("diverged at t = 100.5"), std::string::npos) << why;  // t0 = 100 s, dt 0.5
+  EXPECT_EQ(r.json["predictions"][0].count("file"), 0u);
+  EXPECT_EQ(r.files.count("predict/wild.csv"), 0u);
+  EXPECT_NE(r.text.find("prediction " + (dir_ / "wild.csv").string() + ": simulation of"),
+            std::string::npos)
+      << r.text;
 }
 
 }  // namespace

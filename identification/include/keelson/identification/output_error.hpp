@@ -41,6 +41,7 @@ namespace keelson::identification {
 struct Trial {
   std::string name;
   double dt = 0.1;         // sample step [s]
+  double t0 = 0.0;         // the data's time at the first sample [s] (for messages)
   Eigen::MatrixXd states;  // samples x model.num_states()
   Eigen::MatrixXd inputs;  // samples x model.num_inputs(), held over each step
 };
@@ -86,7 +87,9 @@ OutputErrorFit fit_output_error(const modeling::Model& model, const std::vector<
                                 const OutputErrorOptions& options);
 
 // Free simulation of a trial from its first recorded state with its recorded inputs (RK4,
-// `substeps` per sample, zero-order hold): samples x num_states, for prediction.
+// `substeps` per sample, zero-order hold): samples x num_states, for prediction. NumericalError
+// "... diverged at t = T s (state S)" (T the data's time, t0 + the elapsed time) on a non-finite
+// state.
 Eigen::MatrixXd simulate_trial(const modeling::Model& model, const Trial& trial, int substeps = 1);
 
 // RMSE and R^2 of `predicted` against the trial's recorded states for the named states.

@@ -42,9 +42,10 @@
 // The result's `files` are what `keelson identify --out DIR` publishes: report.txt, report.json
 // and, for output error, the open-loop trajectory of every fitted run (fit/NAME.csv) and every
 // predicted run (predict/NAME.csv), simulated from its first sample with its recorded inputs:
-// header "t,<states>,cmd_<inputs>,measured_<recorded states>" (t the data's time). NAME is the
-// entry's `name:` (a file name, path_name.hpp) or its file's stem with every character outside
-// [A-Za-z0-9_.+-] made '_'; two runs of one folder with one NAME are refused.
+// header "t,<states>,cmd_<inputs>,measured_<recorded states>" (t the data's time column). NAME
+// is the run's label (its `name:`, free text, or its file's stem) with every character outside
+// [A-Za-z0-9_.+-] made '_' ("run_" before one still refused); a clash in one folder gets "_2",
+// "_3", .... A run whose open-loop simulation diverges is reported ("diverged") without a file.
 //
 // Every unknown key is an error naming the spec file and the key.
 #pragma once
@@ -95,16 +96,6 @@ struct SpecOverrides {
   std::vector<std::string> predict;          // held-out runs added to predict:
 };
 
-namespace detail {
-// One `predict` override: the entry and the file its errors name.
-struct PredictEntry {
-  std::string origin;  // the entry file, or the spec for a data file
-  YAML::Node entry;
-  std::string field;       // "--predict FILE"
-  std::string trial_name;  // FILE for a data file; "": the entry's own
-};
-}  // namespace detail
-
 class IdentifyStudy {
  public:
   // Reads the spec; InputError for an unreadable file or an unknown key.
@@ -117,7 +108,7 @@ class IdentifyStudy {
  private:
   std::string spec_path_;
   YAML::Node root_;
-  std::vector<detail::PredictEntry> extra_predict_;
+  std::vector<std::string> predict_;  // SpecOverrides::predict
 };
 
 // Writes r.identified to r.output_path (atomically: keelson/common/atomic_file.hpp) and returns
