@@ -1,5 +1,6 @@
 #include "keelson/modeling/froude_scaling.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -122,10 +123,15 @@ void scale_inputs(Vehicle& v, const Factors& f) {
 }
 
 void scale_coefficients(Vehicle& v, const Factors& f, std::map<std::string, double>& factor) {
-  const std::vector<double> symbols = symbol_factors(v, f);
+  std::vector<double> symbols = symbol_factors(v, f);
+  // Primed terms read u..r, U and z made dimensionless and the inputs as they are
+  // (model_impl.hpp): a primed value keeps its force only where its term reads no scaled input.
+  if (v.primed) std::fill(symbols.begin(), symbols.begin() + kFirstInputSymbol, 1.0);
   for (Coefficient& c : v.coefficients) {
-    const double g =
-        v.primed ? 1.0 : (c.equation() < 3 ? f.force() : f.moment()) / term_factor(v, c, symbols);
+    const double g = (v.primed           ? 1.0
+                      : c.equation() < 3 ? f.force()
+                                         : f.moment()) /
+                     term_factor(v, c, symbols);
     c.value *= g;
     c.standard_error *= g;
     factor[c.name] = g;
@@ -285,7 +291,7 @@ std::vector<std::string> froude_assumptions(double k, double rho_source, double 
       "Froude similarity (equal U / sqrt(g L), g unchanged): lengths x k, areas x k^2, times "
       "and velocities x k^0.5, rates and shaft speeds x k^-0.5, masses and forces x k^3, moments "
       "x k^4, inertias x k^5, dimensional coefficients by their dimension, primed values "
-      "unchanged",
+      "unchanged unless their term reads a scaled input (then over that input's factor)",
       "no Reynolds correction: frictional resistance keeps the source scale's coefficient "
       "(ITTC 1978 would lower the ship's C_F = 0.075 / (log10 Re - 2)^2 and add a roughness "
       "allowance; not done)"};

@@ -4,6 +4,7 @@
 // its metrics equal in ship lengths and its times x sqrt(lambda).
 #include <cmath>
 #include <functional>
+#include <random>
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
@@ -106,6 +107,74 @@ TEST(FroudeScaling, TheScaledKvlcc2TurnsLikeTheModel) {
   EXPECT_NEAR(b.time_to_90, a.time_to_90 * s, 1e-7);
   EXPECT_NEAR(b.time_to_180, a.time_to_180 * s, 1e-7);
   EXPECT_NEAR(b.steady_speed, a.steady_speed * s, 1e-9);
+}
+
+// The similarity law itself (rho_r = 1): at any state and input, the ship's derivative at the
+// scaled point is the model's scaled by (its state's factor) / (the time factor). A field left
+// unscaled, or scaled wrongly, breaks it: unlike the round trip, this has the physics as oracle.
+void expect_similar(const Vehicle& v, double k) {
+  const Model model(v), ship(froude_scale(v, {k, 0.0}));
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const auto input_factor = [&](const std::string& name) {
+    return froude_factor(find_unit(v.find_input(name)->unit)->quantity, k, 1.0);
+  };
+  Eigen::VectorXd sx(model.num_states()), su(model.num_inputs());
+  for (int i = 0; i < model.num_states(); ++i) {
+    const std::string& n = model.state_names()[i];
+    sx[i] = std::string("uvw").find(n) != std::string::npos && n.size() == 1   ? std::sqrt(k)
+            : std::string("pqr").find(n) != std::string::npos && n.size() == 1 ? 1.0 / std::sqrt(k)
+            : n == "x" || n == "y" || n == "z"                                 ? k
+            : v.find_input(n)                                                  ? input_factor(n)
+                                                                               : 1.0;  // angles
+  }
+  for (int j = 0; j < model.num_inputs(); ++j) su[j] = input_factor(model.input_names()[j]);
+  for (int trial = 0; trial < 5; ++trial) {
+    Eigen::VectorXd x(model.num_states()), u(model.num_inputs());
+    for (int i = 0; i < x.size(); ++i) {
+      const std::string& n = model.state_names()[i];
+      const Input* in = v.find_input(n);
+      x[i] = n == "u"   ? 1.0 + 0.5 * unit(rng)
+             : in       ? 0.5 * (in->min + in->max) + 0.4 * (in->max - in->min) * unit(rng)
+             : n == "z" ? 2.0 + unit(rng)
+                        : 0.2 * unit(rng);
+    }
+    for (int j = 0; j < u.size(); ++j) {
+      const Input& in = v.inputs[static_cast<size_t>(j)];
+      u[j] = 0.5 * (in.min + in.max) + 0.4 * (in.max - in.min) * unit(rng);
+    }
+    const Eigen::VectorXd a = model.derivative(x, u),
+                          b = ship.derivative(sx.cwiseProduct(x), su.cwiseProduct(u));
+    for (int i = 0; i < x.size(); ++i) {
+      const double expected = a[i] * sx[i] / std::sqrt(k);
+      EXPECT_NEAR(b[i], expected, 1e-9 * std::fabs(expected) + 1e-12 * sx[i])
+          << v.name << ": d" << model.state_names()[i] << "/dt at trial " << trial;
+    }
+  }
+}
+
+TEST(FroudeScaling, EveryBuiltInVehicleObeysTheSimilarityLaw) {
+  int tested = 0;
+  for (const std::string& name : builtin_vehicle_names()) {
+    const Vehicle v = load_vehicle(name);
+    if (!v.motors.empty()) continue;  // refused by name (RefusesWhatHasNoFroudeScaleByName)
+    expect_similar(v, kLambda);
+    expect_similar(v, 1.0 / 20.0);
+    ++tested;
+  }
+  EXPECT_GE(tested, 4);
+}
+
+// A primed coefficient whose term reads an input: inputs enter primed terms raw, so a primed
+// X'_nn n^2 (n in rpm, n^2 x 1/lambda) must scale by lambda for the ship's surge acceleration to
+// stay similar.
+TEST(FroudeScaling, APrimedTermOfAnInputObeysTheSimilarityLaw) {
+  YAML::Node lifeboat = YAML::Load(builtin_vehicle_text("arun-lifeboat"));
+  lifeboat["hydrodynamics"]["coefficients"]["Xnn"] = YAML::Load("{value: 1.0e-9, term: \"n*n\"}");
+  const Vehicle v = parse_vehicle(YAML::Dump(lifeboat), "lifeboat-nn.yaml");
+  expect_similar(v, kLambda);
+  const Vehicle s = froude_scale(v, {kLambda, 0.0});
+  EXPECT_NEAR(*parameter_value(s, "Xnn"), 1.0e-9 * kLambda, 1e-21);
 }
 
 void expect_refused(const std::function<void()>& f, const std::string& what) {

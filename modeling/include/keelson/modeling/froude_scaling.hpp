@@ -10,7 +10,9 @@
 //   angle 1, mass and force k^3 rho_r, moment k^4 rho_r, inertia k^5 rho_r,
 //
 // and a dimensional coefficient by the dimension of its equation over that of its term (Yuv,
-// the force per u v: k^3 rho_r / k = k^2 rho_r). Primed (non-dimensional) values are unchanged.
+// the force per u v: k^3 rho_r / k = k^2 rho_r). Primed (non-dimensional) values are unchanged,
+// except over the factor of the inputs their term reads (inputs enter primed terms raw: a primed
+// `n*n` with n in rps, n^2 x 1/k, scales by k).
 //
 //   const Vehicle ship = froude_scale(load_vehicle("kvlcc2-mmg"), {45.7, 1025.0});
 //
