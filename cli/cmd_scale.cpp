@@ -7,6 +7,9 @@
 // --unit COLUMN=UNIT,... (units.hpp: m/s, rad, deg, rps, rpm, N, 1, ...); a column of unknown unit
 // is refused by name. The output CSV starts with three '# ' lines (read it with --skip-lines 3).
 #include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -27,10 +30,34 @@ struct ScaleOptions {
   double lambda = 0.0, rho = 0.0, rho_from = 0.0;
   int skip_lines = 0;
   bool json = false;
+  // Given on the command line (a given value is checked whatever it is: --rho -5 is refused).
+  bool has_rho = false, has_rho_from = false, has_skip_lines = false;
 };
 
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+// A track is a .csv (any case); a vehicle a built-in name or a .yaml/.yml file; anything else
+// (a .txt or .mat track, say) is refused here rather than read as a vehicle.
 bool is_csv(const std::string& path) {
-  return path.size() > 4 && path.compare(path.size() - 4, 4, ".csv") == 0;
+  const std::string ext = lower_extension(path);
+  if (ext == ".csv") return true;
+  if (!ext.empty() && ext != ".yaml" && ext != ".yml")
+    throw InputError(echo(path) +
+                     ": expected a vehicle (a built-in name, .yaml or .yml) or a "
+                     "track .csv, got a '" +
+                     echo(ext) + "' file");
+  return false;
+}
+
+void check_density(bool given, double rho, const std::string& flag) {
+  if (given && !(rho > 0.0 && std::isfinite(rho)))
+    throw InputError(flag + ": the water density must be a positive number [kg/m^3] (got " +
+                     format_double(rho) + ")");
 }
 
 // The unit of a track column: --unit, else the SI unit of its SNAME name (also behind cmd_ or
@@ -108,11 +135,11 @@ std::string scale_track(const ScaleOptions& o, double k) {
     values.col(static_cast<Eigen::Index>(j)) = t.signal(d.columns[j].signal);
   }
   // A track does not say its water: both densities, or neither (forces x k^3 only).
-  if ((o.rho > 0.0) != (o.rho_from > 0.0))
+  if (o.has_rho != o.has_rho_from)
     throw InputError(
         "--rho and --rho-from: give both for a track (its water density is not in "
         "the file), or neither");
-  const double rho_ratio = o.rho > 0.0 ? o.rho / o.rho_from : 1.0;
+  const double rho_ratio = o.has_rho ? o.rho / o.rho_from : 1.0;
   const Eigen::MatrixXd scaled = modeling::froude_scale_columns(values, names, units, k, rho_ratio);
   std::string csv = comment(modeling::froude_assumptions(k, o.rho_from, o.rho));
   for (size_t j = 0; j < names.size(); ++j) csv += (j ? "," : "") + names[j];
@@ -126,17 +153,21 @@ std::string scale_track(const ScaleOptions& o, double k) {
 }
 
 void run_scale(const ScaleOptions& o) {
-  if (!(o.lambda > 0.0))
+  if (!(o.lambda > 0.0 && std::isfinite(o.lambda)))
     throw InputError("--lambda: the scale ratio must be positive (got " + format_double(o.lambda) +
                      ")");
   if (o.to != "full" && o.to != "model")
     throw InputError("--to: expected full or model, got '" + echo(o.to) + "'");
+  check_density(o.has_rho, o.rho, "--rho");
+  check_density(o.has_rho_from, o.rho_from, "--rho-from");
+  if (o.skip_lines < 0)
+    throw InputError("--skip-lines: expected a count >= 0, got " + std::to_string(o.skip_lines));
   const double k = o.to == "full" ? o.lambda : 1.0 / o.lambda;
   std::string text;
   if (is_csv(o.source)) {
     text = scale_track(o, k);
   } else {
-    if (!o.units.empty() || o.rho_from > 0.0 || o.skip_lines > 0)
+    if (!o.units.empty() || o.has_rho_from || o.has_skip_lines)
       throw InputError(
           "--unit, --rho-from and --skip-lines are for a track CSV; a vehicle states "
           "its units and density");
@@ -156,17 +187,24 @@ const bool registered = register_command(
        app.add_option("source", o->source, "vehicle (built-in or YAML) or track CSV")->required();
        app.add_option("--lambda", o->lambda, "scale ratio full / model (> 0)")->required();
        app.add_option("--to", o->to, "full (lengths x lambda, default) or model (/ lambda)");
-       app.add_option("--rho", o->rho,
-                      "water density of the target [kg/m^3] (default: the source's)");
-       app.add_option("--rho-from", o->rho_from,
-                      "track CSV: the water density it was measured in [kg/m^3] (with --rho)");
+       CLI::Option* rho = app.add_option(
+           "--rho", o->rho, "water density of the target [kg/m^3] (default: the source's)");
+       CLI::Option* rho_from =
+           app.add_option("--rho-from", o->rho_from,
+                          "track CSV: the water density it was measured in [kg/m^3] (with --rho)");
        app.add_option("--unit", o->units,
                       "track CSV: COLUMN=UNIT,... for columns not named by "
                       "SNAME");
-       app.add_option("--skip-lines", o->skip_lines, "track CSV: lines before the header");
+       CLI::Option* skip =
+           app.add_option("--skip-lines", o->skip_lines, "track CSV: lines before the header");
        app.add_option("--out", o->out, "output file (written atomically)")->required();
        add_json_flag(app, o->json);
-       app.callback([o] { run_scale(*o); });
+       app.callback([o, rho, rho_from, skip] {
+         o->has_rho = rho->count() > 0;
+         o->has_rho_from = rho_from->count() > 0;
+         o->has_skip_lines = skip->count() > 0;
+         run_scale(*o);
+       });
      }});
 
 }  // namespace

@@ -200,9 +200,20 @@ void scale_uncertainty(Vehicle& v, const Factors& f, const std::map<std::string,
   }
 }
 
+// A negative or NaN ratio would flip or poison every value silently.
+void check_ratios(double k, double rho_ratio) {
+  if (!(k > 0.0) || !std::isfinite(k))
+    throw InputError("froude scaling: the length ratio must be a positive number (got " + num(k) +
+                     ")");
+  if (!(rho_ratio > 0.0) || !std::isfinite(rho_ratio))
+    throw InputError("froude scaling: the density ratio must be a positive number (got " +
+                     num(rho_ratio) + ")");
+}
+
 }  // namespace
 
 double froude_factor(Quantity q, double k, double rho_ratio) {
+  check_ratios(k, rho_ratio);
   const Factors f{k, rho_ratio};
   switch (q) {
     case Quantity::kDimensionless:
@@ -268,9 +279,7 @@ Eigen::MatrixXd froude_scale_columns(const Eigen::MatrixXd& values,
                                      const std::vector<std::string>& names,
                                      const std::vector<const Unit*>& units, double k,
                                      double rho_ratio) {
-  if (!(k > 0.0) || !std::isfinite(k))
-    throw InputError("froude scaling: the length ratio must be a positive number (got " + num(k) +
-                     ")");
+  check_ratios(k, rho_ratio);
   Eigen::MatrixXd out = values;
   for (Eigen::Index j = 0; j < values.cols(); ++j) {
     const auto c = static_cast<size_t>(j);

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -102,6 +104,33 @@ TEST_F(ScaleCli, BadInputExitsTwoNamingIt) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("column 'foo' (V): a voltage has no Froude scale"), std::string::npos)
       << r.err;
+  // Every given value is checked, whatever the other options (item by item, each exit 2).
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {csv + " --lambda 45.7 --unit foo=1 --rho=-5 --rho-from 1000",
+       "--rho: the water density must be a positive number [kg/m^3] (got -5)"},
+      {csv + " --lambda 45.7 --unit foo=1 --rho=-5", "--rho: the water density must be"},
+      {csv + " --lambda 45.7 --unit foo=1 --rho 1025",
+       "--rho and --rho-from: give both for a track"},
+      {"kvlcc2-mmg --lambda 45.7 --rho-from=-1", "--rho-from: the water density must be"},
+      {"kvlcc2-mmg --lambda 45.7 --rho-from 1000", "--unit, --rho-from and --skip-lines are for"},
+      {"kvlcc2-mmg --lambda 45.7 --skip-lines 0", "--unit, --rho-from and --skip-lines are for"},
+      {"kvlcc2-mmg --lambda 45.7 --unit u=m/s", "--unit, --rho-from and --skip-lines are for"},
+      {csv + " --lambda 45.7 --skip-lines=-1", "--skip-lines: expected a count >= 0, got -1"},
+      {csv + " --lambda 45.7 --unit foo=1,bar=m", "--unit bar: no such column in"},
+      {csv + " --lambda 45.7 --unit foo=1,bar", "--unit: expected COLUMN=UNIT, got 'bar'"},
+      {(dir_ / "run.txt").string() + " --lambda 45.7",
+       "expected a vehicle (a built-in name, .yaml or .yml) or a track .csv, got a '.txt' file"},
+  };
+  for (const auto& [args, message] : refused) {
+    r = run_cli("scale " + args + " --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_NE(r.err.find(message), std::string::npos) << args << ": " << r.err;
+  }
+  // An upper-case extension is a track too.
+  std::ofstream(dir_ / "RUN.CSV") << "t,u\n0,1\n1,2\n";
+  r = run_cli("scale " + (dir_ / "RUN.CSV").string() + " --lambda 4 --out " + out);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  fs::remove(out);
   r = run_cli("scale kvlcc2-mmg --lambda 45.7 --to ship --out " + out);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--to: expected full or model"), std::string::npos) << r.err;

@@ -190,6 +190,14 @@ TEST(FroudeScaling, RefusesWhatHasNoFroudeScaleByName) {
   const Vehicle v = load_vehicle("remus100");
   expect_refused([&] { froude_scale(v, {-45.7, 0.0}); }, "length ratio must be a positive");
   expect_refused([&] { froude_scale(v, {45.7, -1.0}); }, "water density must be positive");
+  expect_refused([&] { froude_factor(Quantity::kForce, 45.7, -1.0); },
+                 "the density ratio must be a positive number (got -1)");
+  expect_refused(
+      [&] {
+        froude_scale_columns(Eigen::MatrixXd::Ones(2, 1), {"Y"}, {&si_unit(Quantity::kForce)}, 45.7,
+                             std::nan(""));
+      },
+      "the density ratio must be a positive number (got nan)");
   const std::string base =
       "name: box\nconstants: {rho: 1000, g: 9.81}\nmass: {m: 100, inertia: {Ixx: 10, Iyy: 50, "
       "Izz: 50}}\n";

@@ -39,7 +39,8 @@ struct FroudeScale {
 };
 
 // The factor of a value of quantity `q` (units.hpp): InputError for voltage and current, which
-// Froude similarity does not scale. `rho_ratio` is rho_target / rho_source.
+// Froude similarity does not scale. `rho_ratio` is rho_target / rho_source; InputError for a
+// length or density ratio that is not a positive number (here and in froude_scale_columns).
 double froude_factor(Quantity q, double length_ratio, double rho_ratio);
 
 // The vehicle at the other scale (validated as a vehicle file is). InputError, naming the field,
