@@ -3,14 +3,20 @@
 // spec says (keelson/studies/identify_study.hpp), print them with standard errors, warnings and
 // fit metrics, write the identified vehicle file, and with --out publish the report and the
 // open-loop trajectory of every fitted and predicted run to DIR (common/output_folder.hpp).
+#include <algorithm>
+#include <filesystem>
 #include <iostream>
+#include <iterator>
 #include <memory>
 
 #include "commands.hpp"
+#include "keelson/common/error.hpp"
 #include "keelson/common/output_folder.hpp"
 #include "keelson/studies/identify_study.hpp"
 
 namespace {
+
+namespace fs = std::filesystem;
 
 struct Options {
   std::string spec;
@@ -18,6 +24,44 @@ struct Options {
   std::string out;  // empty: no report folder
   bool json = false, quiet = false;
 };
+
+// True when `path` lies inside the folder `dir` (both made absolute, lexically normal).
+bool inside(const fs::path& path, const fs::path& dir) {
+  const fs::path p = fs::absolute(path).lexically_normal(),
+                 d = fs::absolute(dir).lexically_normal();
+  const auto [end, at] = std::mismatch(d.begin(), d.end(), p.begin(), p.end());
+  return end == d.end() || (std::next(end) == d.end() && end->empty());
+}
+
+void run_identify(Options& o) {
+  const keelson::studies::IdentifyStudy study(o.spec, o.overrides);
+  if (!o.out.empty()) {  // before the fit
+    keelson::check_output_folder(o.out);
+    // publish_output_folder replaces DIR as a whole: a vehicle written into it would be a file
+    // keelson's marker does not list, and the publish refused after the fit.
+    if (const std::string v = study.output_path(); !v.empty() && inside(v, o.out))
+      throw keelson::InputError("the identified vehicle '" + v +
+                                "' would be written inside --out " + o.out +
+                                ", a folder keelson replaces as a whole: write it elsewhere");
+  }
+  keelson::studies::IdentifyStudyResult r =
+      study.run(keelson::cli::progress_on_stderr("identify", o.json || o.quiet));
+  if (const std::string path = keelson::studies::write_identified_vehicle(r); !path.empty()) {
+    r.json["output"] = path;
+    r.text += "wrote " + path + "\n";
+  }
+  if (!o.out.empty()) {
+    r.json["out"] = o.out;
+    r.text += "wrote " + o.out + "/ (report and " + std::to_string(r.files.size() - 2) +
+              " trajectories)\n";
+    // The published report is what is printed: the --json object and the text, these lines too.
+    r.files["report.txt"] = r.text;
+    r.files["report.json"] = r.json.dump(2) + "\n";
+    for (const std::string& note : keelson::publish_output_folder(o.out, r.files))
+      std::cerr << "keelson identify: " << note << "\n";
+  }
+  keelson::cli::print_result(r.json, r.text, o.json);
+}
 
 const bool registered = keelson::cli::register_command(
     {"identify", "fit hydrodynamic coefficients from captive (PMM) or free-running data",
@@ -39,25 +83,7 @@ const bool registered = keelson::cli::register_command(
                       "predict/) to this folder");
        keelson::cli::add_json_flag(app, opts->json);
        keelson::cli::add_quiet_flag(app, opts->quiet);
-       app.callback([opts] {
-         if (!opts->out.empty()) keelson::check_output_folder(opts->out);  // before the fit
-         keelson::studies::IdentifyStudyResult r =
-             keelson::studies::IdentifyStudy(opts->spec, opts->overrides)
-                 .run(keelson::cli::progress_on_stderr("identify", opts->json || opts->quiet));
-         if (const std::string path = keelson::studies::write_identified_vehicle(r);
-             !path.empty()) {
-           r.json["output"] = path;
-           r.text += "wrote " + path + "\n";
-         }
-         if (!opts->out.empty()) {
-           for (const std::string& note : keelson::publish_output_folder(opts->out, r.files))
-             std::cerr << "keelson identify: " << note << "\n";
-           r.json["out"] = opts->out;
-           r.text += "wrote " + opts->out + "/ (report and " + std::to_string(r.files.size() - 2) +
-                     " trajectories)\n";
-         }
-         keelson::cli::print_result(r.json, r.text, opts->json);
-       });
+       app.callback([opts] { run_identify(*opts); });
      }});
 
 }  // namespace

@@ -845,12 +845,16 @@ IdentifyStudyResult IdentifyStudy::run(const Progress& progress) const {
     run_output_error(c);
   else
     run_nomoto(c);  // a Nomoto model is not a vehicle file: no output
-  const std::string output = r.text(root, "output", "", "");
-  if (out.identified && !output.empty()) out.output_path = resolve(dir, output);
+  if (out.identified) out.output_path = output_path();
   out.text = text.str();
   out.files["report.txt"] = out.text;
   out.files["report.json"] = out.json.dump(2) + "\n";
   return out;
+}
+
+std::string IdentifyStudy::output_path() const {
+  const std::string output = Reader{spec_path_}.text(root_, "output", "", "");
+  return output.empty() ? "" : resolve(fs::path(spec_path_).parent_path(), output);
 }
 
 std::string write_identified_vehicle(const IdentifyStudyResult& r) {

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -193,12 +194,36 @@ TEST(IdentifyCliPredict, AddsHeldOutRunsAndPublishesTheirTrajectories) {
   CliResult bad = run_cli("identify " + (dir / "two.yaml").string() + " --predict b.csv");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("data[1]: --predict b.csv is ambiguous"), std::string::npos) << bad.err;
-  // A folder with a file keelson did not write is refused before the fit.
+  // The published report is the printed one, with the lines the command adds.
+  std::ifstream report_json(dir / "out" / "report.json");
+  const nlohmann::json published = nlohmann::json::parse(report_json);
+  EXPECT_EQ(published["out"], (dir / "out").string());
+  std::stringstream report_txt;
+  report_txt << std::ifstream(dir / "out" / "report.txt").rdbuf();
+  EXPECT_NE(report_txt.str().find("wrote " + (dir / "out").string() + "/ (report and 2"),
+            std::string::npos)
+      << report_txt.str();
+
+  // Refusals before the fit: a spec whose data file does not exist shows it (a fit would have
+  // failed on the missing file instead). A folder with a file keelson did not write:
+  std::ofstream(dir / "missing.yaml") << "vehicle: " << vehicle
+                                      << "\nmethod: output-error\nfree: [mmg.N_r]\n"
+                                         "measured: [u, v, r, psi]\ndata:\n  - file: none.csv\n"
+                                      << columns;
+  const std::string missing = (dir / "missing.yaml").string();
   fs::create_directories(dir / "mine");
   std::ofstream(dir / "mine" / "notes.txt") << "mine\n";
-  bad = run_cli("identify " + spec + " --out " + (dir / "mine").string());
+  bad = run_cli("identify " + missing + " --out " + (dir / "mine").string());
   EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.err.find("none.csv"), std::string::npos) << bad.err;
+  EXPECT_TRUE(bad.out.empty()) << bad.out;
   EXPECT_TRUE(fs::exists(dir / "mine" / "notes.txt"));
+  // The identified vehicle inside the folder --out replaces as a whole.
+  bad = run_cli("identify " + missing + " --output " + (dir / "new" / "fitted.yaml").string() +
+                " --out " + (dir / "new").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("would be written inside --out"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "new"));
   fs::remove_all(dir);
 }
 

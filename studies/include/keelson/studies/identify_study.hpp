@@ -105,6 +105,10 @@ class IdentifyStudy {
   // unidentifiable (the message names them); Cancelled.
   IdentifyStudyResult run(const Progress& progress = {}) const;
 
+  // Where the identified vehicle goes (the spec's output: or SpecOverrides::output, resolved);
+  // "" for none. Known before run(), so that a caller can refuse a place it must not write.
+  std::string output_path() const;
+
  private:
   std::string spec_path_;
   YAML::Node root_;
