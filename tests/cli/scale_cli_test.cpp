@@ -86,6 +86,30 @@ TEST_F(ScaleCli, ATrackScalesEachColumnByItsUnit) {
   for (size_t j = 0; j < v.size(); ++j) EXPECT_NEAR(v[j], expected[j], 1e-12 * (1 + expected[j]));
 }
 
+// The README's example: a real `keelson simulate` track (kvlcc2-mmg's rudder has an actuator
+// state column, delta, in rad as every angle keelson writes) scaled and measured again: its
+// advance is the model's x 45.7 (lengths x k).
+TEST_F(ScaleCli, TheReadmeTrackExampleScalesASimulateOutput) {
+  const std::string turn = (dir_ / "turn.csv").string(), ship = (dir_ / "ship.csv").string();
+  CliResult r = run_cli(
+      "simulate kvlcc2-mmg --state u=1.179 --input n=11.8516 --rudder-input delta --manoeuvre "
+      "turn --rudder-deg 35 --rudder-rate 2.32 --t-final 40 --out " +
+      turn);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_cli("scale " + turn + " --lambda 45.7 --unit delta=rad,cmd_delta=rad,cmd_n=rps --out " +
+              ship);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const CliResult a = run_cli("metrics " + turn + " --manoeuvre turn --rudder cmd_delta --json");
+  const CliResult b =
+      run_cli("metrics " + ship + " --skip-lines 3 --manoeuvre turn --rudder cmd_delta --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const double advance = nlohmann::json::parse(a.out)["advance_m"].get<double>();
+  EXPECT_GT(advance, 20.0);  // m, the model's 40 s of a 35 deg turn
+  EXPECT_NEAR(nlohmann::json::parse(b.out)["advance_m"].get<double>(), 45.7 * advance,
+              1e-9 * 45.7 * advance);
+}
+
 TEST_F(ScaleCli, BadInputExitsTwoNamingIt) {
   std::ofstream(dir_ / "run.csv") << "t,foo\n0,1\n1,2\n";
   const std::string csv = (dir_ / "run.csv").string(), out = (dir_ / "o.csv").string();
