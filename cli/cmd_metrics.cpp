@@ -74,28 +74,13 @@ struct Track {
   std::vector<double> rudder;
 };
 
-// The names in the header line (to leave out the optional signals a track does not have), read
-// through the project's bounded reader like the table itself.
-std::vector<std::string> header_names(const MetricsOptions& o) {
-  if (is_mat_path(o.track)) return identification::mat_columns(o.track);
-  if (o.no_header) return {};
-  std::stringstream in(read_input_file(o.track));
-  std::string line;
-  for (int k = 0; k <= o.skip_lines; ++k) std::getline(in, line);
-  for (char& c : line)
-    if (c == ',' || c == ';' || c == '\t' || c == '\r') c = ' ';
-  std::stringstream s(line);
-  std::vector<std::string> names;
-  for (std::string n; s >> n;) names.push_back(n);
-  return names;
-}
-
 Track read_track(const MetricsOptions& o) {
-  const std::vector<std::string> header = header_names(o);
   identification::DataDescription d;
   d.delimiter = o.delimiter;
   d.skip_lines = o.skip_lines;
   d.header = !o.no_header;
+  // The header's names (to leave out the optional signals a track does not have).
+  const std::vector<std::string> header = identification::header_names(o.track, d);
   d.time = "t";
   for (const auto& c : column_map(o)) {
     const bool optional = c.signal == "u" || c.signal == "v" || c.signal == "r";

@@ -10,7 +10,6 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "cli_common.hpp"
@@ -98,26 +97,12 @@ std::string comment(const std::vector<std::string>& lines) {
   return s;
 }
 
-// The header names of a CSV (after skip_lines), as the data reader will read them.
-std::vector<std::string> header_names(const std::string& path, int skip_lines) {
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot read '" + path + "'");
-  std::string line;
-  for (int i = 0; i <= skip_lines; ++i)
-    if (!std::getline(in, line)) throw InputError(path + ": no header line");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  std::vector<std::string> names;
-  std::stringstream s(line);
-  for (std::string name; std::getline(s, name, ',');) names.push_back(name);
-  return names;
-}
-
 std::string scale_track(const ScaleOptions& o, double k) {
   const auto given = unit_list(o.units);
   identification::DataDescription d;
   d.skip_lines = o.skip_lines;
   std::vector<const modeling::Unit*> units;
-  for (const std::string& name : header_names(o.source, o.skip_lines)) {
+  for (const std::string& name : identification::header_names(o.source, d)) {
     identification::ColumnDescription c;
     c.signal = c.column = name;
     d.columns.push_back(c);

@@ -12,7 +12,6 @@
 #pragma once
 
 #include <algorithm>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -58,18 +57,6 @@ inline identification::ColumnDescription input_column(const modeling::Model& mod
   return c;
 }
 
-inline std::vector<std::string> csv_header(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  for (char& ch : line)
-    if (ch == ',' || ch == '\r') ch = ' ';
-  std::stringstream s(line);
-  std::vector<std::string> names;
-  for (std::string n; s >> n;) names.push_back(n);
-  return names;
-}
-
 inline InputHistory read_input_history(const modeling::Model& model, const std::string& path,
                                        const std::string& mapping, const Eigen::VectorXd& base) {
   identification::DataDescription d;
@@ -80,7 +67,8 @@ inline InputHistory read_input_history(const modeling::Model& model, const std::
   std::stringstream in(mapping);
   for (std::string item; std::getline(in, item, ',');)
     d.columns.push_back(input_column(model, item));
-  const std::vector<std::string> header = csv_header(path);
+  const std::vector<std::string> header =
+      identification::header_names(path, identification::DataDescription{});
   for (const std::string& name : model.input_names()) {
     const bool mapped = std::any_of(d.columns.begin(), d.columns.end(),
                                     [&](const auto& c) { return c.signal == name; });
@@ -107,7 +95,8 @@ inline InputHistory read_input_history(const modeling::Model& model, const std::
 inline Eigen::VectorXd initial_from(const modeling::Model& model, const std::string& path,
                                     Eigen::VectorXd x0) {
   identification::DataDescription d;
-  for (const std::string& name : csv_header(path))
+  for (const std::string& name :
+       identification::header_names(path, identification::DataDescription{}))
     if (model.state_index(name) >= 0) {
       identification::ColumnDescription c;
       c.signal = c.column = name;

@@ -397,22 +397,29 @@ double unit_factor(const ColumnDescription& col, const std::string& context) {
                                      context + " (signal " + col.signal + ")");
 }
 
-Table parse_table(const std::string& text, const DataDescription& d, const std::string& source) {
-  if (d.columns.empty())
-    throw InputError(source + ": the data description lists no columns (add columns: ...)");
+void check_delimiter(const DataDescription& d, const std::string& source) {
   if (d.delimiter.empty() || d.delimiter.find_first_of("\r\n") != std::string::npos)
     throw InputError(source +
                      ": delimiter must be a character such as ',' or ';', or "
                      "'whitespace'");
+}
+
+std::vector<std::string_view> next_header(Lines& lines, const DataDescription& d,
+                                          const std::string& source) {
+  std::string_view line;
+  if (!lines.next(line))
+    throw InputError(source + ": no header line (line " + std::to_string(lines.number() + 1) + ")");
+  return read_header(line, lines.number(), d.delimiter, source);
+}
+
+Table parse_table(const std::string& text, const DataDescription& d, const std::string& source) {
+  if (d.columns.empty())
+    throw InputError(source + ": the data description lists no columns (add columns: ...)");
+  check_delimiter(d, source);
   Lines lines = open_text(text, d, source);
   std::string_view line;
   std::vector<std::string_view> header;
-  if (d.header) {
-    if (!lines.next(line))
-      throw InputError(source + ": no header line (line " + std::to_string(lines.number() + 1) +
-                       ")");
-    header = read_header(line, lines.number(), d.delimiter, source);
-  }
+  if (d.header) header = next_header(lines, d, source);
   const std::vector<int> file_column = file_columns(header, d, source);
   const int select = d.select_column.empty()
                          ? -1
@@ -465,6 +472,16 @@ std::vector<std::string> mat_columns(const std::string& path) {
   else
     for (const auto& [name, value] : file.variables) names.push_back(name);
   return names;
+}
+
+std::vector<std::string> header_names(const std::string& path, const DataDescription& d) {
+  if (is_mat_path(path)) return mat_columns(path);
+  if (!d.header) return {};
+  check_delimiter(d, path);
+  const std::string text = read_input_file(path, kMaxTableInputBytes);
+  Lines lines = open_text(text, d, path);
+  const std::vector<std::string_view> header = next_header(lines, d, path);
+  return {header.begin(), header.end()};
 }
 
 Table read_table(const std::string& path, const DataDescription& description) {

@@ -150,6 +150,13 @@ TEST_F(ScaleCli, BadInputExitsTwoNamingIt) {
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_NE(r.err.find(message), std::string::npos) << args << ": " << r.err;
   }
+  // The header is read as the data reader reads it: a UTF-8 byte-order mark dropped, blanks
+  // around the names removed (one header reader for scale, metrics and simulate --inputs).
+  std::ofstream(dir_ / "bom.csv") << "\xEF\xBB\xBFt, u\n0,1\n1,2\n";
+  r = run_cli("scale " + (dir_ / "bom.csv").string() + " --lambda 4 --out " + out);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(slurp(out).find("\nt,u\n0,2\n2,4\n"), std::string::npos) << slurp(out);
+  fs::remove(out);
   // An upper-case extension is a track too.
   std::ofstream(dir_ / "RUN.CSV") << "t,u\n0,1\n1,2\n";
   r = run_cli("scale " + (dir_ / "RUN.CSV").string() + " --lambda 4 --out " + out);

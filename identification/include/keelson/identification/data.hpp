@@ -97,6 +97,10 @@ double unit_factor(const ColumnDescription& column, const std::string& context);
 Table read_table(const std::string& path, const DataDescription& description);
 // The columns a .mat trial run offers: its variables, or the fields of its only struct.
 std::vector<std::string> mat_columns(const std::string& path);
+// The header's names as read_table reads them (skip_lines, delimiter, a UTF-8 byte-order mark
+// dropped, blanks around each name removed, the same checks); a .mat file's mat_columns; none
+// when description.header is false. For callers that build a description from the header.
+std::vector<std::string> header_names(const std::string& path, const DataDescription& d);
 // The same on text already in memory; `source` names it in messages.
 Table parse_table(const std::string& text, const DataDescription& description,
                   const std::string& source);
