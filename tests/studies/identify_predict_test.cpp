@@ -221,6 +221,29 @@ TEST_F(IdentifyPredict, FileNamesAreDerivedFromFreeNames) {
     EXPECT_EQ(r.files.count(f), 1u) << f;
 }
 
+// The trajectory's t is the data's own time column, not a uniform grid from the first sample:
+// a run with gaps (every fifth sample dropped, a 1 s step among 0.5 s ones) keeps its times.
+TEST_F(IdentifyPredict, TheTrajectoryKeepsTheDataTimes) {
+  std::ifstream in(dir_ / "b.csv");
+  std::ofstream out(dir_ / "gaps.csv");
+  std::vector<double> times;
+  std::string line;
+  std::getline(in, line);
+  out << line << "\n";
+  for (int k = 0; std::getline(in, line); ++k)
+    if (k % 5 != 3) {
+      out << line << "\n";
+      times.push_back(std::stod(line.substr(0, line.find(','))));
+    }
+  out.close();
+  const IdentifyStudyResult r =
+      IdentifyStudy((dir_ / "spec.yaml").string(), {"", "", "", {(dir_ / "gaps.csv").string()}})
+          .run();
+  const Csv csv = parse(r.files.at("predict/gaps.csv"));
+  ASSERT_EQ(csv.rows.size(), times.size());
+  for (size_t k = 0; k < times.size(); ++k) EXPECT_DOUBLE_EQ(csv.at(k, "t"), times[k]) << k;
+}
+
 // A run whose open-loop simulation diverges keeps the fit: reported with the data's time, no
 // trajectory. The held-out run's first sample at u = 1e200 m/s makes the resistance infinite.
 TEST_F(IdentifyPredict, ADivergingRunIsReportedAndTheFitKept) {
