@@ -252,6 +252,9 @@ Vehicle froude_scale(const Vehicle& vehicle, const FroudeScale& scale) {
                      ": a DC motor's electrical constants have no Froude scale; remove the "
                      "motors section (drive the propeller by its shaft speed) and scale that");
   Vehicle v = vehicle;
+  // The file says it is not the source (a ship file reporting itself as the model misleads).
+  if (v.name.size() < 7 || v.name.compare(v.name.size() - 7, 7, "-scaled") != 0)
+    v.name += "-scaled";
   const double rho = scale.rho > 0.0 ? scale.rho : vehicle.rho;
   const Factors f{scale.length_ratio, rho / vehicle.rho};
   v.rho = rho;

@@ -20,7 +20,7 @@ namespace {
 constexpr double kLambda = 45.7;
 
 // Every number of two vehicle files equal to `tol` relative, every other scalar identical; the
-// notes (which say how a file was scaled) apart.
+// notes (which say how a file was scaled) and the name (NAME-scaled) apart.
 void expect_same_numbers(const YAML::Node& a, const YAML::Node& b, const std::string& at,
                          double tol) {
   ASSERT_EQ(a.Type(), b.Type()) << at;
@@ -37,7 +37,7 @@ void expect_same_numbers(const YAML::Node& a, const YAML::Node& b, const std::st
   } else if (a.IsMap()) {
     for (const auto& kv : a) {
       const std::string key = kv.first.Scalar();
-      if (key == "notes") continue;
+      if (key == "notes" || key == "name") continue;
       ASSERT_TRUE(b[key]) << at << "." << key;
       expect_same_numbers(kv.second, b[key], at + "." + key, tol);
     }
@@ -52,6 +52,8 @@ TEST(FroudeScaling, UpAndBackDownIsTheIdentityForEveryBuiltInVehicle) {
     expect_same_numbers(YAML::Load(vehicle_to_yaml(v)), YAML::Load(vehicle_to_yaml(back)), name,
                         1e-12);
     EXPECT_EQ(back.notes.size(), v.notes.size() + 6) << name;  // the assumptions, twice
+    EXPECT_EQ(ship.name, v.name + "-scaled");
+    EXPECT_EQ(back.name, v.name + "-scaled");  // once
   }
 }
 
@@ -227,6 +229,13 @@ TEST(FroudeScaling, RefusesWhatHasNoFroudeScaleByName) {
                      {45.7, 0.0});
       },
       "hydrodynamics.coefficients.Ye: its term reads 'e', an input without a Froude scale");
+  expect_refused(
+      [&] {
+        froude_scale(
+            parse_vehicle(base + "inputs:\n  e: {min: -48, max: 48, unit: V}\n", "box.yaml"),
+            {45.7, 0.0});
+      },
+      "inputs.e: a voltage has no Froude scale");
 }
 
 }  // namespace

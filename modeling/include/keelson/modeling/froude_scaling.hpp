@@ -43,10 +43,10 @@ struct FroudeScale {
 // length or density ratio that is not a positive number (here and in froude_scale_columns).
 double froude_factor(Quantity q, double length_ratio, double rho_ratio);
 
-// The vehicle at the other scale (validated as a vehicle file is). InputError, naming the field,
-// for a non-positive ratio or density, for a part without a Froude scale (motors: electrical
-// constants; an input in V or A used by a term), and for a dimensional coefficient whose term is
-// not a product of powers of the model's variables (its dimension unknown).
+// The vehicle at the other scale (validated as a vehicle file is), named NAME-scaled (once).
+// InputError, naming the field, for a non-positive ratio or density, for a part without a Froude
+// scale (motors: electrical constants; any input in V or A), and for a dimensional coefficient
+// whose term is not a product of powers of the model's variables (its dimension unknown).
 Vehicle froude_scale(const Vehicle& vehicle, const FroudeScale& scale);
 
 // A table of signals at the other scale: column j of `values` (samples x columns) multiplied by
