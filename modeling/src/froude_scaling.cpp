@@ -1,5 +1,6 @@
 #include "keelson/modeling/froude_scaling.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -122,10 +123,15 @@ void scale_inputs(Vehicle& v, const Factors& f) {
 }
 
 void scale_coefficients(Vehicle& v, const Factors& f, std::map<std::string, double>& factor) {
-  const std::vector<double> symbols = symbol_factors(v, f);
+  std::vector<double> symbols = symbol_factors(v, f);
+  // Primed terms read u..r, U and z made dimensionless and the inputs as they are
+  // (model_impl.hpp): a primed value keeps its force only where its term reads no scaled input.
+  if (v.primed) std::fill(symbols.begin(), symbols.begin() + kFirstInputSymbol, 1.0);
   for (Coefficient& c : v.coefficients) {
-    const double g =
-        v.primed ? 1.0 : (c.equation() < 3 ? f.force() : f.moment()) / term_factor(v, c, symbols);
+    const double g = (v.primed           ? 1.0
+                      : c.equation() < 3 ? f.force()
+                                         : f.moment()) /
+                     term_factor(v, c, symbols);
     c.value *= g;
     c.standard_error *= g;
     factor[c.name] = g;
@@ -194,9 +200,20 @@ void scale_uncertainty(Vehicle& v, const Factors& f, const std::map<std::string,
   }
 }
 
+// A negative or NaN ratio would flip or poison every value silently.
+void check_ratios(double k, double rho_ratio) {
+  if (!(k > 0.0) || !std::isfinite(k))
+    throw InputError("froude scaling: the length ratio must be a positive number (got " + num(k) +
+                     ")");
+  if (!(rho_ratio > 0.0) || !std::isfinite(rho_ratio))
+    throw InputError("froude scaling: the density ratio must be a positive number (got " +
+                     num(rho_ratio) + ")");
+}
+
 }  // namespace
 
 double froude_factor(Quantity q, double k, double rho_ratio) {
+  check_ratios(k, rho_ratio);
   const Factors f{k, rho_ratio};
   switch (q) {
     case Quantity::kDimensionless:
@@ -235,6 +252,9 @@ Vehicle froude_scale(const Vehicle& vehicle, const FroudeScale& scale) {
                      ": a DC motor's electrical constants have no Froude scale; remove the "
                      "motors section (drive the propeller by its shaft speed) and scale that");
   Vehicle v = vehicle;
+  // The file says it is not the source (a ship file reporting itself as the model misleads).
+  if (v.name.size() < 7 || v.name.compare(v.name.size() - 7, 7, "-scaled") != 0)
+    v.name += "-scaled";
   const double rho = scale.rho > 0.0 ? scale.rho : vehicle.rho;
   const Factors f{scale.length_ratio, rho / vehicle.rho};
   v.rho = rho;
@@ -262,9 +282,7 @@ Eigen::MatrixXd froude_scale_columns(const Eigen::MatrixXd& values,
                                      const std::vector<std::string>& names,
                                      const std::vector<const Unit*>& units, double k,
                                      double rho_ratio) {
-  if (!(k > 0.0) || !std::isfinite(k))
-    throw InputError("froude scaling: the length ratio must be a positive number (got " + num(k) +
-                     ")");
+  check_ratios(k, rho_ratio);
   Eigen::MatrixXd out = values;
   for (Eigen::Index j = 0; j < values.cols(); ++j) {
     const auto c = static_cast<size_t>(j);
@@ -285,7 +303,7 @@ std::vector<std::string> froude_assumptions(double k, double rho_source, double 
       "Froude similarity (equal U / sqrt(g L), g unchanged): lengths x k, areas x k^2, times "
       "and velocities x k^0.5, rates and shaft speeds x k^-0.5, masses and forces x k^3, moments "
       "x k^4, inertias x k^5, dimensional coefficients by their dimension, primed values "
-      "unchanged",
+      "unchanged unless their term reads a scaled input (then over that input's factor)",
       "no Reynolds correction: frictional resistance keeps the source scale's coefficient "
       "(ITTC 1978 would lower the ship's C_F = 0.075 / (log10 Re - 2)^2 and add a roughness "
       "allowance; not done)"};

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -84,6 +86,30 @@ TEST_F(ScaleCli, ATrackScalesEachColumnByItsUnit) {
   for (size_t j = 0; j < v.size(); ++j) EXPECT_NEAR(v[j], expected[j], 1e-12 * (1 + expected[j]));
 }
 
+// The README's example: a real `keelson simulate` track (kvlcc2-mmg's rudder has an actuator
+// state column, delta, in rad as every angle keelson writes) scaled and measured again: its
+// advance is the model's x 45.7 (lengths x k).
+TEST_F(ScaleCli, TheReadmeTrackExampleScalesASimulateOutput) {
+  const std::string turn = (dir_ / "turn.csv").string(), ship = (dir_ / "ship.csv").string();
+  CliResult r = run_cli(
+      "simulate kvlcc2-mmg --state u=1.179 --input n=11.8516 --rudder-input delta --manoeuvre "
+      "turn --rudder-deg 35 --rudder-rate 2.32 --t-final 40 --out " +
+      turn);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_cli("scale " + turn + " --lambda 45.7 --unit delta=rad,cmd_delta=rad,cmd_n=rps --out " +
+              ship);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const CliResult a = run_cli("metrics " + turn + " --manoeuvre turn --rudder cmd_delta --json");
+  const CliResult b =
+      run_cli("metrics " + ship + " --skip-lines 3 --manoeuvre turn --rudder cmd_delta --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const double advance = nlohmann::json::parse(a.out)["advance_m"].get<double>();
+  EXPECT_GT(advance, 20.0);  // m, the model's 40 s of a 35 deg turn
+  EXPECT_NEAR(nlohmann::json::parse(b.out)["advance_m"].get<double>(), 45.7 * advance,
+              1e-9 * 45.7 * advance);
+}
+
 TEST_F(ScaleCli, BadInputExitsTwoNamingIt) {
   std::ofstream(dir_ / "run.csv") << "t,foo\n0,1\n1,2\n";
   const std::string csv = (dir_ / "run.csv").string(), out = (dir_ / "o.csv").string();
@@ -102,6 +128,40 @@ TEST_F(ScaleCli, BadInputExitsTwoNamingIt) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("column 'foo' (V): a voltage has no Froude scale"), std::string::npos)
       << r.err;
+  // Every given value is checked, whatever the other options (item by item, each exit 2).
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {csv + " --lambda 45.7 --unit foo=1 --rho=-5 --rho-from 1000",
+       "--rho: the water density must be a positive number [kg/m^3] (got -5)"},
+      {csv + " --lambda 45.7 --unit foo=1 --rho=-5", "--rho: the water density must be"},
+      {csv + " --lambda 45.7 --unit foo=1 --rho 1025",
+       "--rho and --rho-from: give both for a track"},
+      {"kvlcc2-mmg --lambda 45.7 --rho-from=-1", "--rho-from: the water density must be"},
+      {"kvlcc2-mmg --lambda 45.7 --rho-from 1000", "--unit, --rho-from and --skip-lines are for"},
+      {"kvlcc2-mmg --lambda 45.7 --skip-lines 0", "--unit, --rho-from and --skip-lines are for"},
+      {"kvlcc2-mmg --lambda 45.7 --unit u=m/s", "--unit, --rho-from and --skip-lines are for"},
+      {csv + " --lambda 45.7 --skip-lines=-1", "--skip-lines: expected a count >= 0, got -1"},
+      {csv + " --lambda 45.7 --unit foo=1,bar=m", "--unit bar: no such column in"},
+      {csv + " --lambda 45.7 --unit foo=1,bar", "--unit: expected COLUMN=UNIT, got 'bar'"},
+      {(dir_ / "run.txt").string() + " --lambda 45.7",
+       "expected a vehicle (a built-in name, .yaml or .yml) or a track .csv, got a '.txt' file"},
+  };
+  for (const auto& [args, message] : refused) {
+    r = run_cli("scale " + args + " --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_NE(r.err.find(message), std::string::npos) << args << ": " << r.err;
+  }
+  // The header is read as the data reader reads it: a UTF-8 byte-order mark dropped, blanks
+  // around the names removed (one header reader for scale, metrics and simulate --inputs).
+  std::ofstream(dir_ / "bom.csv") << "\xEF\xBB\xBFt, u\n0,1\n1,2\n";
+  r = run_cli("scale " + (dir_ / "bom.csv").string() + " --lambda 4 --out " + out);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(slurp(out).find("\nt,u\n0,2\n2,4\n"), std::string::npos) << slurp(out);
+  fs::remove(out);
+  // An upper-case extension is a track too.
+  std::ofstream(dir_ / "RUN.CSV") << "t,u\n0,1\n1,2\n";
+  r = run_cli("scale " + (dir_ / "RUN.CSV").string() + " --lambda 4 --out " + out);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  fs::remove(out);
   r = run_cli("scale kvlcc2-mmg --lambda 45.7 --to ship --out " + out);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--to: expected full or model"), std::string::npos) << r.err;

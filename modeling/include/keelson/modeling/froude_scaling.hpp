@@ -10,7 +10,9 @@
 //   angle 1, mass and force k^3 rho_r, moment k^4 rho_r, inertia k^5 rho_r,
 //
 // and a dimensional coefficient by the dimension of its equation over that of its term (Yuv,
-// the force per u v: k^3 rho_r / k = k^2 rho_r). Primed (non-dimensional) values are unchanged.
+// the force per u v: k^3 rho_r / k = k^2 rho_r). Primed (non-dimensional) values are unchanged,
+// except over the factor of the inputs their term reads (inputs enter primed terms raw: a primed
+// `n*n` with n in rps, n^2 x 1/k, scales by k).
 //
 //   const Vehicle ship = froude_scale(load_vehicle("kvlcc2-mmg"), {45.7, 1025.0});
 //
@@ -37,13 +39,14 @@ struct FroudeScale {
 };
 
 // The factor of a value of quantity `q` (units.hpp): InputError for voltage and current, which
-// Froude similarity does not scale. `rho_ratio` is rho_target / rho_source.
+// Froude similarity does not scale. `rho_ratio` is rho_target / rho_source; InputError for a
+// length or density ratio that is not a positive number (here and in froude_scale_columns).
 double froude_factor(Quantity q, double length_ratio, double rho_ratio);
 
-// The vehicle at the other scale (validated as a vehicle file is). InputError, naming the field,
-// for a non-positive ratio or density, for a part without a Froude scale (motors: electrical
-// constants; an input in V or A used by a term), and for a dimensional coefficient whose term is
-// not a product of powers of the model's variables (its dimension unknown).
+// The vehicle at the other scale (validated as a vehicle file is), named NAME-scaled (once).
+// InputError, naming the field, for a non-positive ratio or density, for a part without a Froude
+// scale (motors: electrical constants; any input in V or A), and for a dimensional coefficient
+// whose term is not a product of powers of the model's variables (its dimension unknown).
 Vehicle froude_scale(const Vehicle& vehicle, const FroudeScale& scale);
 
 // A table of signals at the other scale: column j of `values` (samples x columns) multiplied by
