@@ -33,6 +33,35 @@ namespace {
 
 constexpr std::int64_t kStopCase = -1;  // "stop": the reply after which a worker sends nothing
 
+// Every message as text: a byte that is not UTF-8 (a file name in an error message) becomes
+// U+FFFD rather than nlohmann's type_error 316, which on a worker would leave rank 0 waiting.
+std::string message_text(const json& message) {
+  return message.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+std::optional<long> env_number(const char* name) {
+  const char* text = std::getenv(name);
+  if (!text || !*text) return std::nullopt;
+  char* end = nullptr;
+  const long v = std::strtol(text, &end, 10);
+  return *end == '\0' ? std::optional<long>(v) : std::nullopt;
+}
+
+// The launcher's variables that disagree with this process being `rank` of `size` (none: ""),
+// as "PMI_RANK=1, PMI_SIZE=2". Open MPI started under a launcher it does not speak (MPICH's
+// hydra, srun --mpi=pmi2) starts each process as rank 0 of 1, and each would run the whole sweep.
+std::string launcher_mismatch(int rank, int size) {
+  std::string out;
+  auto check = [&](const char* name, long expected) {
+    const std::optional<long> v = env_number(name);
+    if (v && *v != expected)
+      out += (out.empty() ? "" : ", ") + std::string(name) + "=" + std::to_string(*v);
+  };
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) check(name, size);
+  for (const char* name : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"}) check(name, rank);
+  return out;
+}
+
 // Waits by polling with a growing sleep (50 us to 1 ms) rather than in a blocking MPI call:
 // Open MPI's blocking calls spin a core at 100 %, which on rank 0 is the core its compute
 // threads need, and on a worker the one its neighbours need while it waits.
@@ -96,14 +125,6 @@ std::int64_t receive_case() {
   return index;
 }
 #else
-std::optional<long> env_number(const char* name) {
-  const char* text = std::getenv(name);
-  if (!text || !*text) return std::nullopt;
-  char* end = nullptr;
-  const long v = std::strtol(text, &end, 10);
-  return *end == '\0' ? std::optional<long>(v) : std::nullopt;
-}
-
 // A build without MPI never has a job of more than one process (MpiJob refuses it).
 [[noreturn]] void no_mpi() {
   throw std::logic_error("sweep: an MPI message in a build without MPI (KEELSON_MPI=OFF)");
@@ -140,29 +161,37 @@ MpiJob::MpiJob() {
   once = true;
   int provided = 0;
   PMPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+  PMPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  PMPI_Comm_size(MPI_COMM_WORLD, &size_);
   if (provided < MPI_THREAD_FUNNELED) {
     PMPI_Finalize();
-    throw NumericalError(
+    // An environment fault, the same on every rank: reported once, by rank 0 (the others serve
+    // nothing and end; mpirun's exit status is rank 0's).
+    if (rank_ > 0) return;
+    throw InputError(
         "sweep: the MPI library offers no MPI_THREAD_FUNNELED, which a sweep needs (its threads "
         "compute while the main thread serves the other processes)");
   }
+  const std::string mismatch = launcher_mismatch(rank_, size_);
+  if (!mismatch.empty()) {
+    PMPI_Finalize();
+    throw InputError("sweep: the launcher says " + mismatch + ", but MPI started this process as " +
+                     std::to_string(rank_) + " of " + std::to_string(size_) +
+                     ": a launcher this Open MPI does not speak (MPICH's mpiexec, srun "
+                     "--mpi=pmi2?), under which each process would run the whole sweep; start it "
+                     "with Open MPI's mpirun (or srun --mpi=pmix)");
+  }
   initialised_ = true;
-  PMPI_Comm_rank(MPI_COMM_WORLD, &rank_);
-  PMPI_Comm_size(MPI_COMM_WORLD, &size_);
   state_.assign(static_cast<std::size_t>(size_), Worker::kWaiting);
   state_[0] = Worker::kStopped;
   handed_.assign(static_cast<std::size_t>(size_), kStopCase);
 #else
-  const long size =
-      std::max(env_number("OMPI_COMM_WORLD_SIZE").value_or(1), env_number("PMI_SIZE").value_or(1));
-  const long rank =
-      std::max({env_number("OMPI_COMM_WORLD_RANK").value_or(0), env_number("PMIX_RANK").value_or(0),
-                env_number("PMI_RANK").value_or(0)});
-  if (size > 1 || rank > 0)
-    throw InputError(
-        "sweep: started by mpirun as one of several processes, but this keelson was built "
-        "without MPI (KEELSON_MPI=OFF), so each process would run the whole sweep: rebuild with "
-        "libopenmpi-dev installed (scripts/setup.sh), or run it without mpirun");
+  const std::string mismatch = launcher_mismatch(0, 1);
+  if (!mismatch.empty())
+    throw InputError("sweep: started by mpirun as one of several processes (" + mismatch +
+                     "), but this keelson was built without MPI (KEELSON_MPI=OFF), so each "
+                     "process would run the whole sweep: rebuild with libopenmpi-dev installed "
+                     "(scripts/setup.sh), or run it without mpirun");
 #endif
 }
 
@@ -170,6 +199,9 @@ MpiJob::~MpiJob() {
 #if KEELSON_MPI
   if (!initialised_) return;
   if (rank_ == 0) release();
+  // A worker that could not even report its failure (rank 0 waits for its message): PMPI_Finalize
+  // would wait for rank 0 for ever, so the job ends here, with exit status 2.
+  if (rank_ > 0 && !stopped_) PMPI_Abort(MPI_COMM_WORLD, 2);
   PMPI_Finalize();
 #endif
 }
@@ -204,8 +236,8 @@ std::optional<std::pair<std::size_t, json>> read_worker_message(const json& m, i
   if (m.contains("hello")) {
     if (m["hello"] != hello)
       throw InputError("sweep: process " + std::to_string(from) +
-                       " of the MPI job read another sweep spec (" + m["hello"].dump() +
-                       "; rank 0: " + hello.dump() +
+                       " of the MPI job read another sweep spec (" + message_text(m["hello"]) +
+                       "; rank 0: " + message_text(hello) +
                        "): every process must read the same spec files");
     return std::nullopt;
   }
@@ -264,27 +296,40 @@ void MpiJob::serve(CaseQueue& queue, const FinishRecord& finish) {
 
 void MpiJob::work(const std::string& hash, std::size_t cases,
                   const std::function<json(std::size_t)>& run) {
-  send_to_root(json{{"hello", {{"spec_hash", hash}, {"cases", cases}}}}.dump());
-  for (std::int64_t k = receive_case(); k != kStopCase; k = receive_case()) {
-    json reply;
-    try {
-      if (k < 0 || static_cast<std::uint64_t>(k) >= cases)
-        throw std::logic_error("sweep: rank 0 sent case " + std::to_string(k) + " of " +
-                               std::to_string(cases));
-      reply = {{"case", k}, {"record", run(static_cast<std::size_t>(k))}};
-    } catch (...) {
-      json e = error_json(std::current_exception());
-      e["case"] = k;
-      reply = {{"failed", e}};
-    }
-    send_to_root(reply.dump());
+  if (!initialised_) return;  // MPI refused (rank 0 reports it)
+  // Every failure before a message is sent (the send's own included) becomes that message: rank 0
+  // is waiting for one.
+  try {
+    send_to_root(message_text({{"hello", {{"spec_hash", hash}, {"cases", cases}}}}));
+    for (std::int64_t k = receive_case(); k != kStopCase; k = receive_case())
+      send_to_root(message_text(case_reply(k, cases, run)));
+    stopped_ = true;
+  } catch (...) {
+    refuse(std::current_exception());
+  }
+}
+
+json MpiJob::case_reply(std::int64_t k, std::size_t cases,
+                        const std::function<json(std::size_t)>& run) {
+  try {
+    if (k < 0 || static_cast<std::uint64_t>(k) >= cases)
+      throw std::logic_error("sweep: rank 0 sent case " + std::to_string(k) + " of " +
+                             std::to_string(cases));
+    return {{"case", k}, {"record", run(static_cast<std::size_t>(k))}};
+  } catch (...) {
+    json e = error_json(std::current_exception());
+    e["case"] = k;
+    return {{"failed", e}};
   }
 }
 
 void MpiJob::refuse(const std::exception_ptr& error) {
-  send_to_root(json{{"refused", error_json(error)}}.dump());
+  if (!initialised_) return;
+  const std::string text = message_text({{"refused", error_json(error)}});
   // Rank 0 answers a refusal with stop; a case sent regardless is refused again.
-  while (receive_case() != kStopCase) send_to_root(json{{"refused", error_json(error)}}.dump());
+  do send_to_root(text);
+  while (receive_case() != kStopCase);
+  stopped_ = true;
 }
 
 json error_json(const std::exception_ptr& error) {
@@ -303,7 +348,7 @@ json error_json(const std::exception_ptr& error) {
 
 std::exception_ptr worker_error(int rank, const json& what) {
   std::string where = "sweep: process " + std::to_string(rank) + " of the MPI job";
-  if (what.contains("case")) where += ", case " + what["case"].dump();
+  if (what.contains("case")) where += ", case " + message_text(what["case"]);
   const std::string message = where + ": " + what.value("message", std::string("?"));
   const std::string kind = what.value("kind", std::string());
   if (kind == "input") return std::make_exception_ptr(InputError(message));

@@ -36,7 +36,9 @@ class MpiJob final : public RemoteWorkers {
   // mpirun -n N > 1 in a build without MPI; logic_error for a second job in one process (MPI is
   // initialised once).
   MpiJob();
-  ~MpiJob() override;  // rank 0: stops every worker still waiting (after a failure too)
+  // Rank 0: stops every worker still waiting (after a failure too). A worker that was not told
+  // to stop (its report to rank 0 failed) aborts the job (exit 2) rather than wait for ever.
+  ~MpiJob() override;
   MpiJob(const MpiJob&) = delete;
   MpiJob& operator=(const MpiJob&) = delete;
 
@@ -62,9 +64,13 @@ class MpiJob final : public RemoteWorkers {
   enum class Worker { kWaiting, kOwed, kBusy, kStopped };
   void reply(std::size_t worker, std::optional<std::size_t> next);  // the case, or stop
   void release();  // every worker not stopped yet is told to stop (its message received first)
+  // A worker: case k's record, or its failure.
+  static nlohmann::json case_reply(std::int64_t k, std::size_t cases,
+                                   const std::function<nlohmann::json(std::size_t)>& run);
 
   int rank_ = 0, size_ = 1;
   bool initialised_ = false;
+  bool stopped_ = false;              // a worker: rank 0 has told it to stop
   nlohmann::json hello_;              // rank 0: what each worker's hello must say
   std::vector<Worker> state_;         // rank 0: per rank
   std::vector<std::int64_t> handed_;  // rank 0: per rank, the case it runs

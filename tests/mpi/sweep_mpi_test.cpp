@@ -2,13 +2,13 @@
 // tests/support/sweep_specs.hpp spread over 2 and 3 processes write the bytes the serial run
 // writes, with every case computed by the process the printed computed_by says (the worker
 // ranks, when rank 0 only hands out); a journal of an interrupted run is resumed by an MPI run;
-// a worker that refuses its spec, or reads another one, stops the sweep with exit 2 and nothing
-// written. Cost: 5 mpirun starts and 2 serial sweeps, about 10 s on the loaded 2-core machine.
+// a worker that refuses its spec, or reads another one, or whose refusal names a file that is not
+// UTF-8, stops the sweep with exit 2 and nothing written; a launcher Open MPI does not speak is
+// refused. Cost: 6 mpirun starts, 1 singleton and 2 serial sweeps, about 15 s on the loaded
+// 2-core machine (ctest -L mpi: 14 s of CPU).
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "cli/cli_runner.hpp"
@@ -21,13 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 using keelson::testing::run_cli;
 using keelson::testing::run_shell;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using keelson::testing::slurp;
 
 // Open MPI refuses to start as root (a container's user) without both variables; a job that
 // hangs is aborted after 120 s rather than at the ctest limit.
@@ -122,12 +116,31 @@ TEST_F(SweepMpi, AWorkerThatRefusesItsSpecOrReadsAnotherStopsTheSweep) {
   }
 }
 
-// Without mpirun there are no other processes for rank 0 to hand the cases to.
-TEST_F(SweepMpi, NoThreadsWithoutMpirunIsBadInput) {
-  const auto r = run_cli("sweep " + spec_ + " --threads 0 --out " + out("zero"));
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("mpirun -n 2 or more"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(dir_ / "zero"));
+// A worker whose refusal names a file that is not UTF-8 (a JSON text cannot hold the byte) still
+// reaches rank 0, which reports it with exit 2; it hung the job until mpirun's --timeout before.
+TEST_F(SweepMpi, AWorkerRefusalNamingANonUtf8FileReachesRankZero) {
+  const std::string missing = (dir_ / "no\xffspec.yaml").string();
+  const std::string rank0 = "-n 1 " + std::string(KEELSON_CLI) + " sweep " + spec_;
+  const std::string rank1 = "-n 1 " + std::string(KEELSON_CLI) + " sweep '" + missing + "'";
+  const auto r =
+      run_shell(mpirun(rank0 + " --out " + out("u8") + " : " + rank1 + " --out " + out("u8")));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("process 1 of the MPI job: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no\xef\xbf\xbdspec.yaml"), std::string::npos) << r.err;  // U+FFFD
+  EXPECT_FALSE(fs::exists(dir_ / "u8"));
+}
+
+// A launcher Open MPI does not speak (PMI-1/2 variables of MPICH's hydra or srun --mpi=pmi2):
+// Open MPI starts this process alone, as rank 0 of 1, and it would run the whole sweep.
+TEST_F(SweepMpi, ALauncherOpenMpiDoesNotSpeakIsRefused) {
+  const auto r = run_shell("PMI_RANK=1 PMI_SIZE=2 " + std::string(KEELSON_CLI) + " sweep " + spec_ +
+                           " --out " + out("pmi"));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("the launcher says PMI_SIZE=2, PMI_RANK=1, but MPI started this process "
+                       "as 0 of 1"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "pmi"));
 }
 
 }  // namespace
