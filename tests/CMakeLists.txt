@@ -35,6 +35,8 @@ keelson_test_suite(identification keelson_identification)
 keelson_test_suite(verification keelson_verification keelson_linearize)
 keelson_test_suite(export keelson_export keelson_linearize keelson_modeling keelson_verification)
 keelson_test_suite(studies keelson_studies)
+# sweep_cases_test.cpp drives the sweep's internal case loop (studies/src/sweep_cases.hpp).
+target_include_directories(studies_tests PRIVATE ${PROJECT_SOURCE_DIR}/studies/src)
 keelson_test_suite(cli keelson_studies keelson_verification keelson_modeling keelson_export keelson_hil)
 keelson_test_suite(hil keelson_hil)
 # `mpirun -n N keelson sweep` (docs/scaling.md), label "mpi": in a build with MPI only.

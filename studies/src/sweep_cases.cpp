@@ -52,7 +52,12 @@ constexpr int kRecordWriters = 4;
 class RecordWriters {
  public:
   RecordWriters(CaseQueue& queue, const FinishRecord& finish) : queue_(queue), finish_(finish) {
-    for (int t = 0; t < kRecordWriters; ++t) threads_.emplace_back([this] { drain(); });
+    try {
+      for (int t = 0; t < kRecordWriters; ++t) threads_.emplace_back([this] { drain(); });
+    } catch (...) {  // std::system_error: the writers started are joined (else terminate)
+      close();
+      throw;
+    }
   }
   RecordWriters(const RecordWriters&) = delete;
   RecordWriters& operator=(const RecordWriters&) = delete;
@@ -123,20 +128,22 @@ void run_case_loop(CaseQueue& queue, int threads, const std::function<void(std::
     }
   };
   std::vector<std::thread> pool;
-  const int others = remote ? threads : threads - 1;
-  for (int t = 0; t < others; ++t) pool.emplace_back(loop);
-  if (remote) {
-    RecordWriters writers(queue, finish);
-    try {
+  // Whatever fails here (a std::thread that cannot start: std::system_error) stops the queue, and
+  // the threads started are joined before it is rethrown: a joinable thread's destructor would
+  // call std::terminate.
+  try {
+    const int others = remote ? threads : threads - 1;
+    for (int t = 0; t < others; ++t) pool.emplace_back(loop);
+    if (remote) {
+      RecordWriters writers(queue, finish);
       remote->serve(queue, [&](std::size_t k, nlohmann::json record, int process) {
         writers.push(k, std::move(record), process);
       });
-    } catch (...) {
-      queue.fail(std::current_exception());
+    } else {
+      loop();
     }
-    writers.close();
-  } else {
-    loop();
+  } catch (...) {
+    queue.fail(std::current_exception());
   }
   for (std::thread& t : pool) t.join();
   queue.rethrow();

@@ -17,13 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using keelson::testing::run_cli;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using keelson::testing::slurp;
 
 // Pipes that are not escaped as \|.
 size_t cells(const std::string& row) {
@@ -85,6 +79,14 @@ TEST_F(SweepCli, OneAndTwoThreadsWriteTheSameBytesAndTheWorstCaseReproduces) {
   EXPECT_TRUE(fs::exists(case_dir / "runs" / "lqr-short.csv"));
   const std::string csv = slurp(case_dir / "runs" / "lqr-short.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')).find("ref_psi") != std::string::npos, true);
+}
+
+// Without mpirun there are no other processes for rank 0 to hand the cases to (any build).
+TEST_F(SweepCli, NoThreadsWithoutMpirunIsBadInput) {
+  const auto r = run_cli("sweep " + spec_ + " --threads 0 --out " + out("zero"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("mpirun -n 2 or more"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "zero"));
 }
 
 TEST_F(SweepCli, AJournalOfAnotherSpecAndBadInputExitTwo) {
