@@ -2,12 +2,15 @@
 # Builds keelson and its test suites under AddressSanitizer + UndefinedBehaviorSanitizer with
 # clang in ./build-san and runs them (docs/reliability.md, "Sanitizers and warnings"):
 #   scripts/sanitize.sh [SUITE ...]     SUITE: common modeling lti linearize synthesis identification
-#                                       verification export studies hil cli (default: all, and the
-#                                       fuzzers)
+#                                       verification export studies hil cli mpi (default: all, and
+#                                       the fuzzers; mpi in a build with MPI only)
 # scripts/fuzz.sh runs the libFuzzer targets of the same tree. The CLI suite spawns
 # build-san/cli/keelson, so the command runs sanitized too. Any finding fails its test: UBSan
 # does not recover, ASan and LeakSanitizer exit with code 99 (distinct from keelson's own exit
-# codes 1 and 2, which the CLI tests check).
+# codes 1 and 2, which the CLI tests check). The mpi suite's MPI processes run with
+# detect_leaks=0 (tests/mpi/sweep_mpi_test.cpp passes it through mpirun -x): Open MPI leaks
+# ~116 KB a rank at MPI_Finalize from no module a suppression can name; ASan and UBSan stay on,
+# and the case loop's threads are also covered in-process, leaks included (studies suite).
 # clang rather than GCC: GCC 12's UBSan misses offsets applied to null pointers, which clang's
 # pointer-overflow check reports (cmake/ubsan_ignorelist.txt). -O1 with line tables keeps the
 # build affordable and the stack traces readable; NDEBUG stays undefined so that Eigen's bounds

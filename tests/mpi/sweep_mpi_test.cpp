@@ -23,11 +23,17 @@ using keelson::testing::run_cli;
 using keelson::testing::run_shell;
 using keelson::testing::slurp;
 
+// The environment of a process that initialises MPI: under scripts/sanitize.sh, LeakSanitizer
+// off (Open MPI's own allocations at MPI_Finalize, ~116 KB a rank, most in no module a
+// suppression could name, would end each rank with exit 99); the leak check stays on for the
+// serial runs and the in-process tests.
+constexpr const char* kMpiEnv = "ASAN_OPTIONS=\"${ASAN_OPTIONS}:detect_leaks=0\" ";
+
 // Open MPI refuses to start as root (a container's user) without both variables; a job that
 // hangs is aborted after 120 s rather than at the ctest limit.
 std::string mpirun(const std::string& args) {
-  return std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ") +
-         KEELSON_MPIEXEC + " --oversubscribe --timeout 120 " + args;
+  return std::string(kMpiEnv) + "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " +
+         KEELSON_MPIEXEC + " -x ASAN_OPTIONS --oversubscribe --timeout 120 " + args;
 }
 
 class SweepMpi : public keelson::testing::ScratchDirTest {
@@ -133,8 +139,8 @@ TEST_F(SweepMpi, AWorkerRefusalNamingANonUtf8FileReachesRankZero) {
 // A launcher Open MPI does not speak (PMI-1/2 variables of MPICH's hydra or srun --mpi=pmi2):
 // Open MPI starts this process alone, as rank 0 of 1, and it would run the whole sweep.
 TEST_F(SweepMpi, ALauncherOpenMpiDoesNotSpeakIsRefused) {
-  const auto r = run_shell("PMI_RANK=1 PMI_SIZE=2 " + std::string(KEELSON_CLI) + " sweep " + spec_ +
-                           " --out " + out("pmi"));
+  const auto r = run_shell(std::string(kMpiEnv) + "PMI_RANK=1 PMI_SIZE=2 " + KEELSON_CLI +
+                           " sweep " + spec_ + " --out " + out("pmi"));
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("the launcher says PMI_SIZE=2, PMI_RANK=1, but MPI started this process "
                        "as 0 of 1"),
