@@ -6,7 +6,8 @@
 // Every call is made by its profiling name PMPI_ (sec. 14.2, which every MPI library defines):
 // Ipopt's sequential MUMPS (libdmumps_seq, Debian) exports stubs of MPI_Init, MPI_Comm_rank,
 // MPI_Finalize and MPI_Wtime for its own use, and being linked before libmpi it wins the symbol
-// lookup: MPI_Comm_rank gave rank 0 in every process and MPI_Finalize did nothing.
+// lookup: MPI_Comm_rank gave rank 0 in every process and MPI_Finalize did nothing. So tools that
+// wrap MPI_* (profiling, tracing) do not see these calls (docs/cmake.md, WARNING).
 #include "sweep_mpi.hpp"
 
 #include <algorithm>

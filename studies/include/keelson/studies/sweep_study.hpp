@@ -170,11 +170,15 @@ std::string sweep_journal_folder(const std::string& out);
 // designs the controllers itself.
 // WARNING: MPI is initialised only when this process was started by mpirun (OMPI_COMM_WORLD_SIZE,
 // PMIX_RANK, PMI_RANK or PMI_SIZE in the environment); otherwise this is a job of one process and
-// MPI is never touched. One per process (MPI is initialised once), alive for the whole sweep.
+// MPI is never touched. A subprocess of an mpirun-started program inherits those variables and
+// would join as its parent's rank: clear them in its environment. One per process (MPI is
+// initialised once), alive for the whole sweep; constructed, run or served, and destroyed on one
+// thread (MPI_THREAD_FUNNELED).
 class SweepProcesses {
  public:
-  // InputError: under mpirun -n N > 1 in a build without MPI (KEELSON_MPI=OFF), where each
-  // process would run the whole sweep.
+  // InputError where each process would run the whole sweep: under mpirun -n N > 1 in a build
+  // without MPI (KEELSON_MPI=OFF), or under a launcher whose rank and size are not MPI's; and
+  // (on rank 0) when MPI offers no MPI_THREAD_FUNNELED.
   SweepProcesses();
   ~SweepProcesses();  // rank 0: stops the ranks still waiting (after a failure too)
   SweepProcesses(const SweepProcesses&) = delete;
