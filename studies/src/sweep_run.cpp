@@ -41,6 +41,7 @@ struct SweepStudy::Impl {
   }
   void check_requirements(const StudyDesigns& designs) const;
   void check_threads(const StudyDesigns& designs, int threads) const;
+  StudyDesigns designed(int threads, const Progress& progress) const;
   std::vector<std::size_t> run_cases(const StudyDesigns& designs,
                                      const std::vector<std::size_t>& todo,
                                      const detail::SweepJournal& journal, int threads,
@@ -135,6 +136,19 @@ void SweepStudy::Impl::check_threads(const StudyDesigns& designs, int threads) c
         "cannot run on several threads; use --threads 1 or leave nmpc out of the study");
 }
 
+// The controllers designed, and the checks that need them: on rank 0 and on every worker, so a
+// worker refuses what rank 0 refuses.
+StudyDesigns SweepStudy::Impl::designed(int threads, const Progress& progress) const {
+  if (samples && samples->accepted == 0)
+    throw NumericalError("sweep: all " + std::to_string(plan.count) +
+                         " draws were rejected as invalid vehicles (" +
+                         samples->to_json()["rejected"].dump() + ")");
+  StudyDesigns designs = design->design(progress);
+  check_requirements(designs);
+  check_threads(designs, threads);
+  return designs;
+}
+
 // The cases `todo` on `threads` threads (and the other processes of `processes`), each record
 // written to its slot of `records` and to the journal as it finishes; returns how many each
 // process ran. Cancelled when progress says so.
@@ -174,13 +188,7 @@ SweepStudyResult SweepStudy::run(const SweepRunOptions& options, const Progress&
         "processes: mpirun -n 2 or more)");
   if (options.processes && options.processes->rank() != 0)
     throw std::logic_error("sweep: SweepStudy::run on a rank other than 0; it serves instead");
-  if (m.samples && m.samples->accepted == 0)
-    throw NumericalError("sweep: all " + std::to_string(m.plan.count) +
-                         " draws were rejected as invalid vehicles (" +
-                         m.samples->to_json()["rejected"].dump() + ")");
-  const StudyDesigns designs = m.design->design(progress);
-  m.check_requirements(designs);
-  m.check_threads(designs, options.threads);
+  const StudyDesigns designs = m.designed(options.threads, progress);
   // After the checks (the other processes' included): a refused spec leaves no journal behind.
   if (others) options.processes->impl_->job.greet(m.hash, m.points.size());
   const detail::SweepJournal journal(options.journal, m.hash, m.points, options.resume);
@@ -253,7 +261,7 @@ void SweepProcesses::serve(const std::string& spec_path) {
   std::optional<StudyDesigns> designs;
   try {
     study.emplace(spec_path);
-    designs.emplace(study->impl_->design->design());
+    designs.emplace(study->impl_->designed(1, {}));  // one case at a time
   } catch (...) {
     impl_->job.refuse(std::current_exception());
     return;
