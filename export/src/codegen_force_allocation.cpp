@@ -39,8 +39,9 @@ bool same(const VectorXd& a, const VectorXd& b) {
 
 bool same(const std::optional<ThrustLaw>& a, const std::optional<ThrustLaw>& b) {
   if (!a || !b) return !a && !b;
-  return same(a->T_nn, b->T_nn) && same(a->T_nn_astern, b->T_nn_astern) &&
-         same(a->T_nVa, b->T_nVa) && same(a->advance_speed, b->advance_speed);
+  return a->kt_table == b->kt_table && same(a->T_nn, b->T_nn) &&
+         same(a->T_nn_astern, b->T_nn_astern) && same(a->T_nVa, b->T_nVa) &&
+         same(a->advance_speed, b->advance_speed);
 }
 
 // Whether two files carry one allocation (the loops of one study): every number to 1e-9.
@@ -117,6 +118,11 @@ MatrixXd subset_inverses(const ForceAllocation& f) {
 
 Plan plan(const Allocation& a, const std::vector<std::string>& commands) {
   const ForceAllocation& f = *a.force;
+  for (size_t i = 0; i < a.actuators.size(); ++i)
+    if (f.thrust[i] && f.thrust[i]->kt_table)
+      throw InputError("actuators[" + std::to_string(i) + "] (" + a.actuators[i].name +
+                       "): a K_T-table propeller; only the bilinear thrust law is exported (the "
+                       "generated code holds its exact inverse; a K_T table's is not generated)");
   Plan p{&a, commands, {}, {}, {}, {}, {}, {}};
   for (const std::string& c : commands)
     p.force_of.push_back(

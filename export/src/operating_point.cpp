@@ -189,24 +189,33 @@ double positive(const json& j, const std::string& where) {
   return v;
 }
 
-// An actuator's "thrust": none (null or absent), or the bilinear law.
+// An actuator's "thrust" (required: null for none): the bilinear law, or a K_T table's
+// advance speed alone (its coefficients null: the table is the vehicle's; the loops export, the
+// allocation header refuses it, codegen_force_allocation.cpp). Every key is required, so that a
+// hand-edited file cannot drop one into a default.
 std::optional<ThrustLaw> thrust_law(const json& e, const std::string& at) {
-  if (!e.contains("thrust") || e["thrust"].is_null()) return std::nullopt;
+  if (!e.contains("thrust")) throw InputError(at + " missing (null: allocated in its own unit)");
+  if (e["thrust"].is_null()) return std::nullopt;
   const json& t = e["thrust"];
   check_keys(t, {"model", "T_nn", "T_nn_astern", "T_nVa", "advance_speed"}, at);
-  for (const char* key : {"model", "T_nn", "T_nVa", "advance_speed"})
+  for (const char* key : {"model", "T_nn", "T_nn_astern", "T_nVa", "advance_speed"})
     if (!t.contains(key)) throw InputError(at + "." + key + " missing");
   const std::string model = text(t["model"], at + ".model");
-  if (model != "bilinear")
-    throw InputError(at + ".model '" + model +
-                     "': only the bilinear thrust law is exported (the generated code holds its "
-                     "exact inverse; a K_T table's is not generated)");
+  if (model != "bilinear" && model != "kt_table")
+    throw InputError(at + ".model '" + model + "' is not bilinear or kt_table");
   ThrustLaw law;
+  law.advance_speed = finite(t["advance_speed"], at + ".advance_speed");
+  law.kt_table = model == "kt_table";
+  if (law.kt_table) {
+    for (const char* key : {"T_nn", "T_nn_astern", "T_nVa"})
+      if (!t[key].is_null())
+        throw InputError(at + "." + key + " must be null: a kt_table law has no coefficients");
+    return law;
+  }
   law.T_nn = positive(t["T_nn"], at + ".T_nn");
-  if (t.contains("T_nn_astern") && !t["T_nn_astern"].is_null())
+  if (!t["T_nn_astern"].is_null())
     law.T_nn_astern = positive(t["T_nn_astern"], at + ".T_nn_astern");
   law.T_nVa = finite(t["T_nVa"], at + ".T_nVa");
-  law.advance_speed = finite(t["advance_speed"], at + ".advance_speed");
   return law;
 }
 
@@ -260,10 +269,12 @@ Allocation force_allocation_of(const json& j, const std::vector<TrimmedSignal>& 
   for (Eigen::Index i = 0; i < na; ++i) {
     const std::string at = where + ".actuators[" + std::to_string(i) + "]";
     const json& e = j["actuators"][static_cast<size_t>(i)];
-    f.weights[i] = e.contains("weight") ? positive(e["weight"], at + ".weight") : 1.0;
-    f.rate_limits[i] = e.contains("rate_limit") && !e["rate_limit"].is_null()
-                           ? positive(e["rate_limit"], at + ".rate_limit")
-                           : std::numeric_limits<double>::infinity();
+    for (const char* key : {"weight", "rate_limit"})  // required: no silent default
+      if (!e.contains(key))
+        throw InputError(at + "." + key + " missing" + (key[0] == 'r' ? " (null: none)" : ""));
+    f.weights[i] = positive(e["weight"], at + ".weight");
+    f.rate_limits[i] = e["rate_limit"].is_null() ? std::numeric_limits<double>::infinity()
+                                                 : positive(e["rate_limit"], at + ".rate_limit");
     f.thrust.push_back(thrust_law(e, at + ".thrust"));
   }
   const json& rows = j["effectiveness"];
@@ -348,10 +359,10 @@ json force_allocation_json(const Allocation& a) {
     e["rate_limit"] = std::isfinite(f.rate_limits[k]) ? json(f.rate_limits[k]) : json(nullptr);
     e["thrust"] = nullptr;
     if (const auto& t = f.thrust[i])
-      e["thrust"] = {{"model", "bilinear"},
-                     {"T_nn", t->T_nn},
+      e["thrust"] = {{"model", t->kt_table ? "kt_table" : "bilinear"},
+                     {"T_nn", t->kt_table ? json(nullptr) : json(t->T_nn)},
                      {"T_nn_astern", t->T_nn_astern > 0.0 ? json(t->T_nn_astern) : json(nullptr)},
-                     {"T_nVa", t->T_nVa},
+                     {"T_nVa", t->kt_table ? json(nullptr) : json(t->T_nVa)},
                      {"advance_speed", t->advance_speed}};
     actuators.push_back(e);
   }

@@ -1251,6 +1251,7 @@ class Runner {
   // trim and the limits do not depend on the design): from the first kind whose loops on
   // virtual inputs all exported.
   void export_allocation() {
+    bool virtual_loops = false;
     for (const std::string& kind : ran()) {
       std::vector<std::pair<json, std::string>> files;
       bool exported = true;
@@ -1261,6 +1262,7 @@ class Runner {
         });
         files.emplace_back(designs_.at(kind)[i].second.record, "loop " + st_.loops[i].name);
       }
+      virtual_loops |= !files.empty();
       if (files.empty() || !exported) continue;
       keelson::exporting::ExportOptions options;
       options.name_space = "keelson_allocation";
@@ -1274,6 +1276,10 @@ class Runner {
       }
       return;
     }
+    if (virtual_loops)  // listed, not silently absent
+      allocation_ = {{"not_exported",
+                      "no controller kind exported every loop on virtual inputs "
+                      "(see the loops' entries)"}};
   }
 
   bool design_loop(const std::string& kind, const DesignLoop& l) {

@@ -316,11 +316,14 @@ nlohmann::json ForceAllocation::operating_point_allocation() const {
               {"thrust", nullptr}};
     if (propeller_[j] >= 0) {
       const auto& p = model_->vehicle().propellers[static_cast<size_t>(propeller_[j])];
+      // A K_T table's law is the vehicle's table (in rev/s), not coefficients: null, so that no
+      // reader takes the bilinear fields' zeros for a law (the header refuses kt_table).
+      const bool bilinear = p.model == modeling::Propeller::Model::kBilinear;
       a["thrust"] = {
-          {"model", p.model == modeling::Propeller::Model::kBilinear ? "bilinear" : "kt_table"},
-          {"T_nn", p.T_nn},
-          {"T_nn_astern", p.T_nn_astern ? json(*p.T_nn_astern) : json(nullptr)},
-          {"T_nVa", p.T_nVa},
+          {"model", bilinear ? "bilinear" : "kt_table"},
+          {"T_nn", bilinear ? json(p.T_nn) : json(nullptr)},
+          {"T_nn_astern", bilinear && p.T_nn_astern ? json(*p.T_nn_astern) : json(nullptr)},
+          {"T_nVa", bilinear ? json(p.T_nVa) : json(nullptr)},
           {"advance_speed", V_a_[j]}};
     }
     actuators.push_back(a);

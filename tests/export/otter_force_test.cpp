@@ -119,8 +119,21 @@ TEST(OtterForceLoops, BadForceAllocationsAreRefusedByName) {
                        at + ".actuators[1].weight = 0 must be > 0");
   expect_field_refused([](json& a) { a["actuators"][1]["rate_limit"] = "fast"; },
                        at + ".actuators[1].rate_limit must be a finite number");
+  expect_field_refused([](json& a) { a["actuators"][0]["thrust"]["model"] = "magic"; },
+                       at + ".actuators[0].thrust.model 'magic' is not bilinear or kt_table");
   expect_field_refused([](json& a) { a["actuators"][0]["thrust"]["model"] = "kt_table"; },
-                       at + ".actuators[0].thrust.model 'kt_table': only the bilinear");
+                       at + ".actuators[0].thrust.T_nn must be null: a kt_table law has no");
+  // Every key required (null allowed where it means none): no silent default.
+  expect_field_refused([](json& a) { a["actuators"][1].erase("weight"); },
+                       at + ".actuators[1].weight missing");
+  expect_field_refused([](json& a) { a["actuators"][1].erase("rate_limit"); },
+                       at + ".actuators[1].rate_limit missing (null: none)");
+  expect_field_refused([](json& a) { a["actuators"][1].erase("thrust"); },
+                       at + ".actuators[1].thrust missing (null: allocated in its own unit)");
+  expect_field_refused([](json& a) { a["actuators"][0]["thrust"].erase("T_nn_astern"); },
+                       at + ".actuators[0].thrust.T_nn_astern missing");
+  expect_field_refused([](json& a) { a["actuators"][0]["weight"] = nullptr; },
+                       at + ".actuators[0].weight must be a finite number");
   expect_field_refused([](json& a) { a["actuators"][0]["thrust"].erase("T_nn"); },
                        at + ".actuators[0].thrust.T_nn missing");
   expect_field_refused([](json& a) { a["actuators"][0]["thrust"]["T_nn"] = 0; },
@@ -139,9 +152,13 @@ TEST(OtterForceLoops, BadForceAllocationsAreRefusedByName) {
                        "s.json: operating_point.allocation differs from h.json's");
   // Consistent in both files but not generated: a K_T-table propeller.
   json h = force_file("heading"), s = force_file("speed");
-  h["operating_point"]["allocation"]["actuators"][1]["thrust"]["model"] = "kt_table";
-  s["operating_point"]["allocation"]["actuators"][1]["thrust"]["model"] = "kt_table";
-  expect_refused(h, s, "h.json: operating_point.allocation.actuators[1].thrust.model 'kt_table'");
+  for (json* f : {&h, &s}) {
+    json& t = (*f)["operating_point"]["allocation"]["actuators"][1]["thrust"];
+    t["model"] = "kt_table";
+    t["T_nn"] = t["T_nn_astern"] = t["T_nVa"] = nullptr;
+  }
+  expect_refused(h, s,
+                 "h.json: operating_point.allocation: actuators[1] (n2): a K_T-table propeller");
   expect_refused(force_file("heading"), force_file("heading"),
                  "s.json: the command N is also the command of h.json");
   // A loop on linear virtual inputs beside one on forces, either way round.

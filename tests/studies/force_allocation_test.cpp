@@ -250,6 +250,45 @@ TEST_F(ForceInputs, LoopPlantsAreTheChainByDifferencesAndTheLoopsTrackInTheCurre
   EXPECT_EQ(r.files.count("code/lqr-heading/keelson_lqr_heading.hpp"), 1u) << r.table;
 }
 
+// The Arun lifeboat's propellers have K_T tables (arun-lifeboat.yaml): the speed loop on X
+// exports its header (it returns dtau only), the allocation header is listed as not exported
+// with its reason, and the controller file carries kt_table with null coefficients, not zeros
+// that a reader could take for a bilinear law.
+TEST_F(ForceInputs, KtTablePropellersExportTheLoopsAndListTheAllocationAsNotExported) {
+  write("hold.yaml", R"(name: hold
+vehicle: arun-lifeboat
+speed: 5
+duration: 5
+initial: {depth: 0, heading_deg: 0}
+)");
+  const std::string spec = R"(vehicle: arun-lifeboat
+operating_point: {speed: 5}
+sample_time: 0.1
+dt: 0.02
+controllers: [lqr]
+virtual_inputs:
+  X: {force: X}
+allocation: {method: qp, actuators: [n]}
+loops:
+  - {name: speed, states: [u], inputs: [X], track: u, lqr: {Q: [25], R: [1e-4], integral: 10}}
+scenarios: [hold.yaml]
+scenario_speed: operating_point
+)";
+  const DesignStudyResult r = DesignStudy(write("spec.yaml", spec)).run();
+  EXPECT_EQ(r.files.count("code/lqr-speed/keelson_lqr_speed.hpp"), 1u) << r.table;
+  EXPECT_EQ(r.files.count("code/allocation.hpp"), 0u);
+  ASSERT_TRUE(r.summary.contains("allocation")) << r.summary.dump(2);
+  const std::string why = r.summary["allocation"]["not_exported"].get<std::string>();
+  EXPECT_NE(why.find("K_T-table propeller"), std::string::npos) << why;
+  EXPECT_NE(r.table.find("- allocation, the virtual commands"), std::string::npos) << r.table;
+  const auto controller = nlohmann::json::parse(r.files.at("controllers/lqr-speed.json"));
+  const auto& thrust = controller["operating_point"]["allocation"]["actuators"][0]["thrust"];
+  EXPECT_EQ(thrust["model"], "kt_table");
+  for (const char* key : {"T_nn", "T_nn_astern", "T_nVa"})
+    EXPECT_TRUE(thrust[key].is_null()) << key << ": " << thrust.dump();
+  EXPECT_GT(thrust["advance_speed"].get<double>(), 0.0);
+}
+
 TEST_F(ForceInputs, BadForceInputsAreNamedByFileLineAndField) {
   const auto forces = [](const std::string& virtuals, const std::string& alloc) {
     return "virtual_inputs:\n" + virtuals + "allocation:\n" + alloc;

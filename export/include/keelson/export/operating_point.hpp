@@ -47,10 +47,11 @@
 //                    "weight": 1, "rate_limit": null,           // allocated unit per s; null: none
 //                    "thrust": {"model": "bilinear", "T_nn": 0.437, "T_nn_astern": 0.254,
 //                               "T_nVa": 0, "advance_speed": 1.5}},  // null: allocated in its unit
-//                   ...],
+//                   ...],                     // (a K_T table: "model": "kt_table", T_* null)
 //     "effectiveness": [[1, 1], [-0.395, 0.395]]     // B: one row per force, per allocated unit
 //   }
 //
+// Every key is required (null where it means none), so that no hand edit falls into a default
 // (docs/export.md, "Force virtual inputs"; the study writes it from studies::ForceAllocation).
 #pragma once
 
@@ -72,9 +73,11 @@ struct TrimmedSignal {
   double max = std::numeric_limits<double>::infinity();
 };
 
-// The bilinear thrust law T = T_nn |n| n + T_nVa |n| V_a of a propeller's input (astern
-// coefficient T_nn_astern for n < 0; 0: none) at the trim's advance speed V_a [m/s].
+// The thrust law of a propeller's input at the trim's advance speed V_a [m/s]: the bilinear
+// T = T_nn |n| n + T_nVa |n| V_a (astern coefficient T_nn_astern for n < 0; 0: none), or a K_T
+// table (kt_table: its coefficients stay 0; the loops export, the allocation header refuses it).
 struct ThrustLaw {
+  bool kt_table = false;
   double T_nn = 0.0, T_nn_astern = 0.0, T_nVa = 0.0, advance_speed = 0.0;
 };
 
@@ -121,7 +124,8 @@ ControllerSignals controller_signals(const nlohmann::json& file, const std::stri
 // trim 0, actuators with plain names, known units, min <= trim <= max, one column of finite
 // numbers, not all 0, per output; a force allocation: a known method, Ts > 0, forces with plain
 // names, one of X Y Z K M N each at most once, priorities and weights > 0, rate limits > 0 or
-// null, finite actuator limits, bilinear thrust laws with T_nn > 0, B of finite numbers, every
+// null, finite actuator limits, bilinear thrust laws with T_nn > 0 or kt_table laws with null
+// coefficients (the header refuses those), B of finite numbers, every
 // output one of the forces, in N or N m); InputError naming the file and field (an unknown key
 // by name). Empty optional without the field.
 std::optional<OperatingPoint> read_operating_point(const nlohmann::json& file,
