@@ -4,7 +4,8 @@
 // library's kernel (synthesis/qp_kernel.inc, embedded verbatim) on the QpAllocator's own
 // constants (QpAllocator::constants: B' Q, the factor J0 of its Hessian, the preference term);
 // the thrust inversion is the library's (synthesis/src/thrust_kernel.inc, embedded verbatim);
-// only the box, the gradient and the attainment test around them are written here, data-driven.
+// only the command clamp (each force command to its loop's limits, so that no demand overflows),
+// the box, the gradient and the attainment test around them are written here, data-driven.
 // method pseudo_inverse: the redistribution loop of allocate_pseudo_inverse written out (it has
 // no kernel of its own to embed) on the pseudo-inverses of every set of free actuators, computed
 // here as the library's solves compute them; the test pins the two to 1e-9.
@@ -83,7 +84,8 @@ double thrust(const ThrustLaw& law, double n) {
 struct Plan {
   const Allocation* a = nullptr;
   std::vector<std::string> commands;
-  std::vector<int> force_of;  // per command: its row of B
+  std::vector<int> force_of;                     // per command: its row of B
+  std::vector<double> command_min, command_max;  // per command: its loop's limits [N, N m]
   synthesis::AllocationSpec spec;
   synthesis::QpAllocator::Constants qp;
   VectorXd tau_trim, rate_step;
@@ -116,17 +118,26 @@ MatrixXd subset_inverses(const ForceAllocation& f) {
   return out;
 }
 
-Plan plan(const Allocation& a, const std::vector<std::string>& commands) {
+Plan plan(const Allocation& a, const std::vector<TrimmedSignal>& commands) {
   const ForceAllocation& f = *a.force;
   for (size_t i = 0; i < a.actuators.size(); ++i)
     if (f.thrust[i] && f.thrust[i]->kt_table)
       throw InputError("actuators[" + std::to_string(i) + "] (" + a.actuators[i].name +
                        "): a K_T-table propeller; only the bilinear thrust law is exported (the "
                        "generated code holds its exact inverse; a K_T table's is not generated)");
-  Plan p{&a, commands, {}, {}, {}, {}, {}, {}};
-  for (const std::string& c : commands)
+  Plan p{&a, {}, {}, {}, {}, {}, {}, {}, {}, {}};
+  p.commands.clear();
+  for (const TrimmedSignal& c : commands) {
+    if (!std::isfinite(c.min) || !std::isfinite(c.max))
+      throw InputError("the command " + c.name +
+                       " has no finite limits: the header clamps each force command to its "
+                       "loop's limits");
+    p.commands.push_back(c.name);
+    p.command_min.push_back(c.min);
+    p.command_max.push_back(c.max);
     p.force_of.push_back(
-        static_cast<int>(std::find(f.forces.begin(), f.forces.end(), c) - f.forces.begin()));
+        static_cast<int>(std::find(f.forces.begin(), f.forces.end(), c.name) - f.forces.begin()));
+  }
   const auto na = static_cast<Index>(a.actuators.size());
   VectorXd lo(na), hi(na), trim(na);
   for (Index i = 0; i < na; ++i) {
@@ -202,13 +213,20 @@ std::vector<std::string> facts(const Plan& p, const std::string& description) {
 }
 
 // The clamp into the box and the saturation flags of synthesis/allocation.cpp (finish), after
-// `status` is declared.
+// `status` is declared; a value that is not finite (an overflow) holds u and the state. The
+// library's tolerance 1e-9 (1 + |bound|) is below float's resolution: at least 8 epsilon.
 std::string saturation_statements(const std::string& status) {
   return status +
+         "    for (int i = 0; i < kActuators; ++i)\n"
+         "      if (!std::isfinite(a[i])) return kStatusNonFiniteOutput;  // u and the state kept\n"
+         "    const Scalar rel = std::numeric_limits<Scalar>::epsilon() * Scalar(8) > "
+         "Scalar(1e-9)\n"
+         "                           ? std::numeric_limits<Scalar>::epsilon() * Scalar(8)\n"
+         "                           : Scalar(1e-9);\n"
          "    for (int i = 0; i < kActuators; ++i) {\n"
          "      a[i] = a[i] < lo[i] ? lo[i] : (a[i] > hi[i] ? hi[i] : a[i]);\n"
-         "      const Scalar tol_lo = Scalar(1e-9) * (Scalar(1) + std::abs(lo[i]));\n"
-         "      const Scalar tol_hi = Scalar(1e-9) * (Scalar(1) + std::abs(hi[i]));\n"
+         "      const Scalar tol_lo = rel * (Scalar(1) + std::abs(lo[i]));\n"
+         "      const Scalar tol_hi = rel * (Scalar(1) + std::abs(hi[i]));\n"
          "      if (a[i] <= lo[i] + tol_lo || a[i] >= hi[i] - tol_hi) status |= kStatusSaturated;\n"
          "    }\n";
 }
@@ -252,11 +270,18 @@ std::string solve_statements(const Plan& p) {
   std::ostringstream b;
   b << "    for (int j = 0; j < kCommands; ++j)\n"
        "      if (!std::isfinite(v[j])) return kStatusNonFiniteInput;  // u and the state kept\n"
+       "    unsigned status = 0u;\n"
+       "    std::array<Scalar, kCommands> w = v;  // each command within its loop's limits\n"
+       "    for (int j = 0; j < kCommands; ++j) {\n"
+       "      const Scalar c = w[j] < kCommandMin[j] ? kCommandMin[j] : w[j];\n"
+       "      if (c != w[j] || c > kCommandMax[j]) status |= kStatusSaturated;\n"
+       "      w[j] = c > kCommandMax[j] ? kCommandMax[j] : c;\n"
+       "    }\n"
        "    std::array<Scalar, kForces> tau{};  // tau* + the commands\n";
   for (size_t k = 0; k < f.forces.size(); ++k) {
     std::string sum = "Scalar(kTauTrim[" + std::to_string(k) + "])";
     for (size_t c = 0; c < p.commands.size(); ++c)
-      if (p.force_of[c] == static_cast<int>(k)) sum += " + v[" + std::to_string(c) + "]";
+      if (p.force_of[c] == static_cast<int>(k)) sum += " + w[" + std::to_string(c) + "]";
     b << "    tau[" << k << "] = " << sum << ";\n";
   }
   const bool qp = f.qp;
@@ -272,7 +297,7 @@ std::string solve_statements(const Plan& p) {
        "      }\n";
   if (!qp) {
     b << "    }\n" << redistribution_statements();
-    return b.str() + saturation_statements("    unsigned status = 0u;\n");
+    return b.str() + saturation_statements("");
   }
   b << "      rhs[2 * i] = lo[i];\n"
        "      rhs[2 * i + 1] = -hi[i];\n"
@@ -286,8 +311,9 @@ std::string solve_statements(const Plan& p) {
        "    num_hint_ = qp_.num_active();  // the warm start of the next call\n"
        "    for (int k = 0; k < num_hint_; ++k) hint_[k] = qp_.active_row(k);\n";
   return b.str() + saturation_statements(
-                       "    unsigned status = qp_status == QpStatus::Optimal ? 0u : "
-                       "kStatusQpStopped;\n");
+                       "    if (qp_status == QpStatus::MaxIterations) status |= "
+                       "kStatusMaxIterations;\n"
+                       "    if (qp_status == QpStatus::Infeasible) status |= kStatusInfeasible;\n");
 }
 
 // The attainment test of the library (synthesis/allocation.cpp, finish) and the actuators'
@@ -305,7 +331,7 @@ std::string command_statements(const Plan& p) {
        "      tau2 += kPriority[k] * tau[k] * tau[k];\n"
        "    }\n"
        "    for (int i = 0; i < kActuators; ++i) a2 += a[i] * a[i];\n"
-       "    if (status == 0u || status == kStatusSaturated)\n"
+       "    if ((status & ~kStatusSaturated) == 0u)\n"
        "      if (!(std::sqrt(residual2) <=\n"
        "            kAttainTolerance * (std::sqrt(tau2) + kWeightedBNorm * std::sqrt(a2))))\n"
        "        status |= kStatusUnattainable;\n"
@@ -362,6 +388,16 @@ std::string constants(const Plan& p) {
     << constexpr_array("kPriority", f.priorities.transpose(), "  ")
     << "  static constexpr Scalar kWeightedBNorm = "
     << scalar_literal((sqrt_q.asDiagonal() * f.B).norm()) << ";  // |Q^(1/2) B|\n"
+    << constexpr_array("kCommandMin",
+                       Eigen::Map<const VectorXd>(p.command_min.data(),
+                                                  static_cast<Index>(p.command_min.size()))
+                           .transpose(),
+                       "  ")
+    << constexpr_array("kCommandMax",
+                       Eigen::Map<const VectorXd>(p.command_max.data(),
+                                                  static_cast<Index>(p.command_max.size()))
+                           .transpose(),
+                       "  ")
     << "  static constexpr Scalar kAttainTolerance = " << scalar_literal(p.spec.attain_tolerance)
     << ";\n";
   return c.str();
@@ -377,44 +413,52 @@ std::string force_class(const Plan& p, const std::string& scalar) {
     trims.push_back(s.trim);
   }
   std::ostringstream body;
-  body << "template <typename Scalar = " << scalar << ">\nclass Allocation {\n public:\n"
-       << "  static constexpr int kCommands = " << p.commands.size() << ";  // the loops' dtau\n"
-       << "  static constexpr int kForces = " << f.forces.size() << ";\n"
-       << "  static constexpr int kActuators = " << a.actuators.size() << ";\n"
-       << (f.qp ? "  static constexpr int kMaxIterations = " + std::to_string(p.qp.max_iterations) +
-                      ";\n"
-                : std::string())
-       << "  static constexpr double kSampleTime = " << format_double(f.sample_time)
-       << ";  // [s]: call allocate() once per sample\n"
-       << signal_constants("commands", "kCommand_", p.commands, true)
-       << signal_constants("actuators", "kActuator_", names, true)
-       << trim_array("kActuatorTrim", trims, "u_trim, in the units above")
-       << trim_array("kTauTrim",
-                     std::vector<double>(p.tau_trim.data(), p.tau_trim.data() + p.tau_trim.size()),
-                     "tau* = B a*, per force [N, N m]")
-       << "  static constexpr unsigned kStatusSaturated = 1u;       // an actuator at a limit\n"
-       << "  static constexpr unsigned kStatusNonFiniteInput = 2u;  // a command was NaN/inf\n"
-       << "  static constexpr unsigned kStatusUnattainable = 4u;    // tau not met in the limits\n"
-       << "  static constexpr unsigned kStatusQpStopped = 8u;  // QP at its cap: clamped, not "
-          "optimal\n\n"
-       << "  Allocation() noexcept { reset(); }\n"
-       << "  // The previous command (of the rate limits) back at the trim"
-       << (f.qp ? "; no warm start.\n" : ".\n")
-       << "  void reset() noexcept {\n    a_prev_ = kAllocatedTrim;\n"
-       << (f.qp ? "    num_hint_ = 0;\n" : "") << "  }\n"
-       << "  // u: the actuators' absolute commands for the demand tau* + v. Returns the status\n"
-       << "  // bits; with a command not finite, u and the state are left as they were (start u\n"
-       << "  // at kActuatorTrim, so that even the first call leaves a defined command).\n"
-       << "  unsigned allocate(const std::array<Scalar, kCommands>& v,\n"
-       << "                    std::array<Scalar, kActuators>& u) noexcept {\n"
-       << solve_statements(p) << command_statements(p) << "  }\n\n private:\n"
-       << constants(p)
-       << (f.qp ? "  DualActiveSetKernel<Scalar, QpFixedStorage<Scalar, kActuators, 2 * "
-                  "kActuators>> qp_{};\n"
-                : "")
-       << "  std::array<Scalar, kActuators> a_prev_{};  // the previous allocated values\n"
-       << (f.qp ? "  std::array<int, kActuators + 1> hint_{};\n  int num_hint_ = 0;\n" : "")
-       << "};\n";
+  body
+      << "template <typename Scalar = " << scalar << ">\nclass Allocation {\n public:\n"
+      << "  static constexpr int kCommands = " << p.commands.size() << ";  // the loops' dtau\n"
+      << "  static constexpr int kForces = " << f.forces.size() << ";\n"
+      << "  static constexpr int kActuators = " << a.actuators.size() << ";\n"
+      << (f.qp ? "  static constexpr int kMaxIterations = " + std::to_string(p.qp.max_iterations) +
+                     ";\n"
+               : std::string())
+      << "  static constexpr double kSampleTime = " << format_double(f.sample_time)
+      << ";  // [s]: call allocate() once per sample\n"
+      << signal_constants("commands", "kCommand_", p.commands, true)
+      << signal_constants("actuators", "kActuator_", names, true)
+      << "  // u_trim, in the units above\n"
+      << constexpr_array(
+             "kActuatorTrim",
+             Eigen::Map<const VectorXd>(trims.data(), static_cast<Index>(trims.size())).transpose(),
+             "  ")
+      << trim_array("kTauTrim",
+                    std::vector<double>(p.tau_trim.data(), p.tau_trim.data() + p.tau_trim.size()),
+                    "tau* = B a*, per force [N, N m]")
+      << "  // The bits of the other headers (the MPC's values) and one of its own.\n"
+      << "  static constexpr unsigned kStatusSaturated = 1u;  // an actuator or command at a "
+         "limit\n"
+      << "  static constexpr unsigned kStatusNonFiniteInput = 2u;   // NaN/inf command: u held\n"
+      << "  static constexpr unsigned kStatusNonFiniteOutput = 4u;  // overflow: u held\n"
+      << "  static constexpr unsigned kStatusMaxIterations = 8u;  // QP at its cap: clamped\n"
+      << "  static constexpr unsigned kStatusInfeasible = 16u;    // QP infeasible: clamped\n"
+      << "  static constexpr unsigned kStatusUnattainable = 64u;  // tau not met in the limits\n\n"
+      << "  Allocation() noexcept { reset(); }\n"
+      << "  // The previous command (of the rate limits) back at the trim"
+      << (f.qp ? "; no warm start.\n" : ".\n")
+      << "  void reset() noexcept {\n    a_prev_ = kAllocatedTrim;\n"
+      << (f.qp ? "    num_hint_ = 0;\n" : "") << "  }\n"
+      << "  // u: the actuators' absolute commands for the demand tau* + v. Returns the status\n"
+      << "  // bits; with a command not finite, u and the state are left as they were (start u\n"
+      << "  // at kActuatorTrim, so that even the first call leaves a defined command).\n"
+      << "  unsigned allocate(const std::array<Scalar, kCommands>& v,\n"
+      << "                    std::array<Scalar, kActuators>& u) noexcept {\n"
+      << solve_statements(p) << command_statements(p) << "  }\n\n private:\n"
+      << constants(p)
+      << (f.qp ? "  DualActiveSetKernel<Scalar, QpFixedStorage<Scalar, kActuators, 2 * "
+                 "kActuators>> qp_{};\n"
+               : "")
+      << "  std::array<Scalar, kActuators> a_prev_{};  // the previous allocated values\n"
+      << (f.qp ? "  std::array<int, kActuators + 1> hint_{};\n  int num_hint_ = 0;\n" : "")
+      << "};\n";
   return body.str();
 }
 
@@ -424,7 +468,8 @@ GeneratedFile force_allocation_header(
     const std::vector<std::pair<OperatingPoint, std::string>>& files,
     const ExportOptions& options) {
   const OperatingPoint& first = files.front().first;
-  std::vector<std::string> commands, sources;
+  std::vector<std::string> sources;
+  std::vector<TrimmedSignal> commands;
   for (const auto& [op, context] : files) {
     if (!op.allocation->force)
       throw InputError(context + ": operating_point.allocation is linear (columns) while " +
@@ -435,10 +480,10 @@ GeneratedFile force_allocation_header(
                        files.front().second + "'s: the loops must share one allocation");
     for (const TrimmedSignal& o : op.outputs) {
       for (size_t j = 0; j < commands.size(); ++j)
-        if (commands[j] == o.name)
+        if (commands[j].name == o.name)
           throw InputError(context + ": the command " + o.name + " is also the command of " +
                            sources[j] + ": each force belongs to one loop");
-      commands.push_back(o.name);
+      commands.push_back(o);
       sources.push_back(context);
     }
   }

@@ -65,7 +65,7 @@ TEST_F(OtterForceCompile, AllocationHeaderCompilesStrictlyInFloatAndDouble) {
 int main() {
   otter_force_allocation::Allocation<float> f;
   otter_force_allocation::Allocation<double> d;
-  std::array<float, 2> uf = {{11.5F, 11.5F}};
+  std::array<float, 2> uf = otter_force_allocation::Allocation<float>::kActuatorTrim;
   std::array<double, 2> ud = otter_force_allocation::Allocation<>::kActuatorTrim;
   otter_force_pinv_allocation::Allocation<float> pf;
   otter_force_pinv_allocation::Allocation<double> pd;
@@ -159,6 +159,12 @@ TEST(OtterForceLoops, BadForceAllocationsAreRefusedByName) {
   }
   expect_refused(h, s,
                  "h.json: operating_point.allocation: actuators[1] (n2): a K_T-table propeller");
+  // A force command without limits: the header clamps each command to its loop's limits.
+  json unlimited = force_file("speed");
+  unlimited["u_max"] = json::array({nullptr});
+  unlimited["operating_point"]["outputs"][0]["max"] = nullptr;
+  expect_refused(force_file("heading"), unlimited,
+                 "h.json: operating_point.allocation: the command X has no finite limits");
   expect_refused(force_file("heading"), force_file("heading"),
                  "s.json: the command N is also the command of h.json");
   // A loop on linear virtual inputs beside one on forces, either way round.

@@ -5,6 +5,8 @@
 //    thrust inversion) on a sequence of demands inside and outside saturation with rate limits of
 //    50 N/s active: the headers otter_force_rate_allocation.hpp and
 //    otter_force_pinv_allocation.hpp equal to 1e-9;
+//  - the command at the X limit itself for demands of 1e10..1e30 N (clamped to the loops'
+//    limits, float and double);
 //  - the closed form of an unsaturated demand, T = T* + B^-1 dtau with X = T1 + T2,
 //    N = 0.395 (T1 - T2) (otter.yaml's geometry) and n = sqrt(T / T_nn), to 1e-9;
 //  - the library's closed loop (verification::run_closed_loop with the study's allocator): the
@@ -52,8 +54,12 @@ using nlohmann::json;
 namespace ver = keelson::verification;
 
 const std::string kExportDir = std::string(KEELSON_SOURCE_DIR) + "/tests/export/";
-constexpr double kTnn = 0.4374208670562803;  // otter.yaml, T_nn [N/rps^2]
-constexpr double kArm = 0.395;               // otter.yaml, |y| of each propeller [m]
+constexpr double kTnn = 0.4374208670562803;        // otter.yaml, T_nn [N/rps^2]
+constexpr double kTnnAstern = 0.2544384014600837;  // otter.yaml, T_nn astern [N/rps^2]
+constexpr double kArm = 0.395;                     // otter.yaml, |y| of each propeller [m]
+// The loops' limits on X [N] and N [N m] (the controller files' operating_point.outputs).
+const Eigen::Vector2d kCommandMin(-559.3574142060008, -39.925325639231936);
+const Eigen::Vector2d kCommandMax(101.07677377020742, 39.92532563923195);
 
 json controller_file(const std::string& loop) {
   std::ifstream in(kExportDir + "otter_force_lqr_" + loop + "_controller.json");
@@ -135,8 +141,10 @@ void expect_library_sequence(ForceAllocation& library, const char* method) {
       dtau = Eigen::Vector2d(150.0 * unit(rng), 80.0 * unit(rng));
     else
       dtau += Eigen::Vector2d(2.0 * unit(rng), 1.0 * unit(rng));
+    // The header clamps each command to its loop's limits (the controller files' outputs).
+    const VectorXd clamped = dtau.cwiseMax(kCommandMin).cwiseMin(kCommandMax);
     bool attained = false;
-    const VectorXd want = library.allocate(dtau, u_prev, attained);
+    const VectorXd want = library.allocate(clamped, u_prev, attained);
     std::array<double, Header::kCommands> v{};
     v[Header::kCommand_X] = dtau[0];
     v[Header::kCommand_N] = dtau[1];
@@ -144,11 +152,12 @@ void expect_library_sequence(ForceAllocation& library, const char* method) {
     for (int i = 0; i < 2; ++i) {
       const int j = otter().input_index(i == 0 ? "n1" : "n2");
       worst = std::max(worst, std::fabs(u[static_cast<size_t>(i)] - want[j]));
-      rate_bound += std::fabs(std::fabs(kTnn * want[j] * std::fabs(want[j]) -
-                                        kTnn * u_prev[j] * std::fabs(u_prev[j])) -
-                              5.0) < 1e-6;  // forward thrust: n > 0 throughout
+      // Astern (n < 0, some 300 of the 1,200 samples) the thrust has its own coefficient.
+      const auto thrust = [](double n) { return (n < 0.0 ? kTnnAstern : kTnn) * n * std::fabs(n); };
+      rate_bound += std::fabs(std::fabs(thrust(want[j]) - thrust(u_prev[j])) - 5.0) < 1e-6;
     }
-    EXPECT_EQ(attained, (status & (Header::kStatusUnattainable | Header::kStatusQpStopped)) == 0)
+    EXPECT_EQ(attained, (status & (Header::kStatusUnattainable | Header::kStatusMaxIterations |
+                                   Header::kStatusInfeasible)) == 0)
         << method << " " << k;
     unattained += attained ? 0 : 1;
     saturated += (status & Header::kStatusSaturated) != 0;
@@ -174,6 +183,34 @@ TEST_F(ForceExport, GeneratedAllocationIsTheLibrarysWithRateLimitsAndSaturation)
   expect_library_sequence<otter_force_rate_allocation::Allocation<double>>(qp, "qp");
   ForceAllocation pinv = allocation(", rate_limits: {n1: 50, n2: 50}", "pseudo_inverse");
   expect_library_sequence<otter_force_pinv_allocation::Allocation<double>>(pinv, "pseudo_inverse");
+}
+
+// Demands far beyond the loops' limits (which a hand-fed allocate() can get) are clamped to
+// them: the command of the limit itself, saturated, ahead for an ahead demand, in float and
+// double (unclamped, float gave u = 0 "attained" from 1e20 N and full astern at 1e15 N).
+template <typename Scalar>
+void expect_clamped_demands() {
+  using Header = otter_force_allocation::Allocation<Scalar>;
+  std::array<Scalar, Header::kCommands> v{}, at_limit{};
+  at_limit[Header::kCommand_X] = Scalar(kCommandMax[0]);
+  Header reference;
+  std::array<Scalar, Header::kActuators> want = Header::kActuatorTrim;
+  reference.allocate(at_limit, want);
+  ASSERT_GT(want[0], Scalar(0));
+  for (const double X : {1e10, 1e15, 1e20, 1e30}) {
+    Header header;
+    std::array<Scalar, Header::kActuators> u = Header::kActuatorTrim;
+    v[Header::kCommand_X] = Scalar(X);
+    const unsigned status = header.allocate(v, u);
+    EXPECT_NE(status & Header::kStatusSaturated, 0u) << X;
+    EXPECT_EQ(status & (Header::kStatusNonFiniteOutput | Header::kStatusNonFiniteInput), 0u) << X;
+    EXPECT_EQ(u, want) << X;
+  }
+}
+
+TEST_F(ForceExport, DemandsBeyondTheLoopsLimitsAreClampedToThem) {
+  expect_clamped_demands<double>();
+  expect_clamped_demands<float>();
 }
 
 // An unsaturated demand: the thrusts a* + B^-1 dtau of the closed-form B, inverted by

@@ -423,12 +423,17 @@ class Allocation {
   static constexpr int kActuator_n1 = 0;  // n1
   static constexpr int kActuator_n2 = 1;  // n2
   static constexpr std::array<const char*, 2> kActuator_names{{"n1", "n2"}};
-  static constexpr std::array<double, 2> kActuatorTrim{{11.53145729117647, 11.531457291176471}};  // u_trim, in the units above
+  // u_trim, in the units above
+  static constexpr std::array<Scalar, 2> kActuatorTrim{{
+      Scalar(11.53145729117647), Scalar(11.531457291176471)}};
   static constexpr std::array<double, 2> kTauTrim{{116.33164852255052, -1.0658141036401503e-14}};  // tau* = B a*, per force [N, N m]
-  static constexpr unsigned kStatusSaturated = 1u;       // an actuator at a limit
-  static constexpr unsigned kStatusNonFiniteInput = 2u;  // a command was NaN/inf
-  static constexpr unsigned kStatusUnattainable = 4u;    // tau not met in the limits
-  static constexpr unsigned kStatusQpStopped = 8u;  // QP at its cap: clamped, not optimal
+  // The bits of the other headers (the MPC's values) and one of its own.
+  static constexpr unsigned kStatusSaturated = 1u;  // an actuator or command at a limit
+  static constexpr unsigned kStatusNonFiniteInput = 2u;   // NaN/inf command: u held
+  static constexpr unsigned kStatusNonFiniteOutput = 4u;  // overflow: u held
+  static constexpr unsigned kStatusMaxIterations = 8u;  // QP at its cap: clamped
+  static constexpr unsigned kStatusInfeasible = 16u;    // QP infeasible: clamped
+  static constexpr unsigned kStatusUnattainable = 64u;  // tau not met in the limits
 
   Allocation() noexcept { reset(); }
   // The previous command (of the rate limits) back at the trim; no warm start.
@@ -443,9 +448,16 @@ class Allocation {
                     std::array<Scalar, kActuators>& u) noexcept {
     for (int j = 0; j < kCommands; ++j)
       if (!std::isfinite(v[j])) return kStatusNonFiniteInput;  // u and the state kept
+    unsigned status = 0u;
+    std::array<Scalar, kCommands> w = v;  // each command within its loop's limits
+    for (int j = 0; j < kCommands; ++j) {
+      const Scalar c = w[j] < kCommandMin[j] ? kCommandMin[j] : w[j];
+      if (c != w[j] || c > kCommandMax[j]) status |= kStatusSaturated;
+      w[j] = c > kCommandMax[j] ? kCommandMax[j] : c;
+    }
     std::array<Scalar, kForces> tau{};  // tau* + the commands
-    tau[0] = Scalar(kTauTrim[0]) + v[1];
-    tau[1] = Scalar(kTauTrim[1]) + v[0];
+    tau[0] = Scalar(kTauTrim[0]) + w[1];
+    tau[1] = Scalar(kTauTrim[1]) + w[0];
     std::array<Scalar, kActuators> lo{}, hi{}, g{}, a{};
     std::array<Scalar, 2 * kActuators> rhs{};
     for (int i = 0; i < kActuators; ++i) {
@@ -465,11 +477,17 @@ class Allocation {
                                          hint_.data(), num_hint_, kMaxIterations, a.data());
     num_hint_ = qp_.num_active();  // the warm start of the next call
     for (int k = 0; k < num_hint_; ++k) hint_[k] = qp_.active_row(k);
-    unsigned status = qp_status == QpStatus::Optimal ? 0u : kStatusQpStopped;
+    if (qp_status == QpStatus::MaxIterations) status |= kStatusMaxIterations;
+    if (qp_status == QpStatus::Infeasible) status |= kStatusInfeasible;
+    for (int i = 0; i < kActuators; ++i)
+      if (!std::isfinite(a[i])) return kStatusNonFiniteOutput;  // u and the state kept
+    const Scalar rel = std::numeric_limits<Scalar>::epsilon() * Scalar(8) > Scalar(1e-9)
+                           ? std::numeric_limits<Scalar>::epsilon() * Scalar(8)
+                           : Scalar(1e-9);
     for (int i = 0; i < kActuators; ++i) {
       a[i] = a[i] < lo[i] ? lo[i] : (a[i] > hi[i] ? hi[i] : a[i]);
-      const Scalar tol_lo = Scalar(1e-9) * (Scalar(1) + std::abs(lo[i]));
-      const Scalar tol_hi = Scalar(1e-9) * (Scalar(1) + std::abs(hi[i]));
+      const Scalar tol_lo = rel * (Scalar(1) + std::abs(lo[i]));
+      const Scalar tol_hi = rel * (Scalar(1) + std::abs(hi[i]));
       if (a[i] <= lo[i] + tol_lo || a[i] >= hi[i] - tol_hi) status |= kStatusSaturated;
     }
     Scalar residual2 = Scalar(0), tau2 = Scalar(0), a2 = Scalar(0);
@@ -481,7 +499,7 @@ class Allocation {
       tau2 += kPriority[k] * tau[k] * tau[k];
     }
     for (int i = 0; i < kActuators; ++i) a2 += a[i] * a[i];
-    if (status == 0u || status == kStatusSaturated)
+    if ((status & ~kStatusSaturated) == 0u)
       if (!(std::sqrt(residual2) <=
             kAttainTolerance * (std::sqrt(tau2) + kWeightedBNorm * std::sqrt(a2))))
         status |= kStatusUnattainable;
@@ -523,6 +541,10 @@ class Allocation {
   static constexpr std::array<Scalar, 2> kPriority{{
       Scalar(1), Scalar(10)}};
   static constexpr Scalar kWeightedBNorm = Scalar(2.262852182534246);  // |Q^(1/2) B|
+  static constexpr std::array<Scalar, 2> kCommandMin{{
+      Scalar(-39.925325639231936), Scalar(-559.3574142060008)}};
+  static constexpr std::array<Scalar, 2> kCommandMax{{
+      Scalar(39.92532563923195), Scalar(101.07677377020742)}};
   static constexpr Scalar kAttainTolerance = Scalar(1e-06);
   DualActiveSetKernel<Scalar, QpFixedStorage<Scalar, kActuators, 2 * kActuators>> qp_{};
   std::array<Scalar, kActuators> a_prev_{};  // the previous allocated values
