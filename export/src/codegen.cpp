@@ -76,11 +76,24 @@ std::vector<std::string> allocation_facts(const Allocation& a,
       "VIRTUAL commands: the vehicle's actuators get u = u_trim + sum over the loops of T v,",
       "clamped to their absolute limits (the trim once, for all loops that share them: the",
       "allocation header of keelson design, code/allocation.hpp, does this). The actuators:"};
-  if (a.force)
+  if (a.force) {  // the wording from the method and the thrust laws the file carries
+    bool bilinear = false, table = false, own_unit = false;
+    for (const auto& t : a.force->thrust) {
+      bilinear |= t && !t->kt_table;
+      table |= t && t->kt_table;
+      own_unit |= !t;
+    }
     lines = {
         "FORCE commands (deviations dtau about the trim's forces): the allocation header of",
         "keelson design (code/allocation.hpp) turns tau* + the loops' dtau into the actuators'",
-        "absolute commands (QP within their limits, thrust inverted to shaft speed). Actuators:"};
+        std::string("absolute commands by the ") +
+            (a.force->qp ? "weighted QP" : "redistributed pseudo-inverse") +
+            " within their limits."};
+    if (bilinear) lines.push_back("A propeller's thrust is inverted to its shaft speed.");
+    if (table) lines.push_back("K_T-table propellers: the allocation header is not generated.");
+    if (own_unit) lines.push_back("The other actuators are allocated in their own unit.");
+    lines.push_back("Actuators:");
+  }
   for (const TrimmedSignal& s : a.actuators) lines.push_back(actuator_line(s));
   for (size_t k = 0; !a.force && k < commands.size(); ++k) {
     std::string line = "  T column of " + commands[k].name + ":";

@@ -277,6 +277,11 @@ scenario_speed: operating_point
   const DesignStudyResult r = DesignStudy(write("spec.yaml", spec)).run();
   EXPECT_EQ(r.files.count("code/lqr-speed/keelson_lqr_speed.hpp"), 1u) << r.table;
   EXPECT_EQ(r.files.count("code/allocation.hpp"), 0u);
+  // The loop header's comment says what the allocation does with this vehicle's actuators.
+  const std::string& loop = r.files.at("code/lqr-speed/keelson_lqr_speed.hpp");
+  EXPECT_NE(loop.find("K_T-table propellers: the allocation header is not generated."),
+            std::string::npos);
+  EXPECT_EQ(loop.find("thrust is inverted"), std::string::npos);
   ASSERT_TRUE(r.summary.contains("allocation")) << r.summary.dump(2);
   const std::string why = r.summary["allocation"]["not_exported"].get<std::string>();
   EXPECT_NE(why.find("K_T-table propeller"), std::string::npos) << why;

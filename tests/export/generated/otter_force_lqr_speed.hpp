@@ -20,7 +20,9 @@
 // is the designed law itself, in deviations from the trim on both sides.
 // FORCE commands (deviations dtau about the trim's forces): the allocation header of
 // keelson design (code/allocation.hpp) turns tau* + the loops' dtau into the actuators'
-// absolute commands (QP within their limits, thrust inverted to shaft speed). Actuators:
+// absolute commands by the weighted QP within their limits.
+// A propeller's thrust is inverted to its shaft speed.
+// Actuators:
 //   actuator n1 [rps]: trim 11.53145729117647, limits [-16.191893208619174, 16.541110789016795]
 //   actuator n2 [rps]: trim 11.531457291176471, limits [-16.191893208619174, 16.541110789016795]
 //
