@@ -65,7 +65,7 @@ TEST_F(OtterForceCompile, AllocationHeaderCompilesStrictlyInFloatAndDouble) {
 int main() {
   otter_force_allocation::Allocation<float> f;
   otter_force_allocation::Allocation<double> d;
-  std::array<float, 2> uf = {{11.5F, 11.5F}};
+  std::array<float, 2> uf = otter_force_allocation::Allocation<float>::kActuatorTrim;
   std::array<double, 2> ud = otter_force_allocation::Allocation<>::kActuatorTrim;
   otter_force_pinv_allocation::Allocation<float> pf;
   otter_force_pinv_allocation::Allocation<double> pd;
@@ -119,8 +119,21 @@ TEST(OtterForceLoops, BadForceAllocationsAreRefusedByName) {
                        at + ".actuators[1].weight = 0 must be > 0");
   expect_field_refused([](json& a) { a["actuators"][1]["rate_limit"] = "fast"; },
                        at + ".actuators[1].rate_limit must be a finite number");
+  expect_field_refused([](json& a) { a["actuators"][0]["thrust"]["model"] = "magic"; },
+                       at + ".actuators[0].thrust.model 'magic' is not bilinear or kt_table");
   expect_field_refused([](json& a) { a["actuators"][0]["thrust"]["model"] = "kt_table"; },
-                       at + ".actuators[0].thrust.model 'kt_table': only the bilinear");
+                       at + ".actuators[0].thrust.T_nn must be null: a kt_table law has no");
+  // Every key required (null allowed where it means none): no silent default.
+  expect_field_refused([](json& a) { a["actuators"][1].erase("weight"); },
+                       at + ".actuators[1].weight missing");
+  expect_field_refused([](json& a) { a["actuators"][1].erase("rate_limit"); },
+                       at + ".actuators[1].rate_limit missing (null: none)");
+  expect_field_refused([](json& a) { a["actuators"][1].erase("thrust"); },
+                       at + ".actuators[1].thrust missing (null: allocated in its own unit)");
+  expect_field_refused([](json& a) { a["actuators"][0]["thrust"].erase("T_nn_astern"); },
+                       at + ".actuators[0].thrust.T_nn_astern missing");
+  expect_field_refused([](json& a) { a["actuators"][0]["weight"] = nullptr; },
+                       at + ".actuators[0].weight must be a finite number");
   expect_field_refused([](json& a) { a["actuators"][0]["thrust"].erase("T_nn"); },
                        at + ".actuators[0].thrust.T_nn missing");
   expect_field_refused([](json& a) { a["actuators"][0]["thrust"]["T_nn"] = 0; },
@@ -139,9 +152,19 @@ TEST(OtterForceLoops, BadForceAllocationsAreRefusedByName) {
                        "s.json: operating_point.allocation differs from h.json's");
   // Consistent in both files but not generated: a K_T-table propeller.
   json h = force_file("heading"), s = force_file("speed");
-  h["operating_point"]["allocation"]["actuators"][1]["thrust"]["model"] = "kt_table";
-  s["operating_point"]["allocation"]["actuators"][1]["thrust"]["model"] = "kt_table";
-  expect_refused(h, s, "h.json: operating_point.allocation.actuators[1].thrust.model 'kt_table'");
+  for (json* f : {&h, &s}) {
+    json& t = (*f)["operating_point"]["allocation"]["actuators"][1]["thrust"];
+    t["model"] = "kt_table";
+    t["T_nn"] = t["T_nn_astern"] = t["T_nVa"] = nullptr;
+  }
+  expect_refused(h, s,
+                 "h.json: operating_point.allocation: actuators[1] (n2): a K_T-table propeller");
+  // A force command without limits: the header clamps each command to its loop's limits.
+  json unlimited = force_file("speed");
+  unlimited["u_max"] = json::array({nullptr});
+  unlimited["operating_point"]["outputs"][0]["max"] = nullptr;
+  expect_refused(force_file("heading"), unlimited,
+                 "h.json: operating_point.allocation: the command X has no finite limits");
   expect_refused(force_file("heading"), force_file("heading"),
                  "s.json: the command N is also the command of h.json");
   // A loop on linear virtual inputs beside one on forces, either way round.
