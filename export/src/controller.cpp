@@ -73,8 +73,8 @@ MatrixXd observer_gain(const lti::StateSpace& sys, const std::string& option,
         .L;
   } catch (const NumericalError& e) {
     throw NumericalError(context + ": no stable observer anti-windup gain (" +
-                         std::string(e.what()) +
-                         "); use " + option + " none or give \"anti_windup_gain\"");
+                         std::string(e.what()) + "); use " + option +
+                         " none or give \"anti_windup_gain\"");
   }
 }
 
@@ -99,7 +99,8 @@ void choose_anti_windup(DiscreteController& c, AntiWindup kind, const MatrixXd& 
       if (c.anti_windup.size() == 0)
         throw InputError(context +
                          ": Hanus anti-windup needs D square and invertible with "
-                         "A - B D^-1 C stable; use " + option + " observer");
+                         "A - B D^-1 C stable; use " +
+                         option + " observer");
       return;
     case AntiWindup::Observer:
       c.anti_windup = observer_gain(s, option, context);
